@@ -1,0 +1,53 @@
+//! `grasp` — the command-line tool of grasp-rs.
+//!
+//! Every subcommand lives in its own module and exposes a clap `Args` struct with a
+//! `run(self) -> anyhow::Result<()>` method. Errors end the process with a non-zero exit
+//! and a one-line cause.
+
+use clap::{Parser, Subcommand};
+
+mod core_cmds;
+mod robot_cmd;
+
+/// Grasp stability and feasibility planner (Pollard & Lozano-Pérez 1990).
+#[derive(Debug, Parser)]
+#[command(name = "grasp", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// List the merged planar faces of a mesh: index, normal, area, centroid.
+    Faces(core_cmds::FacesArgs),
+    /// Find the stable grasp (§3) for one face triple.
+    Stability(core_cmds::StabilityArgs),
+    /// Rank the face triples of an object by stability margin.
+    Rank(core_cmds::RankArgs),
+    /// Inspect a robot URDF: joints, limits, links and fingertip positions.
+    Robot(robot_cmd::RobotArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Faces(args) => args.run(),
+        Command::Stability(args) => args.run(),
+        Command::Rank(args) => args.run(),
+        Command::Robot(args) => args.run(),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            // One line: the chain of causes joined by ": ".
+            let line = err
+                .chain()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(": ");
+            eprintln!("error: {line}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

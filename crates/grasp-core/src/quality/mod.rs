@@ -1,0 +1,1 @@
+//! Grasp quality beyond the paper (design §2.9).

@@ -1,0 +1,1 @@
+//! Robot model for grasp-rs.

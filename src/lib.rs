@@ -1,0 +1,3 @@
+//! grasp-rs facade.
+pub use grasp_core;
+pub use grasp_robot;
