@@ -11,4 +11,13 @@ pub enum Error {
         /// Which value (e.g. `vertex 3`, `mu`).
         what: String,
     },
+    /// A parameter or setting is outside its valid range (quality module).
+    #[error("{name}: {reason}")]
+    InvalidParameter {
+        /// Which parameter or setting field (e.g. `mu`, `QualitySettings::cone_edges`,
+        /// `contacts[2].normal`).
+        name: String,
+        /// Why it is invalid.
+        reason: String,
+    },
 }
