@@ -1,0 +1,59 @@
+//! The error type of `grasp-plan`: input that is wrong. A scene with no feasible grasp is a
+//! result ([`crate::report::PlanStatus`]), never an error.
+
+/// Everything that can be wrong with a scene or a planning request.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// A file could not be read (missing, a directory, unreadable, not UTF-8).
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The scene text is not valid TOML/JSON or does not match the schema.
+    #[error("{file}: {message}")]
+    SceneParse {
+        /// The scene file.
+        file: String,
+        /// Parser message with line, column and field.
+        message: String,
+    },
+    /// A scene value is out of range or inconsistent.
+    #[error("scene field `{field}`: {reason}")]
+    InvalidScene {
+        /// Dotted path of the field, e.g. `object.mu`.
+        field: String,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// A settings value is out of range.
+    #[error("setting `{field}`: {reason}")]
+    InvalidSettings {
+        /// Dotted path of the setting.
+        field: String,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// The object could not be built.
+    #[error("object {source_name}: {source}")]
+    Object {
+        /// The mesh path or primitive.
+        source_name: String,
+        /// The polyhedron error.
+        source: grasp_core::Error,
+    },
+    /// The stability stage rejected its input.
+    #[error("stability: {0}")]
+    Stability(#[source] grasp_core::Error),
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {reason}")]
+    Write {
+        /// The output path.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+}

@@ -1,0 +1,14 @@
+//! Feasible grasps for an arm with an articulated hand — §4 of N. S. Pollard and
+//! T. Lozano-Pérez, *Grasp Stability and Feasibility for an Arm with an Articulated Hand*,
+//! MIT AI Lab, 1990.
+
+pub mod error;
+pub mod scene;
+pub mod settings;
+pub mod spring;
+
+pub use error::PlanError;
+pub mod io;
+pub mod minimize;
+pub mod report;
+pub mod trace;

@@ -1,0 +1,172 @@
+//! The plan report (design §5): JSON, versioned by `schema_version`, described by
+//! `assets/schema/plan-report.schema.json`. All vectors in the world frame, metres, radians.
+
+use std::fmt;
+
+use nalgebra::Isometry3;
+use serde::{Deserialize, Serialize};
+
+use crate::scene::{ObstacleSpec, PoseSpec};
+use crate::trace::CollisionRecord;
+
+/// Version of the report layout; bumped on any incompatible change.
+pub const REPORT_SCHEMA_VERSION: u32 = 1;
+
+/// How a planning run ended.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// A stable grasp and a collision-free in-limit configuration, re-verified from scratch.
+    Feasible,
+    /// Stable grasps exist but no candidate became feasible within the budget.
+    Infeasible,
+    /// No face triple of the object admits a stable grasp.
+    NoStableGrasp,
+}
+
+impl fmt::Display for PlanStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            PlanStatus::Feasible => "feasible",
+            PlanStatus::Infeasible => "infeasible",
+            PlanStatus::NoStableGrasp => "no_stable_grasp",
+        })
+    }
+}
+
+/// A pose as position + quaternion `[x, y, z, w]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PoseReport {
+    /// Position (m).
+    pub position: [f64; 3],
+    /// Unit quaternion `[x, y, z, w]`.
+    pub quaternion: [f64; 4],
+}
+
+impl From<&Isometry3<f64>> for PoseReport {
+    fn from(iso: &Isometry3<f64>) -> Self {
+        let q = iso.rotation.quaternion();
+        Self {
+            position: iso.translation.vector.into(),
+            quaternion: [q.i, q.j, q.k, q.w],
+        }
+    }
+}
+
+/// The resolved scene, as planned.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneReport {
+    /// The scene file (or `builtin:…`).
+    pub file: String,
+    /// The robot URDF (resolved path or `builtin:…`).
+    pub urdf: String,
+    /// Pose of the robot base.
+    pub base_pose: PoseSpec,
+    /// The object mesh path, or `box [x, y, z]` for a primitive.
+    pub object: String,
+    /// Pose of the object frame.
+    pub object_pose: PoseSpec,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Obstacles with resolved paths and poses.
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+/// One candidate that was tried (the search beyond the paper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CandidateReport {
+    /// Face triple.
+    pub faces: [usize; 3],
+    /// Index of the plane orientation among the triple's candidates.
+    pub plane: usize,
+    /// Finger for each contact (`finger1`, `finger2`, `thumb`).
+    pub fingers: [String; 3],
+    /// Arm IK branch used, if the default wrist was reachable.
+    pub arm_branch: Option<usize>,
+    /// Outcome: `feasible`, or why not.
+    pub outcome: String,
+    /// Collision-elimination iterations spent.
+    pub iterations: usize,
+}
+
+/// Independent re-check of the final configuration (limits, tips, fresh collision query).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VerificationReport {
+    /// Every joint inside its limits.
+    pub limits_ok: bool,
+    /// Joints outside their limits, by name.
+    pub limit_violations: Vec<String>,
+    /// Largest fingertip distance from its target (m), from fresh forward kinematics.
+    pub fingertip_error: f64,
+    /// Fingertip tolerance used (m).
+    pub tip_tolerance: f64,
+    /// Colliding pairs from a fresh query with zero clearance.
+    pub collisions: usize,
+    /// Did everything pass?
+    pub passed: bool,
+}
+
+/// Wall-clock times of the stages (ms); excluded from determinism checks.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Scene loading (robot, object, obstacles).
+    pub load_ms: f64,
+    /// Stability stage (triples, planes, focus points).
+    pub stability_ms: f64,
+    /// Feasibility stage (wrist, elimination, adjustment).
+    pub feasibility_ms: f64,
+    /// The whole plan.
+    pub total_ms: f64,
+}
+
+/// The report of one planning run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanReport {
+    /// [`REPORT_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Outcome.
+    pub status: PlanStatus,
+    /// Why, when not feasible (what blocked it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The grasp (same object as `grasp stability --json`, world frame); `null` when no
+    /// stable grasp exists.
+    pub stability: serde_json::Value,
+    /// Joint names, model order.
+    pub joint_names: Vec<String>,
+    /// Final joint angles (rad).
+    pub q: Vec<f64>,
+    /// Fingertip link for each contact, contact order.
+    pub fingertip_links: [String; 3],
+    /// Finger name (`finger1`, `finger2`, `thumb`) for each contact, contact order.
+    pub fingers: [String; 3],
+    /// Final wrist (DH frame {6}) pose.
+    pub wrist_pose: PoseReport,
+    /// Final palm pose.
+    pub palm_pose: PoseReport,
+    /// Collision-elimination iterations of the reported candidate, all rounds.
+    pub iterations: usize,
+    /// Rounds (1 + grasp adjustments) of the reported candidate.
+    pub rounds: usize,
+    /// Pairs still colliding at the end (fresh query, zero clearance).
+    pub collisions: Vec<CollisionRecord>,
+    /// Largest remaining penetration (m).
+    pub max_penetration: f64,
+    /// Largest fingertip error (m).
+    pub fingertip_error: f64,
+    /// The independent re-check.
+    pub verification: VerificationReport,
+    /// Candidates tried, in order.
+    pub candidates: Vec<CandidateReport>,
+    /// The resolved scene.
+    pub scene: SceneReport,
+    /// Stage times.
+    pub timings: Timings,
+}
+
+impl PlanReport {
+    /// The report as pretty JSON.
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a report always serialises")
+    }
+}

@@ -1,0 +1,356 @@
+//! Scene files (design §5): robot, target object, obstacles and planner settings.
+//!
+//! A scene is TOML (or JSON, chosen by the `.json` extension). Relative paths resolve against
+//! the scene file's directory. Unknown keys are errors, so a typo never silently falls back to
+//! a default. All lengths are metres, all angles radians, all poses in the world frame.
+//!
+//! ```toml
+//! [robot]
+//! urdf = "../robots/puma560_salisbury.urdf"
+//! base = { position = [0.0, 0.0, 0.0] }
+//! fingertip_links = ["finger1_tip", "finger2_tip", "thumb_tip"]
+//! tip_radius = 0.010
+//!
+//! [object]
+//! box = [0.06, 0.06, 0.06]          # or: mesh = "part.obj"
+//! pose = { position = [0.0, 0.65, 0.43], rpy = [0.0, 0.0, 0.0] }
+//! mu = 0.5
+//! faces = [0, 1, 4]                 # optional: searched and ranked when absent
+//!
+//! [[obstacles]]
+//! name = "table"
+//! box = [1.2, 0.8, 0.40]
+//! pose = { position = [0.0, 0.65, 0.20] }
+//!
+//! [settings.feasibility]
+//! max_iterations = 400
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+use crate::settings::PlannerSettings;
+
+/// The built-in default scene (the paper's §4.4 example), compiled into the library.
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../assets/scenes/paper_example.toml");
+/// Name under which the built-in scene is reported.
+pub const DEFAULT_SCENE_NAME: &str = "builtin:assets/scenes/paper_example.toml";
+
+/// Files compiled into the library so that the default scene needs no file system:
+/// `(path relative to assets/scenes/, contents)`.
+const BUILTIN_FILES: &[(&str, &str)] = &[(
+    "../robots/puma560_salisbury.urdf",
+    include_str!("../../../assets/robots/puma560_salisbury.urdf"),
+)];
+
+/// A rigid pose as written in a scene file.
+///
+/// Orientation is either `rpy` (roll, pitch, yaw about the fixed x, y, z axes, i.e.
+/// R = Rz(yaw)·Ry(pitch)·Rx(roll), the URDF convention) or `quaternion` `[x, y, z, w]`
+/// (normalised on load); neither means identity.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Position (m).
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<[f64; 3]>,
+    /// Unit quaternion `[x, y, z, w]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion: Option<[f64; 4]>,
+}
+
+impl PoseSpec {
+    /// The pose of an isometry, written as position + quaternion.
+    pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
+        let q = iso.rotation.quaternion();
+        Self {
+            position: iso.translation.vector.into(),
+            rpy: None,
+            quaternion: Some([q.i, q.j, q.k, q.w]),
+        }
+    }
+
+    /// Checks the numbers and builds the isometry; `field` names the pose in errors.
+    pub fn to_isometry(&self, field: &str) -> Result<Isometry3<f64>, PlanError> {
+        let invalid = |reason: String| PlanError::InvalidScene {
+            field: field.to_owned(),
+            reason,
+        };
+        if self.position.iter().any(|v| !v.is_finite()) {
+            return Err(invalid(format!(
+                "position {:?} is not finite",
+                self.position
+            )));
+        }
+        let rotation = match (self.rpy, self.quaternion) {
+            (Some(_), Some(_)) => {
+                return Err(invalid("give either rpy or quaternion, not both".into()));
+            }
+            (Some(rpy), None) => {
+                if rpy.iter().any(|v| !v.is_finite()) {
+                    return Err(invalid(format!("rpy {rpy:?} is not finite")));
+                }
+                UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2])
+            }
+            (None, Some(q)) => {
+                let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if !norm.is_finite() || norm < 1e-9 {
+                    return Err(invalid(format!(
+                        "quaternion {q:?} is not a finite non-zero quaternion"
+                    )));
+                }
+                UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2]))
+            }
+            (None, None) => UnitQuaternion::identity(),
+        };
+        Ok(Isometry3::from_parts(
+            Translation3::from(Vector3::from(self.position)),
+            rotation,
+        ))
+    }
+}
+
+/// `[robot]`: the arm-and-hand model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// URDF file of the whole robot (arm + hand).
+    pub urdf: PathBuf,
+    /// Pose of the URDF root link in the world.
+    #[serde(default)]
+    pub base: PoseSpec,
+    /// The three fingertip links, in finger order: finger 1, finger 2, thumb.
+    #[serde(default = "default_fingertip_links")]
+    pub fingertip_links: [String; 3],
+    /// Radius of the fingertip spheres (m); the sphere centre sits this far off the face.
+    #[serde(default = "default_tip_radius")]
+    pub tip_radius: f64,
+}
+
+fn default_fingertip_links() -> [String; 3] {
+    ["finger1_tip".into(), "finger2_tip".into(), "thumb_tip".into()]
+}
+
+fn default_tip_radius() -> f64 {
+    0.010
+}
+
+/// `[object]`: the target polyhedron.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Mesh file (OBJ or STL) in the object's own frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<PathBuf>,
+    /// A box primitive: full side lengths (m), centred on the object frame.
+    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
+    pub cuboid: Option<[f64; 3]>,
+    /// Pose of the object frame in the world.
+    #[serde(default)]
+    pub pose: PoseSpec,
+    /// Coulomb friction coefficient μ (> 0), the same on every face.
+    pub mu: f64,
+    /// Face triple to grasp (indices as printed by `grasp faces`); searched when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faces: Option<[usize; 3]>,
+}
+
+/// A cylinder primitive: axis along the local z, centred on its frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderSpec {
+    /// Radius (m).
+    pub radius: f64,
+    /// Full height (m).
+    pub height: f64,
+}
+
+/// `[[obstacles]]`: one fixed obstacle; give exactly one of `box`, `sphere`, `cylinder`, `mesh`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Box: full side lengths (m), centred on the pose.
+    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
+    pub cuboid: Option<[f64; 3]>,
+    /// Sphere radius (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sphere: Option<f64>,
+    /// Cylinder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cylinder: Option<CylinderSpec>,
+    /// Triangle mesh file (OBJ or STL).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<PathBuf>,
+    /// With `mesh`: collide with its convex hull instead of the triangles (default false).
+    #[serde(default)]
+    pub convex: bool,
+    /// Pose in the world.
+    #[serde(default)]
+    pub pose: PoseSpec,
+}
+
+/// A scene file as written (paths not yet resolved).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// The robot.
+    pub robot: RobotSpec,
+    /// The target object.
+    pub object: ObjectSpec,
+    /// Fixed obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Planner settings; every field has a documented default.
+    #[serde(default)]
+    pub settings: PlannerSettings,
+}
+
+/// Where a scene's relative paths point.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SceneSource {
+    /// A file on disk; relative paths resolve against its directory.
+    File(PathBuf),
+    /// Text given directly; relative paths resolve against this directory.
+    Text {
+        /// Directory for relative paths.
+        base_dir: PathBuf,
+    },
+    /// The compiled-in default scene.
+    Builtin,
+}
+
+impl SceneSource {
+    /// The scene's name in reports and errors.
+    pub fn display_name(&self) -> String {
+        match self {
+            SceneSource::File(p) => p.display().to_string(),
+            SceneSource::Text { .. } => "<scene text>".into(),
+            SceneSource::Builtin => DEFAULT_SCENE_NAME.into(),
+        }
+    }
+
+    /// Resolves a path from the scene file.
+    pub fn resolve(&self, path: &Path) -> ResolvedPath {
+        match self {
+            SceneSource::Builtin => ResolvedPath::Builtin(path.to_string_lossy().into_owned()),
+            _ if path.is_absolute() => ResolvedPath::File(path.to_owned()),
+            SceneSource::File(p) => ResolvedPath::File(
+                p.parent()
+                    .map(|d| d.join(path))
+                    .unwrap_or_else(|| path.to_owned()),
+            ),
+            SceneSource::Text { base_dir } => ResolvedPath::File(base_dir.join(path)),
+        }
+    }
+}
+
+/// A path of a scene after resolution.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ResolvedPath {
+    /// On disk.
+    File(PathBuf),
+    /// Compiled into the library (name relative to `assets/scenes/`).
+    Builtin(String),
+}
+
+impl ResolvedPath {
+    /// The path as reported (`builtin:…` for compiled-in files).
+    pub fn display_name(&self) -> String {
+        match self {
+            ResolvedPath::File(p) => p.display().to_string(),
+            ResolvedPath::Builtin(name) => {
+                format!("builtin:assets/scenes/{name}")
+            }
+        }
+    }
+
+    /// Reads the text of the file.
+    pub fn read_to_string(&self) -> Result<String, PlanError> {
+        match self {
+            ResolvedPath::File(p) => read_text(p),
+            ResolvedPath::Builtin(name) => BUILTIN_FILES
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, text)| (*text).to_owned())
+                .ok_or_else(|| PlanError::Io {
+                    path: self.display_name(),
+                    reason: "no such built-in file".into(),
+                }),
+        }
+    }
+
+    /// The on-disk path, if any.
+    pub fn as_file(&self) -> Option<&Path> {
+        match self {
+            ResolvedPath::File(p) => Some(p),
+            ResolvedPath::Builtin(_) => None,
+        }
+    }
+}
+
+/// Reads a text file; a directory, a missing or unreadable file is an error naming the path.
+pub(crate) fn read_text(path: &Path) -> Result<String, PlanError> {
+    let io = |reason: String| PlanError::Io {
+        path: path.display().to_string(),
+        reason,
+    };
+    if path.is_dir() {
+        return Err(io("is a directory, expected a file".into()));
+    }
+    std::fs::read_to_string(path).map_err(|e| io(e.to_string()))
+}
+
+impl SceneFile {
+    /// Parses scene text: JSON when `json` is true, TOML otherwise. `name` is used in errors.
+    pub fn parse(text: &str, json: bool, name: &str) -> Result<Self, PlanError> {
+        if json {
+            serde_json::from_str(text).map_err(|e| PlanError::SceneParse {
+                file: name.to_owned(),
+                // serde_json's message names the field and gives "line L column C".
+                message: e.to_string(),
+            })
+        } else {
+            toml::from_str(text).map_err(|e| PlanError::SceneParse {
+                file: name.to_owned(),
+                message: toml_message(text, &e),
+            })
+        }
+    }
+
+    /// Reads and parses a scene file (JSON when the extension is `.json`).
+    pub fn read(path: &Path) -> Result<Self, PlanError> {
+        let text = read_text(path)?;
+        let json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        Self::parse(&text, json, &path.display().to_string())
+    }
+
+    /// The compiled-in default scene.
+    pub fn builtin_default() -> Self {
+        Self::parse(DEFAULT_SCENE_TOML, false, DEFAULT_SCENE_NAME)
+            .expect("the built-in scene is valid (tested)")
+    }
+}
+
+/// One line for a TOML error: "line L, column C: message".
+fn toml_message(text: &str, err: &toml::de::Error) -> String {
+    let msg = err.message().trim().to_owned();
+    match err.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: {msg}")
+        }
+        None => msg,
+    }
+}

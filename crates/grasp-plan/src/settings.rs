@@ -1,0 +1,201 @@
+//! Planner settings: plain structs, every default documented, validated once at the entry
+//! point ([`PlannerSettings::validate`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+
+/// All settings of a planning run (`[settings]` in a scene file).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlannerSettings {
+    /// Collision elimination, §4.2.
+    pub feasibility: FeasibilitySettings,
+    /// Grasp adjustment, §4.3.
+    pub adjustment: AdjustmentSettings,
+    /// The search over candidates when the first one fails.
+    pub search: SearchSettings,
+    /// Stability (§3) options exposed in scene files.
+    pub stability: StabilityOptions,
+}
+
+/// Collision elimination by the quasistatic spring model, §4.2 eq. (2)–(5).
+///
+/// Only ratios matter physically: a collision of depth `δ` exerts `collision_gain · δ` on the
+/// link, joints comply with stiffness `k`, so one iteration moves a joint by roughly
+/// `collision_gain · δ · lever / k` rad before the step limit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeasibilitySettings {
+    /// Stiffness of the six arm joints, the diagonal of K (default 1.0, N·m/rad).
+    pub k_arm: f64,
+    /// Stiffness of the nine finger joints (default 0.5, N·m/rad).
+    pub k_finger: f64,
+    /// Force per metre of penetration on a colliding link, f = gain · depth (default 20 N/m).
+    pub collision_gain: f64,
+    /// Pairs closer than this count as colliding while eliminating (default 0.004 m), so the
+    /// final configuration keeps a little clearance. The final verification uses zero.
+    pub clearance: f64,
+    /// Weight c_j of the joint-limit torque of eq. (4) (default 0.02 N·m).
+    pub limit_weight: f64,
+    /// Cutoff distance d_o of eq. (5) (default 0.15 rad).
+    pub limit_cutoff: f64,
+    /// Largest change of any joint in one iteration (default 0.03 rad); Δθ is scaled down
+    /// as a whole to respect it.
+    pub max_step: f64,
+    /// Fingertip position tolerance for a feasible grasp (default 5e-4 m).
+    pub tip_tolerance: f64,
+    /// Iteration cap of one elimination loop (default 300).
+    pub max_iterations: usize,
+    /// Tikhonov damping λ added to J K⁻¹ Jᵀ when its Cholesky factorisation fails
+    /// (default 1e-8, grown ×100 until it factors).
+    pub damping: f64,
+}
+
+impl Default for FeasibilitySettings {
+    fn default() -> Self {
+        Self {
+            k_arm: 1.0,
+            k_finger: 0.5,
+            collision_gain: 20.0,
+            clearance: 0.004,
+            limit_weight: 0.02,
+            limit_cutoff: 0.15,
+            max_step: 0.03,
+            tip_tolerance: 5e-4,
+            max_iterations: 300,
+            damping: 1e-8,
+        }
+    }
+}
+
+/// Grasp adjustment inside the leeway, §4.3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AdjustmentSettings {
+    /// Number of adjustment rounds after the first elimination loop (default 2; 0 disables).
+    pub rounds: usize,
+    /// Smallest change of the palm orientation (rad) that triggers an adjustment (default 0.02).
+    pub min_orientation_change: f64,
+    /// Keep this fraction of the leeway in reserve: the adjusted plane stays where every
+    /// effective friction is at least `leeway_reserve · μ` (default 0.25).
+    pub leeway_reserve: f64,
+}
+
+impl Default for AdjustmentSettings {
+    fn default() -> Self {
+        Self {
+            rounds: 2,
+            min_orientation_change: 0.02,
+            leeway_reserve: 0.25,
+        }
+    }
+}
+
+/// The search beyond the paper: candidates are walked until one is feasible.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SearchSettings {
+    /// Face triples taken from the ranking when the scene names none (default 12).
+    pub max_triples: usize,
+    /// Plane orientations tried per triple (default 5).
+    pub max_planes: usize,
+    /// Candidates (triple × plane × finger assignment × arm branch) run through collision
+    /// elimination before giving up (default 60).
+    pub max_candidates: usize,
+}
+
+impl Default for SearchSettings {
+    fn default() -> Self {
+        Self {
+            max_triples: 12,
+            max_planes: 5,
+            max_candidates: 60,
+        }
+    }
+}
+
+/// Stability options of a scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilityOptions {
+    /// Focus-point method: `"lp"` (single LP, default) or `"regions"` (the paper's 64 regions).
+    pub method: String,
+}
+
+impl Default for StabilityOptions {
+    fn default() -> Self {
+        Self {
+            method: "lp".into(),
+        }
+    }
+}
+
+fn check(ok: bool, field: &str, reason: &str) -> Result<(), PlanError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidSettings {
+            field: field.to_owned(),
+            reason: reason.to_owned(),
+        })
+    }
+}
+
+fn positive(v: f64, field: &str) -> Result<(), PlanError> {
+    check(v.is_finite() && v > 0.0, field, "must be finite and > 0")
+}
+
+impl PlannerSettings {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let f = &self.feasibility;
+        positive(f.k_arm, "settings.feasibility.k_arm")?;
+        positive(f.k_finger, "settings.feasibility.k_finger")?;
+        positive(f.collision_gain, "settings.feasibility.collision_gain")?;
+        check(
+            f.clearance.is_finite() && f.clearance >= 0.0,
+            "settings.feasibility.clearance",
+            "must be finite and >= 0",
+        )?;
+        check(
+            f.limit_weight.is_finite() && f.limit_weight >= 0.0,
+            "settings.feasibility.limit_weight",
+            "must be finite and >= 0",
+        )?;
+        positive(f.limit_cutoff, "settings.feasibility.limit_cutoff")?;
+        positive(f.max_step, "settings.feasibility.max_step")?;
+        positive(f.tip_tolerance, "settings.feasibility.tip_tolerance")?;
+        check(
+            f.max_iterations > 0,
+            "settings.feasibility.max_iterations",
+            "must be > 0",
+        )?;
+        positive(f.damping, "settings.feasibility.damping")?;
+        let a = &self.adjustment;
+        check(
+            a.min_orientation_change.is_finite() && a.min_orientation_change >= 0.0,
+            "settings.adjustment.min_orientation_change",
+            "must be finite and >= 0",
+        )?;
+        check(
+            a.leeway_reserve.is_finite() && (0.0..1.0).contains(&a.leeway_reserve),
+            "settings.adjustment.leeway_reserve",
+            "must be in [0, 1)",
+        )?;
+        let s = &self.search;
+        check(s.max_triples > 0, "settings.search.max_triples", "must be > 0")?;
+        check(s.max_planes > 0, "settings.search.max_planes", "must be > 0")?;
+        check(
+            s.max_candidates > 0,
+            "settings.search.max_candidates",
+            "must be > 0",
+        )?;
+        check(
+            matches!(self.stability.method.as_str(), "lp" | "regions"),
+            "settings.stability.method",
+            "must be \"lp\" or \"regions\"",
+        )?;
+        Ok(())
+    }
+}
