@@ -1,0 +1,211 @@
+//! Force closure and the Ferrari–Canny ε in the L1 grasp wrench space.
+
+use super::hull::{HullResult, convex_hull};
+use super::{QualityContact, QualitySettings, tangent_basis, validate_contacts, validate_point};
+use crate::Error;
+use nalgebra::{Point3, Vector3, Vector6};
+
+/// How [`epsilon_l1`] came out.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum EpsilonStatus {
+    /// The origin is strictly inside the wrench hull: force closure, `ε > tolerance`.
+    ForceClosure,
+    /// The wrenches span 6-D but the origin is not strictly inside their hull.
+    NotForceClosure,
+    /// The wrenches span fewer than 6 dimensions (e.g. two contacts, or `μ = 0`), so no
+    /// force closure: ε = 0.
+    RankDeficient,
+    /// The hull computation broke down numerically (not expected; reported, never a panic).
+    HullFailed {
+        /// What broke.
+        reason: String,
+    },
+    /// The input failed validation ([`super::validate_contacts`],
+    /// [`QualitySettings::validate`], centroid, radius); ε = 0.
+    InvalidInput {
+        /// The validation error's message.
+        reason: String,
+    },
+}
+
+/// Result of [`epsilon_l1`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpsilonResult {
+    /// How the computation came out.
+    pub status: EpsilonStatus,
+    /// Force closure (`status == ForceClosure`).
+    pub force_closure: bool,
+    /// Ferrari–Canny ε: radius of the largest origin-centred ball inside the L1 grasp wrench
+    /// space; 0 when not force closure.
+    pub epsilon: f64,
+    /// Simplicial facets of the wrench hull (0 if it was not built).
+    pub facets: usize,
+    /// Affine rank of the wrench set (6 when full-dimensional).
+    pub rank: usize,
+    /// Number of primitive wrenches (contacts × cone edges).
+    pub wrenches: usize,
+    /// Unit outward normal of the hull facet nearest the origin: the disturbance direction
+    /// the grasp resists least (`None` when no full hull).
+    pub weakest_direction: Option<Vector6<f64>>,
+}
+
+impl EpsilonResult {
+    fn without_hull(status: EpsilonStatus, rank: usize, wrenches: usize) -> Self {
+        Self {
+            status,
+            force_closure: false,
+            epsilon: 0.0,
+            facets: 0,
+            rank,
+            wrenches,
+            weakest_direction: None,
+        }
+    }
+}
+
+/// The `k` edges of the linearised friction cone at a contact with outward unit normal `n`:
+/// `fⱼ = −n + μ (cos aⱼ t₁ + sin aⱼ t₂)`, `aⱼ = 2πj/k`, each with unit normal component
+/// (the finger pushes along `−n`, into the object). The edges lie on the exact cone, so
+/// their positive hull is inscribed in it.
+pub fn friction_cone_edges(
+    n: &Vector3<f64>,
+    mu: f64,
+    k: usize,
+) -> impl Iterator<Item = Vector3<f64>> {
+    let n = n.normalize();
+    let (t1, t2) = tangent_basis(&n);
+    (0..k).map(move |j| {
+        let a = std::f64::consts::TAU * j as f64 / k as f64;
+        -n + mu * (a.cos() * t1 + a.sin() * t2)
+    })
+}
+
+/// The primitive wrenches of the L1 grasp wrench space: for each contact and each cone edge
+/// `f` of [`friction_cone_edges`], `w = [f; (p − c) × f / r]`, contact by contact, edge by
+/// edge. `r` (`torque_scale_radius`) makes torques commensurate with forces; GraspIt! uses
+/// the object's maximum radius about its centroid (A. T. Miller and P. K. Allen, *GraspIt!
+/// A versatile simulator for robotic grasping*, IEEE RAM 11(4), 2004). Exposed for
+/// cross-checks against other hull codes (e.g. qhull).
+pub fn grasp_wrenches(
+    contacts: &[QualityContact],
+    mu: f64,
+    centroid: &Point3<f64>,
+    torque_scale_radius: f64,
+    cone_edges: usize,
+) -> Vec<Vector6<f64>> {
+    let mut out = Vec::with_capacity(contacts.len() * cone_edges);
+    for c in contacts {
+        let arm = (c.point - centroid) / torque_scale_radius;
+        for f in friction_cone_edges(&c.normal, mu, cone_edges) {
+            let t = arm.cross(&f);
+            out.push(Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z));
+        }
+    }
+    out
+}
+
+fn validate_epsilon_input(
+    contacts: &[QualityContact],
+    mu: f64,
+    centroid: &Point3<f64>,
+    torque_scale_radius: f64,
+    s: &QualitySettings,
+) -> Result<(), Error> {
+    s.validate()?;
+    validate_contacts(contacts, mu)?;
+    validate_point(centroid, "centroid")?;
+    if !(torque_scale_radius > 0.0 && torque_scale_radius.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "torque_scale_radius".into(),
+            reason: format!("must be finite and positive, got {torque_scale_radius}"),
+        });
+    }
+    Ok(())
+}
+
+/// Force-closure certificate and Ferrari–Canny quality ε of hard-finger contacts with
+/// friction `μ` (C. Ferrari and J. Canny, *Planning optimal grasps*, ICRA 1992,
+/// doi:10.1109/ROBOT.1992.219918).
+///
+/// With total normal force at most 1 (the L1 bound), the wrenches the grasp can apply form
+/// `W = conv{ wᵢⱼ }` over the primitive wrenches of [`grasp_wrenches`] (cone linearised with
+/// `s.cone_edges` edges, torque scaled by `1/torque_scale_radius`). Then
+///
+/// `ε = min over facets F of W of dist(0, aff F)`  if `0 ∈ int W`, else `0`,
+///
+/// i.e. the largest disturbance wrench (any direction) the grasp resists with unit total
+/// normal force. Force closure ⇔ `ε > s.epsilon_tolerance`. The hull is
+/// [`super::hull::convex_hull`] with absolute tolerance `s.hull_tolerance · maxⱼ ‖wⱼ‖`;
+/// a wrench set spanning fewer than 6 dimensions is [`EpsilonStatus::RankDeficient`].
+///
+/// Never panics: invalid input gives [`EpsilonStatus::InvalidInput`] with ε = 0.
+pub fn epsilon_l1(
+    contacts: &[QualityContact],
+    mu: f64,
+    centroid: &Point3<f64>,
+    torque_scale_radius: f64,
+    s: &QualitySettings,
+) -> EpsilonResult {
+    let wrenches = contacts.len() * s.cone_edges;
+    if let Err(e) = validate_epsilon_input(contacts, mu, centroid, torque_scale_radius, s) {
+        return EpsilonResult::without_hull(
+            EpsilonStatus::InvalidInput {
+                reason: e.to_string(),
+            },
+            0,
+            0,
+        );
+    }
+    let points: Vec<[f64; 6]> =
+        grasp_wrenches(contacts, mu, centroid, torque_scale_radius, s.cone_edges)
+            .iter()
+            .map(|w| (*w).into())
+            .collect();
+    let scale = points
+        .iter()
+        .map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    if scale == 0.0 {
+        return EpsilonResult::without_hull(EpsilonStatus::RankDeficient, 0, wrenches);
+    }
+    match convex_hull::<6>(&points, s.hull_tolerance * scale) {
+        HullResult::Degenerate { rank } => {
+            EpsilonResult::without_hull(EpsilonStatus::RankDeficient, rank, wrenches)
+        }
+        HullResult::Failed { reason } => EpsilonResult::without_hull(
+            EpsilonStatus::HullFailed {
+                reason: reason.to_owned(),
+            },
+            6,
+            wrenches,
+        ),
+        HullResult::Full(hull) => {
+            // Facet hyperplanes are n·x = offset with the hull on n·x ≤ offset, so the
+            // origin's distance to the inside of facet F is offset_F (negative: outside).
+            let Some(nearest) = hull.min_offset() else {
+                return EpsilonResult::without_hull(
+                    EpsilonStatus::HullFailed {
+                        reason: "hull without facets".into(),
+                    },
+                    6,
+                    wrenches,
+                );
+            };
+            let closure = nearest.offset > s.epsilon_tolerance;
+            EpsilonResult {
+                status: if closure {
+                    EpsilonStatus::ForceClosure
+                } else {
+                    EpsilonStatus::NotForceClosure
+                },
+                force_closure: closure,
+                epsilon: if closure { nearest.offset } else { 0.0 },
+                facets: hull.facets.len(),
+                rank: 6,
+                wrenches,
+                weakest_direction: Some(Vector6::from(nearest.normal)),
+            }
+        }
+    }
+}

@@ -1,0 +1,777 @@
+//! A small d-dimensional convex hull (quickhull over simplicial facets).
+//!
+//! No pure-Rust crate computes hulls above 3-D (design §2.9), and the Ferrari–Canny ε needs
+//! the hull of a 6-D wrench set. This is the quickhull of C. B. Barber, D. P. Dobkin and
+//! H. Huhdanpaa, *The Quickhull Algorithm for Convex Hulls*, ACM TOMS 22(4), 1996
+//! (doi:10.1145/235815.235821), without facet merging: every facet is a simplex of `D`
+//! input points; a non-simplicial face of the true hull comes out triangulated into several
+//! simplicial facets on the same hyperplane.
+//!
+//! Robustness comes from one absolute distance tolerance `tol`:
+//! * a point is *outside* a facet only if it lies more than `tol` beyond its hyperplane, so
+//!   points coplanar with the hull (within `tol`) are never added (no zero-height facets);
+//! * a facet is *visible* from the point being added under the same rule;
+//! * the initial simplex is built greedily (each new vertex the farthest point from the
+//!   affine hull of the previous ones); if no point is farther than `tol` the input is
+//!   rank-deficient and the result is [`HullResult::Degenerate`] with its affine rank.
+//!
+//! The result is exact up to `tol`: every input point lies at most `tol` beyond every
+//! facet hyperplane. Dimension is a const generic (`D = 6` for wrenches); the inner loops
+//! run on fixed-size arrays and scratch vectors reused across iterations.
+
+/// "No facet / no point" marker in the index links.
+const NONE: u32 = u32::MAX;
+
+/// One facet of a [`ConvexHull`]: the simplex of `D` input points on the hyperplane
+/// `normal · x = offset`, with the hull on the side `normal · x ≤ offset`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Facet<const D: usize> {
+    /// Indices into the input points of the facet's `D` vertices.
+    pub vertices: [usize; D],
+    /// Outward unit normal.
+    pub normal: [f64; D],
+    /// Offset of the hyperplane: `normal · v = offset` for each vertex `v` (least-squares
+    /// mean over the vertices). The signed distance of the origin to the inside is `offset`.
+    pub offset: f64,
+}
+
+/// A full-dimensional convex hull.
+#[derive(Debug, Clone)]
+pub struct ConvexHull<const D: usize> {
+    /// The simplicial facets (a non-simplicial face appears as several coplanar facets).
+    pub facets: Vec<Facet<D>>,
+    /// A point strictly inside the hull (centroid of the initial simplex).
+    pub interior: [f64; D],
+}
+
+/// Outcome of [`ConvexHull::new`].
+#[derive(Debug, Clone)]
+pub enum HullResult<const D: usize> {
+    /// The points span `D` dimensions; the hull has nonempty interior.
+    Full(ConvexHull<D>),
+    /// The points lie (within the tolerance) in an affine subspace of dimension `rank < D`;
+    /// `rank = 0` also covers no points at all.
+    Degenerate {
+        /// Affine dimension of the point set found before the span stopped growing.
+        rank: usize,
+    },
+    /// Numerical breakdown (horizon not a closed ridge cycle or a degenerate new facet).
+    /// Not expected within the documented tolerances; a result, never a panic.
+    Failed {
+        /// What broke.
+        reason: &'static str,
+    },
+}
+
+/// Convex hull of `points` with absolute distance tolerance `tol` (> 0; see the module
+/// docs). Non-finite coordinates or a non-positive tolerance give [`HullResult::Failed`].
+pub fn convex_hull<const D: usize>(points: &[[f64; D]], tol: f64) -> HullResult<D> {
+    Builder::new(points, tol).run()
+}
+
+impl<const D: usize> ConvexHull<D> {
+    /// Smallest facet offset: the distance from the origin to the hull boundary when the
+    /// origin is inside (positive), ≤ 0 when it is on or outside the boundary. `None` for
+    /// a hull without facets (impossible for a full hull, kept total).
+    pub fn min_offset(&self) -> Option<&Facet<D>> {
+        self.facets
+            .iter()
+            .min_by(|a, b| a.offset.total_cmp(&b.offset))
+    }
+}
+
+#[derive(Debug, Clone)]
+struct WorkFacet<const D: usize> {
+    vertices: [u32; D],
+    /// `neighbors[i]` shares the ridge opposite `vertices[i]`.
+    neighbors: [u32; D],
+    normal: [f64; D],
+    offset: f64,
+    alive: bool,
+    /// Head of this facet's outside-set linked list (through `Builder::next_outside`).
+    outside: u32,
+    furthest: u32,
+    furthest_dist: f64,
+    /// Iteration stamp of the last visibility test and its answer.
+    stamp: u32,
+    visible: bool,
+}
+
+struct Builder<'a, const D: usize> {
+    pts: &'a [[f64; D]],
+    tol: f64,
+    interior: [f64; D],
+    facets: Vec<WorkFacet<D>>,
+    next_outside: Vec<u32>,
+    // Scratch reused across iterations.
+    visible: Vec<u32>,
+    new_facets: Vec<u32>,
+    ridges: Vec<([u32; D], u32, usize)>,
+    pending: Vec<u32>,
+}
+
+#[inline]
+fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[inline]
+fn sub<const D: usize>(a: &[f64; D], b: &[f64; D]) -> [f64; D] {
+    std::array::from_fn(|i| a[i] - b[i])
+}
+
+/// Remove from `v` its components along the orthonormal `basis` (two passes of modified
+/// Gram–Schmidt: "twice is enough", Giraud et al. 2005) and return the residual norm.
+fn orthogonalise<const D: usize>(v: &mut [f64; D], basis: &[[f64; D]]) -> f64 {
+    for _ in 0..2 {
+        for q in basis {
+            let c = dot(v, q);
+            for (vi, qi) in v.iter_mut().zip(q) {
+                *vi -= c * qi;
+            }
+        }
+    }
+    dot(v, v).sqrt()
+}
+
+impl<'a, const D: usize> Builder<'a, D> {
+    fn new(pts: &'a [[f64; D]], tol: f64) -> Self {
+        Self {
+            pts,
+            tol,
+            interior: [0.0; D],
+            facets: Vec::with_capacity(16 * D),
+            next_outside: vec![NONE; pts.len()],
+            visible: Vec::new(),
+            new_facets: Vec::new(),
+            ridges: Vec::new(),
+            pending: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn dist(&self, f: u32, p: u32) -> f64 {
+        let f = &self.facets[f as usize];
+        dot(&f.normal, &self.pts[p as usize]) - f.offset
+    }
+
+    /// Hyperplane through the facet's vertices, normal oriented away from `interior`.
+    // n = the part of (v₀ − interior) orthogonal to span{vₖ − v₀}; its norm is the distance
+    // of the interior point from the hyperplane, bounded below because the interior point
+    // stays strictly inside every intermediate hull.
+    fn hyperplane(&self, vertices: &[u32; D]) -> Option<([f64; D], f64)> {
+        let v0 = &self.pts[vertices[0] as usize];
+        let mut basis = [[0.0; D]; D];
+        for k in 1..D {
+            let mut v = sub(&self.pts[vertices[k] as usize], v0);
+            let scale = dot(&v, &v).sqrt();
+            let r = orthogonalise(&mut v, &basis[..k - 1]);
+            if !(r > 1e-12 * scale && r > 0.0) {
+                return None;
+            }
+            basis[k - 1] = v.map(|x| x / r);
+        }
+        let mut n = sub(v0, &self.interior);
+        let r = orthogonalise(&mut n, &basis[..D - 1]);
+        if !(r > 0.0 && r.is_finite()) {
+            return None;
+        }
+        let n = n.map(|x| x / r);
+        let offset = vertices
+            .iter()
+            .map(|&v| dot(&n, &self.pts[v as usize]))
+            .sum::<f64>()
+            / D as f64;
+        Some((n, offset))
+    }
+
+    fn push_facet(&mut self, vertices: [u32; D], neighbors: [u32; D]) -> Option<u32> {
+        let (normal, offset) = self.hyperplane(&vertices)?;
+        self.facets.push(WorkFacet {
+            vertices,
+            neighbors,
+            normal,
+            offset,
+            alive: true,
+            outside: NONE,
+            furthest: NONE,
+            furthest_dist: 0.0,
+            stamp: 0,
+            visible: false,
+        });
+        Some((self.facets.len() - 1) as u32)
+    }
+
+    fn add_outside(&mut self, f: u32, p: u32, d: f64) {
+        let fw = &mut self.facets[f as usize];
+        self.next_outside[p as usize] = fw.outside;
+        fw.outside = p;
+        if fw.furthest == NONE || d > fw.furthest_dist {
+            fw.furthest = p;
+            fw.furthest_dist = d;
+        }
+    }
+
+    fn run(mut self) -> HullResult<D> {
+        let n = self.pts.len();
+        if self.pts.iter().flatten().any(|x| !x.is_finite()) || self.tol.is_nan() || self.tol <= 0.0
+        {
+            return HullResult::Failed {
+                reason: "non-finite coordinate or non-positive tolerance",
+            };
+        }
+        if n == 0 {
+            return HullResult::Degenerate { rank: 0 };
+        }
+        // Initial simplex: first the two extremes along the axis of largest spread, then
+        // repeatedly the point farthest from the affine hull of those chosen.
+        let mut simplex = [0u32; D];
+        let mut axis_best = (0.0, 0, 0);
+        for a in 0..D {
+            let (mut lo, mut hi) = (0usize, 0usize);
+            for (i, p) in self.pts.iter().enumerate() {
+                if p[a] < self.pts[lo][a] {
+                    lo = i;
+                }
+                if p[a] > self.pts[hi][a] {
+                    hi = i;
+                }
+            }
+            let spread = self.pts[hi][a] - self.pts[lo][a];
+            if spread > axis_best.0 {
+                axis_best = (spread, lo, hi);
+            }
+        }
+        if axis_best.0 <= self.tol {
+            return HullResult::Degenerate { rank: 0 };
+        }
+        simplex[0] = axis_best.1 as u32;
+        let origin = self.pts[axis_best.1];
+        let mut basis = [[0.0; D]; D];
+        {
+            let mut v = sub(&self.pts[axis_best.2], &origin);
+            let r = orthogonalise(&mut v, &[]);
+            basis[0] = v.map(|x| x / r);
+        }
+        let mut chosen = 1usize; // basis vectors so far
+        let mut extra = axis_best.2 as u32;
+        while chosen < D {
+            let mut best = (0.0, NONE, [0.0; D]);
+            for (i, p) in self.pts.iter().enumerate() {
+                let mut v = sub(p, &origin);
+                let r = orthogonalise(&mut v, &basis[..chosen]);
+                if r > best.0 {
+                    best = (r, i as u32, v);
+                }
+            }
+            if best.0 <= self.tol {
+                return HullResult::Degenerate { rank: chosen };
+            }
+            simplex[chosen] = extra;
+            extra = best.1;
+            basis[chosen] = best.2.map(|x| x / best.0);
+            chosen += 1;
+        }
+        // Vertices: simplex[0..D] plus `extra` (the D+1-th).
+        let all: Vec<u32> = simplex
+            .iter()
+            .copied()
+            .chain(std::iter::once(extra))
+            .collect();
+        for (k, c) in self.interior.iter_mut().enumerate() {
+            *c = all.iter().map(|&v| self.pts[v as usize][k]).sum::<f64>() / (D + 1) as f64;
+        }
+        // Facet i omits vertex all[i]; its neighbour opposite all[j] is facet j.
+        for i in 0..=D {
+            let mut vertices = [0u32; D];
+            let mut neighbors = [0u32; D];
+            let mut slot = 0;
+            for (j, &v) in all.iter().enumerate() {
+                if j != i {
+                    vertices[slot] = v;
+                    neighbors[slot] = j as u32;
+                    slot += 1;
+                }
+            }
+            if self.push_facet(vertices, neighbors).is_none() {
+                return HullResult::Failed {
+                    reason: "degenerate initial simplex",
+                };
+            }
+        }
+        let mut in_simplex = vec![false; n];
+        for &v in &all {
+            in_simplex[v as usize] = true;
+        }
+        for p in 0..n as u32 {
+            if in_simplex[p as usize] {
+                continue;
+            }
+            let mut best = (self.tol, NONE);
+            for f in 0..=D as u32 {
+                let d = self.dist(f, p);
+                if d > best.0 {
+                    best = (d, f);
+                }
+            }
+            if best.1 != NONE {
+                self.add_outside(best.1, p, best.0);
+            }
+        }
+        self.pending.extend(0..=D as u32);
+
+        let mut stamp = 0u32;
+        while let Some(f0) = self.pending.pop() {
+            let fw = &self.facets[f0 as usize];
+            if !fw.alive || fw.outside == NONE {
+                continue;
+            }
+            let p = fw.furthest;
+            stamp += 1;
+            if let Err(reason) = self.add_point(f0, p, stamp) {
+                return HullResult::Failed { reason };
+            }
+        }
+
+        let facets = self
+            .facets
+            .iter()
+            .filter(|f| f.alive)
+            .map(|f| Facet {
+                vertices: f.vertices.map(|v| v as usize),
+                normal: f.normal,
+                offset: f.offset,
+            })
+            .collect();
+        HullResult::Full(ConvexHull {
+            facets,
+            interior: self.interior,
+        })
+    }
+
+    /// Add point `p` (outside facet `f0`): remove the facets it sees, cone the horizon to
+    /// `p`, and hand the orphaned outside points to the new facets.
+    fn add_point(&mut self, f0: u32, p: u32, stamp: u32) -> Result<(), &'static str> {
+        // Visible region: breadth-first from f0 through visible facets.
+        self.visible.clear();
+        self.visible.push(f0);
+        {
+            let f = &mut self.facets[f0 as usize];
+            f.stamp = stamp;
+            f.visible = true;
+        }
+        let mut head = 0;
+        while head < self.visible.len() {
+            let v = self.visible[head];
+            head += 1;
+            for k in 0..D {
+                let nb = self.facets[v as usize].neighbors[k];
+                if self.facets[nb as usize].stamp == stamp {
+                    continue;
+                }
+                let vis = self.dist(nb, p) > self.tol;
+                let f = &mut self.facets[nb as usize];
+                f.stamp = stamp;
+                f.visible = vis;
+                if vis {
+                    self.visible.push(nb);
+                }
+            }
+        }
+        // Horizon ridges: (visible facet, slot k) whose neighbour across slot k is not
+        // visible. The new facet keeps the visible facet's vertices with slot k → p, so its
+        // neighbour opposite p is that invisible facet.
+        self.new_facets.clear();
+        self.ridges.clear();
+        for vi in 0..self.visible.len() {
+            let v = self.visible[vi];
+            for k in 0..D {
+                let nb = self.facets[v as usize].neighbors[k];
+                if self.facets[nb as usize].visible && self.facets[nb as usize].stamp == stamp {
+                    continue;
+                }
+                let mut vertices = self.facets[v as usize].vertices;
+                vertices[k] = p;
+                let mut neighbors = [NONE; D];
+                neighbors[k] = nb;
+                let nf = self
+                    .push_facet(vertices, neighbors)
+                    .ok_or("degenerate new facet")?;
+                // The invisible neighbour now points to the new facet instead of v.
+                let slot = self.facets[nb as usize]
+                    .neighbors
+                    .iter()
+                    .position(|&x| x == v)
+                    .ok_or("broken adjacency")?;
+                self.facets[nb as usize].neighbors[slot] = nf;
+                self.new_facets.push(nf);
+                // Ridges through p: opposite vertices[i], i ≠ k; key = the other D−2
+                // horizon vertices, sorted.
+                for i in 0..D {
+                    if i == k {
+                        continue;
+                    }
+                    let mut key = [NONE; D];
+                    let mut s = 0;
+                    for (j, &x) in vertices.iter().enumerate() {
+                        if j != i && j != k {
+                            key[s] = x;
+                            s += 1;
+                        }
+                    }
+                    key[..s].sort_unstable();
+                    self.ridges.push((key, nf, i));
+                }
+            }
+        }
+        // Each ridge through p is shared by exactly two new facets.
+        self.ridges.sort_unstable_by_key(|r| r.0);
+        if !self.ridges.len().is_multiple_of(2) {
+            return Err("horizon is not a closed ridge cycle");
+        }
+        for pair in self.ridges.chunks_exact(2) {
+            let ((ka, fa, ia), (kb, fb, ib)) = (pair[0], pair[1]);
+            if ka != kb {
+                return Err("horizon is not a closed ridge cycle");
+            }
+            self.facets[fa as usize].neighbors[ia] = fb;
+            self.facets[fb as usize].neighbors[ib] = fa;
+        }
+        // Orphaned outside points go to the new facet they are farthest beyond (if any):
+        // a point beyond a removed facet and beyond no new facet is inside the new hull
+        // (Barber et al. 1996, §3).
+        for vi in 0..self.visible.len() {
+            let v = self.visible[vi] as usize;
+            self.facets[v].alive = false;
+            let mut q = self.facets[v].outside;
+            self.facets[v].outside = NONE;
+            while q != NONE {
+                let next = self.next_outside[q as usize];
+                if q != p {
+                    let mut best = (self.tol, NONE);
+                    for ni in 0..self.new_facets.len() {
+                        let nf = self.new_facets[ni];
+                        let d = self.dist(nf, q);
+                        if d > best.0 {
+                            best = (d, nf);
+                        }
+                    }
+                    if best.1 != NONE {
+                        self.add_outside(best.1, q, best.0);
+                    }
+                }
+                q = next;
+            }
+        }
+        for ni in 0..self.new_facets.len() {
+            let nf = self.new_facets[ni];
+            if self.facets[nf as usize].outside != NONE {
+                self.pending.push(nf);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+
+    /// Independent reference: every hyperplane through `D` affinely independent input
+    /// points (null vector by SVD) that has all points on one side within `tol`, oriented
+    /// with the points on the side `n·x ≤ offset`, de-duplicated. These are exactly the
+    /// facet hyperplanes of the hull.
+    pub(crate) fn brute_force_hyperplanes<const D: usize>(
+        pts: &[[f64; D]],
+        tol: f64,
+    ) -> Vec<([f64; D], f64)> {
+        let n = pts.len();
+        let mut idx: Vec<usize> = (0..D).collect();
+        let mut out: Vec<([f64; D], f64)> = Vec::new();
+        loop {
+            let mut m = DMatrix::<f64>::zeros(D, D);
+            for k in 1..D {
+                for c in 0..D {
+                    m[(k - 1, c)] = pts[idx[k]][c] - pts[idx[0]][c];
+                }
+            }
+            let svd = m.svd(false, true);
+            let vt = svd.v_t.as_ref().unwrap();
+            let mut order: Vec<usize> = (0..D).collect();
+            order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+            // Rank D−1 of the differences: the second-smallest singular value is nonzero.
+            if svd.singular_values[order[1]] > 1e-9 {
+                let normal: [f64; D] = std::array::from_fn(|c| vt[(order[0], c)]);
+                let off = dot(&normal, &pts[idx[0]]);
+                let d: Vec<f64> = pts.iter().map(|p| dot(&normal, p) - off).collect();
+                let (lo, hi) = d
+                    .iter()
+                    .fold((0.0f64, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+                let plane = if hi <= tol {
+                    Some((normal, off))
+                } else if lo >= -tol {
+                    Some((normal.map(|x| -x), -off))
+                } else {
+                    None
+                };
+                if let Some(pl) = plane
+                    && !out.iter().any(|q| same_plane(q, &pl))
+                {
+                    out.push(pl);
+                }
+            }
+            // Next D-subset in lexicographic order.
+            let mut i = D;
+            loop {
+                if i == 0 {
+                    return out;
+                }
+                i -= 1;
+                if idx[i] < n - D + i {
+                    idx[i] += 1;
+                    for j in i + 1..D {
+                        idx[j] = idx[j - 1] + 1;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+
+    pub(crate) fn same_plane<const D: usize>(a: &([f64; D], f64), b: &([f64; D], f64)) -> bool {
+        let dn: f64 =
+            a.0.iter()
+                .zip(&b.0)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+        dn < 1e-7 && (a.1 - b.1).abs() < 1e-9
+    }
+
+    pub(crate) fn full<const D: usize>(r: HullResult<D>) -> ConvexHull<D> {
+        match r {
+            HullResult::Full(h) => h,
+            other => panic!("expected a full hull, got {other:?}"),
+        }
+    }
+
+    /// Distinct hyperplanes of a hull's facets.
+    pub(crate) fn hull_hyperplanes<const D: usize>(h: &ConvexHull<D>) -> Vec<([f64; D], f64)> {
+        let mut out: Vec<([f64; D], f64)> = Vec::new();
+        for f in &h.facets {
+            let pl = (f.normal, f.offset);
+            if !out.iter().any(|q| same_plane(q, &pl)) {
+                out.push(pl);
+            }
+        }
+        out
+    }
+
+    /// Structural checks: every point inside every facet (within tol), every facet's
+    /// vertices on its hyperplane, every input point extreme in the brute force is a vertex.
+    pub(crate) fn check_valid<const D: usize>(h: &ConvexHull<D>, pts: &[[f64; D]], tol: f64) {
+        for f in &h.facets {
+            let nn = dot(&f.normal, &f.normal).sqrt();
+            assert!((nn - 1.0).abs() < 1e-12);
+            for &v in &f.vertices {
+                assert!((dot(&f.normal, &pts[v]) - f.offset).abs() < 1e-9);
+            }
+            for p in pts {
+                assert!(
+                    dot(&f.normal, p) - f.offset <= tol + 1e-12,
+                    "point outside facet"
+                );
+            }
+            assert!(dot(&f.normal, &h.interior) < f.offset);
+        }
+    }
+
+    pub(crate) fn compare_with_brute_force<const D: usize>(pts: &[[f64; D]], tol: f64) {
+        let h = full(convex_hull(pts, tol));
+        check_valid(&h, pts, tol);
+        let mine = hull_hyperplanes(&h);
+        let reference = brute_force_hyperplanes(pts, 1e-9);
+        assert_eq!(mine.len(), reference.len(), "distinct facet hyperplanes");
+        for pl in &reference {
+            assert!(
+                mine.iter().any(|q| same_plane(q, pl)),
+                "facet missing: {pl:?}"
+            );
+        }
+        let min_mine = h.min_offset().unwrap().offset;
+        let min_ref = reference.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        assert!((min_mine - min_ref).abs() < 1e-9, "{min_mine} vs {min_ref}");
+    }
+
+    fn random_points<const D: usize>(rng: &mut StdRng, n: usize, sphere: bool) -> Vec<[f64; D]> {
+        (0..n)
+            .map(|_| {
+                let p: [f64; D] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                if sphere {
+                    let r = dot(&p, &p).sqrt();
+                    p.map(|x| x / r)
+                } else {
+                    p
+                }
+            })
+            .collect()
+    }
+
+    fn random_against_brute_force<const D: usize>(n: usize, trials: u64) {
+        for seed in 0..trials {
+            let mut rng = StdRng::seed_from_u64(1000 * D as u64 + seed);
+            for sphere in [false, true] {
+                let pts = random_points::<D>(&mut rng, n, sphere);
+                compare_with_brute_force(&pts, 1e-10);
+            }
+        }
+    }
+
+    #[test]
+    fn random_3d_matches_brute_force() {
+        random_against_brute_force::<3>(30, 20);
+    }
+
+    #[test]
+    fn random_4d_matches_brute_force() {
+        random_against_brute_force::<4>(18, 15);
+    }
+
+    #[test]
+    fn random_5d_matches_brute_force() {
+        random_against_brute_force::<5>(15, 10);
+    }
+
+    #[test]
+    fn random_6d_matches_brute_force() {
+        random_against_brute_force::<6>(15, 10);
+    }
+
+    #[test]
+    fn cross_polytope_6d_inradius() {
+        // conv{±eᵢ}: 2⁶ facets Σ sᵢxᵢ = 1, inradius 1/√6.
+        let mut pts = Vec::new();
+        for i in 0..6 {
+            for s in [-1.0, 1.0] {
+                let mut p = [0.0; 6];
+                p[i] = s;
+                pts.push(p);
+            }
+        }
+        let h = full(convex_hull(&pts, 1e-10));
+        check_valid(&h, &pts, 1e-10);
+        assert_eq!(h.facets.len(), 64);
+        for f in &h.facets {
+            assert!((f.offset - 1.0 / 6f64.sqrt()).abs() < 1e-12);
+        }
+        compare_with_brute_force(&pts, 1e-10);
+    }
+
+    #[test]
+    fn hypercube_6d_with_coplanar_points() {
+        // [−1, 1]⁶: 12 facet hyperplanes xᵢ = ±1, inradius 1. Every facet holds 32 vertices
+        // (heavily non-simplicial); add facet centres, edge midpoints and interior points.
+        let mut pts: Vec<[f64; 6]> = (0..64u32)
+            .map(|b| std::array::from_fn(|i| if b >> i & 1 == 1 { 1.0 } else { -1.0 }))
+            .collect();
+        for i in 0..6 {
+            for s in [-1.0, 1.0] {
+                let mut p = [0.0; 6];
+                p[i] = s;
+                pts.push(p);
+            }
+        }
+        pts.push([1.0, 1.0, 1.0, 1.0, 1.0, 0.0]);
+        pts.push([0.1, -0.2, 0.3, 0.0, 0.5, -0.9]);
+        pts.push([0.0; 6]);
+        let tol = 1e-10;
+        let h = full(convex_hull(&pts, tol));
+        check_valid(&h, &pts, tol);
+        let planes = hull_hyperplanes(&h);
+        assert_eq!(planes.len(), 12);
+        for (n, off) in &planes {
+            assert!((off - 1.0).abs() < 1e-12);
+            assert_eq!(
+                n.iter().filter(|x| (x.abs() - 1.0).abs() < 1e-12).count(),
+                1
+            );
+        }
+        // The simplicial facets tile each 5-cube facet exactly: per hyperplane their 5-volumes
+        // (√det(MMᵀ)/5!, M the edge vectors) sum to 2⁵.
+        for (n, off) in &planes {
+            let vol: f64 = h
+                .facets
+                .iter()
+                .filter(|f| same_plane(&(f.normal, f.offset), &(*n, *off)))
+                .map(|f| {
+                    let m = DMatrix::from_fn(5, 6, |r, c| {
+                        pts[f.vertices[r + 1]][c] - pts[f.vertices[0]][c]
+                    });
+                    (&m * m.transpose()).determinant().sqrt() / 120.0
+                })
+                .sum();
+            assert!((vol - 32.0).abs() < 1e-9, "facet volume {vol}");
+        }
+        assert!((h.min_offset().unwrap().offset - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rank_deficient_input_is_degenerate() {
+        let mut rng = StdRng::seed_from_u64(7);
+        // 20 points in a random 4-flat of R⁶.
+        let basis: Vec<[f64; 6]> = random_points::<6>(&mut rng, 4, false);
+        let origin = [0.3, -0.1, 0.2, 0.0, 0.4, 0.1];
+        let pts: Vec<[f64; 6]> = (0..20)
+            .map(|_| {
+                let c: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                std::array::from_fn(|i| origin[i] + (0..4).map(|k| c[k] * basis[k][i]).sum::<f64>())
+            })
+            .collect();
+        assert!(matches!(
+            convex_hull(&pts, 1e-10),
+            HullResult::Degenerate { rank: 4 }
+        ));
+        assert!(matches!(
+            convex_hull::<6>(&[], 1e-10),
+            HullResult::Degenerate { rank: 0 }
+        ));
+        assert!(matches!(
+            convex_hull(&[[1.0; 6]; 5], 1e-10),
+            HullResult::Degenerate { rank: 0 }
+        ));
+        assert!(matches!(
+            convex_hull(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], 1e-10),
+            HullResult::Degenerate { rank: 1 }
+        ));
+    }
+
+    #[test]
+    fn non_finite_input_fails_without_panic() {
+        let pts = [[0.0, 0.0], [1.0, f64::NAN], [0.0, 1.0]];
+        assert!(matches!(
+            convex_hull(&pts, 1e-10),
+            HullResult::Failed { .. }
+        ));
+        assert!(matches!(
+            convex_hull(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], 0.0),
+            HullResult::Failed { .. }
+        ));
+    }
+
+    #[test]
+    fn square_2d_exact() {
+        let pts = [
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [0.5, 0.5],
+            [0.5, 0.0],
+        ];
+        let h = full(convex_hull(&pts, 1e-12));
+        assert_eq!(h.facets.len(), 4);
+        compare_with_brute_force(&pts, 1e-12);
+    }
+}
