@@ -1,0 +1,499 @@
+//! Collision and proximity queries with parry3d-f64 (design §3).
+//!
+//! * The robot's shapes are its links' URDF `<collision>` elements (box, cylinder, sphere,
+//!   capsule, mesh → convex hull), built with the model.
+//! * A [`World`] holds named obstacle shapes (box, sphere, cylinder, convex hull of points,
+//!   triangle mesh) with poses, and optionally the target object.
+//! * [`CollisionChecker::query`] reports every robot-link pair closer than the margin:
+//!   link vs obstacle, link vs target, and non-adjacent link vs link. Each entry
+//!   ([`Proximity`]) has the link (index and shape), witness points on both bodies (world),
+//!   the unit normal that pushes the robot link out, and the signed distance (negative =
+//!   penetration depth). A fingertip sphere touching the target at its assigned contact
+//!   point ([`TipContact`]) is not reported.
+//!
+//! Prefilter: world AABBs of every robot shape (recomputed per query, stored in
+//! [`RobotData`]) against the obstacles' AABBs (computed when added) and each other; the
+//! exact query (parry `contact` with the margin as prediction distance) runs only on pairs
+//! whose AABBs, loosened by the margin, overlap. No allocation beyond the caller's output
+//! `Vec`.
+//!
+//! Triangle meshes are surfaces: a robot shape entirely inside a closed triangle mesh
+//! touches no triangle and is not reported. Use convex hulls for solids (the target object
+//! is convex in the paper's examples).
+
+mod convert;
+pub(crate) mod shapes;
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::SharedShape;
+
+use crate::error::{Error, check_finite};
+use crate::kinematics::RobotData;
+use crate::model::{Geometry, RobotModel};
+use convert::{iso_to_pose, point_from_glam, vec_from_glam};
+
+/// A named shape with a world pose (obstacle or target).
+#[derive(Clone)]
+pub struct Body {
+    /// Name (for reports).
+    pub name: String,
+    /// World pose of the shape frame.
+    pub pose: Isometry3<f64>,
+    shape: SharedShape,
+    pose_p: Pose,
+    aabb: Aabb,
+}
+
+impl std::fmt::Debug for Body {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Body")
+            .field("name", &self.name)
+            .field("pose", &self.pose)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Body {
+    fn new(name: &str, shape: SharedShape, pose: Isometry3<f64>) -> Result<Self, Error> {
+        check_finite(pose.translation.vector.as_slice(), || format!("pose of `{name}`"))?;
+        check_finite(pose.rotation.coords.as_slice(), || format!("pose of `{name}`"))?;
+        let pose_p = iso_to_pose(&pose);
+        let aabb = shape.compute_aabb(&pose_p);
+        Ok(Body {
+            name: name.to_string(),
+            pose,
+            shape,
+            pose_p,
+            aabb,
+        })
+    }
+}
+
+/// Which body a robot link is near.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Other {
+    /// Obstacle index in the [`World`].
+    Obstacle(usize),
+    /// The target object.
+    Target,
+    /// Another robot link (self-collision): link index and collision shape index.
+    Link {
+        /// Link index.
+        link: usize,
+        /// Index among that link's `<collision>` shapes.
+        shape: usize,
+    },
+}
+
+/// One robot shape near (or in) another body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proximity {
+    /// Robot link index (for self-collision, the lower of the two link indices).
+    pub link: usize,
+    /// Index among the link's `<collision>` shapes.
+    pub shape: usize,
+    /// The other body.
+    pub other: Other,
+    /// Witness point on the robot link's shape (world frame): the deepest point inside
+    /// the other body when penetrating, the closest point when separated.
+    pub point_link: Point3<f64>,
+    /// Witness point on the other body (world frame).
+    pub point_other: Point3<f64>,
+    /// Unit normal (world) along which moving the robot link separates it from the other
+    /// body (for a link pair: the direction to move `link`).
+    pub normal: Vector3<f64>,
+    /// Signed distance (m): negative = penetration depth, positive = separation.
+    pub distance: f64,
+}
+
+impl Proximity {
+    /// Penetration depth (m), 0 when separated.
+    pub fn depth(&self) -> f64 {
+        (-self.distance).max(0.0)
+    }
+    /// Whether the shapes overlap.
+    pub fn is_collision(&self) -> bool {
+        self.distance < 0.0
+    }
+}
+
+/// Obstacles and the target object, in the world frame.
+#[derive(Debug, Clone, Default)]
+pub struct World {
+    obstacles: Vec<Body>,
+    target: Option<Body>,
+}
+
+fn check_pos(v: f64, what: &str, name: &str) -> Result<(), Error> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidShape {
+            what: format!("`{name}`"),
+            message: format!("{what} = {v} must be positive and finite"),
+        })
+    }
+}
+
+fn trimesh(name: &str, vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Result<SharedShape, Error> {
+    for (i, v) in vertices.iter().enumerate() {
+        check_finite(v.coords.as_slice(), || format!("`{name}` vertex {i}"))?;
+    }
+    if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
+        return Err(Error::InvalidShape {
+            what: format!("`{name}`"),
+            message: format!("triangle {t:?} indexes past {} vertices", vertices.len()),
+        });
+    }
+    let pts = vertices.iter().map(convert::point_to_glam).collect();
+    SharedShape::trimesh(pts, triangles.to_vec()).map_err(|e| Error::InvalidShape {
+        what: format!("`{name}`"),
+        message: format!("triangle mesh: {e:?}"),
+    })
+}
+
+impl World {
+    /// An empty world.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Adds a box with half extents `half_extents` centred at `pose`; returns its index.
+    pub fn add_box(&mut self, name: &str, half_extents: Vector3<f64>, pose: Isometry3<f64>) -> Result<usize, Error> {
+        for h in half_extents.iter() {
+            check_pos(*h, "half extent", name)?;
+        }
+        self.push(Body::new(name, SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z), pose)?)
+    }
+    /// Adds a sphere.
+    pub fn add_sphere(&mut self, name: &str, radius: f64, pose: Isometry3<f64>) -> Result<usize, Error> {
+        check_pos(radius, "radius", name)?;
+        self.push(Body::new(name, SharedShape::ball(radius), pose)?)
+    }
+    /// Adds a cylinder; its axis is the local z axis of `pose` (URDF convention).
+    pub fn add_cylinder(&mut self, name: &str, radius: f64, length: f64, pose: Isometry3<f64>) -> Result<usize, Error> {
+        check_pos(radius, "radius", name)?;
+        check_pos(length, "length", name)?;
+        let mut p = pose;
+        p.rotation *= shapes::y_to_z();
+        let mut b = Body::new(name, SharedShape::cylinder(length / 2.0, radius), p)?;
+        b.pose = pose;
+        self.push(b)
+    }
+    /// Adds the convex hull of `points` (local coordinates of `pose`).
+    pub fn add_convex_hull(&mut self, name: &str, points: &[Point3<f64>], pose: Isometry3<f64>) -> Result<usize, Error> {
+        for (i, v) in points.iter().enumerate() {
+            check_finite(v.coords.as_slice(), || format!("`{name}` point {i}"))?;
+        }
+        let s = shapes::convex_hull(points, &|| format!("`{name}`"))?;
+        self.push(Body::new(name, s, pose)?)
+    }
+    /// Adds a triangle mesh (a surface; see the module docs).
+    pub fn add_trimesh(
+        &mut self,
+        name: &str,
+        vertices: &[Point3<f64>],
+        triangles: &[[u32; 3]],
+        pose: Isometry3<f64>,
+    ) -> Result<usize, Error> {
+        let s = trimesh(name, vertices, triangles)?;
+        self.push(Body::new(name, s, pose)?)
+    }
+    /// Sets the target object to the convex hull of its vertices (local coordinates of
+    /// `pose`); e.g. a polyhedron's vertices.
+    pub fn set_target_convex_hull(&mut self, name: &str, vertices: &[Point3<f64>], pose: Isometry3<f64>) -> Result<(), Error> {
+        for (i, v) in vertices.iter().enumerate() {
+            check_finite(v.coords.as_slice(), || format!("`{name}` vertex {i}"))?;
+        }
+        let s = shapes::convex_hull(vertices, &|| format!("`{name}`"))?;
+        self.target = Some(Body::new(name, s, pose)?);
+        Ok(())
+    }
+    /// Sets the target object to a triangle mesh (vertices + triangle indices), for
+    /// non-convex objects.
+    pub fn set_target_trimesh(
+        &mut self,
+        name: &str,
+        vertices: &[Point3<f64>],
+        triangles: &[[u32; 3]],
+        pose: Isometry3<f64>,
+    ) -> Result<(), Error> {
+        let s = trimesh(name, vertices, triangles)?;
+        self.target = Some(Body::new(name, s, pose)?);
+        Ok(())
+    }
+    /// Removes the target object.
+    pub fn clear_target(&mut self) {
+        self.target = None;
+    }
+    /// Moves obstacle `index` to `pose`.
+    pub fn set_obstacle_pose(&mut self, index: usize, pose: Isometry3<f64>) -> Result<(), Error> {
+        let n = self.obstacles.len();
+        let b = self.obstacles.get_mut(index).ok_or(Error::WrongLength {
+            what: "obstacle index",
+            expected: n,
+            got: index,
+        })?;
+        let nb = Body::new(&b.name, b.shape.clone(), pose)?;
+        *b = nb;
+        Ok(())
+    }
+    /// The obstacles.
+    pub fn obstacles(&self) -> &[Body] {
+        &self.obstacles
+    }
+    /// The target object, if set.
+    pub fn target(&self) -> Option<&Body> {
+        self.target.as_ref()
+    }
+    fn push(&mut self, b: Body) -> Result<usize, Error> {
+        self.obstacles.push(b);
+        Ok(self.obstacles.len() - 1)
+    }
+}
+
+/// The rule that a fingertip link touching the target at its assigned contact point is
+/// not a collision: a contact between a shape of `link` and the target is ignored when
+/// the target-side witness point is within `tolerance` of `point` **and** the depth is at
+/// most `tolerance`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipContact {
+    /// The fingertip link index.
+    pub link: usize,
+    /// The assigned contact point on the target surface (world).
+    pub point: Point3<f64>,
+    /// Tolerance (m) on the witness point's offset and on the depth.
+    pub tolerance: f64,
+}
+
+/// Collision query settings. Defaults: margin 0 (only penetrations), self-collision on, no
+/// allowed pairs.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CollisionSettings {
+    /// Report pairs closer than this distance (m, ≥ 0). 0 reports only overlaps
+    /// (distance < 0); a positive margin also reports separated pairs with their distance.
+    /// Default 0.
+    pub margin: f64,
+    /// Skip link-vs-link checks. Default `false`.
+    pub skip_self_collision: bool,
+    /// Link pairs (names) never checked against each other, beyond the adjacent ones
+    /// (same rigid body, or parent/child across one moving joint). Default empty.
+    pub allowed_pairs: Vec<(String, String)>,
+}
+
+impl CollisionSettings {
+    /// Checks the margin is finite and ≥ 0.
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(Error::InvalidSetting {
+                name: "margin",
+                message: format!("{} must be finite and ≥ 0", self.margin),
+            });
+        }
+        Ok(())
+    }
+    /// The settings with another margin.
+    pub fn with_margin(mut self, margin: f64) -> Self {
+        self.margin = margin;
+        self
+    }
+    /// The settings with one more allowed pair.
+    pub fn with_allowed_pair(mut self, a: &str, b: &str) -> Self {
+        self.allowed_pairs.push((a.to_string(), b.to_string()));
+        self
+    }
+}
+
+/// A collision checker for one model: the resolved self-collision pair list, margin and
+/// fingertip rules. Build once, query many times.
+#[derive(Debug, Clone)]
+pub struct CollisionChecker {
+    margin: f64,
+    self_pairs: Vec<(u32, u32)>,
+    tip_contacts: Vec<TipContact>,
+    n_shapes: usize,
+}
+
+impl CollisionChecker {
+    /// Resolves the settings against `model` (unknown link names are errors).
+    pub fn new(model: &RobotModel, settings: &CollisionSettings) -> Result<Self, Error> {
+        settings.validate()?;
+        let mut allowed = Vec::new();
+        for (a, b) in &settings.allowed_pairs {
+            allowed.push((model.link_index(a)?, model.link_index(b)?));
+        }
+        let shapes = &model.collision_shapes;
+        let mut self_pairs = Vec::new();
+        if !settings.skip_self_collision {
+            for i in 0..shapes.len() {
+                for j in i + 1..shapes.len() {
+                    let (la, lb) = (shapes[i].link, shapes[j].link);
+                    if la == lb
+                        || model.links_adjacent(la, lb)
+                        || allowed.iter().any(|&(x, y)| (x == la && y == lb) || (x == lb && y == la))
+                    {
+                        continue;
+                    }
+                    self_pairs.push((i as u32, j as u32));
+                }
+            }
+        }
+        Ok(CollisionChecker {
+            margin: settings.margin,
+            self_pairs,
+            tip_contacts: Vec::new(),
+            n_shapes: shapes.len(),
+        })
+    }
+
+    /// The margin (m).
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// Sets the fingertip contact rules (replacing earlier ones).
+    pub fn set_tip_contacts(&mut self, model: &RobotModel, tips: &[TipContact]) -> Result<(), Error> {
+        for t in tips {
+            if t.link >= model.links().len() {
+                return Err(Error::LinkIndex {
+                    index: t.link,
+                    count: model.links().len(),
+                });
+            }
+            check_finite(t.point.coords.as_slice(), || "tip contact point".into())?;
+            if !(t.tolerance.is_finite() && t.tolerance >= 0.0) {
+                return Err(Error::InvalidSetting {
+                    name: "TipContact::tolerance",
+                    message: format!("{} must be finite and ≥ 0", t.tolerance),
+                });
+            }
+        }
+        self.tip_contacts.clear();
+        self.tip_contacts.extend_from_slice(tips);
+        Ok(())
+    }
+
+    /// Removes the fingertip contact rules.
+    pub fn clear_tip_contacts(&mut self) {
+        self.tip_contacts.clear();
+    }
+
+    /// The link pairs (link indices) checked for self-collision, without repeats.
+    pub fn self_collision_link_pairs(&self, model: &RobotModel) -> Vec<(usize, usize)> {
+        let s = &model.collision_shapes;
+        let mut v: Vec<(usize, usize)> = self
+            .self_pairs
+            .iter()
+            .map(|&(i, j)| (s[i as usize].link, s[j as usize].link))
+            .collect();
+        v.dedup();
+        v
+    }
+
+    /// Every pair closer than the margin, at the link poses of the last
+    /// [`forward_kinematics`](crate::forward_kinematics) on `data`. `out` is cleared and
+    /// filled (reuse it across calls: no allocation once it has grown). Order: per robot
+    /// shape, obstacles then target; then self-collision pairs.
+    pub fn query(&self, model: &RobotModel, data: &mut RobotData, world: &World, out: &mut Vec<Proximity>) -> Result<(), Error> {
+        data.check_fk()?;
+        let shapes = &model.collision_shapes;
+        if shapes.len() != self.n_shapes || data.shape_poses.len() != shapes.len() {
+            return Err(Error::WrongLength {
+                what: "collision shapes (checker or data made for another model)",
+                expected: self.n_shapes,
+                got: shapes.len(),
+            });
+        }
+        out.clear();
+        let m = self.margin;
+        for (i, s) in shapes.iter().enumerate() {
+            let pose = iso_to_pose(&(data.link_pose(s.link) * s.local));
+            data.shape_poses[i] = pose;
+            data.shape_aabbs[i] = s.shape.compute_aabb(&pose).loosened(m);
+        }
+        for (i, s) in shapes.iter().enumerate() {
+            let (pose, aabb) = (&data.shape_poses[i], &data.shape_aabbs[i]);
+            for (oi, ob) in world.obstacles.iter().enumerate() {
+                if aabb.intersects(&ob.aabb) {
+                    if let Some(p) = self.pair(pose, &*s.shape, &ob.pose_p, &*ob.shape, s.link, s.index, Other::Obstacle(oi))? {
+                        out.push(p);
+                    }
+                }
+            }
+            if let Some(t) = &world.target {
+                if aabb.intersects(&t.aabb) {
+                    if let Some(p) = self.pair(pose, &*s.shape, &t.pose_p, &*t.shape, s.link, s.index, Other::Target)? {
+                        if !self.tip_ignored(&p) {
+                            out.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        for &(i, j) in &self.self_pairs {
+            let (i, j) = (i as usize, j as usize);
+            if !data.shape_aabbs[i].intersects(&data.shape_aabbs[j]) {
+                continue;
+            }
+            let (a, b) = (&shapes[i], &shapes[j]);
+            let other = Other::Link {
+                link: b.link,
+                shape: b.index,
+            };
+            if let Some(p) = self.pair(&data.shape_poses[i], &*a.shape, &data.shape_poses[j], &*b.shape, a.link, a.index, other)? {
+                out.push(p);
+            }
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn pair(
+        &self,
+        pose1: &Pose,
+        g1: &dyn parry3d_f64::shape::Shape,
+        pose2: &Pose,
+        g2: &dyn parry3d_f64::shape::Shape,
+        link: usize,
+        shape: usize,
+        other: Other,
+    ) -> Result<Option<Proximity>, Error> {
+        let c = parry3d_f64::query::contact(pose1, g1, pose2, g2, self.margin).map_err(|_| Error::InvalidShape {
+            what: format!("link {link} shape {shape} vs {other:?}"),
+            message: "shape pair not supported by parry".into(),
+        })?;
+        Ok(c.and_then(|c| {
+            let report = if self.margin > 0.0 { c.dist < self.margin } else { c.dist < 0.0 };
+            report.then(|| Proximity {
+                link,
+                shape,
+                other,
+                point_link: point_from_glam(c.point1),
+                point_other: point_from_glam(c.point2),
+                // normal1 points out of the robot shape toward the other body.
+                normal: -vec_from_glam(c.normal1),
+                distance: c.dist,
+            })
+        }))
+    }
+
+    fn tip_ignored(&self, p: &Proximity) -> bool {
+        self.tip_contacts.iter().any(|t| {
+            t.link == p.link && (p.point_other - t.point).norm() <= t.tolerance && p.depth() <= t.tolerance
+        })
+    }
+}
+
+/// Collision shapes of a model in a drawable form: `(link, world pose of the shape,
+/// geometry)` at the link poses of `data`. (Cylinders and capsules: axis = local z.)
+pub fn link_shape_poses<'a>(
+    model: &'a RobotModel,
+    data: &'a RobotData,
+) -> impl Iterator<Item = (usize, Isometry3<f64>, &'a Geometry)> + 'a {
+    model.links().iter().enumerate().flat_map(move |(li, l)| {
+        l.collision
+            .iter()
+            .map(move |s| (li, data.link_pose(li) * s.origin, &s.geometry))
+    })
+}

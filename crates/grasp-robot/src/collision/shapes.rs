@@ -1,0 +1,88 @@
+//! parry shapes for the model's `<collision>` geometry and for obstacles.
+
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use parry3d_f64::shape::SharedShape;
+
+use super::convert::point_to_glam;
+use crate::error::Error;
+use crate::model::{Geometry, Link};
+
+/// One collision shape of the robot, ready for parry.
+#[derive(Clone)]
+pub(crate) struct LinkCollisionShape {
+    /// Link index.
+    pub link: usize,
+    /// Index among the link's `<collision>` elements.
+    pub index: usize,
+    /// Pose of the parry shape in the link frame (URDF origin, plus the z→y axis
+    /// correction for cylinders: parry's cylinder axis is local y).
+    pub local: Isometry3<f64>,
+    /// The shape.
+    pub shape: SharedShape,
+}
+
+impl std::fmt::Debug for LinkCollisionShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LinkCollisionShape")
+            .field("link", &self.link)
+            .field("index", &self.index)
+            .field("local", &self.local)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Rotation taking parry's cylinder axis (y) onto the URDF cylinder axis (z): Rx(π/2)·ŷ = ẑ.
+pub(crate) fn y_to_z() -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2)
+}
+
+/// parry shape of a geometry, and the extra local rotation it needs (cylinders).
+pub(crate) fn parry_shape(g: &Geometry, what: &dyn Fn() -> String) -> Result<(SharedShape, Option<UnitQuaternion<f64>>), Error> {
+    Ok(match g {
+        Geometry::Box { half_extents: h } => (SharedShape::cuboid(h.x, h.y, h.z), None),
+        Geometry::Sphere { radius } => (SharedShape::ball(*radius), None),
+        Geometry::Cylinder { radius, length } => {
+            (SharedShape::cylinder(length / 2.0, *radius), Some(y_to_z()))
+        }
+        Geometry::Capsule { radius, length } => (SharedShape::capsule_z(length / 2.0, *radius), None),
+        Geometry::ConvexHull { points, .. } => (convex_hull(points, what)?, None),
+        Geometry::Mesh { .. } => {
+            return Err(Error::InvalidShape {
+                what: what(),
+                message: "visual mesh used as a collision shape".into(),
+            });
+        }
+    })
+}
+
+/// Convex hull of points as a parry shape.
+pub(crate) fn convex_hull(points: &[Point3<f64>], what: &dyn Fn() -> String) -> Result<SharedShape, Error> {
+    let pts: Vec<_> = points.iter().map(point_to_glam).collect();
+    SharedShape::convex_hull(&pts).ok_or_else(|| Error::InvalidShape {
+        what: what(),
+        message: format!("the convex hull of {} points is degenerate (flat or too few points)", points.len()),
+    })
+}
+
+pub(crate) fn build_link_shapes(links: &[Link]) -> Result<Vec<LinkCollisionShape>, Error> {
+    let mut out = Vec::new();
+    for (li, link) in links.iter().enumerate() {
+        for (k, s) in link.collision.iter().enumerate() {
+            let what = || format!("link `{}` collision {k}", link.name);
+            let (shape, rot) = parry_shape(&s.geometry, &what).map_err(|e| match (e, &s.geometry) {
+                (Error::InvalidShape { message, .. }, Geometry::ConvexHull { path, .. }) => Error::BadMesh {
+                    link: link.name.clone(),
+                    path: path.display().to_string(),
+                    message,
+                },
+                (e, _) => e,
+            })?;
+            let mut local = s.origin;
+            if let Some(r) = rot {
+                local.rotation *= r;
+            }
+            out.push(LinkCollisionShape { link: li, index: k, local, shape });
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,671 @@
+//! The immutable kinematic and collision model, built from URDF (design §3).
+//!
+//! # Ordering
+//! * **Links** are numbered depth-first from the root link (index 0), visiting the child
+//!   joints of each link in their URDF declaration order. Every link but the root has
+//!   exactly one parent joint, and joint `j` (also depth-first) has child link `j + 1`, so
+//!   a parent always comes before its children.
+//! * **Actuated joints** (revolute, continuous, prismatic) are numbered in the same
+//!   depth-first order; that number is the joint's index in `q`. For the shipped
+//!   `puma560_salisbury.urdf` this gives arm 1–6, finger 1 (3), finger 2 (3), thumb (3).
+//!
+//! # Frames
+//! As in URDF: a joint's frame is its child link's frame; the joint origin places it in the
+//! parent link's frame; the motion (rotation about / translation along the axis, expressed
+//! in the joint frame) follows the origin. The model's "world" is the root link's frame,
+//! moved by the base pose of [`RobotData`](crate::RobotData).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::collision::shapes::LinkCollisionShape;
+use crate::error::{Error, check_finite};
+
+/// The kind of a joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis, bounded by limits.
+    Revolute,
+    /// Rotation about the axis, unbounded.
+    Continuous,
+    /// Translation along the axis, bounded by limits.
+    Prismatic,
+    /// No motion.
+    Fixed,
+}
+
+impl JointKind {
+    /// The URDF type name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Fixed => "fixed",
+        }
+    }
+    /// Whether the joint has a coordinate in `q`.
+    pub fn is_actuated(self) -> bool {
+        self != JointKind::Fixed
+    }
+}
+
+/// Position limits of a joint (rad or m), `lower ≤ upper`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lower limit.
+    pub lower: f64,
+    /// Upper limit.
+    pub upper: f64,
+}
+
+/// One joint of the tree.
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// URDF name.
+    pub name: String,
+    /// Kind.
+    pub kind: JointKind,
+    /// Index of the parent link.
+    pub parent_link: usize,
+    /// Index of the child link.
+    pub child_link: usize,
+    /// Pose of the joint frame in the parent link frame (URDF `<origin>`).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame (URDF `<axis>`, normalised; `z` for fixed joints).
+    pub axis: Unit<Vector3<f64>>,
+    /// Limits; `None` for continuous and fixed joints.
+    pub limits: Option<JointLimits>,
+    /// Index in `q` (actuated joints only).
+    pub dof: Option<usize>,
+}
+
+/// Geometry of a collision or visual shape, in the shape's own frame.
+#[derive(Debug, Clone)]
+pub enum Geometry {
+    /// Box centred at the origin.
+    Box {
+        /// Half side lengths along x, y, z.
+        half_extents: Vector3<f64>,
+    },
+    /// Cylinder centred at the origin, axis = local z (URDF convention).
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Length along z.
+        length: f64,
+    },
+    /// Sphere centred at the origin.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+    /// Capsule: a cylinder of `length` along local z with hemispherical caps.
+    Capsule {
+        /// Radius.
+        radius: f64,
+        /// Length of the cylindrical part.
+        length: f64,
+    },
+    /// Convex hull of a mesh's (scaled) vertices (collision meshes).
+    ConvexHull {
+        /// The mesh file.
+        path: PathBuf,
+        /// The scaled vertices.
+        points: Vec<Point3<f64>>,
+    },
+    /// A mesh that is only drawn (visual meshes are not loaded).
+    Mesh {
+        /// The mesh file as resolved (may not exist).
+        path: PathBuf,
+        /// Scale.
+        scale: Vector3<f64>,
+    },
+}
+
+/// A shape placed on a link.
+#[derive(Debug, Clone)]
+pub struct LinkShape {
+    /// Pose of the shape in the link frame (URDF `<origin>`).
+    pub origin: Isometry3<f64>,
+    /// The geometry.
+    pub geometry: Geometry,
+}
+
+/// One link of the tree.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// URDF name.
+    pub name: String,
+    /// Index of the joint whose child this link is (`None` for the root).
+    pub parent_joint: Option<usize>,
+    /// Collision shapes (URDF `<collision>`).
+    pub collision: Vec<LinkShape>,
+    /// Visual shapes (URDF `<visual>`).
+    pub visual: Vec<LinkShape>,
+    /// Rigid body: links joined by fixed joints share one body id.
+    pub body: usize,
+}
+
+/// Immutable robot model: the joint tree, axes, origins, limits and collision shapes.
+///
+/// Build it once (from a file with [`RobotModel::from_urdf_file`] or a string with
+/// [`RobotModel::from_urdf_str`]) and share it between threads; per-thread state lives in
+/// [`RobotData`](crate::RobotData).
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    name: String,
+    links: Vec<Link>,
+    joints: Vec<Joint>,
+    dof_joints: Vec<usize>,
+    /// Actuated ancestors of each link (the dofs that move it), in increasing order.
+    pub(crate) link_dofs: Vec<Vec<usize>>,
+    /// Parent body of each body (`None` for the root body).
+    body_parent: Vec<Option<usize>>,
+    link_index: HashMap<String, usize>,
+    joint_index: HashMap<String, usize>,
+    pub(crate) collision_shapes: Vec<LinkCollisionShape>,
+}
+
+impl RobotModel {
+    /// Reads a URDF file. Relative mesh paths resolve against the file's directory.
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Urdf {
+            source_name: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let dir = path.parent().unwrap_or_else(|| Path::new("."));
+        Self::parse(&text, &path.display().to_string(), dir)
+    }
+
+    /// Parses a URDF string. Relative mesh paths resolve against the current directory;
+    /// use [`RobotModel::from_urdf_str_in`] to give another one.
+    pub fn from_urdf_str(urdf: &str) -> Result<Self, Error> {
+        Self::parse(urdf, "<string>", Path::new("."))
+    }
+
+    /// Parses a URDF string, resolving relative mesh paths against `mesh_dir`.
+    pub fn from_urdf_str_in(urdf: &str, mesh_dir: impl AsRef<Path>) -> Result<Self, Error> {
+        Self::parse(urdf, "<string>", mesh_dir.as_ref())
+    }
+
+    fn parse(text: &str, source_name: &str, dir: &Path) -> Result<Self, Error> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
+            source_name: source_name.to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_urdf_robot(&robot, dir)
+    }
+
+    /// Builds the model from an already parsed `urdf_rs::Robot`.
+    pub fn from_urdf_robot(robot: &urdf_rs::Robot, mesh_dir: &Path) -> Result<Self, Error> {
+        if robot.links.is_empty() {
+            return Err(Error::NoLinks);
+        }
+        // Declared names → declaration index.
+        let mut decl_link: HashMap<&str, usize> = HashMap::new();
+        for (i, l) in robot.links.iter().enumerate() {
+            if decl_link.insert(l.name.as_str(), i).is_some() {
+                return Err(Error::DuplicateLink {
+                    link: l.name.clone(),
+                });
+            }
+        }
+        let mut seen_joint: HashMap<&str, usize> = HashMap::new();
+        for (i, j) in robot.joints.iter().enumerate() {
+            if seen_joint.insert(j.name.as_str(), i).is_some() {
+                return Err(Error::DuplicateJoint {
+                    joint: j.name.clone(),
+                });
+            }
+        }
+        // Parent joint of each declared link; children joints of each declared link.
+        let mut parent_of: Vec<Option<usize>> = vec![None; robot.links.len()];
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+        for (ji, j) in robot.joints.iter().enumerate() {
+            let p = *decl_link
+                .get(j.parent.link.as_str())
+                .ok_or_else(|| Error::UnknownParent {
+                    joint: j.name.clone(),
+                    link: j.parent.link.clone(),
+                })?;
+            let c = *decl_link
+                .get(j.child.link.as_str())
+                .ok_or_else(|| Error::UnknownChild {
+                    joint: j.name.clone(),
+                    link: j.child.link.clone(),
+                })?;
+            if let Some(prev) = parent_of[c] {
+                return Err(Error::SeveralParents {
+                    link: j.child.link.clone(),
+                    first: robot.joints[prev].name.clone(),
+                    second: j.name.clone(),
+                });
+            }
+            parent_of[c] = Some(ji);
+            children[p].push(ji);
+        }
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|&i| parent_of[i].is_none())
+            .collect();
+        if roots.is_empty() {
+            // Every link has a parent: the graph is one or more cycles.
+            return Err(Error::Cycle {
+                link: robot.links[0].name.clone(),
+            });
+        }
+        if roots.len() > 1 {
+            return Err(Error::SeveralRoots {
+                roots: roots.iter().map(|&i| robot.links[i].name.clone()).collect(),
+            });
+        }
+        // Depth-first order from the root, children in declaration order.
+        let mut order: Vec<usize> = Vec::with_capacity(robot.links.len());
+        let mut stack = vec![roots[0]];
+        while let Some(l) = stack.pop() {
+            order.push(l);
+            for &ji in children[l].iter().rev() {
+                let c = decl_link[robot.joints[ji].child.link.as_str()];
+                stack.push(c);
+            }
+        }
+        if order.len() < robot.links.len() {
+            // Links not reached from the root have parents but lie on a cycle.
+            let unreached = (0..robot.links.len())
+                .find(|i| !order.contains(i))
+                .unwrap_or(0);
+            return Err(Error::Cycle {
+                link: robot.links[unreached].name.clone(),
+            });
+        }
+        let mut new_index = vec![0usize; robot.links.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new;
+        }
+
+        let mut links: Vec<Link> = Vec::with_capacity(order.len());
+        let mut joints: Vec<Joint> = Vec::with_capacity(order.len() - 1);
+        let mut dof_joints = Vec::new();
+        let mut body_parent: Vec<Option<usize>> = vec![None];
+        for (new, &old) in order.iter().enumerate() {
+            let ul = &robot.links[old];
+            let mut body = 0;
+            let mut parent_joint = None;
+            if let Some(ji) = parent_of[old] {
+                let uj = &robot.joints[ji];
+                let parent_link = new_index[decl_link[uj.parent.link.as_str()]];
+                let joint = convert_joint(uj, parent_link, new, &mut dof_joints, joints.len())?;
+                let parent_body = links[parent_link].body;
+                body = if joint.kind == JointKind::Fixed {
+                    parent_body
+                } else {
+                    body_parent.push(Some(parent_body));
+                    body_parent.len() - 1
+                };
+                parent_joint = Some(joints.len());
+                joints.push(joint);
+            }
+            let collision = ul
+                .collision
+                .iter()
+                .enumerate()
+                .map(|(k, c)| convert_shape(&ul.name, k, &c.origin, &c.geometry, mesh_dir, true))
+                .collect::<Result<Vec<_>, _>>()?;
+            let visual = ul
+                .visual
+                .iter()
+                .enumerate()
+                .map(|(k, v)| convert_shape(&ul.name, k, &v.origin, &v.geometry, mesh_dir, false))
+                .collect::<Result<Vec<_>, _>>()?;
+            links.push(Link {
+                name: ul.name.clone(),
+                parent_joint,
+                collision,
+                visual,
+                body,
+            });
+        }
+        let mut link_dofs: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
+        for (li, link) in links.iter().enumerate().skip(1) {
+            let j = &joints[link.parent_joint.unwrap_or(0)];
+            let mut d = link_dofs[j.parent_link].clone();
+            if let Some(k) = j.dof {
+                d.push(k);
+            }
+            link_dofs[li] = d;
+        }
+        let link_index = links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.clone(), i))
+            .collect();
+        let joint_index = joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.clone(), i))
+            .collect();
+        let collision_shapes = crate::collision::shapes::build_link_shapes(&links)?;
+        Ok(RobotModel {
+            name: robot.name.clone(),
+            links,
+            joints,
+            dof_joints,
+            link_dofs,
+            body_parent,
+            link_index,
+            joint_index,
+            collision_shapes,
+        })
+    }
+
+    /// The URDF robot name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Number of actuated joints (the length of `q`).
+    pub fn dof(&self) -> usize {
+        self.dof_joints.len()
+    }
+    /// All links, depth-first (index 0 = root).
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+    /// All joints (fixed included), depth-first; joint `j` has child link `j + 1`.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    /// The actuated joint with `q` index `dof`.
+    pub fn dof_joint(&self, dof: usize) -> &Joint {
+        &self.joints[self.dof_joints[dof]]
+    }
+    /// Iterator over the actuated joints in `q` order.
+    pub fn actuated_joints(&self) -> impl Iterator<Item = &Joint> + '_ {
+        self.dof_joints.iter().map(|&j| &self.joints[j])
+    }
+    /// Names of the actuated joints in `q` order.
+    pub fn dof_names(&self) -> Vec<&str> {
+        self.actuated_joints().map(|j| j.name.as_str()).collect()
+    }
+    /// Index of the link called `name`.
+    pub fn link_index(&self, name: &str) -> Result<usize, Error> {
+        self.link_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownLink {
+                name: name.to_string(),
+            })
+    }
+    /// Index (into [`RobotModel::joints`]) of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Result<usize, Error> {
+        self.joint_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownJoint {
+                name: name.to_string(),
+            })
+    }
+    /// `q` index of the actuated joint called `name`.
+    pub fn dof_index(&self, name: &str) -> Result<usize, Error> {
+        self.joints[self.joint_index(name)?]
+            .dof
+            .ok_or_else(|| Error::UnknownJoint {
+                name: name.to_string(),
+            })
+    }
+    /// The actuated joints that move link `link` (its actuated ancestors), increasing.
+    pub fn link_dofs(&self, link: usize) -> &[usize] {
+        &self.link_dofs[link]
+    }
+    /// Parent link of `link` (`None` for the root).
+    pub fn parent_link(&self, link: usize) -> Option<usize> {
+        self.links[link]
+            .parent_joint
+            .map(|j| self.joints[j].parent_link)
+    }
+    /// Whether two links are *adjacent* for self-collision: on the same rigid body (joined
+    /// by fixed joints only) or on two bodies joined by one moving joint (parent/child).
+    pub fn links_adjacent(&self, a: usize, b: usize) -> bool {
+        let (ba, bb) = (self.links[a].body, self.links[b].body);
+        ba == bb || self.body_parent[ba] == Some(bb) || self.body_parent[bb] == Some(ba)
+    }
+    /// Joint limits in `q` order: `(lower, upper)`, `(-∞, +∞)` for continuous joints.
+    pub fn dof_limits(&self, dof: usize) -> (f64, f64) {
+        match self.dof_joint(dof).limits {
+            Some(l) => (l.lower, l.upper),
+            None => (f64::NEG_INFINITY, f64::INFINITY),
+        }
+    }
+
+    /// Checks `q` has length [`RobotModel::dof`] and finite entries.
+    pub fn check_q(&self, q: &[f64]) -> Result<(), Error> {
+        if q.len() != self.dof() {
+            return Err(Error::WrongLength {
+                what: "q",
+                expected: self.dof(),
+                got: q.len(),
+            });
+        }
+        if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NotFinite {
+                what: format!("q[{i}] ({})", self.dof_joint(i).name),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn pose_to_isometry(p: &urdf_rs::Pose, what: impl Fn() -> String) -> Result<Isometry3<f64>, Error> {
+    check_finite(&p.xyz.0, &what)?;
+    check_finite(&p.rpy.0, &what)?;
+    let [x, y, z] = p.xyz.0;
+    let [r, pi, ya] = p.rpy.0;
+    // URDF: R = Rz(yaw) · Ry(pitch) · Rx(roll) — nalgebra's from_euler_angles convention.
+    Ok(Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, pi, ya),
+    ))
+}
+
+fn convert_joint(
+    uj: &urdf_rs::Joint,
+    parent_link: usize,
+    child_link: usize,
+    dof_joints: &mut Vec<usize>,
+    joint_index: usize,
+) -> Result<Joint, Error> {
+    let name = &uj.name;
+    let kind = match uj.joint_type {
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        ref other => {
+            return Err(Error::UnsupportedJointType {
+                joint: name.clone(),
+                kind: format!("{other:?}").to_lowercase(),
+            });
+        }
+    };
+    let origin = pose_to_isometry(&uj.origin, || format!("joint `{name}` origin"))?;
+    let axis = if kind == JointKind::Fixed {
+        Vector3::z_axis()
+    } else {
+        let a = Vector3::from(uj.axis.xyz.0);
+        check_finite(a.as_slice(), || format!("joint `{name}` axis"))?;
+        Unit::try_new(a, 1e-12).ok_or_else(|| Error::ZeroAxis {
+            joint: name.clone(),
+        })?
+    };
+    let limits = match kind {
+        JointKind::Revolute | JointKind::Prismatic => {
+            let l = &uj.limit;
+            if l.lower.is_nan() || l.upper.is_nan() {
+                return Err(Error::NotFinite {
+                    what: format!("joint `{name}` limit"),
+                });
+            }
+            // urdf-rs gives an absent <limit> as all zeros (URDF < 1.2) or as ±∞ lower/upper
+            // (URDF 1.2); both mean "no limits", which URDF forbids for these joint types.
+            let absent = l.lower == 0.0 && l.upper == 0.0 && l.effort == 0.0 && l.velocity == 0.0;
+            if absent || !l.lower.is_finite() || !l.upper.is_finite() {
+                return Err(Error::MissingJointLimits {
+                    joint: name.clone(),
+                    kind: kind.as_str(),
+                });
+            }
+            if l.lower > l.upper {
+                return Err(Error::InvalidJointLimits {
+                    joint: name.clone(),
+                    lower: l.lower,
+                    upper: l.upper,
+                });
+            }
+            Some(JointLimits {
+                lower: l.lower,
+                upper: l.upper,
+            })
+        }
+        JointKind::Continuous | JointKind::Fixed => None,
+    };
+    let dof = if kind.is_actuated() {
+        dof_joints.push(joint_index);
+        Some(dof_joints.len() - 1)
+    } else {
+        None
+    };
+    Ok(Joint {
+        name: name.clone(),
+        kind,
+        parent_link,
+        child_link,
+        origin,
+        axis,
+        limits,
+        dof,
+    })
+}
+
+fn positive(v: f64, what: &str, link: &str, k: usize) -> Result<f64, Error> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::InvalidShape {
+            what: format!("link `{link}` shape {k}"),
+            message: format!("{what} = {v} must be positive and finite"),
+        })
+    }
+}
+
+fn convert_shape(
+    link: &str,
+    k: usize,
+    origin: &urdf_rs::Pose,
+    geometry: &urdf_rs::Geometry,
+    dir: &Path,
+    load_mesh: bool,
+) -> Result<LinkShape, Error> {
+    let origin = pose_to_isometry(origin, || format!("link `{link}` shape {k} origin"))?;
+    let geometry = match geometry {
+        urdf_rs::Geometry::Box { size } => {
+            for &s in size.0.iter() {
+                positive(s, "box size", link, k)?;
+            }
+            Geometry::Box {
+                half_extents: Vector3::from(size.0) / 2.0,
+            }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder {
+            radius: positive(*radius, "radius", link, k)?,
+            length: positive(*length, "length", link, k)?,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Geometry::Capsule {
+            radius: positive(*radius, "radius", link, k)?,
+            length: positive(*length, "length", link, k)?,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere {
+            radius: positive(*radius, "radius", link, k)?,
+        },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let scale = scale.map(|s| Vector3::from(s.0)).unwrap_or(Vector3::repeat(1.0));
+            check_finite(scale.as_slice(), || format!("link `{link}` mesh scale"))?;
+            let path = resolve_mesh_path(filename, dir);
+            if load_mesh {
+                let points = load_mesh_points(link, &path, &scale)?;
+                Geometry::ConvexHull { path, points }
+            } else {
+                Geometry::Mesh { path, scale }
+            }
+        }
+    };
+    Ok(LinkShape { origin, geometry })
+}
+
+fn resolve_mesh_path(filename: &str, dir: &Path) -> PathBuf {
+    let f = filename.strip_prefix("file://").unwrap_or(filename);
+    let p = Path::new(f);
+    if p.is_absolute() { p.to_path_buf() } else { dir.join(p) }
+}
+
+/// Reads the vertices of an OBJ or STL mesh (scaled).
+fn load_mesh_points(link: &str, path: &Path, scale: &Vector3<f64>) -> Result<Vec<Point3<f64>>, Error> {
+    let bad = |message: String| Error::BadMesh {
+        link: link.to_string(),
+        path: path.display().to_string(),
+        message,
+    };
+    if path.to_string_lossy().starts_with("package:") {
+        return Err(bad(
+            "package:// URIs are not resolved; give a path relative to the URDF".into(),
+        ));
+    }
+    if !path.exists() {
+        return Err(Error::MeshNotFound {
+            link: link.to_string(),
+            path: path.display().to_string(),
+        });
+    }
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let raw: Vec<[f64; 3]> = match ext.as_str() {
+        "obj" => {
+            let (models, _) = tobj::load_obj(path, &tobj::GPU_LOAD_OPTIONS)
+                .map_err(|e| bad(e.to_string()))?;
+            models
+                .iter()
+                .flat_map(|m| {
+                    m.mesh
+                        .positions
+                        .chunks_exact(3)
+                        .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
+                })
+                .collect()
+        }
+        "stl" => {
+            let mut file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
+            let mesh = stl_io::read_stl(&mut file).map_err(|e| bad(e.to_string()))?;
+            mesh.vertices
+                .iter()
+                .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
+                .collect()
+        }
+        _ => return Err(bad(format!("unsupported mesh format `.{ext}` (use .obj or .stl)"))),
+    };
+    if raw.len() < 4 {
+        return Err(bad(format!("{} vertices: too few for a convex hull", raw.len())));
+    }
+    let pts: Vec<Point3<f64>> = raw
+        .iter()
+        .map(|v| Point3::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z))
+        .collect();
+    if pts.iter().any(|p| !p.coords.iter().all(|c| c.is_finite())) {
+        return Err(Error::NotFinite {
+            what: format!("link `{link}` mesh `{}` vertex", path.display()),
+        });
+    }
+    Ok(pts)
+}
