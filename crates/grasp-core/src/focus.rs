@@ -1,0 +1,519 @@
+//! The focus point (§3.2, design §2.7).
+//!
+//! Edge i (a chord **a**ᵢ → **b**ᵢ of length lᵢ with effective friction μ'ᵢ) has a local
+//! frame: x from **a**ᵢ along the chord, y along the in-plane inward direction. The friction
+//! cone of slope μ'ᵢ projected back from a focus **f** = (x, y) onto the edge gives the
+//! contact segment [x − μ'y, x + μ'y] ∩ [0, l], of size
+//!
+//! sᵢ(f) = max(0, min(l, x + μ'y) − max(0, x − μ'y))        (y ≥ 0; 0 for y < 0)
+//!
+//! The stability margin is t* = max_f minᵢ sᵢ(f), in metres.
+//!
+//! Two methods, selectable by [`FocusMethod`]:
+//! * [`focus_point_lp`] — without the outer max(0, ·) the size is the concave
+//!   s̃ᵢ = min(l, x + μ'y, l − x + μ'y, 2μ'y), so max_f minᵢ s̃ᵢ over {yᵢ ≥ 0} is **one LP**
+//!   in (f, t) (Clarabel). For t* > 0 it equals the true optimum.
+//! * [`focus_point_regions`] — the paper's enumeration of Figure 3: on each edge the four
+//!   non-zero regions (2: 2μ'y, 4: x + μ'y, 5: (l − x) + μ'y, 6: l), 4³ = 64 combinations,
+//!   each a 3-variable LP solved exactly by enumerating its vertices.
+//!
+//! Ties (flat optima) are broken by a second stage common to both methods: the focus
+//! nearest (Euclidean, so frame-independent) to the centroid of the chord midpoints among
+//! the foci with minᵢ s̃ᵢ ≥ t* − tol (an SOCP in Clarabel).
+//!
+//! The LPs work in coordinates centred on that centroid and scaled by the largest endpoint
+//! distance from it, so tolerances are relative. A box |fₖ| ≤ 4 (scaled) keeps them
+//! bounded; it is inactive unless the optimum lies at infinity (all segments full at a
+//! far focus), which the equilibrium check later rejects.
+
+use crate::lp::Problem;
+use nalgebra::{Matrix3, Point2, Vector2, Vector3};
+
+/// A contact edge in plane coordinates (design §2.6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEdge2 {
+    /// Chord start **a** (local x = 0).
+    pub a: Point2<f64>,
+    /// Chord end **b** (local x = l).
+    pub b: Point2<f64>,
+    /// Unit inward direction (local y), ⟂ **b** − **a**.
+    pub inward: Vector2<f64>,
+    /// Effective friction μ'.
+    pub mu: f64,
+}
+
+impl ContactEdge2 {
+    /// The edge from `a` to `b`; `inward` is made ⟂ to the chord, on the side of
+    /// `inward_hint`.
+    pub fn new(a: Point2<f64>, b: Point2<f64>, inward_hint: Vector2<f64>, mu: f64) -> Self {
+        let d = b - a;
+        let mut inward = Vector2::new(-d.y, d.x).normalize();
+        if inward.dot(&inward_hint) < 0.0 {
+            inward = -inward;
+        }
+        Self { a, b, inward, mu }
+    }
+    /// Chord length l.
+    pub fn length(&self) -> f64 {
+        (self.b - self.a).norm()
+    }
+    /// Unit chord direction (local x).
+    pub fn direction(&self) -> Vector2<f64> {
+        (self.b - self.a).normalize()
+    }
+    /// Local coordinates (x, y) of a point.
+    pub fn local(&self, f: &Point2<f64>) -> (f64, f64) {
+        let v = f - self.a;
+        (v.dot(&self.direction()), v.dot(&self.inward))
+    }
+    /// The contact segment [max(0, x − μ'y), min(l, x + μ'y)] in local x, or `None` when
+    /// empty or y < 0.
+    pub fn segment(&self, f: &Point2<f64>) -> Option<(f64, f64)> {
+        let (x, y) = self.local(f);
+        if y < 0.0 {
+            return None;
+        }
+        let lo = (x - self.mu * y).max(0.0);
+        let hi = (x + self.mu * y).min(self.length());
+        (hi > lo).then_some((lo, hi))
+    }
+    /// Contact segment size sᵢ(f) (Figure 3).
+    pub fn segment_size(&self, f: &Point2<f64>) -> f64 {
+        self.segment(f).map_or(0.0, |(lo, hi)| hi - lo)
+    }
+}
+
+/// minᵢ sᵢ(f): the stability margin of focus `f`.
+pub fn min_segment(edges: &[ContactEdge2; 3], f: &Point2<f64>) -> f64 {
+    edges
+        .iter()
+        .map(|e| e.segment_size(f))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Which focus-point method to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FocusMethod {
+    /// The single LP (default).
+    #[default]
+    Lp,
+    /// The paper's 64-region enumeration.
+    Regions,
+}
+
+/// Settings of the focus-point solvers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FocusSettings {
+    /// Clarabel's gap/feasibility tolerance on the scaled problem (default: 1e-11).
+    pub solver_tolerance: f64,
+    /// Clarabel iteration limit (default: 100).
+    pub max_iter: u32,
+    /// Foci within this (relative to the scale) of the optimum count as ties
+    /// (default: 1e-9).
+    pub tie_tolerance: f64,
+}
+
+impl Default for FocusSettings {
+    fn default() -> Self {
+        Self {
+            solver_tolerance: 1e-11,
+            max_iter: 100,
+            tie_tolerance: 1e-9,
+        }
+    }
+}
+
+impl FocusSettings {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), crate::Error> {
+        let bad = |field: &str, reason: String| crate::Error::InvalidSetting {
+            field: format!("FocusSettings::{field}"),
+            reason,
+        };
+        if !(self.solver_tolerance > 0.0 && self.solver_tolerance <= 1e-4) {
+            return Err(bad("solver_tolerance", format!("{} not in (0, 1e-4]", self.solver_tolerance)));
+        }
+        if self.max_iter == 0 {
+            return Err(bad("max_iter", "must be ≥ 1".into()));
+        }
+        if !(self.tie_tolerance > 0.0 && self.tie_tolerance <= 1e-3) {
+            return Err(bad("tie_tolerance", format!("{} not in (0, 1e-3]", self.tie_tolerance)));
+        }
+        Ok(())
+    }
+}
+
+/// Outcome of a focus-point computation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FocusStatus {
+    /// Optimum found with t* > 0.
+    Optimal,
+    /// The best margin is ≤ 0: no stable grasp in this plane.
+    NoPositiveMargin,
+    /// The solver did not converge.
+    SolverFailed,
+}
+
+/// A focus point and its margin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FocusResult {
+    /// Status.
+    pub status: FocusStatus,
+    /// The focus **f** (plane coordinates), after the tie-break.
+    pub focus: Point2<f64>,
+    /// minᵢ sᵢ(**f**) evaluated exactly at the returned focus (m).
+    pub margin: f64,
+    /// The first-stage optimum t* (m; for the LP it may be ≤ 0).
+    pub optimum: f64,
+}
+
+/// Focus point by the chosen method.
+pub fn focus_point(edges: &[ContactEdge2; 3], method: FocusMethod, s: &FocusSettings) -> FocusResult {
+    match method {
+        FocusMethod::Lp => focus_point_lp(edges, s),
+        FocusMethod::Regions => focus_point_regions(edges, s),
+    }
+}
+
+/// Scaled copy of the edges: centre c (centroid of chord midpoints) and scale S.
+struct Scaled {
+    edges: [ContactEdge2; 3],
+    c: Point2<f64>,
+    s: f64,
+}
+
+fn scale(edges: &[ContactEdge2; 3]) -> Scaled {
+    let c = Point2::from(
+        edges
+            .iter()
+            .map(|e| (e.a.coords + e.b.coords) / 2.0)
+            .sum::<Vector2<f64>>()
+            / 3.0,
+    );
+    let s = edges
+        .iter()
+        .flat_map(|e| [(e.a - c).norm(), (e.b - c).norm()])
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let map = |p: &Point2<f64>| Point2::from((p - c) / s);
+    Scaled {
+        edges: edges.map(|e| ContactEdge2 {
+            a: map(&e.a),
+            b: map(&e.b),
+            inward: e.inward,
+            mu: e.mu,
+        }),
+        c,
+        s,
+    }
+}
+
+const BOX: f64 = 4.0;
+
+/// An affine function g·f + g0 of the focus.
+#[derive(Clone, Copy)]
+struct Aff {
+    g: Vector2<f64>,
+    g0: f64,
+}
+
+
+/// x(f), y(f) and l of a (scaled) edge.
+fn xy(e: &ContactEdge2) -> (Aff, Aff, f64) {
+    let t = e.direction();
+    let u = e.inward;
+    (
+        Aff { g: t, g0: -t.dot(&e.a.coords) },
+        Aff { g: u, g0: -u.dot(&e.a.coords) },
+        e.length(),
+    )
+}
+
+/// The four concave pieces of s̃ = min(l, x + μ'y, l − x + μ'y, 2μ'y), and y.
+fn pieces(e: &ContactEdge2) -> ([Aff; 4], Aff) {
+    let (x, y, l) = xy(e);
+    let m = e.mu;
+    (
+        [
+            Aff { g: Vector2::zeros(), g0: l },
+            Aff { g: x.g + y.g * m, g0: x.g0 + y.g0 * m },
+            Aff { g: -x.g + y.g * m, g0: l - x.g0 + y.g0 * m },
+            Aff { g: y.g * (2.0 * m), g0: y.g0 * 2.0 * m },
+        ],
+        y,
+    )
+}
+
+/// Single LP (design §2.7): maximise t over (f, t) with t ≤ each concave piece and yᵢ ≥ 0.
+/// (The design's form with uᵢ, wᵢ is the same LP with the min/max split into variables.)
+pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
+    let sc = scale(edges);
+    // z = [f₁, f₂, t]
+    let mut p = Problem::new(3);
+    p.set_cost(2, -1.0);
+    for e in &sc.edges {
+        let (pc, y) = pieces(e);
+        for a in pc {
+            // t − g·f ≤ g0
+            p.le(vec![(0, -a.g.x), (1, -a.g.y), (2, 1.0)], a.g0);
+        }
+        // −y ≤ 0  ⇔  −g·f ≤ g0
+        p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
+    }
+    add_box(&mut p);
+    let Some(z) = p.solve(s.solver_tolerance, s.max_iter) else {
+        return failed(&sc);
+    };
+    finish(edges, &sc, Point2::new(z[0], z[1]), z[2], s)
+}
+
+fn add_box(p: &mut Problem) {
+    for k in 0..2 {
+        p.le(vec![(k, 1.0)], BOX);
+        p.le(vec![(k, -1.0)], BOX);
+    }
+}
+
+fn failed(sc: &Scaled) -> FocusResult {
+    FocusResult {
+        status: FocusStatus::SolverFailed,
+        focus: sc.c,
+        margin: 0.0,
+        optimum: f64::NAN,
+    }
+}
+
+/// Second stage and un-scaling.
+fn finish(
+    edges: &[ContactEdge2; 3],
+    sc: &Scaled,
+    f1: Point2<f64>,
+    t_star: f64,
+    s: &FocusSettings,
+) -> FocusResult {
+    let optimum = t_star * sc.s;
+    if !(t_star > s.tie_tolerance) {
+        let focus = sc.c + f1.coords * sc.s;
+        return FocusResult {
+            status: FocusStatus::NoPositiveMargin,
+            focus,
+            margin: min_segment(edges, &focus),
+            optimum,
+        };
+    }
+    let f = tie_break(&sc.edges, t_star - s.tie_tolerance, s).unwrap_or(f1);
+    let focus = sc.c + f.coords * sc.s;
+    let margin = min_segment(edges, &focus);
+    FocusResult {
+        status: if margin > 0.0 { FocusStatus::Optimal } else { FocusStatus::NoPositiveMargin },
+        focus,
+        margin,
+        optimum,
+    }
+}
+
+/// Nearest focus to the origin (the scaled centroid of the chord midpoints) with every
+/// concave piece ≥ `t_lo` and yᵢ ≥ 0: minimise r s.t. ‖f‖ ≤ r (SOCP).
+fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<Point2<f64>> {
+    // z = [f₁, f₂, r]
+    let mut p = Problem::new(3);
+    p.set_cost(2, 1.0);
+    for e in edges {
+        let (pc, y) = pieces(e);
+        for a in pc {
+            if a.g.norm() == 0.0 {
+                continue; // t ≤ l holds for t_lo < t*
+            }
+            // g·f + g0 ≥ t_lo  ⇔  −g·f ≤ g0 − t_lo
+            p.le(vec![(0, -a.g.x), (1, -a.g.y)], a.g0 - t_lo);
+        }
+        p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
+    }
+    add_box(&mut p);
+    // (r, f₁, f₂) ∈ SOC: slack = b − A z with A = −I, b = 0.
+    p.soc([(vec![(2, -1.0)], 0.0), (vec![(0, -1.0)], 0.0), (vec![(1, -1.0)], 0.0)]);
+    let z = p.solve(s.solver_tolerance.max(1e-10), s.max_iter)?;
+    Some(Point2::new(z[0], z[1]))
+}
+
+/// Region of Figure 3 on one edge.
+#[derive(Clone, Copy, Debug)]
+enum Region {
+    /// x − μ'y ≥ 0, x + μ'y ≤ l: size 2μ'y.
+    R2,
+    /// x − μ'y ≤ 0 ≤ x + μ'y ≤ l: size x + μ'y.
+    R4,
+    /// 0 ≤ x − μ'y ≤ l ≤ x + μ'y: size (l − x) + μ'y.
+    R5,
+    /// x − μ'y ≤ 0, x + μ'y ≥ l: size l.
+    R6,
+}
+
+/// The paper's method (§3.2, Figure 3): maximise minᵢ sᵢ in each of the 4³ = 64
+/// combinations of non-zero regions; each region LP (variables f, t) is solved exactly by
+/// enumerating the vertices of its feasible polytope (every triple of constraints).
+pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
+    let sc = scale(edges);
+    const R: [Region; 4] = [Region::R2, Region::R4, Region::R5, Region::R6];
+    // Rows a·(f₁, f₂, t) ≤ b.
+    let mut rows: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(20);
+    let mut best: Option<(f64, Point2<f64>)> = None;
+    let row = |g: Vector2<f64>, gt: f64, b: f64| (Vector3::new(g.x, g.y, gt), b);
+    for r0 in R {
+        for r1 in R {
+            for r2 in R {
+                rows.clear();
+                for (e, r) in sc.edges.iter().zip([r0, r1, r2]) {
+                    let (x, y, l) = xy(e);
+                    let m = e.mu;
+                    // p = x − μ'y, q = x + μ'y (affine in f).
+                    let pp = Aff { g: x.g - y.g * m, g0: x.g0 - y.g0 * m };
+                    let qq = Aff { g: x.g + y.g * m, g0: x.g0 + y.g0 * m };
+                    // "g(f) ≤ c" → g·f ≤ c − g0; "t ≤ h(f)" → t − h·f ≤ h0.
+                    let le = |a: Aff, c: f64| row(a.g, 0.0, c - a.g0);
+                    let ge = |a: Aff, c: f64| row(-a.g, 0.0, a.g0 - c);
+                    let tle = |h: Aff| row(-h.g, 1.0, h.g0);
+                    match r {
+                        Region::R2 => {
+                            rows.push(ge(pp, 0.0));
+                            rows.push(le(qq, l));
+                            rows.push(tle(Aff { g: y.g * (2.0 * m), g0: 2.0 * m * y.g0 }));
+                        }
+                        Region::R4 => {
+                            rows.push(le(pp, 0.0));
+                            rows.push(ge(qq, 0.0));
+                            rows.push(le(qq, l));
+                            rows.push(tle(qq));
+                        }
+                        Region::R5 => {
+                            rows.push(ge(pp, 0.0));
+                            rows.push(le(pp, l));
+                            rows.push(ge(qq, l));
+                            rows.push(tle(Aff { g: -pp.g, g0: l - pp.g0 }));
+                        }
+                        Region::R6 => {
+                            rows.push(le(pp, 0.0));
+                            rows.push(ge(qq, l));
+                            rows.push(row(Vector2::zeros(), 1.0, l));
+                        }
+                    }
+                }
+                for k in 0..2 {
+                    let mut g = Vector2::zeros();
+                    g[k] = 1.0;
+                    rows.push(row(g, 0.0, BOX));
+                    rows.push(row(-g, 0.0, BOX));
+                }
+                if let Some((t, f)) = best_vertex(&rows) {
+                    if best.is_none_or(|(bt, _)| t > bt) {
+                        best = Some((t, f));
+                    }
+                }
+            }
+        }
+    }
+    match best {
+        Some((t, f)) => finish(edges, &sc, f, t, s),
+        // Every region empty: all sizes are 0 everywhere.
+        None => FocusResult {
+            status: FocusStatus::NoPositiveMargin,
+            focus: sc.c,
+            margin: 0.0,
+            optimum: 0.0,
+        },
+    }
+}
+
+/// Maximum of t over the polytope {a·z ≤ b} by vertex enumeration; `None` when empty.
+fn best_vertex(rows: &[(Vector3<f64>, f64)]) -> Option<(f64, Point2<f64>)> {
+    let n = rows.len();
+    let mut best: Option<(f64, Point2<f64>)> = None;
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                let m = Matrix3::from_rows(&[
+                    rows[i].0.transpose(),
+                    rows[j].0.transpose(),
+                    rows[k].0.transpose(),
+                ]);
+                let Some(lu) = m.try_inverse() else { continue };
+                let z = lu * Vector3::new(rows[i].1, rows[j].1, rows[k].1);
+                if !z.iter().all(|v| v.is_finite()) {
+                    continue;
+                }
+                let ok = rows.iter().all(|(a, b)| a.dot(&z) <= b + 1e-11 * (1.0 + b.abs()));
+                if ok && best.is_none_or(|(bt, _)| z.z > bt) {
+                    best = Some((z.z, Point2::new(z.x, z.y)));
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Reference: the best focus on a dense `n × n` grid over the square of half-width
+/// `2·S` around the centroid of the chord midpoints (S: largest endpoint distance from
+/// it). Returns (focus, minᵢ sᵢ) — a check for the solvers, accurate to the grid spacing.
+pub fn focus_point_grid(edges: &[ContactEdge2; 3], n: usize) -> (Point2<f64>, f64) {
+    let sc = scale(edges);
+    let half = 2.0 * sc.s;
+    let mut best = (sc.c, f64::NEG_INFINITY);
+    let n = n.max(2);
+    for i in 0..n {
+        for j in 0..n {
+            let f = Point2::new(
+                sc.c.x - half + 2.0 * half * i as f64 / (n - 1) as f64,
+                sc.c.y - half + 2.0 * half * j as f64 / (n - 1) as f64,
+            );
+            let v = min_segment(edges, &f);
+            if v > best.1 {
+                best = (f, v);
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// A random configuration: three chords on lines around the origin, inward toward it.
+    pub(crate) fn random_edges(rng: &mut StdRng) -> [ContactEdge2; 3] {
+        let base: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+        std::array::from_fn(|i| {
+            let ang = base + i as f64 * 2.1 + rng.random_range(-0.6..0.6);
+            let nrm = Vector2::new(ang.cos(), ang.sin()); // outward
+            let dist = rng.random_range(0.3..1.5);
+            let along = Vector2::new(-nrm.y, nrm.x);
+            let c = Point2::from(nrm * dist) + along * rng.random_range(-0.8..0.8);
+            let half = rng.random_range(0.05..1.2);
+            ContactEdge2::new(c - along * half, c + along * half, -nrm, rng.random_range(0.05..1.2))
+        })
+    }
+
+    #[test]
+    fn lp_and_regions_agree_on_random_configurations() {
+        let mut rng = StdRng::seed_from_u64(7);
+        let s = FocusSettings::default();
+        let mut positive = 0;
+        for case in 0..1000 {
+            let e = random_edges(&mut rng);
+            let a = focus_point_lp(&e, &s);
+            let b = focus_point_regions(&e, &s);
+            assert_eq!(a.status == FocusStatus::SolverFailed, false, "case {case}");
+            let (ta, tb) = (a.optimum.max(0.0), b.optimum.max(0.0));
+            let scale = ta.abs().max(tb.abs());
+            if scale > 1e-12 {
+                positive += 1;
+            }
+            assert!(
+                (ta - tb).abs() <= 1e-9 * scale + 1e-14,
+                "case {case}: lp {ta} regions {tb} diff {:e}",
+                (ta - tb) / scale
+            );
+        }
+        assert!(positive > 300, "only {positive} cases with a positive margin");
+    }
+}

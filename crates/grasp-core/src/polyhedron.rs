@@ -1,0 +1,698 @@
+//! Polyhedral objects with planar polygon faces and outward normals (design §2.1).
+//!
+//! A [`Polyhedron`] is closed and consistently oriented: every directed edge `(a, b)` of a
+//! face loop appears exactly once, and its reverse `(b, a)` exactly once in another face.
+//! Face loops are counter-clockwise seen from outside, so Newell's normal of a loop is the
+//! outward normal. A polyhedron whose loops all turn the other way (negative volume) is
+//! **fixed** by reversing every loop, not reported: a consistently inward mesh is a common
+//! export artefact and carries no ambiguity.
+//!
+//! Faces may be non-convex simple polygons (a merged face of a non-convex mesh); collinear
+//! vertices are kept in the loops, so that neighbouring faces keep sharing their edges.
+
+use crate::Error;
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Tolerances used when building a polyhedron from a triangle mesh or a point cloud.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshSettings {
+    /// Two adjacent triangles are merged into one face when their normals differ by less
+    /// than this angle, in radians (default: 1e-4 rad ≈ 0.006°).
+    pub merge_angle: f64,
+    /// …and every vertex of the triangle is within this distance of the growing face's
+    /// plane, relative to the mesh's bounding-box diagonal (default: 1e-6).
+    pub merge_distance: f64,
+    /// A face is planar when all its vertices are within this distance of its plane,
+    /// relative to the bounding-box diagonal (default: 1e-6).
+    pub planarity_tolerance: f64,
+    /// A face (or triangle) has zero area when its area is below this times the squared
+    /// bounding-box diagonal (default: 1e-14).
+    pub area_tolerance: f64,
+}
+
+impl Default for MeshSettings {
+    fn default() -> Self {
+        Self {
+            merge_angle: 1e-4,
+            merge_distance: 1e-6,
+            planarity_tolerance: 1e-6,
+            area_tolerance: 1e-14,
+        }
+    }
+}
+
+impl MeshSettings {
+    /// Checks every field (finite, positive, angle below π/2).
+    pub fn validate(&self) -> Result<(), Error> {
+        let check = |field: &str, v: f64, hi: f64| {
+            if v.is_finite() && v > 0.0 && v < hi {
+                Ok(())
+            } else {
+                Err(Error::InvalidSetting {
+                    field: format!("MeshSettings::{field}"),
+                    reason: format!("{v} is not in (0, {hi})"),
+                })
+            }
+        };
+        check("merge_angle", self.merge_angle, std::f64::consts::FRAC_PI_2)?;
+        check("merge_distance", self.merge_distance, 1.0)?;
+        check("planarity_tolerance", self.planarity_tolerance, 1.0)?;
+        check("area_tolerance", self.area_tolerance, 1.0)
+    }
+}
+
+/// One planar face of a [`Polyhedron`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Face {
+    /// Vertex indices, counter-clockwise seen from outside.
+    pub vertices: Vec<usize>,
+    /// Outward unit normal **n**.
+    pub normal: Vector3<f64>,
+    /// Plane offset h: the face lies in **n**·x = h.
+    pub offset: f64,
+    /// Area (m²).
+    pub area: f64,
+    /// Area centroid of the polygon.
+    pub centroid: Point3<f64>,
+    /// Whether the polygon is convex (collinear vertices allowed).
+    pub convex: bool,
+}
+
+/// A closed, consistently oriented polyhedron with planar polygon faces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polyhedron {
+    vertices: Vec<Point3<f64>>,
+    faces: Vec<Face>,
+    volume: f64,
+    centroid: Point3<f64>,
+}
+
+impl Polyhedron {
+    /// Builds a polyhedron from vertices and polygon faces (vertex index loops,
+    /// counter-clockwise seen from outside), with default [`MeshSettings`].
+    ///
+    /// Unreferenced vertices are dropped (indices are remapped). Checks: finite
+    /// coordinates, ≥ 4 vertices, valid simple loops, non-zero area, planarity, closed and
+    /// consistently oriented edges, non-zero volume; an inward mesh is reversed.
+    pub fn new(vertices: Vec<Point3<f64>>, faces: Vec<Vec<usize>>) -> Result<Self, Error> {
+        Self::new_with(vertices, faces, &MeshSettings::default())
+    }
+
+    /// [`Polyhedron::new`] with explicit tolerances.
+    pub fn new_with(
+        vertices: Vec<Point3<f64>>,
+        faces: Vec<Vec<usize>>,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        settings.validate()?;
+        check_finite(&vertices)?;
+        check_indices(&faces, vertices.len())?;
+        let (vertices, mut faces) = compact(vertices, faces);
+        if vertices.len() < 4 {
+            return Err(Error::TooFewVertices {
+                count: vertices.len(),
+            });
+        }
+        let diag = bbox_diagonal(&vertices);
+        for (fi, f) in faces.iter().enumerate() {
+            if f.len() < 3 {
+                return Err(Error::BadFaceLoop {
+                    face: fi,
+                    reason: format!("{} vertices", f.len()),
+                });
+            }
+            let mut seen = f.clone();
+            seen.sort_unstable();
+            if seen.windows(2).any(|w| w[0] == w[1]) {
+                return Err(Error::BadFaceLoop {
+                    face: fi,
+                    reason: "a vertex is repeated".into(),
+                });
+            }
+        }
+        check_edges(&faces, |i| i)?;
+        // Signed volume by the divergence theorem over fan triangles (origin-free: about
+        // the first vertex, so that far-away objects lose no precision).
+        let o = vertices[0];
+        let mut volume = 0.0;
+        let mut moment = Vector3::zeros();
+        for f in &faces {
+            let a = vertices[f[0]] - o;
+            for k in 1..f.len() - 1 {
+                let b = vertices[f[k]] - o;
+                let c = vertices[f[k + 1]] - o;
+                let v6 = a.dot(&b.cross(&c));
+                volume += v6;
+                moment += v6 * (a + b + c) / 4.0;
+            }
+        }
+        volume /= 6.0;
+        if !(volume.abs() > 1e-12 * diag.powi(3)) {
+            return Err(Error::ZeroVolume { volume });
+        }
+        if volume < 0.0 {
+            // Consistently inward: reverse every loop (documented fix).
+            for f in &mut faces {
+                f.reverse();
+            }
+            volume = -volume;
+            moment = -moment;
+        }
+        let centroid = o + moment / (6.0 * volume);
+        let mut out = Vec::with_capacity(faces.len());
+        for (fi, loop_) in faces.into_iter().enumerate() {
+            out.push(make_face(fi, loop_, &vertices, diag, settings)?);
+        }
+        Ok(Self {
+            vertices,
+            faces: out,
+            volume,
+            centroid,
+        })
+    }
+
+    /// Builds a polyhedron from a triangle mesh, merging coplanar adjacent triangles into
+    /// planar polygon faces.
+    ///
+    /// The triangle mesh must itself be closed and consistently oriented (errors name the
+    /// triangle indices). Merging grows each face from its lowest-index triangle: a
+    /// neighbour joins when its normal is within `merge_angle` of the seed's and its
+    /// vertices within `merge_distance` of the seed's plane (so curved surfaces do not
+    /// drift into one face). Face order follows the lowest triangle index of each face.
+    pub fn from_triangles(
+        vertices: Vec<Point3<f64>>,
+        triangles: &[[usize; 3]],
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        settings.validate()?;
+        check_finite(&vertices)?;
+        let loops: Vec<Vec<usize>> = triangles.iter().map(|t| t.to_vec()).collect();
+        check_indices(&loops, vertices.len())?;
+        let diag = bbox_diagonal(&vertices);
+        let mut normals = Vec::with_capacity(triangles.len());
+        for (ti, t) in triangles.iter().enumerate() {
+            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                return Err(Error::BadFaceLoop {
+                    face: ti,
+                    reason: "a vertex is repeated".into(),
+                });
+            }
+            let c = (vertices[t[1]] - vertices[t[0]]).cross(&(vertices[t[2]] - vertices[t[0]]));
+            let area = 0.5 * c.norm();
+            if !(area > settings.area_tolerance * diag * diag) {
+                return Err(Error::ZeroAreaFace { face: ti, area });
+            }
+            normals.push(c / (2.0 * area));
+        }
+        let edge_owner = check_edges(&loops, |i| i)?;
+        // Region growing.
+        let n = triangles.len();
+        let mut group = vec![usize::MAX; n];
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let cos_tol = settings.merge_angle.cos();
+        let dist_tol = settings.merge_distance * diag;
+        for seed in 0..n {
+            if group[seed] != usize::MAX {
+                continue;
+            }
+            let gi = groups.len();
+            let sn = normals[seed];
+            let sh = sn.dot(&vertices[triangles[seed][0]].coords);
+            let mut members = vec![seed];
+            group[seed] = gi;
+            let mut stack = vec![seed];
+            while let Some(t) = stack.pop() {
+                for k in 0..3 {
+                    let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+                    let Some(&nb) = edge_owner.get(&(b, a)) else {
+                        continue;
+                    };
+                    if group[nb] != usize::MAX {
+                        continue;
+                    }
+                    let close = triangles[nb]
+                        .iter()
+                        .all(|&v| (sn.dot(&vertices[v].coords) - sh).abs() <= dist_tol);
+                    if normals[nb].dot(&sn) >= cos_tol && close {
+                        group[nb] = gi;
+                        members.push(nb);
+                        stack.push(nb);
+                    }
+                }
+            }
+            members.sort_unstable();
+            groups.push(members);
+        }
+        // Boundary loop of each group: directed edges whose reverse is outside the group.
+        let mut faces = Vec::with_capacity(groups.len());
+        for (gi, members) in groups.iter().enumerate() {
+            let mut next: HashMap<usize, usize> = HashMap::new();
+            let mut start = None;
+            let mut count = 0;
+            for &t in members {
+                for k in 0..3 {
+                    let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+                    let inner = edge_owner.get(&(b, a)).is_some_and(|&o| group[o] == gi);
+                    if !inner {
+                        if next.insert(a, b).is_some() {
+                            return Err(Error::FaceWithHole { face: gi });
+                        }
+                        count += 1;
+                        start = Some(start.map_or(a, |s: usize| s.min(a)));
+                    }
+                }
+            }
+            let start = start.ok_or(Error::FaceWithHole { face: gi })?;
+            let mut loop_ = vec![start];
+            let mut v = next[&start];
+            while v != start {
+                loop_.push(v);
+                if loop_.len() > count {
+                    return Err(Error::FaceWithHole { face: gi });
+                }
+                v = *next.get(&v).ok_or(Error::FaceWithHole { face: gi })?;
+            }
+            if loop_.len() != count {
+                return Err(Error::FaceWithHole { face: gi });
+            }
+            faces.push(loop_);
+        }
+        Self::new_with(vertices, faces, settings)
+    }
+
+    /// Loads a Wavefront OBJ triangle (or polygon, fan-triangulated) mesh and merges
+    /// coplanar triangles (see [`Polyhedron::from_triangles`]). All objects of the file
+    /// form one mesh.
+    pub fn from_obj_file(path: impl AsRef<Path>, settings: &MeshSettings) -> Result<Self, Error> {
+        let path = path.as_ref();
+        if let Err(source) = std::fs::metadata(path) {
+            return Err(Error::Io {
+                path: path.to_path_buf(),
+                source,
+            });
+        }
+        let opts = tobj::LoadOptions {
+            triangulate: true,
+            single_index: false,
+            ignore_points: true,
+            ignore_lines: true,
+            ..Default::default()
+        };
+        let (models, _materials) = tobj::load_obj(path, &opts).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut vertices = Vec::new();
+        let mut tris = Vec::new();
+        for m in &models {
+            let base = vertices.len();
+            let p = &m.mesh.positions;
+            for c in p.chunks_exact(3) {
+                vertices.push(Point3::new(c[0] as f64, c[1] as f64, c[2] as f64));
+            }
+            for t in m.mesh.indices.chunks_exact(3) {
+                tris.push([
+                    base + t[0] as usize,
+                    base + t[1] as usize,
+                    base + t[2] as usize,
+                ]);
+            }
+        }
+        if tris.is_empty() {
+            return Err(Error::Parse {
+                path: path.to_path_buf(),
+                message: "no triangles".into(),
+            });
+        }
+        let (vertices, tris) = weld(vertices, tris);
+        Self::from_triangles(vertices, &tris, settings)
+    }
+
+    /// Loads an STL (ASCII or binary) triangle mesh, welds identical vertices and merges
+    /// coplanar triangles (see [`Polyhedron::from_triangles`]).
+    pub fn from_stl_file(path: impl AsRef<Path>, settings: &MeshSettings) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let mut file = std::fs::File::open(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mesh = stl_io::read_stl(&mut file).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let vertices: Vec<Point3<f64>> = mesh
+            .vertices
+            .iter()
+            .map(|v| Point3::new(v.0[0] as f64, v.0[1] as f64, v.0[2] as f64))
+            .collect();
+        let tris: Vec<[usize; 3]> = mesh.faces.iter().map(|f| f.vertices).collect();
+        if tris.is_empty() {
+            return Err(Error::Parse {
+                path: path.to_path_buf(),
+                message: "no triangles".into(),
+            });
+        }
+        let (vertices, tris) = weld(vertices, tris);
+        Self::from_triangles(vertices, &tris, settings)
+    }
+
+    /// Loads `.obj` or `.stl` (case-insensitive extension).
+    pub fn from_mesh_file(path: impl AsRef<Path>, settings: &MeshSettings) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("obj") => Self::from_obj_file(path, settings),
+            Some("stl") => Self::from_stl_file(path, settings),
+            _ => Err(Error::UnsupportedFormat {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+
+    /// The convex hull of a point cloud (incremental 3-D hull), with coplanar hull
+    /// triangles merged into polygon faces by [`Polyhedron::from_triangles`].
+    pub fn convex_hull(points: &[Point3<f64>], settings: &MeshSettings) -> Result<Self, Error> {
+        check_finite(points)?;
+        if points.len() < 4 {
+            return Err(Error::TooFewVertices {
+                count: points.len(),
+            });
+        }
+        let tris = crate::hull3::hull_triangles(points).ok_or(Error::DegenerateHull {
+            count: points.len(),
+        })?;
+        let (vertices, tris) = compact_tris(points, &tris);
+        Self::from_triangles(vertices, &tris, settings)
+    }
+
+    /// An axis-aligned box of size `x × y × z` centred at the origin.
+    ///
+    /// Face order (stable): 0 = +x, 1 = −x, 2 = +y, 3 = −y, 4 = +z, 5 = −z.
+    pub fn cuboid(x: f64, y: f64, z: f64) -> Result<Self, Error> {
+        for (name, v) in [("x", x), ("y", y), ("z", z)] {
+            if !v.is_finite() {
+                return Err(Error::NotFinite {
+                    what: format!("box size {name}"),
+                });
+            }
+            if v <= 0.0 {
+                return Err(Error::InvalidParameter {
+                    name: format!("box size {name}"),
+                    reason: format!("{v} is not positive"),
+                });
+            }
+        }
+        let (hx, hy, hz) = (x / 2.0, y / 2.0, z / 2.0);
+        // Vertex k has signs (bit0 → x, bit1 → y, bit2 → z).
+        let vertices: Vec<Point3<f64>> = (0..8)
+            .map(|k| {
+                Point3::new(
+                    if k & 1 != 0 { hx } else { -hx },
+                    if k & 2 != 0 { hy } else { -hy },
+                    if k & 4 != 0 { hz } else { -hz },
+                )
+            })
+            .collect();
+        let faces = vec![
+            vec![1, 3, 7, 5], // +x
+            vec![0, 4, 6, 2], // −x
+            vec![2, 6, 7, 3], // +y
+            vec![0, 1, 5, 4], // −y
+            vec![4, 5, 7, 6], // +z
+            vec![0, 2, 3, 1], // −z
+        ];
+        Self::new(vertices, faces)
+    }
+
+    /// The vertices.
+    pub fn vertices(&self) -> &[Point3<f64>] {
+        &self.vertices
+    }
+
+    /// All faces, in their stable index order.
+    pub fn faces(&self) -> &[Face] {
+        &self.faces
+    }
+
+    /// Face `i`, if it exists.
+    pub fn face(&self, i: usize) -> Option<&Face> {
+        self.faces.get(i)
+    }
+
+    /// Number of faces.
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+
+    /// The vertex positions of face `i`'s loop (panics if `i` is out of range).
+    pub fn face_points(&self, i: usize) -> impl Iterator<Item = Point3<f64>> + '_ {
+        self.faces[i].vertices.iter().map(|&v| self.vertices[v])
+    }
+
+    /// Enclosed volume (m³), positive.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// Volume centroid (centre of mass for uniform density).
+    pub fn centroid(&self) -> Point3<f64> {
+        self.centroid
+    }
+
+    /// Largest vertex distance from the volume centroid (the torque scale of ε, §2.9).
+    pub fn max_radius(&self) -> f64 {
+        self.vertices
+            .iter()
+            .map(|v| (v - self.centroid).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// The polyhedron moved by a rigid motion (face indices unchanged).
+    pub fn transformed(&self, iso: &Isometry3<f64>) -> Self {
+        let mut out = self.clone();
+        for v in &mut out.vertices {
+            *v = iso * *v;
+        }
+        for f in &mut out.faces {
+            f.normal = iso.rotation * f.normal;
+            f.centroid = iso * f.centroid;
+            f.offset = f.normal.dot(&f.centroid.coords);
+        }
+        out.centroid = iso * self.centroid;
+        out
+    }
+
+    /// The polyhedron scaled by `s > 0` about the origin.
+    pub fn scaled(&self, s: f64) -> Result<Self, Error> {
+        if !s.is_finite() {
+            return Err(Error::NotFinite {
+                what: "scale".into(),
+            });
+        }
+        if s <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "scale".into(),
+                reason: format!("{s} is not positive"),
+            });
+        }
+        let mut out = self.clone();
+        for v in &mut out.vertices {
+            *v *= s;
+        }
+        for f in &mut out.faces {
+            f.centroid *= s;
+            f.offset *= s;
+            f.area *= s * s;
+        }
+        out.centroid *= s;
+        out.volume *= s * s * s;
+        Ok(out)
+    }
+}
+
+fn check_finite(vertices: &[Point3<f64>]) -> Result<(), Error> {
+    for (i, v) in vertices.iter().enumerate() {
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(Error::NotFinite {
+                what: format!("vertex {i}"),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn check_indices(faces: &[Vec<usize>], n: usize) -> Result<(), Error> {
+    for (fi, f) in faces.iter().enumerate() {
+        if let Some(&index) = f.iter().find(|&&i| i >= n) {
+            return Err(Error::VertexIndexOutOfRange {
+                face: fi,
+                index,
+                vertex_count: n,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn bbox_diagonal(vertices: &[Point3<f64>]) -> f64 {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for v in vertices {
+        lo = lo.inf(&v.coords);
+        hi = hi.sup(&v.coords);
+    }
+    let d = (hi - lo).norm();
+    if d.is_finite() && d > 0.0 { d } else { 1.0 }
+}
+
+/// Drops unreferenced vertices, keeping the order of the others.
+fn compact(vertices: Vec<Point3<f64>>, faces: Vec<Vec<usize>>) -> (Vec<Point3<f64>>, Vec<Vec<usize>>) {
+    let mut map = vec![usize::MAX; vertices.len()];
+    for f in &faces {
+        for &v in f {
+            map[v] = 0;
+        }
+    }
+    let mut out = Vec::new();
+    for (i, v) in vertices.into_iter().enumerate() {
+        if map[i] == 0 {
+            map[i] = out.len();
+            out.push(v);
+        }
+    }
+    let faces = faces
+        .into_iter()
+        .map(|f| f.into_iter().map(|v| map[v]).collect())
+        .collect();
+    (out, faces)
+}
+
+fn compact_tris(points: &[Point3<f64>], tris: &[[usize; 3]]) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
+    let mut map = vec![usize::MAX; points.len()];
+    let mut out = Vec::new();
+    let mut tout = Vec::with_capacity(tris.len());
+    for t in tris {
+        let mut r = [0; 3];
+        for k in 0..3 {
+            if map[t[k]] == usize::MAX {
+                map[t[k]] = out.len();
+                out.push(points[t[k]]);
+            }
+            r[k] = map[t[k]];
+        }
+        tout.push(r);
+    }
+    (out, tout)
+}
+
+/// Merges vertices with bit-identical coordinates (triangle soups from STL/OBJ).
+fn weld(vertices: Vec<Point3<f64>>, tris: Vec<[usize; 3]>) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
+    let mut key: HashMap<[u64; 3], usize> = HashMap::new();
+    let mut map = Vec::with_capacity(vertices.len());
+    let mut out = Vec::new();
+    for v in &vertices {
+        // +0.0 and −0.0 are the same point.
+        let k = [v.x + 0.0, v.y + 0.0, v.z + 0.0].map(f64::to_bits);
+        let idx = *key.entry(k).or_insert_with(|| {
+            out.push(*v);
+            out.len() - 1
+        });
+        map.push(idx);
+    }
+    let tris = tris
+        .into_iter()
+        .map(|t| t.map(|i| if i < map.len() { map[i] } else { i }))
+        .collect();
+    (out, tris)
+}
+
+/// Checks that every directed edge appears once and its reverse once; returns the owner
+/// face of each directed edge.
+fn check_edges(
+    faces: &[Vec<usize>],
+    face_id: impl Fn(usize) -> usize,
+) -> Result<HashMap<(usize, usize), usize>, Error> {
+    let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+    for (fi, f) in faces.iter().enumerate() {
+        for k in 0..f.len() {
+            let e = (f[k], f[(k + 1) % f.len()]);
+            if let Some(&other) = owner.get(&e) {
+                return Err(Error::InconsistentOrientation {
+                    edge: e,
+                    faces: (face_id(other), face_id(fi)),
+                });
+            }
+            owner.insert(e, fi);
+        }
+    }
+    // Each undirected edge must be used by exactly two faces, once each way.
+    for (&(a, b), &fi) in &owner {
+        if !owner.contains_key(&(b, a)) {
+            return Err(Error::OpenMesh {
+                edge: (a, b),
+                face: face_id(fi),
+            });
+        }
+    }
+    Ok(owner)
+}
+
+fn make_face(
+    fi: usize,
+    loop_: Vec<usize>,
+    vertices: &[Point3<f64>],
+    diag: f64,
+    settings: &MeshSettings,
+) -> Result<Face, Error> {
+    let pts: Vec<Point3<f64>> = loop_.iter().map(|&v| vertices[v]).collect();
+    let o = pts[0];
+    // Newell's normal: twice the vector area of the loop.
+    let mut nv = Vector3::zeros();
+    for k in 1..pts.len() - 1 {
+        nv += (pts[k] - o).cross(&(pts[k + 1] - o));
+    }
+    let area = 0.5 * nv.norm();
+    if !(area > settings.area_tolerance * diag * diag) {
+        return Err(Error::ZeroAreaFace { face: fi, area });
+    }
+    let normal = nv / nv.norm();
+    // Signed fan areas along the normal give the exact centroid of non-convex polygons.
+    let mut cen = Vector3::zeros();
+    let mut wsum = 0.0;
+    for k in 1..pts.len() - 1 {
+        let w = 0.5 * (pts[k] - o).cross(&(pts[k + 1] - o)).dot(&normal);
+        cen += w * ((pts[k] - o) + (pts[k + 1] - o)) / 3.0;
+        wsum += w;
+    }
+    let centroid = o + cen / wsum;
+    let offset = normal.dot(&centroid.coords);
+    let deviation = pts
+        .iter()
+        .map(|p| (normal.dot(&p.coords) - offset).abs())
+        .fold(0.0, f64::max);
+    if deviation > settings.planarity_tolerance * diag {
+        return Err(Error::NonPlanarFace { face: fi, deviation });
+    }
+    // Convex when no turn goes clockwise about the normal (collinear turns allowed).
+    let m = pts.len();
+    let tol = 1e-12 * diag * diag;
+    let convex = (0..m).all(|k| {
+        let a = pts[k];
+        let b = pts[(k + 1) % m];
+        let c = pts[(k + 2) % m];
+        (b - a).cross(&(c - b)).dot(&normal) >= -tol
+    });
+    Ok(Face {
+        vertices: loop_,
+        normal,
+        offset,
+        area,
+        centroid,
+        convex,
+    })
+}
