@@ -106,7 +106,7 @@ def joint(name, kind, parent, child, xyz=(0, 0, 0), rpy=(0, 0, 0), limits=None):
     if kind != "fixed":
         s += '    <axis xyz="0 0 1"/>\n'
         lo, hi = limits
-        s += f'    <limit lower="{f(math.radians(lo))}" upper="{f(math.radians(hi))}" effort="100" velocity="2"/>\n'
+        s += f'    <limit lower="{repr(math.radians(lo))}" upper="{repr(math.radians(hi))}" effort="100" velocity="2"/>\n'
     s += "  </joint>\n"
     return s
 

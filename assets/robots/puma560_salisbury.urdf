@@ -151,42 +151,42 @@
     <parent link="base_link"/>
     <child link="puma_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.79252680319" upper="2.79252680319" effort="100" velocity="2"/>
+    <limit lower="-2.792526803190927" upper="2.792526803190927" effort="100" velocity="2"/>
   </joint>
   <joint name="puma_joint2" type="revolute">
     <origin xyz="0 0 0.67183" rpy="1.5707963267948966 0 0"/>
     <parent link="puma_link1"/>
     <child link="puma_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="3.92699081699" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="3.9269908169872414" effort="100" velocity="2"/>
   </joint>
   <joint name="puma_joint3" type="revolute">
     <origin xyz="0.4318 0 0" rpy="0 0 0"/>
     <parent link="puma_link2"/>
     <child link="puma_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.92699081699" upper="0.785398163397" effort="100" velocity="2"/>
+    <limit lower="-3.9269908169872414" upper="0.7853981633974483" effort="100" velocity="2"/>
   </joint>
   <joint name="puma_joint4" type="revolute">
     <origin xyz="0.0203 0 0.15005" rpy="-1.5707963267948966 0 0"/>
     <parent link="puma_link3"/>
     <child link="puma_link4"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.91986217719" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-1.9198621771937625" upper="2.9670597283903604" effort="100" velocity="2"/>
   </joint>
   <joint name="puma_joint5" type="revolute">
     <origin xyz="0 0 0.4318" rpy="1.5707963267948966 0 0"/>
     <parent link="puma_link4"/>
     <child link="puma_link5"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.74532925199" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-1.7453292519943295" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="puma_joint6" type="revolute">
     <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
     <parent link="puma_link5"/>
     <child link="puma_link6"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-4.6425758103" upper="4.6425758103" effort="100" velocity="2"/>
+    <limit lower="-4.642575810304916" upper="4.642575810304916" effort="100" velocity="2"/>
   </joint>
   <link name="puma_flange"/>
   <joint name="puma_flange_joint" type="fixed">
@@ -265,21 +265,21 @@
     <parent link="finger1_base"/>
     <child link="finger1_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="100" velocity="2"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="100" velocity="2"/>
   </joint>
   <joint name="finger1_joint2" type="revolute">
     <origin xyz="0.01 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="finger1_link1"/>
     <child link="finger1_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="finger1_joint3" type="revolute">
     <origin xyz="0.05 0 0" rpy="0 0 0"/>
     <parent link="finger1_link2"/>
     <child link="finger1_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.35619449019" effort="100" velocity="2"/>
+    <limit lower="0.0" upper="2.356194490192345" effort="100" velocity="2"/>
   </joint>
   <joint name="finger1_tip_joint" type="fixed">
     <origin xyz="0.035 0 0" rpy="0 0 0"/>
@@ -341,21 +341,21 @@
     <parent link="finger2_base"/>
     <child link="finger2_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="100" velocity="2"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="100" velocity="2"/>
   </joint>
   <joint name="finger2_joint2" type="revolute">
     <origin xyz="0.01 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="finger2_link1"/>
     <child link="finger2_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="finger2_joint3" type="revolute">
     <origin xyz="0.05 0 0" rpy="0 0 0"/>
     <parent link="finger2_link2"/>
     <child link="finger2_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.35619449019" effort="100" velocity="2"/>
+    <limit lower="0.0" upper="2.356194490192345" effort="100" velocity="2"/>
   </joint>
   <joint name="finger2_tip_joint" type="fixed">
     <origin xyz="0.035 0 0" rpy="0 0 0"/>
@@ -417,21 +417,21 @@
     <parent link="thumb_base"/>
     <child link="thumb_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="100" velocity="2"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="100" velocity="2"/>
   </joint>
   <joint name="thumb_joint2" type="revolute">
     <origin xyz="0.01 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="thumb_link1"/>
     <child link="thumb_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="thumb_joint3" type="revolute">
     <origin xyz="0.05 0 0" rpy="0 0 0"/>
     <parent link="thumb_link2"/>
     <child link="thumb_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.35619449019" effort="100" velocity="2"/>
+    <limit lower="0.0" upper="2.356194490192345" effort="100" velocity="2"/>
   </joint>
   <joint name="thumb_tip_joint" type="fixed">
     <origin xyz="0.035 0 0" rpy="0 0 0"/>

@@ -101,21 +101,21 @@
     <parent link="finger1_base"/>
     <child link="finger1_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="100" velocity="2"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="100" velocity="2"/>
   </joint>
   <joint name="finger1_joint2" type="revolute">
     <origin xyz="0.01 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="finger1_link1"/>
     <child link="finger1_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="finger1_joint3" type="revolute">
     <origin xyz="0.05 0 0" rpy="0 0 0"/>
     <parent link="finger1_link2"/>
     <child link="finger1_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.35619449019" effort="100" velocity="2"/>
+    <limit lower="0.0" upper="2.356194490192345" effort="100" velocity="2"/>
   </joint>
   <joint name="finger1_tip_joint" type="fixed">
     <origin xyz="0.035 0 0" rpy="0 0 0"/>
@@ -177,21 +177,21 @@
     <parent link="finger2_base"/>
     <child link="finger2_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="100" velocity="2"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="100" velocity="2"/>
   </joint>
   <joint name="finger2_joint2" type="revolute">
     <origin xyz="0.01 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="finger2_link1"/>
     <child link="finger2_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="finger2_joint3" type="revolute">
     <origin xyz="0.05 0 0" rpy="0 0 0"/>
     <parent link="finger2_link2"/>
     <child link="finger2_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.35619449019" effort="100" velocity="2"/>
+    <limit lower="0.0" upper="2.356194490192345" effort="100" velocity="2"/>
   </joint>
   <joint name="finger2_tip_joint" type="fixed">
     <origin xyz="0.035 0 0" rpy="0 0 0"/>
@@ -253,21 +253,21 @@
     <parent link="thumb_base"/>
     <child link="thumb_link1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="100" velocity="2"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="100" velocity="2"/>
   </joint>
   <joint name="thumb_joint2" type="revolute">
     <origin xyz="0.01 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="thumb_link1"/>
     <child link="thumb_link2"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="1.74532925199" effort="100" velocity="2"/>
+    <limit lower="-0.7853981633974483" upper="1.7453292519943295" effort="100" velocity="2"/>
   </joint>
   <joint name="thumb_joint3" type="revolute">
     <origin xyz="0.05 0 0" rpy="0 0 0"/>
     <parent link="thumb_link2"/>
     <child link="thumb_link3"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0" upper="2.35619449019" effort="100" velocity="2"/>
+    <limit lower="0.0" upper="2.356194490192345" effort="100" velocity="2"/>
   </joint>
   <joint name="thumb_tip_joint" type="fixed">
     <origin xyz="0.035 0 0" rpy="0 0 0"/>

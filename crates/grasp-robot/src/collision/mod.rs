@@ -415,20 +415,18 @@ impl CollisionChecker {
         for (i, s) in shapes.iter().enumerate() {
             let (pose, aabb) = (&data.shape_poses[i], &data.shape_aabbs[i]);
             for (oi, ob) in world.obstacles.iter().enumerate() {
-                if aabb.intersects(&ob.aabb) {
-                    if let Some(p) = self.pair(pose, &*s.shape, &ob.pose_p, &*ob.shape, s.link, s.index, Other::Obstacle(oi))? {
-                        out.push(p);
-                    }
+                if aabb.intersects(&ob.aabb)
+                    && let Some(p) = self.pair(pose, &*s.shape, &ob.pose_p, &*ob.shape, s.link, s.index, Other::Obstacle(oi))?
+                {
+                    out.push(p);
                 }
             }
-            if let Some(t) = &world.target {
-                if aabb.intersects(&t.aabb) {
-                    if let Some(p) = self.pair(pose, &*s.shape, &t.pose_p, &*t.shape, s.link, s.index, Other::Target)? {
-                        if !self.tip_ignored(&p) {
-                            out.push(p);
-                        }
-                    }
-                }
+            if let Some(t) = &world.target
+                && aabb.intersects(&t.aabb)
+                && let Some(p) = self.pair(pose, &*s.shape, &t.pose_p, &*t.shape, s.link, s.index, Other::Target)?
+                && !self.tip_ignored(&p)
+            {
+                out.push(p);
             }
         }
         for &(i, j) in &self.self_pairs {
