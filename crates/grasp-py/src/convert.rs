@@ -1,0 +1,208 @@
+//! numpy ↔ Rust conversions with the checks the stubs promise: a wrong dtype is a
+//! `TypeError`, a wrong shape a `ValueError`, both naming the expected shape.
+
+use nalgebra::{DMatrix, Isometry3, Matrix4};
+use numpy::ndarray::{Array1, Array2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
+    PyUntypedArray, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// Reads a float64 ndarray (any layout) or a (nested) Python sequence of numbers into a
+/// shape and row-major values. Other ndarray dtypes are a `TypeError`.
+fn read_f64(obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let py = obj.py();
+    if let Ok(arr) = obj.cast::<PyUntypedArray>() {
+        if !arr.dtype().is_equiv_to(&numpy::dtype::<f64>(py)) {
+            return Err(PyTypeError::new_err(format!(
+                "{name} must be a float64 array of shape {expected}, got dtype {}",
+                arr.dtype()
+            )));
+        }
+        let arr = arr.cast::<PyArrayDyn<f64>>()?;
+        let ro = arr.readonly();
+        let view = ro.as_array();
+        return Ok((view.shape().to_vec(), view.iter().copied().collect()));
+    }
+    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be a float64 array of shape {expected}, got {}",
+            obj.get_type().name()?
+        )));
+    }
+    if let Ok(v) = obj.extract::<Vec<f64>>() {
+        return Ok((vec![v.len()], v));
+    }
+    if let Ok(rows) = obj.extract::<Vec<Vec<f64>>>() {
+        let cols = rows.first().map_or(0, Vec::len);
+        if rows.iter().any(|r| r.len() != cols) {
+            return Err(PyValueError::new_err(format!(
+                "{name} must have shape {expected}: its rows have different lengths"
+            )));
+        }
+        let n = rows.len();
+        return Ok((vec![n, cols], rows.into_iter().flatten().collect()));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{name} must be a float64 array of shape {expected}, got {}",
+        obj.get_type().name()?
+    )))
+}
+
+fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// A 1-D float64 vector of length `len` (`None`: any length).
+pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: Option<usize>) -> PyResult<Vec<f64>> {
+    let expected = len.map_or("(n,)".to_string(), |n| format!("({n},)"));
+    let (shape, v) = read_f64(obj, name, &expected)?;
+    if shape.len() != 1 || len.is_some_and(|n| shape[0] != n) {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape {expected}, got shape {}",
+            shape_str(&shape)
+        )));
+    }
+    Ok(v)
+}
+
+/// A float64 array of shape (n, C) as rows.
+pub fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; C]>> {
+    let expected = format!("(n, {C})");
+    let (shape, v) = read_f64(obj, name, &expected)?;
+    if shape.len() != 2 || shape[1] != C {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape {expected}, got shape {}",
+            shape_str(&shape)
+        )));
+    }
+    Ok(v.chunks_exact(C)
+        .map(|c| std::array::from_fn(|i| c[i]))
+        .collect())
+}
+
+/// A float64 (4, 4) homogeneous rigid transform.
+pub fn isometry(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Isometry3<f64>> {
+    let (shape, v) = read_f64(obj, name, "(4, 4)")?;
+    if shape != [4, 4] {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape (4, 4), got shape {}",
+            shape_str(&shape)
+        )));
+    }
+    let m = Matrix4::from_row_slice(&v);
+    let r = m.fixed_view::<3, 3>(0, 0).into_owned();
+    let ortho = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
+    let bottom = (m.fixed_view::<1, 4>(3, 0) - nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0))
+        .abs()
+        .max();
+    if !(ortho < 1e-6 && bottom < 1e-12 && r.determinant() > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "{name} must be a rigid transform (rotation part orthonormal with det +1, last row [0, 0, 0, 1])"
+        )));
+    }
+    let rot = nalgebra::Rotation3::from_matrix(&r);
+    Ok(Isometry3::from_parts(
+        nalgebra::Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+        nalgebra::UnitQuaternion::from_rotation_matrix(&rot),
+    ))
+}
+
+/// A (n,) float64 array.
+pub fn array1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    Array1::from(v).into_pyarray(py)
+}
+
+/// A (n, C) float64 array from rows.
+pub fn array2_rows<'py, const C: usize>(py: Python<'py>, rows: &[[f64; C]]) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((rows.len(), C), |(i, j)| rows[i][j]).into_pyarray(py)
+}
+
+/// A C-ordered float64 array of an nalgebra matrix.
+pub fn array2_matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// The (4, 4) homogeneous matrix of a pose.
+pub fn pose_array<'py>(py: Python<'py>, p: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let h = p.to_homogeneous();
+    Array2::from_shape_fn((4, 4), |(i, j)| h[(i, j)]).into_pyarray(py)
+}
+
+/// JSON → Python. `numpy_floats`: arrays whose elements are all JSON floats become float64
+/// ndarrays (1-D, or 2-D for equal-length rows of floats); integers stay Python ints, lists
+/// of integers stay lists. Without it the result is plain `json.loads` output.
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value, numpy_floats: bool) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => pyo3::types::PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(a) => {
+            if numpy_floats {
+                if let Some(arr) = float_array(py, a) {
+                    return Ok(arr);
+                }
+            }
+            let list = PyList::empty(py);
+            for x in a {
+                list.append(json_to_py(py, x, numpy_floats)?)?;
+            }
+            list.into_any()
+        }
+        Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x, numpy_floats)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn as_float(v: &serde_json::Value) -> Option<f64> {
+    match v {
+        serde_json::Value::Number(n) if n.is_f64() => n.as_f64(),
+        _ => None,
+    }
+}
+
+fn float_array<'py>(py: Python<'py>, a: &[serde_json::Value]) -> Option<Bound<'py, PyAny>> {
+    if a.is_empty() {
+        return None;
+    }
+    if let Some(v) = a.iter().map(as_float).collect::<Option<Vec<f64>>>() {
+        return Some(array1(py, v).into_any());
+    }
+    let rows: Vec<Vec<f64>> = a
+        .iter()
+        .map(|r| r.as_array()?.iter().map(as_float).collect::<Option<Vec<f64>>>())
+        .collect::<Option<_>>()?;
+    let cols = rows[0].len();
+    if cols == 0 || rows.iter().any(|r| r.len() != cols) {
+        return None;
+    }
+    Some(
+        Array2::from_shape_fn((rows.len(), cols), |(i, j)| rows[i][j])
+            .into_pyarray(py)
+            .into_any(),
+    )
+}

@@ -1,0 +1,27 @@
+//! Python bindings of grasp-rs: the native module `grasp_rs._grasp_rs` (pyo3, abi3 for
+//! CPython ≥ 3.10). The public API is re-exported by `python/grasp_rs/__init__.py` and
+//! typed by the hand-written `python/grasp_rs/_grasp_rs.pyi` (checked by `mypy.stubtest`).
+//!
+//! Conventions: vectors and matrices are float64 numpy arrays (C order); a wrong dtype is a
+//! `TypeError`, a wrong shape a `ValueError`, both naming the expected shape. Rust errors
+//! become `InvalidInputError` (see [`errors`]). Long computations run with the GIL released.
+
+mod convert;
+mod errors;
+mod poly;
+mod robot;
+mod stability;
+
+use pyo3::prelude::*;
+
+/// The native module; the public API is re-exported by `grasp_rs/__init__.py`.
+#[pymodule]
+fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<poly::Polyhedron>()?;
+    m.add_class::<robot::Robot>()?;
+    m.add_function(wrap_pyfunction!(stability::stable_grasp, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::rank_triples, m)?)?;
+    Ok(())
+}

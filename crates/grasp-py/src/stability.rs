@@ -1,0 +1,80 @@
+//! `stable_grasp` and `rank_triples` (grasp_core::grasp), with the GIL released.
+
+use grasp_core::{FocusMethod, StabilityOutcome, StabilitySettings, StableGrasp};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::convert::json_to_py;
+use crate::errors::{IntoPyResult, NoGraspError, guard};
+use crate::poly::Polyhedron;
+
+fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
+    let m = match method {
+        "lp" => FocusMethod::Lp,
+        "regions" => FocusMethod::Regions,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "method must be \"lp\" or \"regions\", got {other:?}"
+            )));
+        }
+    };
+    let mut s = StabilitySettings::default().with_method(m);
+    s.compute_quality = quality;
+    Ok(s)
+}
+
+/// The stable grasp of §3 for one face triple, as the dict of the Rust JSON contract
+/// (`StabilityOutcome::to_json_value`, the CLI's `grasp stability --json`): float vectors
+/// are float64 ndarrays, integers (faces) stay ints.
+///
+/// A triple with no stable grasp returns `{"status": "no_stable_grasp", "reason", …}`, or
+/// raises `NoGraspError` when `raise_on_failure=True`. Bad input raises
+/// `InvalidInputError`. The GIL is released while planning.
+#[pyfunction]
+#[pyo3(signature = (poly, faces, mu, *, method="lp", quality=true, raise_on_failure=false))]
+pub fn stable_grasp<'py>(
+    py: Python<'py>,
+    poly: &Polyhedron,
+    faces: (usize, usize, usize),
+    mu: f64,
+    method: &str,
+    quality: bool,
+    raise_on_failure: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = settings(method, quality)?;
+    let p = poly.inner.clone();
+    let faces = [faces.0, faces.1, faces.2];
+    let out = guard(|| py.detach(move || grasp_core::stable_grasp(&p, faces, mu, &s)).py_err(py))?;
+    if raise_on_failure {
+        if let StabilityOutcome::NoStableGrasp { faces, reason, .. } = &out {
+            return Err(NoGraspError::new_err(format!(
+                "faces {faces:?}: no stable grasp: {reason}"
+            )));
+        }
+    }
+    Ok(json_to_py(py, &out.to_json_value(), true)?.cast_into::<PyDict>()?)
+}
+
+/// All unordered face triples ranked by stability margin (then ε, then face indices); the
+/// best `top` stable grasps as dicts (same keys as `stable_grasp`). The GIL is released
+/// while ranking (which runs in parallel).
+#[pyfunction]
+#[pyo3(signature = (poly, mu, top=10, *, method="lp"))]
+pub fn rank_triples<'py>(
+    py: Python<'py>,
+    poly: &Polyhedron,
+    mu: f64,
+    top: usize,
+    method: &str,
+) -> PyResult<Bound<'py, PyList>> {
+    let s = settings(method, true)?;
+    let p = poly.inner.clone();
+    let ranked: Vec<StableGrasp> =
+        guard(|| py.detach(move || grasp_core::rank_triples(&p, mu, &s, top)).py_err(py))?;
+    let list = PyList::empty(py);
+    for g in &ranked {
+        list.append(json_to_py(py, &g.to_json_value(), true)?)?;
+    }
+    Ok(list)
+}

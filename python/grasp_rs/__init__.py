@@ -1,0 +1,31 @@
+"""grasp_rs — grasp stability and feasibility for an arm with an articulated hand
+(N. S. Pollard and T. Lozano-Pérez, 1990), from Python.
+
+The native extension is ``grasp_rs._grasp_rs`` (Rust, pyo3); everything public is
+re-exported here. Vectors and matrices are float64 numpy arrays in the world frame, metres
+and radians. Errors derive from :class:`GraspError`; bad input raises
+:class:`InvalidInputError` (also a ``ValueError``), a wrong array dtype ``TypeError`` and a
+wrong shape ``ValueError``.
+"""
+
+from grasp_rs._grasp_rs import (
+    GraspError,
+    InvalidInputError,
+    NoGraspError,
+    Polyhedron,
+    Robot,
+    __version__,
+    rank_triples,
+    stable_grasp,
+)
+
+__all__ = [
+    "GraspError",
+    "InvalidInputError",
+    "NoGraspError",
+    "Polyhedron",
+    "Robot",
+    "__version__",
+    "rank_triples",
+    "stable_grasp",
+]

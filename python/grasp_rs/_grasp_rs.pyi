@@ -1,0 +1,126 @@
+"""Typed stubs of the native module ``grasp_rs._grasp_rs`` (hand-written, checked by
+``python -m mypy.stubtest grasp_rs._grasp_rs``)."""
+
+import os
+from collections.abc import Sequence
+from typing import Any, Literal, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "GraspError",
+    "InvalidInputError",
+    "NoGraspError",
+    "Polyhedron",
+    "Robot",
+    "stable_grasp",
+    "rank_triples",
+]
+
+__version__: str
+
+_F64 = npt.NDArray[np.float64]
+# A float64 ndarray or a (nested) sequence of floats; other ndarray dtypes raise TypeError.
+_ArrayLike = _F64 | Sequence[float] | Sequence[Sequence[float]]
+_Path = str | os.PathLike[str]
+
+class GraspError(Exception):
+    """Base class of every exception raised by grasp_rs."""
+
+class InvalidInputError(GraspError, ValueError):
+    """Input that is wrong; the message is the Rust error with its cause chain."""
+
+class NoGraspError(GraspError):
+    """No stable grasp (raised only with ``raise_on_failure=True``)."""
+
+@final
+class Polyhedron:
+    """A closed polyhedron with planar polygon faces and outward normals."""
+
+    def __new__(cls, vertices: _ArrayLike, faces: Sequence[Sequence[int]]) -> Polyhedron: ...
+    @staticmethod
+    def from_mesh(path: _Path) -> Polyhedron: ...
+    @staticmethod
+    def convex_hull(points: _ArrayLike) -> Polyhedron: ...
+    @staticmethod
+    def box(x: float, y: float, z: float) -> Polyhedron: ...
+    @property
+    def vertices(self) -> _F64: ...
+    @property
+    def faces(self) -> list[list[int]]: ...
+    @property
+    def normals(self) -> _F64: ...
+    @property
+    def offsets(self) -> _F64: ...
+    @property
+    def areas(self) -> _F64: ...
+    @property
+    def centroids(self) -> _F64: ...
+    @property
+    def volume(self) -> float: ...
+    @property
+    def centroid(self) -> _F64: ...
+    @property
+    def max_radius(self) -> float: ...
+    def __len__(self) -> int: ...
+
+@final
+class Robot:
+    """A URDF robot model; poses and Jacobians in the world frame."""
+
+    @staticmethod
+    def from_urdf(path: _Path) -> Robot: ...
+    @staticmethod
+    def from_urdf_string(urdf: str, mesh_dir: _Path | None = None) -> Robot: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def link_names(self) -> list[str]: ...
+    @property
+    def limits(self) -> _F64: ...
+    @property
+    def base_pose(self) -> _F64: ...
+    def set_base_pose(self, pose: _ArrayLike) -> None: ...
+    def forward_kinematics(self, q: _ArrayLike) -> dict[str, _F64]: ...
+    def jacobian(
+        self,
+        q: _ArrayLike,
+        link: str,
+        point: _ArrayLike | None = None,
+        frame: Literal["world", "link"] = "world",
+    ) -> _F64: ...
+    def fingertip_jacobian(
+        self,
+        q: _ArrayLike,
+        tips: Sequence[str] | None = None,
+        offsets: _ArrayLike | None = None,
+    ) -> _F64: ...
+    def fingertip_positions(
+        self,
+        q: _ArrayLike,
+        tips: Sequence[str] | None = None,
+        offsets: _ArrayLike | None = None,
+    ) -> _F64: ...
+
+def stable_grasp(
+    poly: Polyhedron,
+    faces: tuple[int, int, int],
+    mu: float,
+    *,
+    method: Literal["lp", "regions"] = "lp",
+    quality: bool = True,
+    raise_on_failure: bool = False,
+) -> dict[str, Any]: ...
+def rank_triples(
+    poly: Polyhedron,
+    mu: float,
+    top: int = 10,
+    *,
+    method: Literal["lp", "regions"] = "lp",
+) -> list[dict[str, Any]]: ...
