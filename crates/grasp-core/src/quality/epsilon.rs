@@ -209,3 +209,129 @@ pub fn epsilon_l1(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quality::hull::tests::{brute_force_hyperplanes, compare_with_brute_force};
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+
+    fn contact(p: [f64; 3], n: [f64; 3]) -> QualityContact {
+        QualityContact {
+            point: Point3::from(p),
+            normal: Vector3::from(n),
+        }
+    }
+
+    /// Random contact on a face of the box [−a, a]³ (face index 0..6: ±x, ±y, ±z).
+    fn box_contact(rng: &mut StdRng, a: [f64; 3], face: usize) -> QualityContact {
+        let axis = face / 2;
+        let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+        let mut p: [f64; 3] = std::array::from_fn(|i| rng.random_range(-0.9..0.9) * a[i]);
+        p[axis] = sign * a[axis];
+        let mut n = [0.0; 3];
+        n[axis] = sign;
+        contact(p, n)
+    }
+
+    fn wrench_points(
+        cs: &[QualityContact],
+        mu: f64,
+        c: &Point3<f64>,
+        r: f64,
+        k: usize,
+    ) -> Vec<[f64; 6]> {
+        grasp_wrenches(cs, mu, c, r, k)
+            .iter()
+            .map(|w| (*w).into())
+            .collect()
+    }
+
+    /// Independent certificate of ε as the inradius about the origin: the support function
+    /// h(u) = maxⱼ u·wⱼ is ≥ ε in every direction (sampled) and = ε along the weakest
+    /// direction (the nearest facet's normal).
+    fn check_support_function(points: &[[f64; 6]], res: &EpsilonResult, rng: &mut StdRng) {
+        let h = |u: &Vector6<f64>| {
+            points
+                .iter()
+                .map(|w| u.dot(&Vector6::from(*w)))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let weakest = res.weakest_direction.unwrap();
+        assert!((h(&weakest) - res.epsilon).abs() < 1e-12);
+        for _ in 0..2000 {
+            let u = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0)).normalize();
+            assert!(h(&u) >= res.epsilon - 1e-12);
+        }
+    }
+
+    /// ε and the distinct facet hyperplanes agree with the brute-force facet enumeration
+    /// on 3-contact box grasps (24 wrenches in 6-D), force closure or not.
+    #[test]
+    fn box_grasp_wrench_hulls_match_brute_force() {
+        let a = [1.0, 0.7, 0.4];
+        let r = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) as f64;
+        let r = r.sqrt();
+        let s = QualitySettings::default();
+        let mut closures = 0;
+        for (seed, faces) in [[0, 1, 2], [0, 1, 3], [2, 3, 4], [0, 2, 4], [4, 5, 0]]
+            .iter()
+            .enumerate()
+        {
+            let mut rng = StdRng::seed_from_u64(seed as u64);
+            let cs: Vec<_> = faces.iter().map(|&f| box_contact(&mut rng, a, f)).collect();
+            let mu = rng.random_range(0.2..1.0);
+            let c = Point3::origin();
+            let res = epsilon_l1(&cs, mu, &c, r, &s);
+            let pts = wrench_points(&cs, mu, &c, r, 8);
+            let scale = pts
+                .iter()
+                .map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt())
+                .fold(0.0, f64::max);
+            compare_with_brute_force(&pts, s.hull_tolerance * scale);
+            let planes = brute_force_hyperplanes(&pts, 1e-9);
+            let min_ref = planes.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            if faces == &[0, 2, 4] {
+                assert!(min_ref < 0.0);
+            }
+            if min_ref > 1e-9 {
+                closures += 1;
+                assert_eq!(res.status, EpsilonStatus::ForceClosure);
+                assert!((res.epsilon - min_ref).abs() < 1e-9);
+                check_support_function(&pts, &res, &mut rng);
+            } else {
+                assert_eq!(res.status, EpsilonStatus::NotForceClosure);
+                assert_eq!(res.epsilon, 0.0);
+            }
+        }
+        // Most of these triples are force closure; the corner triple [0, 2, 4] (+x, +y, +z
+        // faces) cannot be: every contact force has negative x, y and z components.
+        assert!(closures >= 3, "closures = {closures}");
+    }
+
+    /// Four contacts with 6-edge cones (24 wrenches) and an off-centre centroid.
+    #[test]
+    fn four_contact_hull_matches_brute_force() {
+        let mut rng = StdRng::seed_from_u64(42);
+        let a = [0.5, 0.5, 0.5];
+        let cs: Vec<_> = [0, 1, 2, 4]
+            .iter()
+            .map(|&f| box_contact(&mut rng, a, f))
+            .collect();
+        let c = Point3::new(0.05, -0.02, 0.1);
+        let s = QualitySettings::default().with_cone_edges(6);
+        let res = epsilon_l1(&cs, 0.3, &c, 0.9, &s);
+        let pts = wrench_points(&cs, 0.3, &c, 0.9, 6);
+        compare_with_brute_force(&pts, 1e-10);
+        let min_ref = brute_force_hyperplanes(&pts, 1e-9)
+            .iter()
+            .map(|p| p.1)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(res.force_closure, min_ref > 1e-9);
+        if res.force_closure {
+            assert!((res.epsilon - min_ref).abs() < 1e-9);
+            check_support_function(&pts, &res, &mut rng);
+        }
+    }
+}
