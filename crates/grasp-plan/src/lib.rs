@@ -10,5 +10,6 @@ pub mod spring;
 pub use error::PlanError;
 pub mod io;
 pub mod minimize;
+pub mod record;
 pub mod report;
 pub mod trace;
