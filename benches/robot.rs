@@ -1,1 +1,138 @@
-fn main(){}
+//! Benchmarks of the robot model's per-iteration hot path (collision elimination, §4.2):
+//! FK of all links, FK + the 9 × 15 fingertip Jacobian, and one collision query of the
+//! whole robot against a table + block (+ target) scene.
+//!
+//! Run: `cargo bench --bench robot -- --warm-up-time 1 --measurement-time 3`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use grasp_rs::grasp_robot::ik::arm_hand::ArmHandKinematics;
+use grasp_rs::grasp_robot::ik::puma::puma_ik_nearest;
+use grasp_rs::grasp_robot::poses::with_open_hand;
+use grasp_rs::grasp_robot::{
+    CollisionChecker, CollisionSettings, FingertipSet, Matrix9xX, RobotData, RobotModel, World,
+    fingertip_jacobian, forward_kinematics,
+};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+fn model() -> RobotModel {
+    RobotModel::from_urdf_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/robots/puma560_salisbury.urdf"
+    ))
+    .expect("shipped URDF")
+}
+
+/// Arm reaching forward and down, hand open: the palm over the table, next to the block.
+fn q_reach() -> [f64; 15] {
+    with_open_hand([0.1, 0.4, -0.3, 0.2, 1.3, 0.3])
+}
+
+fn kinematics(c: &mut Criterion) {
+    let model = model();
+    let mut data = RobotData::new(&model);
+    let tips = FingertipSet::salisbury(&model).unwrap();
+    let mut j = Matrix9xX::zeros(model.dof());
+    let q = q_reach();
+    c.bench_function("robot/fk_all_links", |b| {
+        b.iter(|| forward_kinematics(&model, &mut data, black_box(&q)).unwrap())
+    });
+    c.bench_function("robot/fk_plus_fingertip_jacobian_9x15", |b| {
+        b.iter(|| {
+            forward_kinematics(&model, &mut data, black_box(&q)).unwrap();
+            fingertip_jacobian(&model, &data, &tips, &mut j).unwrap();
+            black_box(&j);
+        })
+    });
+}
+
+/// The §4.4-like scene: the hand pointing down over a 4 cm cube on a table, a block between
+/// the cube and the robot base; the palm slightly too low so that a few pairs collide.
+fn scene(model: &RobotModel) -> (RobotData, World) {
+    let kin = ArmHandKinematics::from_model(model).unwrap();
+    let table_top = 0.40;
+    let target = Point3::new(0.55, -0.15, table_top + 0.02);
+    let palm = Isometry3::from_parts(
+        Translation3::new(target.x, target.y, table_top + 0.125),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let t06 = kin.wrist_pose_for_palm(&Isometry3::identity(), &palm);
+    let arm =
+        puma_ik_nearest(&kin.puma, &t06, &[0.0, 0.6, -0.6, 0.0, 1.0, 0.0]).expect("reachable");
+    let mut q = with_open_hand(arm.q);
+    for f in 0..3 {
+        q[6 + 3 * f + 1] = 0.5;
+        q[6 + 3 * f + 2] = 0.6;
+    }
+    let mut data = RobotData::new(model);
+    forward_kinematics(model, &mut data, &q).unwrap();
+    let mut world = World::new();
+    world
+        .add_box(
+            "table",
+            Vector3::new(0.5, 0.8, 0.2),
+            Isometry3::translation(0.7, 0.0, table_top - 0.2),
+        )
+        .unwrap();
+    world
+        .add_box(
+            "block",
+            Vector3::new(0.02, 0.12, 0.08),
+            Isometry3::translation(target.x - 0.075, target.y, table_top + 0.08),
+        )
+        .unwrap();
+    let h = 0.02;
+    let cube: Vec<Point3<f64>> = (0..8)
+        .map(|i| {
+            Point3::new(
+                if i & 1 == 0 { -h } else { h },
+                if i & 2 == 0 { -h } else { h },
+                if i & 4 == 0 { -h } else { h },
+            )
+        })
+        .collect();
+    world
+        .set_target_convex_hull(
+            "target",
+            &cube,
+            Isometry3::translation(target.x, target.y, target.z),
+        )
+        .unwrap();
+    (data, world)
+}
+
+fn collision(c: &mut Criterion) {
+    let model = model();
+    let (mut data, world) = scene(&model);
+    let checker = CollisionChecker::new(&model, &CollisionSettings::default()).unwrap();
+    let mut out = Vec::with_capacity(64);
+    checker.query(&model, &mut data, &world, &mut out).unwrap();
+    eprintln!(
+        "collision scene: {} colliding pairs: {:?}",
+        out.len(),
+        out.iter()
+            .map(|p| (&model.links()[p.link].name, p.other, p.distance))
+            .collect::<Vec<_>>()
+    );
+    c.bench_function("robot/collision_query_table_block_target", |b| {
+        b.iter(|| {
+            checker
+                .query(&model, &mut data, black_box(&world), &mut out)
+                .unwrap();
+            black_box(out.len());
+        })
+    });
+    let near =
+        CollisionChecker::new(&model, &CollisionSettings::default().with_margin(0.05)).unwrap();
+    c.bench_function("robot/proximity_query_margin_5cm", |b| {
+        b.iter(|| {
+            near.query(&model, &mut data, black_box(&world), &mut out)
+                .unwrap();
+            black_box(out.len());
+        })
+    });
+}
+
+criterion_group!(robot, kinematics, collision);
+criterion_main!(robot);

@@ -5,7 +5,10 @@
 use grasp_rs::grasp_robot::{RobotData, RobotModel, forward_kinematics, point_jacobian};
 use nalgebra::{Matrix4, Matrix6xX, Point3};
 
-const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/puma560_rtb_fk_jacobian.json");
+const FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/fixtures/puma560_rtb_fk_jacobian.json"
+);
 
 struct Case {
     q: Vec<f64>,
@@ -20,7 +23,13 @@ fn cases() -> Vec<Case> {
         m.as_array()
             .unwrap()
             .iter()
-            .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
             .collect()
     };
     v["cases"]
@@ -30,7 +39,12 @@ fn cases() -> Vec<Case> {
         .map(|c| {
             let fk = rows(&c["fkine"]);
             Case {
-                q: c["q"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect(),
+                q: c["q"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect(),
                 fk: Matrix4::from_fn(|i, j| fk[i][j]),
                 jac: rows(&c["jacob0"]),
             }
@@ -52,13 +66,22 @@ fn check(urdf: &str) {
         forward_kinematics(&model, &mut data, &q).unwrap();
         let t = data.link_pose(wrist).to_homogeneous();
         let err = (t - c.fk).abs().max();
-        assert!(err < 1e-10, "{urdf} case {n}: FK error {err:e}\n{t}\nvs\n{}", c.fk);
+        assert!(
+            err < 1e-10,
+            "{urdf} case {n}: FK error {err:e}\n{t}\nvs\n{}",
+            c.fk
+        );
         let p = Point3::from(data.link_pose(wrist).translation.vector);
         point_jacobian(&model, &data, wrist, &p, &mut j).unwrap();
         for r in 0..6 {
             for k in 0..6 {
                 let e = (j[(r, k)] - c.jac[r][k]).abs();
-                assert!(e < 1e-10, "{urdf} case {n}: jacob0[{r}][{k}] {} vs {}", j[(r, k)], c.jac[r][k]);
+                assert!(
+                    e < 1e-10,
+                    "{urdf} case {n}: jacob0[{r}][{k}] {} vs {}",
+                    j[(r, k)],
+                    c.jac[r][k]
+                );
             }
             for k in 6..model.dof() {
                 assert_eq!(j[(r, k)], 0.0, "finger columns must be zero for the wrist");

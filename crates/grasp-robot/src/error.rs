@@ -87,7 +87,9 @@ pub enum Error {
         upper: f64,
     },
     /// A joint type grasp-robot does not model (floating, planar, spherical).
-    #[error("joint `{joint}` has unsupported type `{kind}` (use revolute, continuous, prismatic or fixed)")]
+    #[error(
+        "joint `{joint}` has unsupported type `{kind}` (use revolute, continuous, prismatic or fixed)"
+    )]
     UnsupportedJointType {
         /// The joint.
         joint: String,

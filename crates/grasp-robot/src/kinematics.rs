@@ -85,7 +85,11 @@ impl RobotData {
     }
 
     /// World pose of the link called `name`.
-    pub fn link_pose_by_name(&self, model: &RobotModel, name: &str) -> Result<&Isometry3<f64>, Error> {
+    pub fn link_pose_by_name(
+        &self,
+        model: &RobotModel,
+        name: &str,
+    ) -> Result<&Isometry3<f64>, Error> {
         self.check_fk()?;
         Ok(&self.link_poses[model.link_index(name)?])
     }
@@ -96,7 +100,11 @@ impl RobotData {
     }
 
     pub(crate) fn check_fk(&self) -> Result<(), Error> {
-        if self.fk_valid { Ok(()) } else { Err(Error::KinematicsNotComputed) }
+        if self.fk_valid {
+            Ok(())
+        } else {
+            Err(Error::KinematicsNotComputed)
+        }
     }
 
     fn check_model(&self, model: &RobotModel) -> Result<(), Error> {
@@ -116,7 +124,11 @@ impl RobotData {
 ///
 /// `T_child = T_parent · origin · M(q)`, with `M` the rotation about (translation along)
 /// the joint axis. Allocation-free; errors on wrong length or non-finite `q`.
-pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -> Result<(), Error> {
+pub fn forward_kinematics(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+) -> Result<(), Error> {
     data.fk_valid = false;
     data.check_model(model)?;
     model.check_q(q)?;
@@ -179,7 +191,8 @@ pub fn point_jacobian(
         if model.dof_joint(k).kind == JointKind::Prismatic {
             col.fixed_rows_mut::<3>(0).copy_from(&a);
         } else {
-            col.fixed_rows_mut::<3>(0).copy_from(&a.cross(&(point - data.origins[k])));
+            col.fixed_rows_mut::<3>(0)
+                .copy_from(&a.cross(&(point - data.origins[k])));
             col.fixed_rows_mut::<3>(3).copy_from(&a);
         }
     }
@@ -198,11 +211,16 @@ pub fn point_position_jacobian(
 ) -> Result<(), Error> {
     check_link(model, link)?;
     data.check_fk()?;
-    check_cols(out.ncols(), model.dof(), "point_position_jacobian output columns")?;
+    check_cols(
+        out.ncols(),
+        model.dof(),
+        "point_position_jacobian output columns",
+    )?;
     check_finite(point.coords.as_slice(), || "Jacobian point".into())?;
     out.fill(0.0);
     for &k in model.link_dofs(link) {
-        out.column_mut(k).copy_from(&position_column(model, data, k, point));
+        out.column_mut(k)
+            .copy_from(&position_column(model, data, k, point));
     }
     Ok(())
 }
@@ -227,7 +245,12 @@ pub fn add_point_force_torques(
 }
 
 #[inline]
-fn position_column(model: &RobotModel, data: &RobotData, k: usize, point: &Point3<f64>) -> Vector3<f64> {
+fn position_column(
+    model: &RobotModel,
+    data: &RobotData,
+    k: usize,
+    point: &Point3<f64>,
+) -> Vector3<f64> {
     let a = data.axes[k];
     if model.dof_joint(k).kind == JointKind::Prismatic {
         a
@@ -238,7 +261,11 @@ fn position_column(model: &RobotModel, data: &RobotData, k: usize, point: &Point
 
 fn check_cols(got: usize, expected: usize, what: &'static str) -> Result<(), Error> {
     if got != expected {
-        return Err(Error::WrongLength { what, expected, got });
+        return Err(Error::WrongLength {
+            what,
+            expected,
+            got,
+        });
     }
     Ok(())
 }
@@ -305,7 +332,11 @@ pub fn fingertip_jacobian(
     out: &mut Matrix9xX,
 ) -> Result<(), Error> {
     data.check_fk()?;
-    check_cols(out.ncols(), model.dof(), "fingertip_jacobian output columns")?;
+    check_cols(
+        out.ncols(),
+        model.dof(),
+        "fingertip_jacobian output columns",
+    )?;
     out.fill(0.0);
     for i in 0..3 {
         let link = tips.links[i];

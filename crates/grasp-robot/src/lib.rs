@@ -38,10 +38,12 @@ mod model;
 pub use collision::{CollisionChecker, CollisionSettings, Other, Proximity, TipContact, World};
 pub use error::Error;
 pub use kinematics::{
-    FingertipSet, Matrix9xX, RobotData, add_point_force_torques, fingertip_jacobian, forward_kinematics,
-    point_jacobian, point_position_jacobian,
+    FingertipSet, Matrix9xX, RobotData, add_point_force_torques, fingertip_jacobian,
+    forward_kinematics, point_jacobian, point_position_jacobian,
 };
-pub use limits::{LimitDistance, LimitReport, check_joint_limits, clamp_to_limits, joint_limit_distances};
+pub use limits::{
+    LimitDistance, LimitReport, check_joint_limits, clamp_to_limits, joint_limit_distances,
+};
 pub use model::{Geometry, Joint, JointKind, JointLimits, Link, LinkShape, RobotModel};
 
 /// Named rest poses of the shipped robots (rad).

@@ -19,7 +19,11 @@ pub struct LimitDistance {
 
 /// Writes, for each joint of `q`, its [`LimitDistance`] into `out` (length n).
 /// Allocation-free; eq. (4)–(5)'s d_j and the sign of τ_j,limit.
-pub fn joint_limit_distances(model: &RobotModel, q: &[f64], out: &mut [LimitDistance]) -> Result<(), Error> {
+pub fn joint_limit_distances(
+    model: &RobotModel,
+    q: &[f64],
+    out: &mut [LimitDistance],
+) -> Result<(), Error> {
     model.check_q(q)?;
     if out.len() != model.dof() {
         return Err(Error::WrongLength {
@@ -109,7 +113,11 @@ impl fmt::Display for LimitReport {
                 v.value,
                 v.lower,
                 v.upper,
-                if v.value < v.lower { v.lower - v.value } else { v.value - v.upper }
+                if v.value < v.lower {
+                    v.lower - v.value
+                } else {
+                    v.value - v.upper
+                }
             )?;
         }
         Ok(())
@@ -117,7 +125,11 @@ impl fmt::Display for LimitReport {
 }
 
 /// Checks `q` against the limits, allowing `tolerance` (≥ 0) beyond each limit.
-pub fn check_joint_limits(model: &RobotModel, q: &[f64], tolerance: f64) -> Result<LimitReport, Error> {
+pub fn check_joint_limits(
+    model: &RobotModel,
+    q: &[f64],
+    tolerance: f64,
+) -> Result<LimitReport, Error> {
     model.check_q(q)?;
     if !(tolerance >= 0.0 && tolerance.is_finite()) {
         return Err(Error::InvalidSetting {

@@ -589,7 +589,9 @@ fn convert_shape(
             radius: positive(*radius, "radius", link, k)?,
         },
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            let scale = scale.map(|s| Vector3::from(s.0)).unwrap_or(Vector3::repeat(1.0));
+            let scale = scale
+                .map(|s| Vector3::from(s.0))
+                .unwrap_or(Vector3::repeat(1.0));
             check_finite(scale.as_slice(), || format!("link `{link}` mesh scale"))?;
             let path = resolve_mesh_path(filename, dir);
             if load_mesh {
@@ -606,11 +608,19 @@ fn convert_shape(
 fn resolve_mesh_path(filename: &str, dir: &Path) -> PathBuf {
     let f = filename.strip_prefix("file://").unwrap_or(filename);
     let p = Path::new(f);
-    if p.is_absolute() { p.to_path_buf() } else { dir.join(p) }
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        dir.join(p)
+    }
 }
 
 /// Reads the vertices of an OBJ or STL mesh (scaled).
-fn load_mesh_points(link: &str, path: &Path, scale: &Vector3<f64>) -> Result<Vec<Point3<f64>>, Error> {
+fn load_mesh_points(
+    link: &str,
+    path: &Path,
+    scale: &Vector3<f64>,
+) -> Result<Vec<Point3<f64>>, Error> {
     let bad = |message: String| Error::BadMesh {
         link: link.to_string(),
         path: path.display().to_string(),
@@ -633,8 +643,8 @@ fn load_mesh_points(link: &str, path: &Path, scale: &Vector3<f64>) -> Result<Vec
         .unwrap_or_default();
     let raw: Vec<[f64; 3]> = match ext.as_str() {
         "obj" => {
-            let (models, _) = tobj::load_obj(path, &tobj::GPU_LOAD_OPTIONS)
-                .map_err(|e| bad(e.to_string()))?;
+            let (models, _) =
+                tobj::load_obj(path, &tobj::GPU_LOAD_OPTIONS).map_err(|e| bad(e.to_string()))?;
             models
                 .iter()
                 .flat_map(|m| {
@@ -653,10 +663,17 @@ fn load_mesh_points(link: &str, path: &Path, scale: &Vector3<f64>) -> Result<Vec
                 .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
                 .collect()
         }
-        _ => return Err(bad(format!("unsupported mesh format `.{ext}` (use .obj or .stl)"))),
+        _ => {
+            return Err(bad(format!(
+                "unsupported mesh format `.{ext}` (use .obj or .stl)"
+            )));
+        }
     };
     if raw.len() < 4 {
-        return Err(bad(format!("{} vertices: too few for a convex hull", raw.len())));
+        return Err(bad(format!(
+            "{} vertices: too few for a convex hull",
+            raw.len()
+        )));
     }
     let pts: Vec<Point3<f64>> = raw
         .iter()

@@ -27,12 +27,20 @@ fn finger_geometry_read_from_the_urdf_is_the_proposed_default() {
     for f in ["finger1", "finger2", "thumb"] {
         let g = FingerGeometry::from_model(
             &model,
-            [&format!("{f}_joint1"), &format!("{f}_joint2"), &format!("{f}_joint3")],
+            [
+                &format!("{f}_joint1"),
+                &format!("{f}_joint2"),
+                &format!("{f}_joint3"),
+            ],
             &format!("{f}_tip"),
         )
         .unwrap();
         let d = FingerGeometry::default();
-        assert!((g.a1 - d.a1).abs() < 1e-12 && (g.a2 - d.a2).abs() < 1e-12 && (g.a3 - d.a3).abs() < 1e-12);
+        assert!(
+            (g.a1 - d.a1).abs() < 1e-12
+                && (g.a2 - d.a2).abs() < 1e-12
+                && (g.a3 - d.a3).abs() < 1e-12
+        );
         for k in 0..3 {
             assert!((g.limits[k].0 - d.limits[k].0).abs() < 1e-12);
             assert!((g.limits[k].1 - d.limits[k].1).abs() < 1e-12);
@@ -46,7 +54,8 @@ fn finger_forward_and_ik_match_the_urdf_and_round_trip() {
     assert_eq!(model.dof(), 9);
     let geom = FingerGeometry::default();
     let tips = FingertipSet::salisbury(&model).unwrap();
-    let bases = ["finger1_base", "finger2_base", "thumb_base"].map(|n| model.link_index(n).unwrap());
+    let bases =
+        ["finger1_base", "finger2_base", "thumb_base"].map(|n| model.link_index(n).unwrap());
     let mut data = RobotData::new(&model);
     let mut rng = common::rng(21);
     let mut branches_seen = [0usize; 4];
@@ -56,13 +65,21 @@ fn finger_forward_and_ik_match_the_urdf_and_round_trip() {
         let tip_world = tips.positions(&data).unwrap();
         for f in 0..3 {
             let th = [q[3 * f], q[3 * f + 1], q[3 * f + 2]];
-            let p = data.link_pose(bases[f]).inverse_transform_point(&tip_world[f]);
+            let p = data
+                .link_pose(bases[f])
+                .inverse_transform_point(&tip_world[f]);
             // The closed-form forward model is the URDF's.
             assert!((geom.forward(th) - p).norm() < 1e-12);
             let all = finger_ik(&geom, &p);
-            assert!(all.iter().any(|s| same_angles(&s.q, &th, 1e-7)), "IK misses {th:?}");
+            assert!(
+                all.iter().any(|s| same_angles(&s.q, &th, 1e-7)),
+                "IK misses {th:?}"
+            );
             for s in all.iter() {
-                assert!((geom.forward(s.q) - p).norm() < 1e-10, "solution {s:?} misses the target");
+                assert!(
+                    (geom.forward(s.q) - p).norm() < 1e-10,
+                    "solution {s:?} misses the target"
+                );
                 branches_seen[2 * usize::from(s.reversed) + usize::from(s.elbow_positive)] += 1;
             }
             let lim = finger_ik_in_limits(&geom, &p);
@@ -110,15 +127,26 @@ fn puma_ik_all_eight_branches_reproduce_the_pose_and_contain_q() {
             assert!(pose_err(&geom.forward(&s.q), &t) < 1e-9, "branch {s:?}");
         }
         // All 8 branch combinations are distinct.
-        let mut tags: Vec<_> = sols.iter().map(|s| (s.shoulder as u8, s.elbow as u8, s.wrist as u8)).collect();
+        let mut tags: Vec<_> = sols
+            .iter()
+            .map(|s| (s.shoulder as u8, s.elbow as u8, s.wrist as u8))
+            .collect();
         tags.sort();
         tags.dedup();
         assert_eq!(tags.len(), 8);
-        assert!(sols.iter().any(|s| same_angles(&s.q, &q, 1e-7)), "IK misses {q:?}");
+        assert!(
+            sols.iter().any(|s| same_angles(&s.q, &q, 1e-7)),
+            "IK misses {q:?}"
+        );
         // Nearest in-limit branch to q itself is q (joint-wise, with 2π representatives).
         let near = puma_ik_nearest(&geom, &t, &q).unwrap();
         for i in 0..6 {
-            assert!((near.q[i] - q[i]).abs() < 1e-7, "joint {i}: {} vs {}", near.q[i], q[i]);
+            assert!(
+                (near.q[i] - q[i]).abs() < 1e-7,
+                "joint {i}: {} vs {}",
+                near.q[i],
+                q[i]
+            );
         }
         for (s, _) in puma_ik_in_limits(&geom, &t, &q) {
             assert!(geom.in_limits(&s.q, 1e-12));
@@ -159,7 +187,9 @@ fn puma_ik_unreachable_and_singular() {
 fn arm_hand_ik_round_trip_on_the_combined_robot() {
     let model = common::combined();
     let kin = ArmHandKinematics::from_model(&model).unwrap();
-    assert!((kin.flange_in_wrist.translation.vector - Vector3::new(0.0, 0.0, 0.056)).norm() < 1e-15);
+    assert!(
+        (kin.flange_in_wrist.translation.vector - Vector3::new(0.0, 0.0, 0.056)).norm() < 1e-15
+    );
     let tips = FingertipSet::salisbury(&model).unwrap();
     let palm = model.link_index("palm").unwrap();
     let mut data = RobotData::new(&model);
@@ -185,7 +215,12 @@ fn arm_hand_ik_round_trip_on_the_combined_robot() {
         assert!(sols.windows(2).all(|w| w[0].distance <= w[1].distance));
         let best = &sols[0];
         for k in 0..15 {
-            assert!((best.q[k] - q[k]).abs() < 1e-6, "joint {k}: {} vs {}", best.q[k], q[k]);
+            assert!(
+                (best.q[k] - q[k]).abs() < 1e-6,
+                "joint {k}: {} vs {}",
+                best.q[k],
+                q[k]
+            );
         }
         for s in &sols {
             forward_kinematics(&model, &mut check, &s.q).unwrap();
@@ -194,11 +229,20 @@ fn arm_hand_ik_round_trip_on_the_combined_robot() {
             for f in 0..3 {
                 assert!((t[f] - tip_w[f]).norm() < 1e-9);
             }
-            assert!(grasp_robot::check_joint_limits(&model, &s.q, 0.0).unwrap().is_ok());
+            assert!(
+                grasp_robot::check_joint_limits(&model, &s.q, 0.0)
+                    .unwrap()
+                    .is_ok()
+            );
         }
     }
     assert!(matches!(
-        kin.solve(&base, &Isometry3::identity(), &[Point3::origin(); 3], &[0.0; 3]),
+        kin.solve(
+            &base,
+            &Isometry3::identity(),
+            &[Point3::origin(); 3],
+            &[0.0; 3]
+        ),
         Err(grasp_robot::Error::WrongLength { .. })
     ));
 }
@@ -206,5 +250,8 @@ fn arm_hand_ik_round_trip_on_the_combined_robot() {
 #[test]
 fn arm_hand_layout_rejects_a_model_without_a_hand() {
     let model = RobotModel::from_urdf_file(common::asset("puma560.urdf")).unwrap();
-    assert!(matches!(ArmHandKinematics::from_model(&model), Err(grasp_robot::Error::UnknownJoint { .. })));
+    assert!(matches!(
+        ArmHandKinematics::from_model(&model),
+        Err(grasp_robot::Error::UnknownJoint { .. })
+    ));
 }

@@ -3,8 +3,8 @@
 mod common;
 
 use grasp_robot::{
-    FingertipSet, Matrix9xX, RobotData, RobotModel, add_point_force_torques, fingertip_jacobian, forward_kinematics,
-    point_jacobian, point_position_jacobian,
+    FingertipSet, Matrix9xX, RobotData, RobotModel, add_point_force_torques, fingertip_jacobian,
+    forward_kinematics, point_jacobian, point_position_jacobian,
 };
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 use rand::Rng;
@@ -13,7 +13,13 @@ const H: f64 = 1e-6;
 
 /// Central difference of the world position of `local` on `link`, and of the link's
 /// orientation (as a rotation vector of R(q+h)·R(q−h)ᵀ / 2h).
-fn fd_column(model: &RobotModel, q: &[f64], k: usize, link: usize, local: &Point3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+fn fd_column(
+    model: &RobotModel,
+    q: &[f64],
+    k: usize,
+    link: usize,
+    local: &Point3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     let mut d = RobotData::new(model);
     let mut qp = q.to_vec();
     qp[k] += H;
@@ -22,7 +28,10 @@ fn fd_column(model: &RobotModel, q: &[f64], k: usize, link: usize, local: &Point
     qp[k] -= 2.0 * H;
     forward_kinematics(model, &mut d, &qp).unwrap();
     let (pm, rm) = (d.link_pose(link) * local, d.link_pose(link).rotation);
-    ((pp - pm) / (2.0 * H), (rp * rm.inverse()).scaled_axis() / (2.0 * H))
+    (
+        (pp - pm) / (2.0 * H),
+        (rp * rm.inverse()).scaled_axis() / (2.0 * H),
+    )
 }
 
 fn check_model(model: &RobotModel, seed: u64, configs: usize) {
@@ -35,11 +44,19 @@ fn check_model(model: &RobotModel, seed: u64, configs: usize) {
         forward_kinematics(model, &mut data, &q).unwrap();
         for _ in 0..4 {
             let link = rng.random_range(0..model.links().len());
-            let local = Point3::new(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2));
+            let local = Point3::new(
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+            );
             let world = data.link_pose(link) * local;
             point_jacobian(model, &data, link, &world, &mut j6).unwrap();
             point_position_jacobian(model, &data, link, &world, &mut j3).unwrap();
-            let force = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let force = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             let mut tau = vec![0.0; model.dof()];
             add_point_force_torques(model, &data, link, &world, &force, &mut tau).unwrap();
             for k in 0..model.dof() {
@@ -47,7 +64,11 @@ fn check_model(model: &RobotModel, seed: u64, configs: usize) {
                 let col = j6.column(k);
                 let ev = (col.fixed_rows::<3>(0) - v).norm();
                 let ew = (col.fixed_rows::<3>(3) - w).norm();
-                assert!(ev < 1e-7 && ew < 1e-7, "link {} dof {k}: v err {ev:e}, ω err {ew:e}", model.links()[link].name);
+                assert!(
+                    ev < 1e-7 && ew < 1e-7,
+                    "link {} dof {k}: v err {ev:e}, ω err {ew:e}",
+                    model.links()[link].name
+                );
                 assert_eq!(j3.column(k), col.fixed_rows::<3>(0));
                 assert!((tau[k] - v.dot(&force)).abs() < 1e-7, "J^T f, dof {k}");
             }
@@ -127,7 +148,11 @@ fn jacobian_size_and_state_are_checked() {
     let mut wrong = Matrix6xX::zeros(14);
     assert!(matches!(
         point_jacobian(&model, &data, 3, &Point3::origin(), &mut wrong),
-        Err(grasp_robot::Error::WrongLength { expected: 15, got: 14, .. })
+        Err(grasp_robot::Error::WrongLength {
+            expected: 15,
+            got: 14,
+            ..
+        })
     ));
     assert!(matches!(
         point_jacobian(&model, &data, 999, &Point3::origin(), &mut j),
@@ -135,11 +160,18 @@ fn jacobian_size_and_state_are_checked() {
     ));
     assert!(matches!(
         forward_kinematics(&model, &mut data, &[0.0; 6]),
-        Err(grasp_robot::Error::WrongLength { what: "q", expected: 15, got: 6 })
+        Err(grasp_robot::Error::WrongLength {
+            what: "q",
+            expected: 15,
+            got: 6
+        })
     ));
     let mut q = [0.0; 15];
     q[4] = f64::NAN;
-    assert!(matches!(forward_kinematics(&model, &mut data, &q), Err(grasp_robot::Error::NotFinite { .. })));
+    assert!(matches!(
+        forward_kinematics(&model, &mut data, &q),
+        Err(grasp_robot::Error::NotFinite { .. })
+    ));
     assert!(!data.kinematics_valid());
 }
 
@@ -154,7 +186,9 @@ fn base_pose_moves_every_link_rigidly() {
     forward_kinematics(&model, &mut a, &q).unwrap();
     forward_kinematics(&model, &mut b, &q).unwrap();
     for l in 0..model.links().len() {
-        let e = ((base * a.link_pose(l)).to_homogeneous() - b.link_pose(l).to_homogeneous()).abs().max();
+        let e = ((base * a.link_pose(l)).to_homogeneous() - b.link_pose(l).to_homogeneous())
+            .abs()
+            .max();
         assert!(e < 1e-12);
     }
 }

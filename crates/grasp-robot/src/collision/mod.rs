@@ -57,8 +57,12 @@ impl std::fmt::Debug for Body {
 
 impl Body {
     fn new(name: &str, shape: SharedShape, pose: Isometry3<f64>) -> Result<Self, Error> {
-        check_finite(pose.translation.vector.as_slice(), || format!("pose of `{name}`"))?;
-        check_finite(pose.rotation.coords.as_slice(), || format!("pose of `{name}`"))?;
+        check_finite(pose.translation.vector.as_slice(), || {
+            format!("pose of `{name}`")
+        })?;
+        check_finite(pose.rotation.coords.as_slice(), || {
+            format!("pose of `{name}`")
+        })?;
         let pose_p = iso_to_pose(&pose);
         let aabb = shape.compute_aabb(&pose_p);
         Ok(Body {
@@ -137,11 +141,18 @@ fn check_pos(v: f64, what: &str, name: &str) -> Result<(), Error> {
     }
 }
 
-fn trimesh(name: &str, vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Result<SharedShape, Error> {
+fn trimesh(
+    name: &str,
+    vertices: &[Point3<f64>],
+    triangles: &[[u32; 3]],
+) -> Result<SharedShape, Error> {
     for (i, v) in vertices.iter().enumerate() {
         check_finite(v.coords.as_slice(), || format!("`{name}` vertex {i}"))?;
     }
-    if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
+    if let Some(t) = triangles
+        .iter()
+        .find(|t| t.iter().any(|&i| i as usize >= vertices.len()))
+    {
         return Err(Error::InvalidShape {
             what: format!("`{name}`"),
             message: format!("triangle {t:?} indexes past {} vertices", vertices.len()),
@@ -160,19 +171,39 @@ impl World {
         Self::default()
     }
     /// Adds a box with half extents `half_extents` centred at `pose`; returns its index.
-    pub fn add_box(&mut self, name: &str, half_extents: Vector3<f64>, pose: Isometry3<f64>) -> Result<usize, Error> {
+    pub fn add_box(
+        &mut self,
+        name: &str,
+        half_extents: Vector3<f64>,
+        pose: Isometry3<f64>,
+    ) -> Result<usize, Error> {
         for h in half_extents.iter() {
             check_pos(*h, "half extent", name)?;
         }
-        self.push(Body::new(name, SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z), pose)?)
+        self.push(Body::new(
+            name,
+            SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z),
+            pose,
+        )?)
     }
     /// Adds a sphere.
-    pub fn add_sphere(&mut self, name: &str, radius: f64, pose: Isometry3<f64>) -> Result<usize, Error> {
+    pub fn add_sphere(
+        &mut self,
+        name: &str,
+        radius: f64,
+        pose: Isometry3<f64>,
+    ) -> Result<usize, Error> {
         check_pos(radius, "radius", name)?;
         self.push(Body::new(name, SharedShape::ball(radius), pose)?)
     }
     /// Adds a cylinder; its axis is the local z axis of `pose` (URDF convention).
-    pub fn add_cylinder(&mut self, name: &str, radius: f64, length: f64, pose: Isometry3<f64>) -> Result<usize, Error> {
+    pub fn add_cylinder(
+        &mut self,
+        name: &str,
+        radius: f64,
+        length: f64,
+        pose: Isometry3<f64>,
+    ) -> Result<usize, Error> {
         check_pos(radius, "radius", name)?;
         check_pos(length, "length", name)?;
         let mut p = pose;
@@ -182,7 +213,12 @@ impl World {
         self.push(b)
     }
     /// Adds the convex hull of `points` (local coordinates of `pose`).
-    pub fn add_convex_hull(&mut self, name: &str, points: &[Point3<f64>], pose: Isometry3<f64>) -> Result<usize, Error> {
+    pub fn add_convex_hull(
+        &mut self,
+        name: &str,
+        points: &[Point3<f64>],
+        pose: Isometry3<f64>,
+    ) -> Result<usize, Error> {
         for (i, v) in points.iter().enumerate() {
             check_finite(v.coords.as_slice(), || format!("`{name}` point {i}"))?;
         }
@@ -202,7 +238,12 @@ impl World {
     }
     /// Sets the target object to the convex hull of its vertices (local coordinates of
     /// `pose`); e.g. a polyhedron's vertices.
-    pub fn set_target_convex_hull(&mut self, name: &str, vertices: &[Point3<f64>], pose: Isometry3<f64>) -> Result<(), Error> {
+    pub fn set_target_convex_hull(
+        &mut self,
+        name: &str,
+        vertices: &[Point3<f64>],
+        pose: Isometry3<f64>,
+    ) -> Result<(), Error> {
         for (i, v) in vertices.iter().enumerate() {
             check_finite(v.coords.as_slice(), || format!("`{name}` vertex {i}"))?;
         }
@@ -331,7 +372,9 @@ impl CollisionChecker {
                     let (la, lb) = (shapes[i].link, shapes[j].link);
                     if la == lb
                         || model.links_adjacent(la, lb)
-                        || allowed.iter().any(|&(x, y)| (x == la && y == lb) || (x == lb && y == la))
+                        || allowed
+                            .iter()
+                            .any(|&(x, y)| (x == la && y == lb) || (x == lb && y == la))
                     {
                         continue;
                     }
@@ -353,7 +396,11 @@ impl CollisionChecker {
     }
 
     /// Sets the fingertip contact rules (replacing earlier ones).
-    pub fn set_tip_contacts(&mut self, model: &RobotModel, tips: &[TipContact]) -> Result<(), Error> {
+    pub fn set_tip_contacts(
+        &mut self,
+        model: &RobotModel,
+        tips: &[TipContact],
+    ) -> Result<(), Error> {
         for t in tips {
             if t.link >= model.links().len() {
                 return Err(Error::LinkIndex {
@@ -395,7 +442,13 @@ impl CollisionChecker {
     /// [`forward_kinematics`](crate::forward_kinematics) on `data`. `out` is cleared and
     /// filled (reuse it across calls: no allocation once it has grown). Order: per robot
     /// shape, obstacles then target; then self-collision pairs.
-    pub fn query(&self, model: &RobotModel, data: &mut RobotData, world: &World, out: &mut Vec<Proximity>) -> Result<(), Error> {
+    pub fn query(
+        &self,
+        model: &RobotModel,
+        data: &mut RobotData,
+        world: &World,
+        out: &mut Vec<Proximity>,
+    ) -> Result<(), Error> {
         data.check_fk()?;
         let shapes = &model.collision_shapes;
         if shapes.len() != self.n_shapes || data.shape_poses.len() != shapes.len() {
@@ -416,14 +469,30 @@ impl CollisionChecker {
             let (pose, aabb) = (&data.shape_poses[i], &data.shape_aabbs[i]);
             for (oi, ob) in world.obstacles.iter().enumerate() {
                 if aabb.intersects(&ob.aabb)
-                    && let Some(p) = self.pair(pose, &*s.shape, &ob.pose_p, &*ob.shape, s.link, s.index, Other::Obstacle(oi))?
+                    && let Some(p) = self.pair(
+                        pose,
+                        s.geometry(),
+                        &ob.pose_p,
+                        (&*ob.shape, 0.0),
+                        s.link,
+                        s.index,
+                        Other::Obstacle(oi),
+                    )?
                 {
                     out.push(p);
                 }
             }
             if let Some(t) = &world.target
                 && aabb.intersects(&t.aabb)
-                && let Some(p) = self.pair(pose, &*s.shape, &t.pose_p, &*t.shape, s.link, s.index, Other::Target)?
+                && let Some(p) = self.pair(
+                    pose,
+                    s.geometry(),
+                    &t.pose_p,
+                    (&*t.shape, 0.0),
+                    s.link,
+                    s.index,
+                    Other::Target,
+                )?
                 && !self.tip_ignored(&p)
             {
                 out.push(p);
@@ -439,46 +508,66 @@ impl CollisionChecker {
                 link: b.link,
                 shape: b.index,
             };
-            if let Some(p) = self.pair(&data.shape_poses[i], &*a.shape, &data.shape_poses[j], &*b.shape, a.link, a.index, other)? {
+            if let Some(p) = self.pair(
+                &data.shape_poses[i],
+                a.geometry(),
+                &data.shape_poses[j],
+                b.geometry(),
+                a.link,
+                a.index,
+                other,
+            )? {
                 out.push(p);
             }
         }
         Ok(())
     }
 
+    /// Exact query of one pair. Each side is `(shape, r)`: the body is `shape` dilated by
+    /// `r` (r = 0: the shape itself). With p₁, p₂, n₁ the contact of the cores (prediction
+    /// margin + r₁ + r₂): distance = d − r₁ − r₂, witnesses p₁ + r₁n₁ and p₂ − r₂n₁.
     #[allow(clippy::too_many_arguments)]
     fn pair(
         &self,
         pose1: &Pose,
-        g1: &dyn parry3d_f64::shape::Shape,
+        (g1, r1): (&dyn parry3d_f64::shape::Shape, f64),
         pose2: &Pose,
-        g2: &dyn parry3d_f64::shape::Shape,
+        (g2, r2): (&dyn parry3d_f64::shape::Shape, f64),
         link: usize,
         shape: usize,
         other: Other,
     ) -> Result<Option<Proximity>, Error> {
-        let c = parry3d_f64::query::contact(pose1, g1, pose2, g2, self.margin).map_err(|_| Error::InvalidShape {
-            what: format!("link {link} shape {shape} vs {other:?}"),
-            message: "shape pair not supported by parry".into(),
-        })?;
+        let c = parry3d_f64::query::contact(pose1, g1, pose2, g2, self.margin + r1 + r2).map_err(
+            |_| Error::InvalidShape {
+                what: format!("link {link} shape {shape} vs {other:?}"),
+                message: "shape pair not supported by parry".into(),
+            },
+        )?;
         Ok(c.and_then(|c| {
-            let report = if self.margin > 0.0 { c.dist < self.margin } else { c.dist < 0.0 };
+            let dist = c.dist - r1 - r2;
+            let report = if self.margin > 0.0 {
+                dist < self.margin
+            } else {
+                dist < 0.0
+            };
             report.then(|| Proximity {
                 link,
                 shape,
                 other,
-                point_link: point_from_glam(c.point1),
-                point_other: point_from_glam(c.point2),
+                point_link: point_from_glam(c.point1 + c.normal1 * r1),
+                point_other: point_from_glam(c.point2 - c.normal1 * r2),
                 // normal1 points out of the robot shape toward the other body.
                 normal: -vec_from_glam(c.normal1),
-                distance: c.dist,
+                distance: dist,
             })
         }))
     }
 
     fn tip_ignored(&self, p: &Proximity) -> bool {
         self.tip_contacts.iter().any(|t| {
-            t.link == p.link && (p.point_other - t.point).norm() <= t.tolerance && p.depth() <= t.tolerance
+            t.link == p.link
+                && (p.point_other - t.point).norm() <= t.tolerance
+                && p.depth() <= t.tolerance
         })
     }
 }

@@ -19,6 +19,10 @@ pub(crate) struct LinkCollisionShape {
     pub local: Isometry3<f64>,
     /// The shape.
     pub shape: SharedShape,
+    /// For capsules: the core segment and the radius. A capsule is its segment dilated by
+    /// the radius, so its contact is the segment's contact shifted by the radius; this
+    /// avoids EPA (expensive) whenever the segment itself is outside the other body.
+    pub round: Option<(SharedShape, f64)>,
 }
 
 impl std::fmt::Debug for LinkCollisionShape {
@@ -37,14 +41,19 @@ pub(crate) fn y_to_z() -> UnitQuaternion<f64> {
 }
 
 /// parry shape of a geometry, and the extra local rotation it needs (cylinders).
-pub(crate) fn parry_shape(g: &Geometry, what: &dyn Fn() -> String) -> Result<(SharedShape, Option<UnitQuaternion<f64>>), Error> {
+pub(crate) fn parry_shape(
+    g: &Geometry,
+    what: &dyn Fn() -> String,
+) -> Result<(SharedShape, Option<UnitQuaternion<f64>>), Error> {
     Ok(match g {
         Geometry::Box { half_extents: h } => (SharedShape::cuboid(h.x, h.y, h.z), None),
         Geometry::Sphere { radius } => (SharedShape::ball(*radius), None),
         Geometry::Cylinder { radius, length } => {
             (SharedShape::cylinder(length / 2.0, *radius), Some(y_to_z()))
         }
-        Geometry::Capsule { radius, length } => (SharedShape::capsule_z(length / 2.0, *radius), None),
+        Geometry::Capsule { radius, length } => {
+            (SharedShape::capsule_z(length / 2.0, *radius), None)
+        }
         Geometry::ConvexHull { points, .. } => (convex_hull(points, what)?, None),
         Geometry::Mesh { .. } => {
             return Err(Error::InvalidShape {
@@ -56,11 +65,17 @@ pub(crate) fn parry_shape(g: &Geometry, what: &dyn Fn() -> String) -> Result<(Sh
 }
 
 /// Convex hull of points as a parry shape.
-pub(crate) fn convex_hull(points: &[Point3<f64>], what: &dyn Fn() -> String) -> Result<SharedShape, Error> {
+pub(crate) fn convex_hull(
+    points: &[Point3<f64>],
+    what: &dyn Fn() -> String,
+) -> Result<SharedShape, Error> {
     let pts: Vec<_> = points.iter().map(point_to_glam).collect();
     SharedShape::convex_hull(&pts).ok_or_else(|| Error::InvalidShape {
         what: what(),
-        message: format!("the convex hull of {} points is degenerate (flat or too few points)", points.len()),
+        message: format!(
+            "the convex hull of {} points is degenerate (flat or too few points)",
+            points.len()
+        ),
     })
 }
 
@@ -69,20 +84,50 @@ pub(crate) fn build_link_shapes(links: &[Link]) -> Result<Vec<LinkCollisionShape
     for (li, link) in links.iter().enumerate() {
         for (k, s) in link.collision.iter().enumerate() {
             let what = || format!("link `{}` collision {k}", link.name);
-            let (shape, rot) = parry_shape(&s.geometry, &what).map_err(|e| match (e, &s.geometry) {
-                (Error::InvalidShape { message, .. }, Geometry::ConvexHull { path, .. }) => Error::BadMesh {
-                    link: link.name.clone(),
-                    path: path.display().to_string(),
-                    message,
-                },
-                (e, _) => e,
-            })?;
+            let (shape, rot) =
+                parry_shape(&s.geometry, &what).map_err(|e| match (e, &s.geometry) {
+                    (Error::InvalidShape { message, .. }, Geometry::ConvexHull { path, .. }) => {
+                        Error::BadMesh {
+                            link: link.name.clone(),
+                            path: path.display().to_string(),
+                            message,
+                        }
+                    }
+                    (e, _) => e,
+                })?;
             let mut local = s.origin;
             if let Some(r) = rot {
                 local.rotation *= r;
             }
-            out.push(LinkCollisionShape { link: li, index: k, local, shape });
+            let round = match s.geometry {
+                Geometry::Capsule { radius, length } => {
+                    let h = length / 2.0;
+                    let seg = parry3d_f64::shape::Segment::new(
+                        parry3d_f64::math::Vector::new(0.0, 0.0, -h),
+                        parry3d_f64::math::Vector::new(0.0, 0.0, h),
+                    );
+                    Some((SharedShape::new(seg), radius))
+                }
+                _ => None,
+            };
+            out.push(LinkCollisionShape {
+                link: li,
+                index: k,
+                local,
+                shape,
+                round,
+            });
         }
     }
     Ok(out)
+}
+
+impl LinkCollisionShape {
+    /// The shape for exact queries: the capsule core and its radius, or the shape and 0.
+    pub(crate) fn geometry(&self) -> (&dyn parry3d_f64::shape::Shape, f64) {
+        match &self.round {
+            Some((core, r)) => (&**core, *r),
+            None => (&*self.shape, 0.0),
+        }
+    }
 }

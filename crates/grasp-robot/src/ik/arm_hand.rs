@@ -35,7 +35,11 @@ impl Default for ArmHandNames {
         let finger = |f: &str| {
             (
                 format!("{f}_base"),
-                [format!("{f}_joint1"), format!("{f}_joint2"), format!("{f}_joint3")],
+                [
+                    format!("{f}_joint1"),
+                    format!("{f}_joint2"),
+                    format!("{f}_joint3"),
+                ],
                 format!("{f}_tip"),
             )
         };
@@ -108,7 +112,8 @@ impl ArmHandKinematics {
             for (k, j) in joints.iter().enumerate() {
                 finger_dofs[f][k] = model.dof_index(j)?;
             }
-            fingers[f] = FingerGeometry::from_model(model, [&joints[0], &joints[1], &joints[2]], tip)?;
+            fingers[f] =
+                FingerGeometry::from_model(model, [&joints[0], &joints[1], &joints[2]], tip)?;
         }
         let wrist = model.link_index(&names.wrist_link)?;
         let flange = model.link_index(&names.flange_link)?;
@@ -118,14 +123,17 @@ impl ArmHandKinematics {
             .iter()
             .map(|(b, _, _)| model.link_index(b))
             .collect::<Result<_, _>>()?;
-        for (&l, n) in [flange, palm]
-            .iter()
-            .chain(&bases)
-            .zip([&names.flange_link, &names.palm_link].into_iter().chain(names.fingers.iter().map(|f| &f.0)))
-        {
+        for (&l, n) in [flange, palm].iter().chain(&bases).zip(
+            [&names.flange_link, &names.palm_link]
+                .into_iter()
+                .chain(names.fingers.iter().map(|f| &f.0)),
+        ) {
             if model.links()[l].body != model.links()[wrist].body {
                 return Err(Error::Layout {
-                    message: format!("link `{n}` is not rigidly attached to `{}`", names.wrist_link),
+                    message: format!(
+                        "link `{n}` is not rigidly attached to `{}`",
+                        names.wrist_link
+                    ),
                 });
             }
         }
@@ -135,7 +143,11 @@ impl ArmHandKinematics {
         }
         let mut data = RobotData::new(model);
         let mut q = vec![0.0; model.dof()];
-        let tests = [[0.0; 6], [0.3, -0.4, 0.5, -0.6, 0.7, -0.8], [1.1, 0.9, -2.0, 0.4, -1.2, 2.5]];
+        let tests = [
+            [0.0; 6],
+            [0.3, -0.4, 0.5, -0.6, 0.7, -0.8],
+            [1.1, 0.9, -2.0, 0.4, -1.2, 2.5],
+        ];
         for qa in &tests {
             for (i, &k) in arm_dofs.iter().enumerate() {
                 q[k] = qa[i];
@@ -178,12 +190,21 @@ impl ArmHandKinematics {
 
     /// The wrist-centre pose T₀₆ (in the robot base frame) that puts the palm at
     /// `palm_world`, for a robot whose base is at `base_pose` in the world.
-    pub fn wrist_pose_for_palm(&self, base_pose: &Isometry3<f64>, palm_world: &Isometry3<f64>) -> Isometry3<f64> {
+    pub fn wrist_pose_for_palm(
+        &self,
+        base_pose: &Isometry3<f64>,
+        palm_world: &Isometry3<f64>,
+    ) -> Isometry3<f64> {
         base_pose.inverse() * palm_world * self.palm_in_wrist().inverse()
     }
 
     /// A world point expressed in finger `f`'s base frame, for the palm at `palm_world`.
-    pub fn point_in_finger_base(&self, f: usize, palm_world: &Isometry3<f64>, p_world: &Point3<f64>) -> Point3<f64> {
+    pub fn point_in_finger_base(
+        &self,
+        f: usize,
+        palm_world: &Isometry3<f64>,
+        p_world: &Point3<f64>,
+    ) -> Point3<f64> {
         (palm_world * self.finger_bases[f]).inverse_transform_point(p_world)
     }
 
@@ -243,10 +264,18 @@ impl ArmHandKinematics {
                                 q[self.finger_dofs[f][k]] = s.q[k];
                             }
                         }
-                        if q.iter().zip(&self.limits).any(|(&v, &(lo, hi))| v < lo || v > hi) {
+                        if q.iter()
+                            .zip(&self.limits)
+                            .any(|(&v, &(lo, hi))| v < lo || v > hi)
+                        {
                             continue;
                         }
-                        let distance = q.iter().zip(q_ref).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+                        let distance = q
+                            .iter()
+                            .zip(q_ref)
+                            .map(|(x, y)| (x - y) * (x - y))
+                            .sum::<f64>()
+                            .sqrt();
                         out.push(ArmHandIkSolution {
                             q,
                             distance,

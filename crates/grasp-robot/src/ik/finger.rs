@@ -36,7 +36,11 @@ impl Default for FingerGeometry {
             a1: 0.010,
             a2: 0.050,
             a3: 0.035,
-            limits: [(d(-90.0), d(90.0)), (d(-45.0), d(100.0)), (d(0.0), d(135.0))],
+            limits: [
+                (d(-90.0), d(90.0)),
+                (d(-45.0), d(100.0)),
+                (d(0.0), d(135.0)),
+            ],
         }
     }
 }
@@ -79,7 +83,11 @@ impl FingerGeometry {
     /// lengths are the distances between consecutive joint frames (and from the third joint
     /// frame to the tip link frame); limits are the joints' limits. Assumes the finger
     /// follows the DH layout above (as the shipped URDFs do; tested against their FK).
-    pub fn from_model(model: &RobotModel, joints: [&str; 3], tip_link: &str) -> Result<Self, Error> {
+    pub fn from_model(
+        model: &RobotModel,
+        joints: [&str; 3],
+        tip_link: &str,
+    ) -> Result<Self, Error> {
         let idx: Vec<usize> = joints
             .iter()
             .map(|n| model.joint_index(n))
@@ -95,7 +103,11 @@ impl FingerGeometry {
         for w in 0..2 {
             if js[w + 1].parent_link != js[w].child_link {
                 return Err(Error::Layout {
-                    message: format!("finger joints `{}` → `{}` are not a direct chain", js[w].name, js[w + 1].name),
+                    message: format!(
+                        "finger joints `{}` → `{}` are not a direct chain",
+                        js[w].name,
+                        js[w + 1].name
+                    ),
                 });
             }
         }
@@ -110,13 +122,21 @@ impl FingerGeometry {
             let j = &model.joints()[pj];
             if j.kind != JointKind::Fixed {
                 return Err(Error::Layout {
-                    message: format!("`{tip_link}` is moved by joint `{}` after the finger's third joint", j.name),
+                    message: format!(
+                        "`{tip_link}` is moved by joint `{}` after the finger's third joint",
+                        j.name
+                    ),
                 });
             }
             t = j.origin * t;
             l = j.parent_link;
         }
-        let lim = |k: usize| js[k].limits.map(|l| (l.lower, l.upper)).unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        let lim = |k: usize| {
+            js[k]
+                .limits
+                .map(|l| (l.lower, l.upper))
+                .unwrap_or((f64::NEG_INFINITY, f64::INFINITY))
+        };
         let g = FingerGeometry {
             a1: js[1].origin.translation.vector.norm(),
             a2: js[2].origin.translation.vector.norm(),
@@ -147,9 +167,15 @@ impl FingerGeometry {
         let dz2 = self.a2 * c2 + self.a3 * c23;
         let dz3 = self.a3 * c23;
         nalgebra::Matrix3::new(
-            -rho * s1, drho2 * c1, drho3 * c1, //
-            rho * c1, drho2 * s1, drho3 * s1, //
-            0.0, dz2, dz3,
+            -rho * s1,
+            drho2 * c1,
+            drho3 * c1, //
+            rho * c1,
+            drho2 * s1,
+            drho3 * s1, //
+            0.0,
+            dz2,
+            dz3,
         )
     }
 
@@ -188,7 +214,8 @@ pub fn finger_ik(geom: &FingerGeometry, p: &Point3<f64>) -> SolutionList<FingerI
             (t1, r)
         };
         let u = rho - geom.a1;
-        let c3 = (u * u + p.z * p.z - geom.a2 * geom.a2 - geom.a3 * geom.a3) / (2.0 * geom.a2 * geom.a3);
+        let c3 =
+            (u * u + p.z * p.z - geom.a2 * geom.a2 - geom.a3 * geom.a3) / (2.0 * geom.a2 * geom.a3);
         // Accept round-off just outside [-1, 1] (the fully stretched / folded finger).
         if c3.abs() > 1.0 + 1e-12 {
             continue;
@@ -212,7 +239,10 @@ pub fn finger_ik(geom: &FingerGeometry, p: &Point3<f64>) -> SolutionList<FingerI
 }
 
 /// The solutions of [`finger_ik`] inside the finger's limits (1e-9 rad slack).
-pub fn finger_ik_in_limits(geom: &FingerGeometry, p: &Point3<f64>) -> SolutionList<FingerIkSolution, 4> {
+pub fn finger_ik_in_limits(
+    geom: &FingerGeometry,
+    p: &Point3<f64>,
+) -> SolutionList<FingerIkSolution, 4> {
     let mut out = SolutionList::new();
     for s in finger_ik(geom, p).iter() {
         if geom.in_limits(s.q, 1e-9) {

@@ -17,7 +17,10 @@ pub struct SolutionList<T: Copy, const N: usize> {
 
 impl<T: Copy, const N: usize> SolutionList<T, N> {
     pub(crate) fn new() -> Self {
-        SolutionList { items: [None; N], len: 0 }
+        SolutionList {
+            items: [None; N],
+            len: 0,
+        }
     }
     pub(crate) fn push(&mut self, v: T) {
         if self.len < N {
@@ -39,7 +42,10 @@ impl<T: Copy, const N: usize> SolutionList<T, N> {
     }
     /// Solution `i`.
     pub fn get(&self, i: usize) -> Option<&T> {
-        self.items.get(i).and_then(|o| o.as_ref()).filter(|_| i < self.len)
+        self.items
+            .get(i)
+            .and_then(|o| o.as_ref())
+            .filter(|_| i < self.len)
     }
 }
 
@@ -61,7 +67,11 @@ pub fn nearest_in_limits(angle: f64, reference: f64, lower: f64, upper: f64) -> 
     if !angle.is_finite() {
         return None;
     }
-    let r = if reference.is_finite() { reference } else { 0.0 };
+    let r = if reference.is_finite() {
+        reference
+    } else {
+        0.0
+    };
     // The representative nearest the reference, then its neighbours.
     let base = angle + TAU * ((r - angle) / TAU).round();
     let mut best: Option<f64> = None;
@@ -96,7 +106,13 @@ mod tests {
         // Outside a narrow range: none.
         assert!(nearest_in_limits(2.0, 0.0, -1.0, 1.0).is_none());
         // Joint 2 style range −45…225°: −160° maps to 200°.
-        let j2 = nearest_in_limits(-160f64.to_radians(), 0.0, -45f64.to_radians(), 225f64.to_radians()).unwrap();
+        let j2 = nearest_in_limits(
+            -160f64.to_radians(),
+            0.0,
+            -45f64.to_radians(),
+            225f64.to_radians(),
+        )
+        .unwrap();
         assert!((j2 - 200f64.to_radians()).abs() < 1e-12);
     }
 }

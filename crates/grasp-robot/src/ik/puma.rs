@@ -106,11 +106,13 @@ pub struct PumaIkSolution {
 }
 
 fn dh(theta: f64, d: f64, a: f64, alpha: f64) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.0), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta))
-        * Isometry3::from_parts(
-            Translation3::new(a, 0.0, d),
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
-        )
+    Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
+    ) * Isometry3::from_parts(
+        Translation3::new(a, 0.0, d),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
+    )
 }
 
 impl PumaGeometry {
@@ -123,7 +125,11 @@ impl PumaGeometry {
                 message: format!("lengths {v:?} must be finite, a2 and d4 positive"),
             });
         }
-        if self.limits.iter().any(|&(lo, hi)| lo.is_nan() || hi.is_nan() || lo > hi) {
+        if self
+            .limits
+            .iter()
+            .any(|&(lo, hi)| lo.is_nan() || hi.is_nan() || lo > hi)
+        {
             return Err(Error::InvalidSetting {
                 name: "PumaGeometry",
                 message: "limits must be ordered (lower ≤ upper)".into(),
@@ -174,7 +180,11 @@ pub fn puma_ik(geom: &PumaGeometry, t06: &Isometry3<f64>) -> SolutionList<PumaIk
         if shoulder == Shoulder::Left && big_x == 0.0 {
             continue;
         }
-        let x = if shoulder == Shoulder::Right { big_x } else { -big_x };
+        let x = if shoulder == Shoulder::Right {
+            big_x
+        } else {
+            -big_x
+        };
         let q1 = wrap_angle(py.atan2(px) - (-geom.d3).atan2(x));
         let cb = (x * x + y * y - geom.a2 * geom.a2 - l * l) / (2.0 * geom.a2 * l);
         if cb.abs() > 1.0 + 1e-12 {
@@ -190,9 +200,11 @@ pub fn puma_ik(geom: &PumaGeometry, t06: &Isometry3<f64>) -> SolutionList<PumaIk
             let q3 = wrap_angle(beta - phi);
             // R₀₃ from the first three DH rows.
             use std::f64::consts::FRAC_PI_2 as H;
-            let r03 = (dh(q1, geom.d1, 0.0, H) * dh(q2, 0.0, geom.a2, 0.0) * dh(q3, geom.d3, geom.a3, -H))
-                .rotation
-                .to_rotation_matrix();
+            let r03 = (dh(q1, geom.d1, 0.0, H)
+                * dh(q2, 0.0, geom.a2, 0.0)
+                * dh(q3, geom.d3, geom.a3, -H))
+            .rotation
+            .to_rotation_matrix();
             let r36: Matrix3<f64> = (r03.inverse() * r06).into_inner();
             let s5 = r36[(0, 2)].hypot(r36[(1, 2)]);
             let (q4, q5, q6) = if s5 > 1e-12 {
@@ -203,7 +215,11 @@ pub fn puma_ik(geom: &PumaGeometry, t06: &Isometry3<f64>) -> SolutionList<PumaIk
                 )
             } else {
                 // Rz(q₄)Ry(−q₅)Rz(q₆) with q₅ ∈ {0, π}: choose q₄ = 0.
-                let q5 = if r36[(2, 2)] > 0.0 { 0.0 } else { std::f64::consts::PI };
+                let q5 = if r36[(2, 2)] > 0.0 {
+                    0.0
+                } else {
+                    std::f64::consts::PI
+                };
                 let m = Rotation3::from_matrix_unchecked(r36);
                 // Ry(−q₅)Rz(q₆) = m  ⇒  Rz(q₆) = Ry(q₅)·m.
                 let rz = Rotation3::from_axis_angle(&Vector3::y_axis(), q5) * m;
@@ -226,7 +242,12 @@ pub fn puma_ik(geom: &PumaGeometry, t06: &Isometry3<f64>) -> SolutionList<PumaIk
                         ]
                     }
                 };
-                out.push(PumaIkSolution { q, shoulder, elbow, wrist });
+                out.push(PumaIkSolution {
+                    q,
+                    shoulder,
+                    elbow,
+                    wrist,
+                });
             }
         }
     }
@@ -250,12 +271,21 @@ pub fn representative_in_limits(
 
 /// The in-limit solutions for `t06`, each mapped to the representatives nearest `q_ref`,
 /// sorted by Euclidean joint distance to `q_ref` (nearest first).
-pub fn puma_ik_in_limits(geom: &PumaGeometry, t06: &Isometry3<f64>, q_ref: &[f64; 6]) -> Vec<(PumaIkSolution, f64)> {
+pub fn puma_ik_in_limits(
+    geom: &PumaGeometry,
+    t06: &Isometry3<f64>,
+    q_ref: &[f64; 6],
+) -> Vec<(PumaIkSolution, f64)> {
     let mut v: Vec<(PumaIkSolution, f64)> = puma_ik(geom, t06)
         .iter()
         .filter_map(|s| representative_in_limits(geom, s, q_ref))
         .map(|s| {
-            let d = s.q.iter().zip(q_ref).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+            let d =
+                s.q.iter()
+                    .zip(q_ref)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt();
             (s, d)
         })
         .collect();
@@ -265,6 +295,10 @@ pub fn puma_ik_in_limits(geom: &PumaGeometry, t06: &Isometry3<f64>, q_ref: &[f64
 
 /// The in-limit solution nearest `q_ref` (joint-wise wrapped distance), or `None` when the
 /// pose is unreachable inside the limits.
-pub fn puma_ik_nearest(geom: &PumaGeometry, t06: &Isometry3<f64>, q_ref: &[f64; 6]) -> Option<PumaIkSolution> {
+pub fn puma_ik_nearest(
+    geom: &PumaGeometry,
+    t06: &Isometry3<f64>,
+    q_ref: &[f64; 6],
+) -> Option<PumaIkSolution> {
     puma_ik_in_limits(geom, t06, q_ref).first().map(|s| s.0)
 }

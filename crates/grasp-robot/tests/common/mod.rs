@@ -23,7 +23,11 @@ pub fn random_q(model: &RobotModel, rng: &mut StdRng, margin: f64) -> Vec<f64> {
     (0..model.dof())
         .map(|k| {
             let (lo, hi) = model.dof_limits(k);
-            let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (-3.0, 3.0) };
+            let (lo, hi) = if lo.is_finite() {
+                (lo, hi)
+            } else {
+                (-3.0, 3.0)
+            };
             let m = margin * (hi - lo);
             rng.random_range(lo + m..hi - m)
         })
