@@ -45,6 +45,14 @@ pub enum PlanError {
         /// The polyhedron error.
         source: grasp_core::Error,
     },
+    /// The robot model could not be built or used.
+    #[error("robot {urdf}: {source}")]
+    Robot {
+        /// The URDF path.
+        urdf: String,
+        /// The model error.
+        source: grasp_robot::Error,
+    },
     /// The stability stage rejected its input.
     #[error("stability: {0}")]
     Stability(#[source] grasp_core::Error),

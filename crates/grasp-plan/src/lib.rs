@@ -8,8 +8,18 @@ pub mod settings;
 pub mod spring;
 
 pub use error::PlanError;
+pub mod eliminate;
 pub mod io;
+pub mod mcap_log;
 pub mod minimize;
 pub mod record;
 pub mod report;
 pub mod trace;
+pub mod plan;
+pub mod verify;
+pub mod wrist;
+
+pub use plan::{Plan, plan};
+pub use report::{PlanReport, PlanStatus};
+pub use scene::{Scene, SceneFile};
+pub use settings::PlannerSettings;

@@ -114,7 +114,10 @@ mod tests {
             1e-14,
             5000,
         );
-        assert!((m.x[0] - 1.0).abs() < 1e-3 && (m.x[1] - 1.0).abs() < 1e-3, "{m:?}");
+        assert!(
+            (m.x[0] - 1.0).abs() < 1e-3 && (m.x[1] - 1.0).abs() < 1e-3,
+            "{m:?}"
+        );
     }
 
     #[test]
@@ -141,7 +144,13 @@ mod tests {
     #[test]
     fn nan_objective_is_treated_as_infinite() {
         let m = nelder_mead(
-            |x: &[f64; 1]| if x[0] < 0.0 { f64::NAN } else { (x[0] - 0.5).powi(2) },
+            |x: &[f64; 1]| {
+                if x[0] < 0.0 {
+                    f64::NAN
+                } else {
+                    (x[0] - 0.5).powi(2)
+                }
+            },
             [0.2],
             [0.1],
             1e-14,

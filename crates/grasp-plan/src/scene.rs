@@ -28,7 +28,11 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use grasp_core::{MeshSettings, Polyhedron};
+use grasp_robot::RobotModel;
+use grasp_robot::World;
+use grasp_robot::ik::arm_hand::{ArmHandKinematics, ArmHandNames};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
@@ -134,7 +138,11 @@ pub struct RobotSpec {
 }
 
 fn default_fingertip_links() -> [String; 3] {
-    ["finger1_tip".into(), "finger2_tip".into(), "thumb_tip".into()]
+    [
+        "finger1_tip".into(),
+        "finger2_tip".into(),
+        "thumb_tip".into(),
+    ]
 }
 
 fn default_tip_radius() -> f64 {
@@ -352,5 +360,317 @@ fn toml_message(text: &str, err: &toml::de::Error) -> String {
             format!("line {line}, column {column}: {msg}")
         }
         None => msg,
+    }
+}
+
+/// A scene ready to plan: the robot model loaded, the object in the world frame, the
+/// obstacles as collision bodies, the settings validated.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Where the scene came from.
+    pub source: SceneSource,
+    /// The scene as written (settings may be changed before planning; [`crate::plan`]
+    /// validates them again).
+    pub file: SceneFile,
+    /// The URDF's resolved path.
+    pub urdf_path: ResolvedPath,
+    /// The URDF text (attached to MCAP logs).
+    pub urdf_text: String,
+    /// The robot model.
+    pub robot: RobotModel,
+    /// Arm + hand layout for inverse kinematics (§4.1).
+    pub kinematics: ArmHandKinematics,
+    /// Pose of the robot base in the world.
+    pub base_pose: Isometry3<f64>,
+    /// Fingertip link indices, finger order (finger 1, finger 2, thumb).
+    pub fingertip_links: [usize; 3],
+    /// The object in its own frame.
+    pub object_local: Polyhedron,
+    /// The object in the world frame (what the stability stage works on).
+    pub object: Polyhedron,
+    /// Pose of the object frame.
+    pub object_pose: Isometry3<f64>,
+    /// Obstacles (and, during planning, the target) as collision bodies.
+    pub world: World,
+    /// Resolved obstacle entries (paths made absolute) for reports.
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+impl Scene {
+    /// Loads a scene file (TOML, or JSON by extension).
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, PlanError> {
+        let path = path.as_ref();
+        let file = SceneFile::read(path)?;
+        Self::resolve(file, SceneSource::File(path.to_owned()))
+    }
+
+    /// Parses scene text; relative paths resolve against `base_dir`.
+    pub fn from_text(
+        text: &str,
+        json: bool,
+        base_dir: impl AsRef<Path>,
+    ) -> Result<Self, PlanError> {
+        let file = SceneFile::parse(text, json, "<scene text>")?;
+        Self::resolve(
+            file,
+            SceneSource::Text {
+                base_dir: base_dir.as_ref().to_owned(),
+            },
+        )
+    }
+
+    /// The built-in default scene (the paper's §4.4 example).
+    pub fn builtin_default() -> Result<Self, PlanError> {
+        Self::resolve(SceneFile::builtin_default(), SceneSource::Builtin)
+    }
+
+    /// Builds the scene from a parsed file.
+    pub fn resolve(file: SceneFile, source: SceneSource) -> Result<Self, PlanError> {
+        file.settings.validate()?;
+        let invalid = |field: &str, reason: String| PlanError::InvalidScene {
+            field: field.to_owned(),
+            reason,
+        };
+        // Robot.
+        let urdf_path = source.resolve(&file.robot.urdf);
+        let urdf_name = urdf_path.display_name();
+        let urdf_text = urdf_path.read_to_string()?;
+        let robot_err = |source: grasp_robot::Error| PlanError::Robot {
+            urdf: urdf_name.clone(),
+            source,
+        };
+        let robot = match urdf_path.as_file() {
+            Some(p) => {
+                RobotModel::from_urdf_str_in(&urdf_text, p.parent().unwrap_or(Path::new(".")))
+            }
+            None => RobotModel::from_urdf_str(&urdf_text),
+        }
+        .map_err(robot_err)?;
+        let mut fingertip_links = [0usize; 3];
+        for (slot, name) in fingertip_links.iter_mut().zip(&file.robot.fingertip_links) {
+            *slot = robot.link_index(name).map_err(|_| {
+                invalid(
+                    "robot.fingertip_links",
+                    format!("link `{name}` does not exist in {urdf_name}"),
+                )
+            })?;
+        }
+        let mut names = ArmHandNames::default();
+        for (finger, tip) in names.fingers.iter_mut().zip(&file.robot.fingertip_links) {
+            finger.2 = tip.clone();
+        }
+        let kinematics =
+            ArmHandKinematics::from_model_with_names(&robot, &names).map_err(robot_err)?;
+        let tip_radius = file.robot.tip_radius;
+        if !(tip_radius.is_finite() && tip_radius >= 0.0) {
+            return Err(invalid(
+                "robot.tip_radius",
+                format!("{tip_radius} must be finite and >= 0"),
+            ));
+        }
+        let base_pose = file.robot.base.to_isometry("robot.base")?;
+        // Object.
+        let o = &file.object;
+        if !(o.mu.is_finite() && o.mu > 0.0) {
+            return Err(invalid(
+                "object.mu",
+                format!("{} must be finite and > 0", o.mu),
+            ));
+        }
+        let object_pose = o.pose.to_isometry("object.pose")?;
+        let object_local = match (&o.mesh, &o.cuboid) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(invalid(
+                    "object",
+                    "give exactly one of `mesh` and `box`".into(),
+                ));
+            }
+            (Some(mesh), None) => {
+                let path = source.resolve(mesh);
+                let file_path = path.as_file().ok_or_else(|| {
+                    invalid("object.mesh", "built-in scenes use primitives only".into())
+                })?;
+                Polyhedron::from_mesh_file(file_path, &MeshSettings::default()).map_err(|e| {
+                    PlanError::Object {
+                        source_name: path.display_name(),
+                        source: e,
+                    }
+                })?
+            }
+            (None, Some(size)) => {
+                Polyhedron::cuboid(size[0], size[1], size[2]).map_err(|e| PlanError::Object {
+                    source_name: format!("box {size:?}"),
+                    source: e,
+                })?
+            }
+        };
+        if let Some(faces) = o.faces {
+            for f in faces {
+                if f >= object_local.face_count() {
+                    return Err(invalid(
+                        "object.faces",
+                        format!(
+                            "face {f} does not exist (the object has {} faces)",
+                            object_local.face_count()
+                        ),
+                    ));
+                }
+            }
+            if faces[0] == faces[1] || faces[1] == faces[2] || faces[0] == faces[2] {
+                return Err(invalid("object.faces", format!("{faces:?} repeats a face")));
+            }
+        }
+        let object = object_local.transformed(&object_pose);
+        // Obstacles.
+        let mut world = World::new();
+        let mut obstacles = Vec::with_capacity(file.obstacles.len());
+        for (i, ob) in file.obstacles.iter().enumerate() {
+            let field = format!("obstacles[{i}] ({})", ob.name);
+            let pose = ob.pose.to_isometry(&format!("{field}.pose"))?;
+            let mut resolved = ob.clone();
+            let given = [
+                ob.cuboid.is_some(),
+                ob.sphere.is_some(),
+                ob.cylinder.is_some(),
+                ob.mesh.is_some(),
+            ]
+            .iter()
+            .filter(|b| **b)
+            .count();
+            if given != 1 {
+                return Err(invalid(
+                    &field,
+                    "give exactly one of box, sphere, cylinder, mesh".into(),
+                ));
+            }
+            let added = if let Some(s) = ob.cuboid {
+                world.add_box(&ob.name, Vector3::from(s) / 2.0, pose)
+            } else if let Some(r) = ob.sphere {
+                world.add_sphere(&ob.name, r, pose)
+            } else if let Some(c) = ob.cylinder {
+                world.add_cylinder(&ob.name, c.radius, c.height, pose)
+            } else {
+                let mesh = ob.mesh.as_ref().expect("counted above");
+                let path = source.resolve(mesh);
+                let file_path = path.as_file().ok_or_else(|| {
+                    invalid(
+                        &format!("{field}.mesh"),
+                        "built-in scenes use primitives only".into(),
+                    )
+                })?;
+                resolved.mesh = Some(file_path.to_owned());
+                let poly = Polyhedron::from_mesh_file(file_path, &MeshSettings::default())
+                    .map_err(|e| PlanError::Object {
+                        source_name: path.display_name(),
+                        source: e,
+                    })?;
+                if ob.convex {
+                    world.add_convex_hull(&ob.name, poly.vertices(), pose)
+                } else {
+                    let (vertices, triangles) = triangulate(&poly);
+                    world.add_trimesh(&ob.name, &vertices, &triangles, pose)
+                }
+            };
+            added.map_err(|e| invalid(&field, e.to_string()))?;
+            obstacles.push(resolved);
+        }
+        world
+            .set_target_convex_hull("object", object.vertices(), Isometry3::identity())
+            .map_err(|e| invalid("object", e.to_string()))?;
+        Ok(Scene {
+            source,
+            file,
+            urdf_path,
+            urdf_text,
+            robot,
+            kinematics,
+            base_pose,
+            fingertip_links,
+            object_local,
+            object,
+            object_pose,
+            world,
+            obstacles,
+        })
+    }
+
+    /// Fingertip sphere radius (m).
+    pub fn tip_radius(&self) -> f64 {
+        self.file.robot.tip_radius
+    }
+
+    /// Friction coefficient of the object.
+    pub fn mu(&self) -> f64 {
+        self.file.object.mu
+    }
+}
+
+/// Triangulates the polygon faces of a polyhedron: `(vertices, triangles)`, each triangle
+/// counter-clockwise seen from outside. Convex faces are fanned; non-convex faces are ear
+/// clipped in their own plane.
+pub fn triangulate(poly: &Polyhedron) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+    let mut triangles = Vec::new();
+    for face in poly.faces() {
+        let v = &face.vertices;
+        if face.convex || v.len() <= 3 {
+            for k in 1..v.len().saturating_sub(1) {
+                triangles.push([v[0] as u32, v[k] as u32, v[k + 1] as u32]);
+            }
+        } else {
+            ear_clip(poly.vertices(), v, &face.normal, &mut triangles);
+        }
+    }
+    (poly.vertices().to_vec(), triangles)
+}
+
+/// Ear clipping of one simple polygon (indices `loop_`, CCW about `normal`).
+fn ear_clip(
+    vertices: &[Point3<f64>],
+    loop_: &[usize],
+    normal: &Vector3<f64>,
+    out: &mut Vec<[u32; 3]>,
+) {
+    let e1 = grasp_core::plane::any_perpendicular(normal);
+    let e2 = normal.cross(&e1);
+    let p2 = |i: usize| {
+        let p = vertices[i].coords;
+        (p.dot(&e1), p.dot(&e2))
+    };
+    let cross = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+        (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)
+    };
+    let mut rest: Vec<usize> = loop_.to_vec();
+    let mut guard = 0;
+    while rest.len() > 3 && guard < 10 * loop_.len() * loop_.len() {
+        guard += 1;
+        let n = rest.len();
+        let mut clipped = false;
+        for k in 0..n {
+            let (ia, ib, ic) = (rest[(k + n - 1) % n], rest[k], rest[(k + 1) % n]);
+            let (a, b, c) = (p2(ia), p2(ib), p2(ic));
+            if cross(a, b, c) <= 0.0 {
+                continue; // reflex or degenerate corner
+            }
+            let inside = rest.iter().any(|&j| {
+                if j == ia || j == ib || j == ic {
+                    return false;
+                }
+                let p = p2(j);
+                cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 && cross(c, a, p) >= 0.0
+            });
+            if !inside {
+                out.push([ia as u32, ib as u32, ic as u32]);
+                rest.remove(k);
+                clipped = true;
+                break;
+            }
+        }
+        if !clipped {
+            break;
+        }
+    }
+    // What is left (a triangle, or a degenerate remainder) is fanned.
+    for k in 1..rest.len().saturating_sub(1) {
+        out.push([rest[0] as u32, rest[k] as u32, rest[k + 1] as u32]);
     }
 }

@@ -184,8 +184,16 @@ impl PlannerSettings {
             "must be in [0, 1)",
         )?;
         let s = &self.search;
-        check(s.max_triples > 0, "settings.search.max_triples", "must be > 0")?;
-        check(s.max_planes > 0, "settings.search.max_planes", "must be > 0")?;
+        check(
+            s.max_triples > 0,
+            "settings.search.max_triples",
+            "must be > 0",
+        )?;
+        check(
+            s.max_planes > 0,
+            "settings.search.max_planes",
+            "must be > 0",
+        )?;
         check(
             s.max_candidates > 0,
             "settings.search.max_candidates",

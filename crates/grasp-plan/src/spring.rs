@@ -100,7 +100,11 @@ pub fn spring_step(
         if let Some(ch) = Cholesky::new(m) {
             break ch.solve(&r);
         }
-        lambda = if lambda == 0.0 { damping } else { lambda * 100.0 };
+        lambda = if lambda == 0.0 {
+            damping
+        } else {
+            lambda * 100.0
+        };
         added = lambda * (1.0 + a.diagonal().max());
         if !added.is_finite() {
             break SVector::<f64, 9>::zeros();
@@ -119,7 +123,9 @@ mod tests {
     fn random_j(n: usize, seed: u64) -> TipJacobian {
         let mut s = seed;
         TipJacobian::from_fn(n, |_, _| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         })
     }

@@ -1,0 +1,130 @@
+//! `grasp plan`: the whole pipeline on a scene (the built-in §4.4 example by default).
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use grasp_plan::{Plan, PlanStatus, Scene};
+
+/// Arguments of `grasp plan`.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// Scene file (TOML, or JSON by extension). Default: the built-in paper example.
+    pub scene: Option<PathBuf>,
+    /// Write the JSON report here (`-` for standard output).
+    #[arg(long, value_name = "PATH|-")]
+    pub json: Option<String>,
+    /// Grasp these three faces (overrides the scene's `object.faces`).
+    #[arg(long, value_name = "I,J,K", value_parser = parse_faces)]
+    pub faces: Option<[usize; 3]>,
+    /// Iteration cap of each collision-elimination loop.
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// Grasp-adjustment rounds (§4.3; 0 disables).
+    #[arg(long, value_name = "N")]
+    pub rounds: Option<usize>,
+    /// Write the Foxglove log here.
+    #[arg(long, value_name = "PATH", default_value = "grasp.mcap")]
+    pub mcap: PathBuf,
+    /// Do not write a Foxglove log.
+    #[arg(long)]
+    pub no_mcap: bool,
+}
+
+fn parse_faces(s: &str) -> Result<[usize; 3], String> {
+    let v: Vec<usize> = s
+        .split(',')
+        .map(|p| p.trim().parse::<usize>().map_err(|e| format!("`{p}`: {e}")))
+        .collect::<Result<_, _>>()?;
+    v.try_into()
+        .map_err(|v: Vec<usize>| format!("expected three face indices I,J,K, got {}", v.len()))
+}
+
+impl PlanArgs {
+    /// Runs the subcommand.
+    pub fn run(self) -> anyhow::Result<()> {
+        let load = std::time::Instant::now();
+        let mut scene = match &self.scene {
+            Some(path) => Scene::load(path)?,
+            None => Scene::builtin_default()?,
+        };
+        let load_ms = load.elapsed().as_secs_f64() * 1e3;
+        if let Some(faces) = self.faces {
+            scene.file.object.faces = Some(faces);
+        }
+        if let Some(n) = self.max_iterations {
+            scene.file.settings.feasibility.max_iterations = n;
+        }
+        if let Some(n) = self.rounds {
+            scene.file.settings.adjustment.rounds = n;
+        }
+        let mut plan = grasp_plan::plan(&scene)?;
+        plan.report.timings.load_ms = load_ms;
+        print_summary(&scene, &plan);
+        if !self.no_mcap {
+            let stats = grasp_plan::mcap_log::write_plan_mcap(&self.mcap, &scene, &plan)?;
+            eprintln!(
+                "wrote {} ({} messages, {:.1} kB) — open it in Foxglove with assets/foxglove/grasp-rs-layout.json",
+                self.mcap.display(),
+                stats.messages,
+                stats.bytes as f64 / 1e3
+            );
+        }
+        if let Some(target) = &self.json {
+            let text = plan.report.to_json_pretty();
+            if target == "-" {
+                println!("{text}");
+            } else {
+                grasp_plan::io::write_atomic(std::path::Path::new(target), format!("{text}\n").as_bytes())
+                    .with_context(|| format!("writing the report to {target}"))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn print_summary(scene: &Scene, plan: &Plan) {
+    let r = &plan.report;
+    eprintln!("scene    {}", r.scene.file);
+    eprintln!("status   {}", r.status);
+    if let Some(reason) = &r.reason {
+        eprintln!("reason   {reason}");
+    }
+    if r.status == PlanStatus::NoStableGrasp {
+        return;
+    }
+    if let Some(g) = plan.grasps.get(plan.report.rounds.saturating_sub(1)).or(plan.grasps.first()) {
+        let n = g.plane.normal;
+        eprintln!(
+            "grasp    faces {:?}, μ = {}, plane normal ({:+.3}, {:+.3}, {:+.3}), margin {:.4} m",
+            g.faces, g.mu, n.x, n.y, n.z, g.margin
+        );
+    }
+    for (c, finger) in r.fingers.iter().enumerate() {
+        if let Some(contact) = r.stability["contacts"].get(c) {
+            let p = &contact["point"];
+            eprintln!(
+                "contact  {finger:<8} face {:>2} at ({:+.4}, {:+.4}, {:+.4})",
+                contact["face"], p[0], p[1], p[2]
+            );
+        }
+    }
+    let w = r.wrist_pose.position;
+    eprintln!(
+        "robot    {} iterations in {} rounds; wrist at ({:+.3}, {:+.3}, {:+.3}); tip error {:.2e} m; {} collisions",
+        r.iterations,
+        r.rounds,
+        w[0],
+        w[1],
+        w[2],
+        r.fingertip_error,
+        r.collisions.len()
+    );
+    eprintln!(
+        "verified {}; {} candidates tried; {:.1} ms ({} joints, {} obstacles)",
+        if r.verification.passed { "yes" } else { "no" },
+        r.candidates.len(),
+        r.timings.total_ms,
+        scene.robot.dof(),
+        scene.obstacles.len()
+    );
+}

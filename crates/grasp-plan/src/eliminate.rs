@@ -1,0 +1,297 @@
+//! Collision elimination, §4.2: the robot starts in the (possibly colliding) default
+//! configuration and is nudged into free space by forces at the collision points while the
+//! fingertips stay on their contacts.
+//!
+//! Per iteration: forward kinematics; every pair closer than the clearance (robot link vs
+//! obstacle, vs target away from the assigned tip contacts, vs non-adjacent link) exerts
+//! f_l = gain · depth · **n** at its witness point on the link (**n** pushes the link out);
+//!
+//! ```text
+//! τ = Σ_l J_lᵀ f_l + τ_joint-limit                                        (3)
+//! τ_j,limit = c_j (d_o / d_j)²,  |d_j| < d_o                              (4)(5)
+//! Δθ = K⁻¹τ + K⁻¹Jᵀ(J K⁻¹ Jᵀ)⁻¹ (Δx_tips − J K⁻¹ τ)                        (2)
+//! ```
+//!
+//! with J the 9 × n fingertip Jacobian and Δx_tips the drift of the tips from their targets.
+//! Δθ is scaled as a whole so no joint moves more than `max_step`; θ is kept inside the
+//! limits. Stops: free and tips in tolerance (feasible), the iteration cap, or no progress
+//! for `STALL_ITERATIONS` iterations while colliding.
+
+use grasp_robot::collision::{CollisionChecker, CollisionSettings, Other, Proximity, TipContact};
+use grasp_robot::{
+    FingertipSet, LimitDistance, Matrix9xX, RobotData, RobotModel, World, add_point_force_torques,
+    fingertip_jacobian, forward_kinematics, joint_limit_distances,
+};
+use nalgebra::{DVector, Point3, SVector};
+
+use crate::settings::FeasibilitySettings;
+use crate::spring::{SpringWorkspace, joint_limit_torque, spring_step};
+use crate::trace::{CollisionRecord, Contact, IterationRecord};
+
+/// Iterations without any reduction of the total penetration after which a colliding loop
+/// gives up.
+pub const STALL_ITERATIONS: usize = 80;
+
+/// How one elimination loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoopStop {
+    /// Collision-free with the tips in tolerance.
+    Feasible,
+    /// The iteration cap was reached.
+    IterationCap,
+    /// No progress for [`STALL_ITERATIONS`] iterations.
+    Stalled,
+}
+
+impl LoopStop {
+    /// Short description for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            LoopStop::Feasible => "feasible",
+            LoopStop::IterationCap => "iteration cap reached with collisions left",
+            LoopStop::Stalled => "stalled: collisions could not be pushed out",
+        }
+    }
+}
+
+/// The result of one loop.
+#[derive(Debug, Clone)]
+pub struct LoopResult {
+    /// Final joint angles.
+    pub q: Vec<f64>,
+    /// Why it stopped.
+    pub stop: LoopStop,
+    /// Iterations run (records in the trace).
+    pub iterations: usize,
+    /// Collisions at the last state (clearance applied).
+    pub last_collisions: Vec<CollisionRecord>,
+}
+
+/// Everything the loop needs that does not change between iterations.
+pub struct EliminationProblem<'a> {
+    /// Robot model.
+    pub model: &'a RobotModel,
+    /// Obstacles and target.
+    pub world: &'a World,
+    /// Obstacle names (index = obstacle index in `world`).
+    pub obstacle_names: &'a [String],
+    /// Fingertip centres (finger order).
+    pub tips: &'a FingertipSet,
+    /// Fingertip targets (finger order).
+    pub targets: [Point3<f64>; 3],
+    /// Contact points on the object (finger order) for the tip-contact rule.
+    pub contact_points: [Point3<f64>; 3],
+    /// Settings.
+    pub settings: &'a FeasibilitySettings,
+    /// Link pairs never checked (e.g. palm vs proximal finger links).
+    pub allowed_pairs: &'a [(String, String)],
+    /// The wrist link (DH frame {6}), recorded in the trace.
+    pub wrist_link: usize,
+    /// `q` indices of the finger joints (stiffness `k_finger`).
+    pub finger_dofs: [[usize; 3]; 3],
+}
+
+/// Tolerance of the fingertip contact rule: a tip sphere touching the target within this
+/// distance of its contact point, and no deeper, is the grasp itself, not a collision.
+pub const TIP_CONTACT_TOLERANCE: f64 = 0.003;
+
+/// Builds a collision checker with the tip-contact rule for `problem` and the given margin.
+pub fn checker_for(
+    problem: &EliminationProblem<'_>,
+    margin: f64,
+) -> Result<CollisionChecker, grasp_robot::Error> {
+    let mut settings = CollisionSettings::default().with_margin(margin);
+    settings.allowed_pairs = problem.allowed_pairs.to_vec();
+    let mut checker = CollisionChecker::new(problem.model, &settings)?;
+    let links = problem.tips.links();
+    let contacts: Vec<TipContact> = (0..3)
+        .map(|f| TipContact {
+            link: links[f],
+            point: problem.contact_points[f],
+            tolerance: TIP_CONTACT_TOLERANCE,
+        })
+        .collect();
+    checker.set_tip_contacts(problem.model, &contacts)?;
+    Ok(checker)
+}
+
+/// Converts a robot proximity into a trace record with the force of the spring model.
+pub fn collision_record(
+    model: &RobotModel,
+    obstacle_names: &[String],
+    p: &Proximity,
+    clearance: f64,
+    gain: f64,
+) -> CollisionRecord {
+    // Pairs inside the clearance band get at least half a clearance of push, so the loop
+    // does not creep toward the band's edge with vanishing forces.
+    let depth = clearance - p.distance + 0.5 * clearance;
+    let other = match p.other {
+        Other::Obstacle(i) => Contact::Obstacle(
+            obstacle_names
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("obstacle {i}")),
+        ),
+        Other::Target => Contact::Target,
+        Other::Link { link, .. } => Contact::Link(model.links()[link].name.clone()),
+    };
+    CollisionRecord {
+        link: model.links()[p.link].name.clone(),
+        other,
+        point: p.point_link,
+        normal: p.normal,
+        depth: -p.distance,
+        force: p.normal * (gain * depth.max(0.0)),
+    }
+}
+
+/// Runs one elimination loop from `q0`, appending an [`IterationRecord`] per iteration.
+pub fn eliminate(
+    problem: &EliminationProblem<'_>,
+    data: &mut RobotData,
+    q0: &[f64],
+    round: usize,
+    trace: &mut Vec<IterationRecord>,
+) -> Result<LoopResult, grasp_robot::Error> {
+    let model = problem.model;
+    let s = problem.settings;
+    let n = model.dof();
+    let checker = checker_for(problem, s.clearance)?;
+    // K⁻¹ (diagonal): finger joints comply with k_finger, all others with k_arm.
+    let mut finger_dof = vec![false; n];
+    for k in problem.finger_dofs.iter().flatten() {
+        finger_dof[*k] = true;
+    }
+    let kinv = DVector::from_fn(n, |k, _| {
+        if finger_dof[k] {
+            1.0 / s.k_finger
+        } else {
+            1.0 / s.k_arm
+        }
+    });
+    let mut q = q0.to_vec();
+    let mut j = Matrix9xX::zeros(n);
+    let mut tau = DVector::zeros(n);
+    let mut limits = vec![
+        LimitDistance {
+            distance: 0.0,
+            direction: 0.0
+        };
+        n
+    ];
+    let mut prox: Vec<Proximity> = Vec::new();
+    let mut ws = SpringWorkspace::new(n);
+    let mut best_total = f64::INFINITY;
+    let mut last_improvement = 0;
+    let mut iteration = 0;
+    loop {
+        forward_kinematics(model, data, &q)?;
+        let tips_now = problem.tips.positions(data)?;
+        let mut dx = SVector::<f64, 9>::zeros();
+        let mut tip_error: f64 = 0.0;
+        for f in 0..3 {
+            let d = problem.targets[f] - tips_now[f];
+            tip_error = tip_error.max(d.norm());
+            dx.fixed_rows_mut::<3>(3 * f).copy_from(&d);
+        }
+        checker.query(model, data, problem.world, &mut prox)?;
+        // The hand is meant to touch the grasped object: against it only real penetration
+        // counts, not the clearance band.
+        prox.retain(|p| !(p.other == Other::Target && p.distance >= 0.0));
+        let collisions: Vec<CollisionRecord> = prox
+            .iter()
+            .map(|p| {
+                collision_record(
+                    model,
+                    problem.obstacle_names,
+                    p,
+                    s.clearance,
+                    s.collision_gain,
+                )
+            })
+            .collect();
+        let total_depth: f64 = prox.iter().map(|p| s.clearance - p.distance).sum::<f64>() + prox.len() as f64 * s.clearance;
+        let max_penetration = prox.iter().map(|p| p.depth()).fold(0.0, f64::max);
+        // τ of eq. (3).
+        tau.fill(0.0);
+        for (p, rec) in prox.iter().zip(&collisions) {
+            add_point_force_torques(
+                model,
+                data,
+                p.link,
+                &p.point_link,
+                &rec.force,
+                tau.as_mut_slice(),
+            )?;
+            if let Other::Link { link, .. } = p.other {
+                add_point_force_torques(
+                    model,
+                    data,
+                    link,
+                    &p.point_other,
+                    &(-rec.force),
+                    tau.as_mut_slice(),
+                )?;
+            }
+        }
+        joint_limit_distances(model, &q, &mut limits)?;
+        for k in 0..n {
+            let (lo, hi) = model.dof_limits(k);
+            if lo.is_finite() && hi.is_finite() {
+                tau[k] += joint_limit_torque(q[k], lo, hi, s.limit_weight, s.limit_cutoff);
+            }
+        }
+        let free = prox.is_empty();
+        let stop = if free && tip_error <= s.tip_tolerance {
+            Some(LoopStop::Feasible)
+        } else if iteration >= s.max_iterations {
+            Some(LoopStop::IterationCap)
+        } else if !free && iteration - last_improvement > STALL_ITERATIONS {
+            Some(LoopStop::Stalled)
+        } else {
+            None
+        };
+        if total_depth < best_total - 1e-7 {
+            best_total = total_depth;
+            last_improvement = iteration;
+        }
+        let mut record = IterationRecord {
+            round,
+            iteration,
+            q: q.clone(),
+            wrist: *data.link_pose(problem.wrist_link),
+            collisions,
+            max_penetration,
+            fingertip_error: tip_error,
+            torque_norm: tau.norm(),
+            damping: 0.0,
+        };
+        if let Some(stop) = stop {
+            let last_collisions = record.collisions.clone();
+            trace.push(record);
+            return Ok(LoopResult {
+                q,
+                stop,
+                iterations: iteration,
+                last_collisions,
+            });
+        }
+        // Δθ of eq. (2).
+        fingertip_jacobian(model, data, problem.tips, &mut j)?;
+        let info = spring_step(&j, &kinv, &tau, &dx, s.damping, &mut ws);
+        record.damping = info.damping;
+        trace.push(record);
+        let largest = ws.delta.amax();
+        let scale = if largest > s.max_step {
+            s.max_step / largest
+        } else {
+            1.0
+        };
+        for k in 0..n {
+            let (lo, hi) = model.dof_limits(k);
+            q[k] = (q[k] + scale * ws.delta[k]).clamp(lo, hi);
+        }
+        iteration += 1;
+    }
+}

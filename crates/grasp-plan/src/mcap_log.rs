@@ -1,0 +1,292 @@
+//! Turns a planning run (scene + plan trace) into the recorder's [`RecordInput`] and writes
+//! the MCAP log replayed in Foxglove.
+
+use std::path::Path;
+
+use grasp_core::{MeshSettings, Polyhedron, StableGrasp};
+use grasp_robot::{Geometry, RobotData, RobotModel, forward_kinematics};
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use crate::error::PlanError;
+use crate::plan::Plan;
+use crate::record::{
+    CollisionArrow, FrameRecord, GraspVisual, LinkVisual, McapStats, RecordInput, RecordStyle,
+    ShapeGeometry, ShapeVisual, write_mcap,
+};
+use crate::scene::{Scene, triangulate};
+
+/// Seconds of log time per iteration (20 iterations per second of playback).
+pub const STEP_SECONDS: f64 = 0.05;
+
+const LINK_COLOR: [f32; 4] = [0.75, 0.76, 0.80, 1.0];
+const FINGER_COLOR: [f32; 4] = [0.85, 0.55, 0.25, 1.0];
+
+/// The robot's collision geometry per link, for drawing (meshes as their convex hulls).
+pub fn link_visuals(model: &RobotModel) -> Vec<LinkVisual> {
+    model
+        .links()
+        .iter()
+        .map(|link| {
+            let color = if link.name.contains("finger") || link.name.contains("thumb") {
+                FINGER_COLOR
+            } else {
+                LINK_COLOR
+            };
+            let shapes = link
+                .collision
+                .iter()
+                .filter_map(|s| {
+                    let geometry = match &s.geometry {
+                        Geometry::Box { half_extents } => ShapeGeometry::Box {
+                            size: (half_extents * 2.0).into(),
+                        },
+                        Geometry::Cylinder { radius, length } => ShapeGeometry::Cylinder {
+                            radius: *radius,
+                            length: *length,
+                        },
+                        Geometry::Sphere { radius } => ShapeGeometry::Sphere { radius: *radius },
+                        Geometry::Capsule { radius, length } => ShapeGeometry::Capsule {
+                            radius: *radius,
+                            length: *length,
+                        },
+                        Geometry::ConvexHull { points, .. } => {
+                            let hull = Polyhedron::convex_hull(points, &MeshSettings::default()).ok()?;
+                            let (vertices, triangles) = triangulate(&hull);
+                            ShapeGeometry::Mesh { vertices, triangles }
+                        }
+                        Geometry::Mesh { .. } => return None,
+                    };
+                    Some(ShapeVisual {
+                        geometry,
+                        pose: s.origin,
+                        color,
+                    })
+                })
+                .collect();
+            LinkVisual {
+                link: link.name.clone(),
+                shapes,
+            }
+        })
+        .collect()
+}
+
+/// The grasp as drawn: plane patch, contact edges, segments, cones, contacts, focus.
+pub fn grasp_visual(grasp: &StableGrasp, poly: &Polyhedron) -> GraspVisual {
+    let m = grasp.plane.normal;
+    let d = grasp.plane.offset;
+    // Contact edge = the face polygon ∩ plane, clipped to the chord through the contact.
+    let contact_edges = grasp
+        .contacts
+        .iter()
+        .map(|c| chord_through(poly, c.face, &m, d, &c.point).unwrap_or(c.segment))
+        .collect();
+    GraspVisual {
+        plane_point: grasp.focus,
+        plane_normal: m,
+        plane_size: 2.5 * poly.max_radius(),
+        contact_edges,
+        contact_segments: grasp.contacts.iter().map(|c| c.segment).collect(),
+        contacts: grasp.contacts.iter().map(|c| c.point).collect(),
+        contact_normals: grasp.contacts.iter().map(|c| c.normal).collect(),
+        mu: grasp.mu,
+        focus: grasp.focus,
+    }
+}
+
+/// The chord of face `face` cut by the plane m·x = d that contains `near` (or is nearest).
+fn chord_through(poly: &Polyhedron, face: usize, m: &Vector3<f64>, d: f64, near: &Point3<f64>) -> Option<[Point3<f64>; 2]> {
+    let f = poly.face(face)?;
+    let pts: Vec<Point3<f64>> = f.vertices.iter().map(|&i| poly.vertices()[i]).collect();
+    let mut hits = Vec::new();
+    for k in 0..pts.len() {
+        let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+        let (sa, sb) = (m.dot(&a.coords) - d, m.dot(&b.coords) - d);
+        if (sa <= 0.0 && sb > 0.0) || (sa > 0.0 && sb <= 0.0) {
+            let t = sa / (sa - sb);
+            hits.push(a + (b - a) * t);
+        }
+    }
+    if hits.len() < 2 {
+        return None;
+    }
+    // Sort the crossings along the chord direction and pair them up.
+    let dir = m.cross(&f.normal);
+    hits.sort_by(|p, q| dir.dot(&p.coords).total_cmp(&dir.dot(&q.coords)));
+    let t_near = dir.dot(&near.coords);
+    hits.chunks_exact(2)
+        .map(|c| [c[0], c[1]])
+        .min_by(|a, b| {
+            let dist = |s: &[Point3<f64>; 2]| {
+                let (lo, hi) = (dir.dot(&s[0].coords), dir.dot(&s[1].coords));
+                if t_near < lo { lo - t_near } else if t_near > hi { t_near - hi } else { 0.0 }
+            };
+            dist(a).total_cmp(&dist(b))
+        })
+}
+
+fn obstacle_geometry(scene: &Scene) -> Result<Vec<(String, ShapeGeometry, Isometry3<f64>)>, PlanError> {
+    let mut out = Vec::new();
+    for (i, ob) in scene.obstacles.iter().enumerate() {
+        let pose = ob.pose.to_isometry(&format!("obstacles[{i}].pose"))?;
+        let geometry = if let Some(s) = ob.cuboid {
+            ShapeGeometry::Box { size: s }
+        } else if let Some(r) = ob.sphere {
+            ShapeGeometry::Sphere { radius: r }
+        } else if let Some(c) = ob.cylinder {
+            ShapeGeometry::Cylinder {
+                radius: c.radius,
+                length: c.height,
+            }
+        } else if let Some(mesh) = &ob.mesh {
+            let poly = Polyhedron::from_mesh_file(mesh, &MeshSettings::default()).map_err(|e| PlanError::Object {
+                source_name: mesh.display().to_string(),
+                source: e,
+            })?;
+            let poly = if ob.convex {
+                Polyhedron::convex_hull(poly.vertices(), &MeshSettings::default()).unwrap_or(poly)
+            } else {
+                poly
+            };
+            let (vertices, triangles) = triangulate(&poly);
+            ShapeGeometry::Mesh { vertices, triangles }
+        } else {
+            continue;
+        };
+        out.push((ob.name.clone(), geometry, pose));
+    }
+    Ok(out)
+}
+
+/// Per-iteration frames of the plan's trace, with every link's world pose from FK.
+pub fn frames(scene: &Scene, plan: &Plan) -> Result<Vec<FrameRecord>, PlanError> {
+    let model = &scene.robot;
+    let mut data = RobotData::new(model);
+    data.set_base_pose(scene.base_pose);
+    plan.trace
+        .iterations
+        .iter()
+        .map(|it| {
+            forward_kinematics(model, &mut data, &it.q).map_err(|e| PlanError::Robot {
+                urdf: scene.urdf_path.display_name(),
+                source: e,
+            })?;
+            Ok(FrameRecord {
+                round: it.round,
+                iteration: it.iteration,
+                q: it.q.clone(),
+                link_poses: data.link_poses().to_vec(),
+                wrist: it.wrist,
+                collisions: it
+                    .collisions
+                    .iter()
+                    .map(|c| CollisionArrow {
+                        point: c.point,
+                        force: c.force,
+                        depth: c.depth,
+                    })
+                    .collect(),
+                fingertip_error: it.fingertip_error,
+                torque_norm: it.torque_norm,
+                max_penetration: it.max_penetration,
+            })
+        })
+        .collect()
+}
+
+/// Writes the MCAP log of a planning run to `path` (atomically).
+pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapStats, PlanError> {
+    let links = link_visuals(&scene.robot);
+    let joint_names: Vec<String> = scene.robot.dof_names().iter().map(|s| s.to_string()).collect();
+    let mut frames = frames(scene, plan)?;
+    if frames.is_empty() {
+        // No robot motion (no stable grasp, or nothing reachable): one frame at rest.
+        let q = crate::plan::reference_q(scene.robot.dof());
+        let mut data = RobotData::new(&scene.robot);
+        data.set_base_pose(scene.base_pose);
+        forward_kinematics(&scene.robot, &mut data, &q).map_err(|e| PlanError::Robot {
+            urdf: scene.urdf_path.display_name(),
+            source: e,
+        })?;
+        let wrist = scene
+            .robot
+            .link_index("puma_link6")
+            .map(|l| *data.link_pose(l))
+            .unwrap_or_else(|_| Isometry3::identity());
+        frames.push(FrameRecord {
+            round: 0,
+            iteration: 0,
+            q,
+            link_poses: data.link_poses().to_vec(),
+            wrist,
+            collisions: Vec::new(),
+            fingertip_error: 0.0,
+            torque_norm: 0.0,
+            max_penetration: 0.0,
+        });
+    }
+    let (vertices, triangles) = triangulate(&scene.object);
+    let obstacles = obstacle_geometry(scene)?;
+    // Each round starts at the first frame with its round index.
+    let grasps: Vec<(usize, GraspVisual)> = plan
+        .grasps
+        .iter()
+        .enumerate()
+        .filter_map(|(round, g)| {
+            let first = frames.iter().position(|f| f.round == round)?;
+            Some((first, grasp_visual(g, &scene.object)))
+        })
+        .collect();
+    let scene_text = match &scene.source {
+        crate::scene::SceneSource::File(p) => std::fs::read(p).unwrap_or_default(),
+        crate::scene::SceneSource::Builtin => crate::scene::DEFAULT_SCENE_TOML.as_bytes().to_vec(),
+        crate::scene::SceneSource::Text { .. } => toml::to_string(&scene.file).unwrap_or_default().into_bytes(),
+    };
+    let attachments = vec![
+        (
+            file_name(&scene.urdf_path.display_name()),
+            "application/xml".to_string(),
+            scene.urdf_text.as_bytes().to_vec(),
+        ),
+        (
+            file_name(&scene.source.display_name()),
+            "application/toml".to_string(),
+            scene_text,
+        ),
+    ];
+    let r = &plan.report;
+    let settings = serde_json::to_string(&scene.file.settings).unwrap_or_default();
+    let metadata = vec![(
+        "grasp-rs".to_string(),
+        vec![
+            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+            ("status".to_string(), r.status.to_string()),
+            ("reason".to_string(), r.reason.clone().unwrap_or_default()),
+            ("scene".to_string(), r.scene.file.clone()),
+            ("urdf".to_string(), r.scene.urdf.clone()),
+            ("iterations".to_string(), r.iterations.to_string()),
+            ("rounds".to_string(), r.rounds.to_string()),
+            ("settings".to_string(), settings),
+        ],
+    )];
+    let input = RecordInput {
+        links: &links,
+        joint_names: &joint_names,
+        frames: &frames,
+        object: (&vertices, &triangles),
+        obstacles: &obstacles,
+        grasps: &grasps,
+        attachments: &attachments,
+        metadata: &metadata,
+        step_seconds: STEP_SECONDS,
+        style: RecordStyle::default(),
+    };
+    write_mcap(path, &input)
+}
+
+fn file_name(path: &str) -> String {
+    Path::new(path.trim_start_matches("builtin:"))
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.to_owned())
+}

@@ -1,0 +1,284 @@
+//! The default wrist configuration — the "ideal grasp" of §4.1 (design §4.1).
+//!
+//! Fingers are assigned to contacts with the thumb where it opposes the other two best.
+//! Fingertip sphere centres are the contact points pushed out by the tip radius along the
+//! face normal. The palm faces the grasp plane from one side (z_palm = −s·**m**), rotated
+//! about **m** so that the palm's −y axis (finger 1, 2 → thumb) points from the two finger
+//! targets toward the thumb target. Its in-plane offset (u, v), height h and a small extra
+//! rotation ψ minimise the ideal-grasp objective
+//!
+//! ```text
+//! E(u, v, h, ψ) = Σ_f [ (θ₁/σ_a)² + ((θ₂ − θ₂*)/σ_f)² + ((θ₃ − θ₃*)/σ_f)²          (posture)
+//!                       + w_a (1 − d̂_f · (−n_f)) ]                                (approach)
+//!               + Σ_f ((r_f − r̄)/σ_r)²                                           (equal reach)
+//! ```
+//!
+//! over the finger IK solutions (the in-limit branch of least cost per finger): θ are the
+//! finger joint angles, r_f the distance from finger f's base to its target, d̂_f the distal
+//! link's direction and n_f the face normal. "Equalise the reach of the three fingers" is
+//! the last term; "keep the hand profile small" is the posture term — no abduction splay
+//! (θ₁ → 0) and a moderately curled finger rather than a stretched one — and the approach
+//! term keeps the distal links pointing into their faces. A finger that cannot reach adds
+//! `100 + 1000 · (how far out of reach or limits)`, so the search slides back into the
+//! workspace. Nelder–Mead from (0, 0, h₀, 0) solves it (4 variables, ~300 evaluations).
+
+use grasp_core::StableGrasp;
+use grasp_robot::ik::arm_hand::{ArmHandIkSolution, ArmHandKinematics};
+use grasp_robot::ik::finger::{FingerGeometry, finger_ik};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use crate::minimize::nelder_mead;
+
+/// Finger names, finger order.
+pub const FINGER_NAMES: [&str; 3] = ["finger1", "finger2", "thumb"];
+
+/// Weights of the ideal-grasp objective (documented in the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdealGraspWeights {
+    /// σ_a: abduction scale (rad). Default 0.5.
+    pub abduction_scale: f64,
+    /// θ₂*: preferred proximal flexion (rad). Default 0.4.
+    pub proximal_flexion: f64,
+    /// θ₃*: preferred distal flexion (rad). Default 0.9.
+    pub distal_flexion: f64,
+    /// σ_f: flexion scale (rad). Default 0.8.
+    pub flexion_scale: f64,
+    /// w_a: approach weight. Default 2.
+    pub approach_weight: f64,
+    /// σ_r: reach scale (m). Default 0.01.
+    pub reach_scale: f64,
+    /// h₀: initial palm height above the plane (m). Default 0.09.
+    pub initial_height: f64,
+}
+
+impl Default for IdealGraspWeights {
+    fn default() -> Self {
+        Self {
+            abduction_scale: 0.5,
+            proximal_flexion: 0.4,
+            distal_flexion: 0.9,
+            flexion_scale: 0.8,
+            approach_weight: 2.0,
+            reach_scale: 0.01,
+            initial_height: 0.09,
+        }
+    }
+}
+
+/// Finger-to-contact assignments to try, best first: `assignment[c]` is the finger
+/// (0 = finger 1, 1 = finger 2, 2 = thumb) on contact c.
+///
+/// The thumb goes where it opposes the other two best: contact i scores
+/// `−dᵢ · (dⱼ + dₖ)` with d the unit force directions (toward the focus). For each thumb
+/// choice, both orders of the two fingers follow.
+pub fn finger_assignments(grasp: &StableGrasp) -> Vec<[usize; 3]> {
+    let d: [Vector3<f64>; 3] = std::array::from_fn(|i| grasp.contacts[i].force_direction);
+    let mut thumbs: Vec<(usize, f64)> = (0..3)
+        .map(|i| {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            (i, -d[i].dot(&(d[j] + d[k])))
+        })
+        .collect();
+    thumbs.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let mut out = Vec::with_capacity(6);
+    for (t, _) in thumbs {
+        let (j, k) = ((t + 1) % 3, (t + 2) % 3);
+        for (f1, f2) in [(j, k), (k, j)] {
+            let mut a = [0usize; 3];
+            a[t] = 2;
+            a[f1] = 0;
+            a[f2] = 1;
+            out.push(a);
+        }
+    }
+    out
+}
+
+/// Fingertip sphere centres for a grasp: contact point + r · outward normal, contact order.
+pub fn tip_targets(grasp: &StableGrasp, tip_radius: f64) -> [Point3<f64>; 3] {
+    std::array::from_fn(|i| grasp.contacts[i].point + grasp.contacts[i].normal * tip_radius)
+}
+
+/// An ideal palm placement with its IK solutions.
+#[derive(Debug, Clone)]
+pub struct DefaultWrist {
+    /// Finger on each contact (see [`finger_assignments`]).
+    pub assignment: [usize; 3],
+    /// Palm side of the plane: +1 on the +**m** side, −1 on the other.
+    pub side: f64,
+    /// The palm pose (world).
+    pub palm: Isometry3<f64>,
+    /// Fingertip targets in finger order (finger 1, finger 2, thumb).
+    pub tips_by_finger: [Point3<f64>; 3],
+    /// Objective value E at the optimum.
+    pub cost: f64,
+    /// Whole-robot IK solutions in limits, nearest the reference first (empty = the arm
+    /// cannot reach the palm pose).
+    pub solutions: Vec<ArmHandIkSolution>,
+}
+
+/// Problem data of one placement.
+struct Placement<'a> {
+    kin: &'a ArmHandKinematics,
+    tips: [Point3<f64>; 3],
+    normals: [Vector3<f64>; 3],
+    centre: Point3<f64>,
+    m: Vector3<f64>,
+    x0: Vector3<f64>,
+    y0: Vector3<f64>,
+    side: f64,
+    w: IdealGraspWeights,
+}
+
+impl Placement<'_> {
+    fn palm(&self, x: &[f64; 4]) -> Isometry3<f64> {
+        let [u, v, h, psi] = *x;
+        let z = -self.side * self.m;
+        let (s, c) = psi.sin_cos();
+        let xa = self.x0 * c + self.y0 * s;
+        let ya = z.cross(&xa);
+        let origin = self.centre + self.m * (self.side * h) + self.x0 * u + self.y0 * v;
+        let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[xa, ya, z]));
+        Isometry3::from_parts(
+            Translation3::from(origin.coords),
+            UnitQuaternion::from_rotation_matrix(&rot),
+        )
+    }
+
+    fn cost(&self, x: &[f64; 4]) -> f64 {
+        let palm = self.palm(x);
+        let w = &self.w;
+        let mut total = 0.0;
+        let mut reach = [0.0; 3];
+        for f in 0..3 {
+            let base = palm * self.kin.finger_bases[f];
+            let p = base.inverse_transform_point(&self.tips[f]);
+            reach[f] = p.coords.norm();
+            let geom = &self.kin.fingers[f];
+            let mut best = f64::INFINITY;
+            let mut best_violation = f64::INFINITY;
+            for s in finger_ik(geom, &p).iter() {
+                let violation = limit_violation(geom, s.q);
+                if violation > 0.0 {
+                    best_violation = best_violation.min(violation);
+                    continue;
+                }
+                let [t1, t2, t3] = s.q;
+                let posture = (t1 / w.abduction_scale).powi(2)
+                    + ((t2 - w.proximal_flexion) / w.flexion_scale).powi(2)
+                    + ((t3 - w.distal_flexion) / w.flexion_scale).powi(2);
+                let distal = base.rotation * distal_direction(s.q);
+                let approach = w.approach_weight * (1.0 + distal.dot(&self.normals[f]));
+                best = best.min(posture + approach);
+            }
+            if best.is_finite() {
+                total += best;
+            } else {
+                let out_of_reach = if best_violation.is_finite() {
+                    best_violation
+                } else {
+                    let max = geom.a1 + geom.a2 + geom.a3;
+                    (reach[f] - max).abs().max(1e-3)
+                };
+                total += 100.0 + 1000.0 * out_of_reach;
+            }
+        }
+        let mean = reach.iter().sum::<f64>() / 3.0;
+        total
+            + reach
+                .iter()
+                .map(|r| ((r - mean) / w.reach_scale).powi(2))
+                .sum::<f64>()
+    }
+}
+
+fn limit_violation(geom: &FingerGeometry, q: [f64; 3]) -> f64 {
+    q.iter()
+        .zip(&geom.limits)
+        .map(|(v, (lo, hi))| (lo - v).max(0.0) + (v - hi).max(0.0))
+        .sum()
+}
+
+/// Unit direction of the distal link (joint 3 → tip) in the finger base frame.
+fn distal_direction(q: [f64; 3]) -> Vector3<f64> {
+    let [t1, t2, t3] = q;
+    let (rho, z) = ((t2 + t3).cos(), (t2 + t3).sin());
+    Vector3::new(rho * t1.cos(), rho * t1.sin(), z)
+}
+
+/// Finds the ideal palm pose for one assignment and side, then solves the whole-robot IK.
+///
+/// `q_ref` picks the arm branch order (nearest first).
+#[allow(clippy::too_many_arguments)]
+pub fn default_wrist(
+    kin: &ArmHandKinematics,
+    base_pose: &Isometry3<f64>,
+    grasp: &StableGrasp,
+    tip_radius: f64,
+    assignment: [usize; 3],
+    side: f64,
+    weights: &IdealGraspWeights,
+    q_ref: &[f64],
+) -> Result<DefaultWrist, grasp_robot::Error> {
+    let targets = tip_targets(grasp, tip_radius);
+    let mut tips = [Point3::origin(); 3];
+    let mut normals = [Vector3::zeros(); 3];
+    for (c, &f) in assignment.iter().enumerate() {
+        tips[f] = targets[c];
+        normals[f] = grasp.contacts[c].normal;
+    }
+    let m = grasp.plane.normal;
+    let project = |v: Vector3<f64>| v - m * m.dot(&v);
+    let centre = Point3::from((tips[0].coords + tips[1].coords + tips[2].coords) / 3.0);
+    // Palm +y points from the thumb target toward the two finger targets.
+    let mut y0 = project((tips[0].coords + tips[1].coords) / 2.0 - tips[2].coords);
+    if y0.norm() < 1e-9 {
+        y0 = grasp_core::plane::any_perpendicular(&m);
+    }
+    let y0 = y0.normalize();
+    let z = -side * m;
+    let x0 = y0.cross(&z);
+    let problem = Placement {
+        kin,
+        tips,
+        normals,
+        centre,
+        m,
+        x0,
+        y0,
+        side,
+        w: *weights,
+    };
+    let best = nelder_mead(
+        |x| problem.cost(x),
+        [0.0, 0.0, weights.initial_height, 0.0],
+        [0.01, 0.01, 0.015, 0.2],
+        1e-10,
+        1500,
+    );
+    let palm = problem.palm(&best.x);
+    let solutions = if best.value < 100.0 {
+        kin.solve(base_pose, &palm, &tips, q_ref)?
+    } else {
+        Vec::new()
+    };
+    Ok(DefaultWrist {
+        assignment,
+        side,
+        palm,
+        tips_by_finger: tips,
+        cost: best.value,
+        solutions,
+    })
+}
+
+/// The palm side the robot approaches from: the side of the plane its shoulder is on.
+pub fn approach_side(base_pose: &Isometry3<f64>, grasp: &StableGrasp) -> f64 {
+    // The Puma's shoulder sits 0.672 m above its base; any point near it will do.
+    let shoulder = base_pose * Point3::new(0.0, 0.0, 0.67183);
+    if grasp.plane.normal.dot(&(shoulder - grasp.focus)) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
