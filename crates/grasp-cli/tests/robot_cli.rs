@@ -1,0 +1,141 @@
+//! `grasp robot`: listing, fingertip positions that agree with the library's FK, and a
+//! non-zero exit with a one-line cause on bad input.
+
+use std::process::Command;
+
+use grasp_robot::{FingertipSet, RobotData, RobotModel, forward_kinematics};
+
+const URDF: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../assets/robots/puma560_salisbury.urdf"
+);
+
+fn grasp(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_grasp"))
+        .args(args)
+        .output()
+        .expect("run grasp")
+}
+
+#[test]
+fn lists_joints_links_and_limits() {
+    let out = grasp(&["robot", URDF]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("15 actuated"), "{text}");
+    let joint2 = text.lines().find(|l| l.contains("puma_joint2")).unwrap();
+    assert!(
+        joint2.contains("-45.00") && joint2.contains("225.00") && joint2.contains("revolute"),
+        "{joint2}"
+    );
+    assert!(
+        text.lines()
+            .any(|l| l.contains("thumb_tip") && l.contains("sphere r0.0100"))
+    );
+    // Without --q nothing is computed.
+    assert!(!text.contains("fingertip positions"));
+}
+
+#[test]
+fn fingertip_positions_match_forward_kinematics_in_degrees_too() {
+    let q_deg = [
+        10.0, 30.0, -40.0, 15.0, 50.0, -20.0, 5.0, 10.0, 20.0, -5.0, 15.0, 25.0, 0.0, 20.0, 30.0,
+    ];
+    let arg = q_deg.map(|v: f64| v.to_string()).join(",");
+    let out = grasp(&["robot", URDF, "--deg", "--q", &arg]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let model = RobotModel::from_urdf_file(URDF).unwrap();
+    let mut data = RobotData::new(&model);
+    forward_kinematics(&model, &mut data, &q_deg.map(f64::to_radians)).unwrap();
+    let tips = FingertipSet::salisbury(&model).unwrap();
+    let p = tips.positions(&data).unwrap();
+    let section = text
+        .split("fingertip positions")
+        .nth(1)
+        .expect("fingertip section");
+    for (i, name) in ["finger1_tip", "finger2_tip", "thumb_tip"]
+        .iter()
+        .enumerate()
+    {
+        let line = section
+            .lines()
+            .find(|l| l.trim_start().starts_with(name))
+            .unwrap();
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .skip(1)
+            .map(|s| s.parse().unwrap())
+            .collect();
+        for k in 0..3 {
+            assert!(
+                (v[k] - p[i][k]).abs() < 2e-6,
+                "{name}[{k}]: {} vs {}",
+                v[k],
+                p[i][k]
+            );
+        }
+    }
+    assert!(text.contains("limits: all joints within limits"));
+    assert!(text.contains("link poses"));
+}
+
+fn assert_fails(args: &[&str], needle: &str) {
+    let out = grasp(args);
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.starts_with("error:") && err.contains(needle), "{err}");
+}
+
+#[test]
+fn bad_input_exits_non_zero_with_one_line() {
+    assert_fails(&["robot", "/nonexistent/robot.urdf"], "robot.urdf");
+    assert_fails(&["robot", URDF, "--q", "0,0,0"], "3 values");
+    assert_fails(
+        &["robot", URDF, "--q", "0,0,x,0,0,0,0,0,0,0,0,0,0,0,0"],
+        "`x`",
+    );
+    assert_fails(
+        &[
+            "robot",
+            URDF,
+            "--q",
+            "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
+            "--tips",
+            "a,b",
+        ],
+        "three",
+    );
+    assert_fails(
+        &[
+            "robot",
+            URDF,
+            "--q",
+            "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
+            "--tips",
+            "a,b,c",
+        ],
+        "unknown link",
+    );
+}
+
+#[test]
+fn out_of_limit_q_is_reported_not_an_error() {
+    let q = "0,-1.2,0,0,0,0,0,0,0,0,0,0,0,0,0";
+    let out = grasp(&["robot", URDF, "--q", q]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("puma_joint2") && text.contains("outside"),
+        "{text}"
+    );
+}
