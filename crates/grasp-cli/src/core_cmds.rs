@@ -1,26 +1,292 @@
 //! Subcommands over `grasp-core`: `faces`, `stability`, `rank`.
 
+use anyhow::{Context, bail};
+use grasp_core::{
+    FocusMethod, MeshSettings, Polyhedron, StabilityOutcome, StabilitySettings, StableGrasp,
+};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
 /// Arguments of `grasp faces`.
 #[derive(Debug, clap::Args)]
-pub struct FacesArgs {}
+pub struct FacesArgs {
+    /// Mesh file (.obj or .stl); coplanar triangles are merged into faces.
+    pub mesh: PathBuf,
+}
+
 impl FacesArgs {
+    /// Prints index, outward normal, area and centroid of every merged face.
     pub fn run(self) -> anyhow::Result<()> {
-        anyhow::bail!("not yet implemented")
+        let poly = load_mesh(&self.mesh)?;
+        println!(
+            "{}: {} vertices, {} faces, volume {:.6e} m³, centroid {}",
+            self.mesh.display(),
+            poly.vertices().len(),
+            poly.face_count(),
+            poly.volume(),
+            fmt3(poly.centroid().coords.as_slice())
+        );
+        println!(
+            "{:>5}  {:<30} {:>12}  {:<30} {}",
+            "face", "normal", "area", "centroid", "vertices"
+        );
+        for (i, f) in poly.faces().iter().enumerate() {
+            println!(
+                "{:>5}  {:<30} {:>12.6e}  {:<30} {}{}",
+                i,
+                fmt3(f.normal.as_slice()),
+                f.area,
+                fmt3(f.centroid.coords.as_slice()),
+                f.vertices.len(),
+                if f.convex { "" } else { " (non-convex)" }
+            );
+        }
+        Ok(())
     }
 }
+
+/// Focus-point method on the command line.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum MethodArg {
+    /// Single LP (Clarabel).
+    Lp,
+    /// The paper's 64-region enumeration.
+    Regions,
+}
+
 /// Arguments of `grasp stability`.
 #[derive(Debug, clap::Args)]
-pub struct StabilityArgs {}
+pub struct StabilityArgs {
+    /// Object mesh (.obj or .stl).
+    #[arg(
+        long,
+        conflicts_with = "box_dims",
+        required_unless_present = "box_dims"
+    )]
+    pub mesh: Option<PathBuf>,
+    /// A box X,Y,Z (m) centred at the origin; faces 0..5 = +x, −x, +y, −y, +z, −z.
+    #[arg(long = "box", value_name = "X,Y,Z")]
+    pub box_dims: Option<String>,
+    /// The three faces I,J,K (indices from `grasp faces`).
+    #[arg(long, value_name = "I,J,K")]
+    pub faces: String,
+    /// Friction coefficient μ.
+    #[arg(long)]
+    pub mu: f64,
+    /// Focus-point method.
+    #[arg(long, value_enum, default_value = "lp")]
+    pub method: MethodArg,
+    /// Write the JSON report to PATH (`-` for stdout).
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+}
+
 impl StabilityArgs {
+    /// Plans the grasp for the triple and prints a summary (and the JSON).
     pub fn run(self) -> anyhow::Result<()> {
-        anyhow::bail!("not yet implemented")
+        let poly = match (&self.mesh, &self.box_dims) {
+            (Some(m), _) => load_mesh(m)?,
+            (None, Some(b)) => {
+                let v = parse_list::<f64>(b, 3, "--box")?;
+                Polyhedron::cuboid(v[0], v[1], v[2]).context("--box")?
+            }
+            (None, None) => bail!("give --mesh PATH or --box X,Y,Z"),
+        };
+        let f = parse_list::<usize>(&self.faces, 3, "--faces")?;
+        let method = match self.method {
+            MethodArg::Lp => FocusMethod::Lp,
+            MethodArg::Regions => FocusMethod::Regions,
+        };
+        let settings = StabilitySettings::default().with_method(method);
+        let out = grasp_core::stable_grasp(&poly, [f[0], f[1], f[2]], self.mu, &settings)?;
+        let to_stdout = self.json.as_deref() == Some(Path::new("-"));
+        if !to_stdout {
+            match &out {
+                StabilityOutcome::Stable(g) => print_grasp(g),
+                StabilityOutcome::NoStableGrasp { faces, reason, .. } => {
+                    println!("faces {faces:?}: no stable grasp: {reason}")
+                }
+            }
+        }
+        if let Some(path) = &self.json {
+            write_json(path, &out.to_json_value())?;
+        }
+        Ok(())
     }
 }
+
 /// Arguments of `grasp rank`.
 #[derive(Debug, clap::Args)]
-pub struct RankArgs {}
+pub struct RankArgs {
+    /// Object mesh (.obj or .stl).
+    pub mesh: PathBuf,
+    /// Friction coefficient μ.
+    #[arg(long)]
+    pub mu: f64,
+    /// How many triples to list.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+    /// Focus-point method.
+    #[arg(long, value_enum, default_value = "lp")]
+    pub method: MethodArg,
+    /// Write the ranked grasps as a JSON list to PATH (`-` for stdout).
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+}
+
 impl RankArgs {
+    /// Ranks all face triples by margin (then ε) and lists the best.
     pub fn run(self) -> anyhow::Result<()> {
-        anyhow::bail!("not yet implemented")
+        let poly = load_mesh(&self.mesh)?;
+        let method = match self.method {
+            MethodArg::Lp => FocusMethod::Lp,
+            MethodArg::Regions => FocusMethod::Regions,
+        };
+        let settings = StabilitySettings::default().with_method(method);
+        let n = poly.face_count() as u64;
+        let total = n * n.saturating_sub(1) * n.saturating_sub(2) / 6;
+        let to_stdout = self.json.as_deref() == Some(Path::new("-"));
+        let bar = if total > 2000 && !to_stdout {
+            let b = indicatif::ProgressBar::new(total);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} triples ({per_sec}, eta {eta})",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            Some(b)
+        } else {
+            None
+        };
+        let progress = |done: u64, _total: u64| {
+            if let Some(b) = &bar {
+                b.set_position(done);
+            }
+        };
+        let ranked = grasp_core::grasp::rank_triples_with_progress(
+            &poly, self.mu, &settings, self.top, &progress,
+        )?;
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
+        if !to_stdout {
+            println!(
+                "{} faces, {} triples; best {}:",
+                poly.face_count(),
+                total,
+                ranked.len()
+            );
+            println!(
+                "{:>4}  {:<14} {:>12} {:>12} {:>6}  {}",
+                "#", "faces", "margin (m)", "epsilon", "rank", "plane normal"
+            );
+            for (k, g) in ranked.iter().enumerate() {
+                let eps = g.quality.as_ref().map_or(f64::NAN, |q| q.epsilon_l1);
+                println!(
+                    "{:>4}  {:<14} {:>12.6e} {:>12.4e} {:>6}  {}",
+                    k + 1,
+                    format!("{:?}", g.faces),
+                    g.margin,
+                    eps,
+                    g.plane.rank.as_u8(),
+                    fmt3(g.plane.normal.as_slice())
+                );
+            }
+        }
+        if let Some(path) = &self.json {
+            let list: Vec<serde_json::Value> =
+                ranked.iter().map(StableGrasp::to_json_value).collect();
+            write_json(path, &serde_json::Value::Array(list))?;
+        }
+        Ok(())
     }
+}
+
+fn load_mesh(path: &Path) -> anyhow::Result<Polyhedron> {
+    Ok(Polyhedron::from_mesh_file(path, &MeshSettings::default())?)
+}
+
+fn parse_list<T: std::str::FromStr>(s: &str, n: usize, what: &str) -> anyhow::Result<Vec<T>> {
+    let v: Vec<T> = s
+        .split(',')
+        .map(|x| x.trim().parse::<T>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("{what}: cannot parse {s:?}"))?;
+    if v.len() != n {
+        bail!(
+            "{what}: expected {n} comma-separated values, got {}",
+            v.len()
+        );
+    }
+    Ok(v)
+}
+
+fn fmt3(v: &[f64]) -> String {
+    format!("[{:.4}, {:.4}, {:.4}]", v[0], v[1], v[2])
+}
+
+fn print_grasp(g: &StableGrasp) {
+    let p = &g.plane;
+    println!("faces {:?}, μ = {}: stable grasp", g.faces, g.mu);
+    println!(
+        "  plane: normal {}, offset {:.6} m in [{:.6}, {:.6}], rank {}, leeway {:.4} rad",
+        fmt3(p.normal.as_slice()),
+        p.offset,
+        p.offset_interval[0],
+        p.offset_interval[1],
+        p.rank.as_u8(),
+        p.leeway
+    );
+    println!(
+        "  effective μ': [{:.4}, {:.4}, {:.4}]",
+        g.effective_mu[0], g.effective_mu[1], g.effective_mu[2]
+    );
+    println!(
+        "  focus {}, margin {:.6e} m",
+        fmt3(g.focus.coords.as_slice()),
+        g.margin
+    );
+    for c in &g.contacts {
+        println!(
+            "  face {:>3}: point {}, segment {:.6e} m, force {:.4} along {}",
+            c.face,
+            fmt3(c.point.coords.as_slice()),
+            c.segment_length,
+            c.force_magnitude,
+            fmt3(c.force_direction.as_slice())
+        );
+    }
+    if let Some(q) = &g.quality {
+        let grip = q
+            .min_grip_force
+            .map_or("n/a".to_string(), |f| format!("{f:.4} N"));
+        println!(
+            "  quality: force closure {}, ε(L1) {:.4e}, min grip force {}",
+            q.force_closure, q.epsilon_l1, grip
+        );
+    }
+}
+
+/// Writes JSON to stdout (`-`) or atomically to a file (temp file in the same directory,
+/// then rename).
+fn write_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(v)?;
+    if path == Path::new("-") {
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "{text}")?;
+        return Ok(());
+    }
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path.file_name().context("--json: not a file path")?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, text + "\n").with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
 }

@@ -14,7 +14,10 @@ use nalgebra::{Point2, Vector2};
 
 /// The contact segments of a focus on the three edges (plane coordinates), or `None`
 /// when one is empty.
-pub fn contact_segments(edges: &[ContactEdge2; 3], f: &Point2<f64>) -> Option<[[Point2<f64>; 2]; 3]> {
+pub fn contact_segments(
+    edges: &[ContactEdge2; 3],
+    f: &Point2<f64>,
+) -> Option<[[Point2<f64>; 2]; 3]> {
     let mut out = [[Point2::origin(); 2]; 3];
     for (o, e) in out.iter_mut().zip(edges) {
         let (lo, hi) = e.segment(f)?;
@@ -112,7 +115,10 @@ pub fn repair_contacts(
         let cand = f - q * (y / qn);
         // Clamp into the segment against round-off.
         let t = e.direction();
-        let (lo, hi) = ((segments[i][0] - e.a).dot(&t), (segments[i][1] - e.a).dot(&t));
+        let (lo, hi) = (
+            (segments[i][0] - e.a).dot(&t),
+            (segments[i][1] - e.a).dot(&t),
+        );
         let x = (cand - e.a).dot(&t).clamp(lo, hi);
         pts[i] = e.a + t * x;
     }

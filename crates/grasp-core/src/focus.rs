@@ -131,13 +131,19 @@ impl FocusSettings {
             reason,
         };
         if !(self.solver_tolerance > 0.0 && self.solver_tolerance <= 1e-4) {
-            return Err(bad("solver_tolerance", format!("{} not in (0, 1e-4]", self.solver_tolerance)));
+            return Err(bad(
+                "solver_tolerance",
+                format!("{} not in (0, 1e-4]", self.solver_tolerance),
+            ));
         }
         if self.max_iter == 0 {
             return Err(bad("max_iter", "must be ≥ 1".into()));
         }
         if !(self.tie_tolerance > 0.0 && self.tie_tolerance <= 1e-3) {
-            return Err(bad("tie_tolerance", format!("{} not in (0, 1e-3]", self.tie_tolerance)));
+            return Err(bad(
+                "tie_tolerance",
+                format!("{} not in (0, 1e-3]", self.tie_tolerance),
+            ));
         }
         Ok(())
     }
@@ -168,7 +174,11 @@ pub struct FocusResult {
 }
 
 /// Focus point by the chosen method.
-pub fn focus_point(edges: &[ContactEdge2; 3], method: FocusMethod, s: &FocusSettings) -> FocusResult {
+pub fn focus_point(
+    edges: &[ContactEdge2; 3],
+    method: FocusMethod,
+    s: &FocusSettings,
+) -> FocusResult {
     match method {
         FocusMethod::Lp => focus_point_lp(edges, s),
         FocusMethod::Regions => focus_point_regions(edges, s),
@@ -217,14 +227,19 @@ struct Aff {
     g0: f64,
 }
 
-
 /// x(f), y(f) and l of a (scaled) edge.
 fn xy(e: &ContactEdge2) -> (Aff, Aff, f64) {
     let t = e.direction();
     let u = e.inward;
     (
-        Aff { g: t, g0: -t.dot(&e.a.coords) },
-        Aff { g: u, g0: -u.dot(&e.a.coords) },
+        Aff {
+            g: t,
+            g0: -t.dot(&e.a.coords),
+        },
+        Aff {
+            g: u,
+            g0: -u.dot(&e.a.coords),
+        },
         e.length(),
     )
 }
@@ -235,10 +250,22 @@ fn pieces(e: &ContactEdge2) -> ([Aff; 4], Aff) {
     let m = e.mu;
     (
         [
-            Aff { g: Vector2::zeros(), g0: l },
-            Aff { g: x.g + y.g * m, g0: x.g0 + y.g0 * m },
-            Aff { g: -x.g + y.g * m, g0: l - x.g0 + y.g0 * m },
-            Aff { g: y.g * (2.0 * m), g0: y.g0 * 2.0 * m },
+            Aff {
+                g: Vector2::zeros(),
+                g0: l,
+            },
+            Aff {
+                g: x.g + y.g * m,
+                g0: x.g0 + y.g0 * m,
+            },
+            Aff {
+                g: -x.g + y.g * m,
+                g0: l - x.g0 + y.g0 * m,
+            },
+            Aff {
+                g: y.g * (2.0 * m),
+                g0: y.g0 * 2.0 * m,
+            },
         ],
         y,
     )
@@ -305,7 +332,11 @@ fn finish(
     let focus = sc.c + f.coords * sc.s;
     let margin = min_segment(edges, &focus);
     FocusResult {
-        status: if margin > 0.0 { FocusStatus::Optimal } else { FocusStatus::NoPositiveMargin },
+        status: if margin > 0.0 {
+            FocusStatus::Optimal
+        } else {
+            FocusStatus::NoPositiveMargin
+        },
         focus,
         margin,
         optimum,
@@ -331,7 +362,11 @@ fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<
     }
     add_box(&mut p);
     // (r, f₁, f₂) ∈ SOC: slack = b − A z with A = −I, b = 0.
-    p.soc([(vec![(2, -1.0)], 0.0), (vec![(0, -1.0)], 0.0), (vec![(1, -1.0)], 0.0)]);
+    p.soc([
+        (vec![(2, -1.0)], 0.0),
+        (vec![(0, -1.0)], 0.0),
+        (vec![(1, -1.0)], 0.0),
+    ]);
     let z = p.solve(s.solver_tolerance.max(1e-10), s.max_iter)?;
     Some(Point2::new(z[0], z[1]))
 }
@@ -367,8 +402,14 @@ pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> Focu
                     let (x, y, l) = xy(e);
                     let m = e.mu;
                     // p = x − μ'y, q = x + μ'y (affine in f).
-                    let pp = Aff { g: x.g - y.g * m, g0: x.g0 - y.g0 * m };
-                    let qq = Aff { g: x.g + y.g * m, g0: x.g0 + y.g0 * m };
+                    let pp = Aff {
+                        g: x.g - y.g * m,
+                        g0: x.g0 - y.g0 * m,
+                    };
+                    let qq = Aff {
+                        g: x.g + y.g * m,
+                        g0: x.g0 + y.g0 * m,
+                    };
                     // "g(f) ≤ c" → g·f ≤ c − g0; "t ≤ h(f)" → t − h·f ≤ h0.
                     let le = |a: Aff, c: f64| row(a.g, 0.0, c - a.g0);
                     let ge = |a: Aff, c: f64| row(-a.g, 0.0, a.g0 - c);
@@ -377,7 +418,10 @@ pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> Focu
                         Region::R2 => {
                             rows.push(ge(pp, 0.0));
                             rows.push(le(qq, l));
-                            rows.push(tle(Aff { g: y.g * (2.0 * m), g0: 2.0 * m * y.g0 }));
+                            rows.push(tle(Aff {
+                                g: y.g * (2.0 * m),
+                                g0: 2.0 * m * y.g0,
+                            }));
                         }
                         Region::R4 => {
                             rows.push(le(pp, 0.0));
@@ -389,7 +433,10 @@ pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> Focu
                             rows.push(ge(pp, 0.0));
                             rows.push(le(pp, l));
                             rows.push(ge(qq, l));
-                            rows.push(tle(Aff { g: -pp.g, g0: l - pp.g0 }));
+                            rows.push(tle(Aff {
+                                g: -pp.g,
+                                g0: l - pp.g0,
+                            }));
                         }
                         Region::R6 => {
                             rows.push(le(pp, 0.0));
@@ -441,7 +488,9 @@ fn best_vertex(rows: &[(Vector3<f64>, f64)]) -> Option<(f64, Point2<f64>)> {
                 if !z.iter().all(|v| v.is_finite()) {
                     continue;
                 }
-                let ok = rows.iter().all(|(a, b)| a.dot(&z) <= b + 1e-11 * (1.0 + b.abs()));
+                let ok = rows
+                    .iter()
+                    .all(|(a, b)| a.dot(&z) <= b + 1e-11 * (1.0 + b.abs()));
                 if ok && best.is_none_or(|(bt, _)| z.z > bt) {
                     best = Some((z.z, Point2::new(z.x, z.y)));
                 }
@@ -489,7 +538,12 @@ mod tests {
             let along = Vector2::new(-nrm.y, nrm.x);
             let c = Point2::from(nrm * dist) + along * rng.random_range(-0.8..0.8);
             let half = rng.random_range(0.05..1.2);
-            ContactEdge2::new(c - along * half, c + along * half, -nrm, rng.random_range(0.05..1.2))
+            ContactEdge2::new(
+                c - along * half,
+                c + along * half,
+                -nrm,
+                rng.random_range(0.05..1.2),
+            )
         })
     }
 
@@ -514,6 +568,9 @@ mod tests {
                 (ta - tb) / scale
             );
         }
-        assert!(positive > 300, "only {positive} cases with a positive margin");
+        assert!(
+            positive > 300,
+            "only {positive} cases with a positive margin"
+        );
     }
 }

@@ -6,8 +6,11 @@
 //! "No stable grasp" (μ' = 0 on a face, the plane misses a face, margin ≤ 0, no
 //! equilibrium) is a [`StabilityOutcome::NoStableGrasp`] result; `Err` is for wrong input.
 
+use crate::Error;
 use crate::contacts::{contact_segments, equilibrium_forces, repair_contacts};
-use crate::focus::{ContactEdge2, FocusMethod, FocusResult, FocusSettings, FocusStatus, focus_point};
+use crate::focus::{
+    ContactEdge2, FocusMethod, FocusResult, FocusSettings, FocusStatus, focus_point,
+};
 use crate::friction::{critical_sine, effective_friction};
 use crate::lp::Problem;
 use crate::plane::{
@@ -16,7 +19,6 @@ use crate::plane::{
 };
 use crate::polyhedron::Polyhedron;
 use crate::quality::{QualityContact, QualitySettings, epsilon_l1, gravity_wrench, min_grip_force};
-use crate::Error;
 use nalgebra::{Point2, Point3, Vector2, Vector3};
 use serde::Serialize;
 
@@ -107,25 +109,41 @@ impl StabilitySettings {
         };
         self.focus.validate()?;
         if !(self.rank_tolerance > 0.0 && self.rank_tolerance < 0.1) {
-            return Err(bad("rank_tolerance", format!("{} not in (0, 0.1)", self.rank_tolerance)));
+            return Err(bad(
+                "rank_tolerance",
+                format!("{} not in (0, 0.1)", self.rank_tolerance),
+            ));
         }
         if self.family_samples == 0 {
             return Err(bad("family_samples", "must be ≥ 1".into()));
         }
-        if let Some(f) = self.leeway_fractions.iter().find(|f| !(**f > 0.0 && **f < 1.0)) {
+        if let Some(f) = self
+            .leeway_fractions
+            .iter()
+            .find(|f| !(**f > 0.0 && **f < 1.0))
+        {
             return Err(bad("leeway_fractions", format!("{f} not in (0, 1)")));
         }
         if !(self.leeway_cap > 0.0 && self.leeway_cap <= std::f64::consts::FRAC_PI_2) {
-            return Err(bad("leeway_cap", format!("{} not in (0, π/2]", self.leeway_cap)));
+            return Err(bad(
+                "leeway_cap",
+                format!("{} not in (0, π/2]", self.leeway_cap),
+            ));
         }
         if self.offset_samples < 2 {
             return Err(bad("offset_samples", "must be ≥ 2".into()));
         }
         if !(self.min_margin >= 0.0 && self.min_margin < 1.0) {
-            return Err(bad("min_margin", format!("{} not in [0, 1)", self.min_margin)));
+            return Err(bad(
+                "min_margin",
+                format!("{} not in [0, 1)", self.min_margin),
+            ));
         }
         if !(self.min_force_fraction >= 0.0 && self.min_force_fraction < 1.0 / 3.0) {
-            return Err(bad("min_force_fraction", format!("{} not in [0, 1/3)", self.min_force_fraction)));
+            return Err(bad(
+                "min_force_fraction",
+                format!("{} not in [0, 1/3)", self.min_force_fraction),
+            ));
         }
         if !self.gravity.iter().all(|g| g.is_finite()) {
             return Err(bad("gravity", "not finite".into()));
@@ -134,7 +152,10 @@ impl StabilitySettings {
             return Err(bad("mass", format!("{} is not positive", self.mass)));
         }
         if !(self.margin_tie_tolerance >= 0.0 && self.margin_tie_tolerance < 1e-3) {
-            return Err(bad("margin_tie_tolerance", format!("{} not in [0, 1e-3)", self.margin_tie_tolerance)));
+            return Err(bad(
+                "margin_tie_tolerance",
+                format!("{} not in [0, 1e-3)", self.margin_tie_tolerance),
+            ));
         }
         Ok(())
     }
@@ -235,17 +256,30 @@ impl std::fmt::Display for NoGraspReason {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::ZeroEffectiveFriction { face } => {
-                write!(f, "effective friction is 0 on face {face} (plane too steep to it)")
+                write!(
+                    f,
+                    "effective friction is 0 on face {face} (plane too steep to it)"
+                )
             }
             Self::NoAdmissibleOrientation => {
-                write!(f, "no plane orientation gives positive effective friction on all three faces")
+                write!(
+                    f,
+                    "no plane orientation gives positive effective friction on all three faces"
+                )
             }
             Self::PlaneMissesFaces => write!(f, "no plane of the orientation cuts all three faces"),
-            Self::NonPositiveMargin { margin } => write!(f, "stability margin {margin:e} m is not positive"),
-            Self::NoEquilibrium => {
-                write!(f, "no contact points in the segments put the focus inside their triangle")
+            Self::NonPositiveMargin { margin } => {
+                write!(f, "stability margin {margin:e} m is not positive")
             }
-            Self::ConesInHalfSpace => write!(f, "the three friction cones lie in one open half-space"),
+            Self::NoEquilibrium => {
+                write!(
+                    f,
+                    "no contact points in the segments put the focus inside their triangle"
+                )
+            }
+            Self::ConesInHalfSpace => {
+                write!(f, "the three friction cones lie in one open half-space")
+            }
             Self::SolverFailed => write!(f, "the LP solver did not converge"),
         }
     }
@@ -410,7 +444,9 @@ impl StableGrasp {
                 "min_grip_force": q.min_grip_force,
                 "force_closure": q.force_closure,
             }),
-            None => serde_json::json!({ "epsilon_l1": null, "min_grip_force": null, "force_closure": null }),
+            None => {
+                serde_json::json!({ "epsilon_l1": null, "min_grip_force": null, "force_closure": null })
+            }
         };
         let p = &self.plane;
         serde_json::json!({
@@ -492,7 +528,13 @@ impl<'a> Triple<'a> {
             }
         }
         let normals = faces.map(|f| poly.faces()[f].normal);
-        let p0 = Point3::from(faces.iter().map(|&f| poly.faces()[f].centroid.coords).sum::<Vector3<f64>>() / 3.0);
+        let p0 = Point3::from(
+            faces
+                .iter()
+                .map(|&f| poly.faces()[f].centroid.coords)
+                .sum::<Vector3<f64>>()
+                / 3.0,
+        );
         let scale = faces
             .iter()
             .flat_map(|&f| poly.face_points(f))
@@ -565,7 +607,11 @@ fn candidates(tr: &Triple, s: &StabilitySettings) -> Vec<CandidateOrientation> {
         let m1 = axis.cross(&m0);
         for k in 0..s.family_samples {
             let psi = std::f64::consts::PI * k as f64 / s.family_samples as f64;
-            let src = if k == 0 { OrientationSource::Natural } else { OrientationSource::Family { angle: psi } };
+            let src = if k == 0 {
+                OrientationSource::Natural
+            } else {
+                OrientationSource::Family { angle: psi }
+            };
             push(m0 * psi.cos() + m1 * psi.sin(), src, &mut out);
         }
         return out;
@@ -596,7 +642,10 @@ fn candidates(tr: &Triple, s: &StabilitySettings) -> Vec<CandidateOrientation> {
                     if phi.abs() > 1e-9 {
                         push(
                             m * phi.cos() + w * phi.sin(),
-                            OrientationSource::Leeway { axis: arr(&a), angle: phi },
+                            OrientationSource::Leeway {
+                                axis: arr(&a),
+                                angle: phi,
+                            },
                             &mut out,
                         );
                     }
@@ -645,7 +694,9 @@ fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcome {
     for c in &cands {
         match plan_orientation(tr, &c.normal, c.source, s) {
             Ok(g) => {
-                let better = best.as_ref().is_none_or(|b| g.margin > b.margin * (1.0 + 1e-9));
+                let better = best
+                    .as_ref()
+                    .is_none_or(|b| g.margin > b.margin * (1.0 + 1e-9));
                 if better {
                     best = Some(g);
                 }
@@ -675,7 +726,9 @@ pub fn grasp_for_orientation(
 ) -> Result<StabilityOutcome, Error> {
     settings.validate()?;
     if !m.iter().all(|x| x.is_finite()) {
-        return Err(Error::NotFinite { what: "plane normal".into() });
+        return Err(Error::NotFinite {
+            what: "plane normal".into(),
+        });
     }
     let len = m.norm();
     if !(len > 1e-12) {
@@ -704,7 +757,14 @@ struct AtOffset {
     edges: [ContactEdge2; 3],
 }
 
-fn focus_at(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], d: f64, s: &StabilitySettings) -> Option<AtOffset> {
+/// The contact edges (plane coordinates) of the three faces at offset d: one list of
+/// chords per face (several on non-convex faces); `None` when a face is missed.
+fn chords_at(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    d: f64,
+) -> Option<[Vec<ContactEdge2>; 3]> {
     let m = frame.normal;
     let mut chords: [Vec<ContactEdge2>; 3] = Default::default();
     for i in 0..3 {
@@ -712,20 +772,42 @@ fn focus_at(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], d: f64, s: &Stab
         let hint = Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u));
         chords[i] = face_chords(tr.poly, tr.faces[i], &m, d, 1e-12 * tr.scale)
             .into_iter()
-            .map(|[a, b]| ContactEdge2::new(frame.to_plane(&a), frame.to_plane(&b), hint, mu_eff[i]))
+            .map(|[a, b]| {
+                ContactEdge2::new(frame.to_plane(&a), frame.to_plane(&b), hint, mu_eff[i])
+            })
             .collect();
         if chords[i].is_empty() {
             return None;
         }
     }
+    Some(chords)
+}
+
+fn focus_at(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    d: f64,
+    s: &StabilitySettings,
+) -> Option<AtOffset> {
+    let chords = chords_at(tr, frame, mu_eff, d)?;
     let mut best: Option<AtOffset> = None;
     for e0 in &chords[0] {
         for e1 in &chords[1] {
             for e2 in &chords[2] {
                 let edges = [*e0, *e1, *e2];
                 let r = focus_point(&edges, s.method, &s.focus);
-                let key = |r: &FocusResult| if r.status == FocusStatus::SolverFailed { f64::NEG_INFINITY } else { r.margin };
-                if best.as_ref().is_none_or(|b| key(&r) > key(&b.focus) * (1.0 + 1e-12) + 1e-300) {
+                let key = |r: &FocusResult| {
+                    if r.status == FocusStatus::SolverFailed {
+                        f64::NEG_INFINITY
+                    } else {
+                        r.margin
+                    }
+                };
+                if best
+                    .as_ref()
+                    .is_none_or(|b| key(&r) > key(&b.focus) * (1.0 + 1e-12) + 1e-300)
+                {
                     best = Some(AtOffset { focus: r, edges });
                 }
             }
@@ -743,7 +825,13 @@ fn focus_at(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], d: f64, s: &Stab
 /// is one LP in (f, d, t, U, W); yᵢ(f, d) = **u**ᵢ·f + (hᵢ − d cᵢ)/ρᵢ with cᵢ = **m**·**n**ᵢ,
 /// ρᵢ = √(1 − cᵢ²). A second stage picks, among optimal offsets, the one nearest the middle
 /// of the interval. Returns (d, t*) in world units.
-fn offset_lp(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (f64, f64), s: &StabilitySettings) -> Option<(f64, f64)> {
+fn offset_lp(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> Option<(f64, f64, Point2<f64>)> {
     let m = frame.normal;
     let sc = tr.scale;
     let h0 = m.dot(&tr.p0.coords);
@@ -755,7 +843,7 @@ fn offset_lp(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (f64,
     const T: usize = 3;
     let u_var = |i: usize| 4 + i;
     let w_var = |i: usize| 7 + i;
-    let mut base = Problem::new(11);
+    let mut base = Problem::new(10);
     for i in 0..3 {
         let n = tr.normals[i];
         let face = &tr.poly.faces()[tr.faces[i]];
@@ -763,18 +851,31 @@ fn offset_lp(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (f64,
         let c = m.dot(&n);
         let rho = (1.0 - c * c).sqrt();
         let h = n.dot(&(face.centroid - tr.p0)) / sc;
-        let (t2, u2) = (Vector2::new(frame.e1.dot(&t), frame.e2.dot(&t)), Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u)));
+        let (t2, u2) = (
+            Vector2::new(frame.e1.dot(&t), frame.e2.dot(&t)),
+            Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u)),
+        );
         let mu = mu_eff[i];
         let (ui, wi) = (u_var(i), w_var(i));
         base.le(vec![(T, 1.0), (ui, -1.0), (wi, 1.0)], 0.0);
         // Uᵢ − t₂·f − μ'u₂·f + μ'(c/ρ) d ≤ μ'h/ρ
         base.le(
-            vec![(ui, 1.0), (F1, -t2.x - mu * u2.x), (F2, -t2.y - mu * u2.y), (D, mu * c / rho)],
+            vec![
+                (ui, 1.0),
+                (F1, -t2.x - mu * u2.x),
+                (F2, -t2.y - mu * u2.y),
+                (D, mu * c / rho),
+            ],
             mu * h / rho,
         );
         // t₂·f − μ'u₂·f + μ'(c/ρ) d − Wᵢ ≤ μ'h/ρ
         base.le(
-            vec![(wi, -1.0), (F1, t2.x - mu * u2.x), (F2, t2.y - mu * u2.y), (D, mu * c / rho)],
+            vec![
+                (wi, -1.0),
+                (F1, t2.x - mu * u2.x),
+                (F2, t2.y - mu * u2.y),
+                (D, mu * c / rho),
+            ],
             mu * h / rho,
         );
         // −u₂·f + (c/ρ) d ≤ h/ρ   (yᵢ ≥ 0)
@@ -789,7 +890,9 @@ fn offset_lp(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (f64,
             })
             .collect();
         let k = pts.len();
-        let area: f64 = (0..k).map(|j| pts[j].0 * pts[(j + 1) % k].1 - pts[(j + 1) % k].0 * pts[j].1).sum();
+        let area: f64 = (0..k)
+            .map(|j| pts[j].0 * pts[(j + 1) % k].1 - pts[(j + 1) % k].0 * pts[j].1)
+            .sum();
         for j in 0..k {
             let (a, b) = (pts[j], pts[(j + 1) % k]);
             let de = b.0 - a.0;
@@ -817,28 +920,56 @@ fn offset_lp(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (f64,
     let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
     let t_star = z[T];
     let mut d = z[D];
+    let mut f = Vector2::new(z[F1], z[F2]);
     if t_star > s.focus.tie_tolerance {
-        // Stage 2: nearest optimal offset to the middle; e ≥ |d − d_mid| (variable 10).
+        // Stage 2 (ties, one SOCP for offset and focus together): among (f, d) with
+        // t ≥ t* − tol, minimise 10·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the
+        // faces' mean centroid p0 (the scaled origin). Euclidean and offset terms are
+        // frame-independent, so the answer moves rigidly with the object; the weight
+        // makes the offset tie (design §2.5: "ties go to the middle") dominate.
+        // e ≥ |d − d_mid| is variable 10, r ≥ ‖f‖ variable 11.
         let mid = 0.5 * (dlo + dhi);
         let mut p2 = base;
+        p2.grow(12);
         p2.le(vec![(T, -1.0)], -(t_star - s.focus.tie_tolerance));
         p2.le(vec![(D, 1.0), (10, -1.0)], mid);
         p2.le(vec![(D, -1.0), (10, -1.0)], -mid);
-        p2.set_cost(10, 1.0);
-        if let Some(z2) = p2.solve(s.focus.solver_tolerance, s.focus.max_iter) {
+        p2.soc([
+            (vec![(11, -1.0)], 0.0),
+            (vec![(F1, -1.0)], 0.0),
+            (vec![(F2, -1.0)], 0.0),
+        ]);
+        p2.set_cost(10, 10.0);
+        p2.set_cost(11, 1.0);
+        if let Some(z2) = p2.solve(s.focus.solver_tolerance.max(1e-10), s.focus.max_iter) {
             d = z2[D];
+            f = Vector2::new(z2[F1], z2[F2]);
         }
     }
-    Some((h0 + sc * d.clamp(dlo, dhi), t_star * sc))
+    let f0 = frame.to_plane(&tr.p0);
+    Some((h0 + sc * d.clamp(dlo, dhi), t_star * sc, f0 + f * sc))
 }
 
 /// 1-D offset search: samples plus golden-section refinement of the best bracket; ties
 /// go to the sample nearest the middle of the interval.
-fn offset_search(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (f64, f64), s: &StabilitySettings) -> f64 {
+fn offset_search(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> f64 {
     let (lo, hi) = interval;
     let n = s.offset_samples;
-    let value = |d: f64| focus_at(tr, frame, mu_eff, d, s).map_or(f64::NEG_INFINITY, |a| a.focus.margin);
-    let ds: Vec<f64> = (0..n).map(|k| lo + (k as f64 + 0.5) / n as f64 * (hi - lo)).collect();
+    let value =
+        |d: f64| focus_at(tr, frame, mu_eff, d, s).map_or(f64::NEG_INFINITY, |a| a.focus.margin);
+    // Interior samples plus the middle of the interval (where ties go).
+    let mut ds: Vec<f64> = (0..n)
+        .map(|k| lo + (k as f64 + 0.5) / n as f64 * (hi - lo))
+        .collect();
+    ds.push(0.5 * (lo + hi));
+    ds.sort_by(f64::total_cmp);
+    let n = ds.len();
     let vs: Vec<f64> = ds.iter().map(|&d| value(d)).collect();
     let vmax = vs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mid = 0.5 * (lo + hi);
@@ -873,7 +1004,12 @@ fn offset_search(tr: &Triple, frame: &PlaneFrame, mu_eff: &[f64; 3], interval: (
     if vr > vs[kbest] + tol { dr } else { ds[kbest] }
 }
 
-fn plan_orientation(tr: &Triple, m: &Vector3<f64>, source: OrientationSource, s: &StabilitySettings) -> Result<StableGrasp, NoGraspReason> {
+fn plan_orientation(
+    tr: &Triple,
+    m: &Vector3<f64>,
+    source: OrientationSource,
+    s: &StabilitySettings,
+) -> Result<StableGrasp, NoGraspReason> {
     let mut mu_eff = [0.0; 3];
     for i in 0..3 {
         mu_eff[i] = effective_friction(m, &tr.normals[i], tr.mu);
@@ -884,20 +1020,46 @@ fn plan_orientation(tr: &Triple, m: &Vector3<f64>, source: OrientationSource, s:
     let interval = offset_interval(tr.poly, &tr.faces, m).ok_or(NoGraspReason::PlaneMissesFaces)?;
     let frame = PlaneFrame::new(m);
     let all_convex = tr.faces.iter().all(|&f| tr.poly.faces()[f].convex);
-    let d = if s.method == FocusMethod::Lp && all_convex {
-        let (d, t) = offset_lp(tr, &frame, &mu_eff, interval, s).ok_or(NoGraspReason::SolverFailed)?;
+    let (d, at) = if s.method == FocusMethod::Lp && all_convex {
+        let (d, t, f) =
+            offset_lp(tr, &frame, &mu_eff, interval, s).ok_or(NoGraspReason::SolverFailed)?;
         if !(t > s.min_margin * tr.scale) {
             return Err(NoGraspReason::NonPositiveMargin { margin: t.max(0.0) });
         }
-        d
+        // Convex faces: one chord each.
+        let ch = chords_at(tr, &frame, &mu_eff, d).ok_or(NoGraspReason::PlaneMissesFaces)?;
+        let edges = [ch[0][0], ch[1][0], ch[2][0]];
+        let margin = crate::focus::min_segment(&edges, &f);
+        let status = if margin > 0.0 {
+            FocusStatus::Optimal
+        } else {
+            FocusStatus::NoPositiveMargin
+        };
+        (
+            d,
+            AtOffset {
+                focus: FocusResult {
+                    status,
+                    focus: f,
+                    margin,
+                    optimum: t,
+                },
+                edges,
+            },
+        )
     } else {
-        offset_search(tr, &frame, &mu_eff, interval, s)
+        let d = offset_search(tr, &frame, &mu_eff, interval, s);
+        (
+            d,
+            focus_at(tr, &frame, &mu_eff, d, s).ok_or(NoGraspReason::PlaneMissesFaces)?,
+        )
     };
-    let at = focus_at(tr, &frame, &mu_eff, d, s).ok_or(NoGraspReason::PlaneMissesFaces)?;
     match at.focus.status {
         FocusStatus::SolverFailed => return Err(NoGraspReason::SolverFailed),
         FocusStatus::NoPositiveMargin => {
-            return Err(NoGraspReason::NonPositiveMargin { margin: at.focus.margin });
+            return Err(NoGraspReason::NonPositiveMargin {
+                margin: at.focus.margin,
+            });
         }
         FocusStatus::Optimal => {}
     }
@@ -906,13 +1068,20 @@ fn plan_orientation(tr: &Triple, m: &Vector3<f64>, source: OrientationSource, s:
         return Err(NoGraspReason::NonPositiveMargin { margin });
     }
     let f = at.focus.focus;
-    let segs = contact_segments(&at.edges, &f).ok_or(NoGraspReason::NonPositiveMargin { margin: 0.0 })?;
+    let segs =
+        contact_segments(&at.edges, &f).ok_or(NoGraspReason::NonPositiveMargin { margin: 0.0 })?;
     let centres: [Point2<f64>; 3] = segs.map(|[a, b]| Point2::from((a.coords + b.coords) / 2.0));
     let (points, forces) = match equilibrium_forces(&centres, &f) {
         Some(a) if a.iter().all(|&x| x >= s.min_force_fraction) => (centres, a),
         _ => {
-            let (pts, _) = repair_contacts(&at.edges, &segs, &f, 1e-6, s.focus.solver_tolerance.max(1e-10))
-                .ok_or(NoGraspReason::NoEquilibrium)?;
+            let (pts, _) = repair_contacts(
+                &at.edges,
+                &segs,
+                &f,
+                1e-6,
+                s.focus.solver_tolerance.max(1e-10),
+            )
+            .ok_or(NoGraspReason::NoEquilibrium)?;
             let a = equilibrium_forces(&pts, &f).ok_or(NoGraspReason::NoEquilibrium)?;
             (pts, a)
         }
@@ -920,7 +1089,10 @@ fn plan_orientation(tr: &Triple, m: &Vector3<f64>, source: OrientationSource, s:
     let focus3 = frame.to_world(&f, d);
     let contacts: [Contact; 3] = std::array::from_fn(|i| {
         let point = frame.to_world(&points[i], d);
-        let seg = [frame.to_world(&segs[i][0], d), frame.to_world(&segs[i][1], d)];
+        let seg = [
+            frame.to_world(&segs[i][0], d),
+            frame.to_world(&segs[i][1], d),
+        ];
         Contact {
             face: tr.faces[i],
             point,
@@ -960,11 +1132,20 @@ pub fn grasp_quality(poly: &Polyhedron, g: &StableGrasp, s: &StabilitySettings) 
     let qc: Vec<QualityContact> = g
         .contacts
         .iter()
-        .map(|c| QualityContact { point: c.point, normal: c.normal })
+        .map(|c| QualityContact {
+            point: c.point,
+            normal: c.normal,
+        })
         .collect();
     let centroid = poly.centroid();
     let eps = epsilon_l1(&qc, g.mu, &centroid, poly.max_radius(), &s.quality);
-    let grip = min_grip_force(&qc, g.mu, &gravity_wrench(s.mass, &s.gravity), &centroid, &s.quality);
+    let grip = min_grip_force(
+        &qc,
+        g.mu,
+        &gravity_wrench(s.mass, &s.gravity),
+        &centroid,
+        &s.quality,
+    );
     GraspQuality {
         force_closure: eps.force_closure,
         epsilon_l1: eps.epsilon,
@@ -1004,12 +1185,18 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
     None
 }
 
-/// Ranks the unordered face triples of an object: the [`triple_filter`] first, then
-/// [`stable_grasp`] (without quality) on the survivors in parallel (rayon), a bounded
-/// top-K by margin, then quality for the kept grasps; order: margin (ties within
+/// Ranks the unordered face triples of an object: the [`triple_filter`] first, then a
+/// screening plan of the survivors in parallel (rayon) with the natural and max–min
+/// orientations only, a bounded top-K by margin (plus ties with the K-th), then the kept
+/// triples re-planned with every candidate orientation of `settings` and their quality; order: margin (ties within
 /// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger
 /// assignments are the same geometry, so triples, not permutations, are ranked.
-pub fn rank_triples(poly: &Polyhedron, mu: f64, settings: &StabilitySettings, top_k: usize) -> Result<Vec<StableGrasp>, Error> {
+pub fn rank_triples(
+    poly: &Polyhedron,
+    mu: f64,
+    settings: &StabilitySettings,
+    top_k: usize,
+) -> Result<Vec<StableGrasp>, Error> {
     rank_triples_with_progress(poly, mu, settings, top_k, &|_, _| {})
 }
 
@@ -1041,8 +1228,20 @@ pub fn rank_triples_with_progress(
         return Ok(Vec::new());
     }
     let unit = settings.margin_tie_tolerance * poly.max_radius();
-    let quant = |m: f64| if unit > 0.0 { (m / unit).round() as i64 } else { (m * 1e300) as i64 };
-    let plain = StabilitySettings { compute_quality: false, ..settings.clone() };
+    let quant = |m: f64| {
+        if unit > 0.0 {
+            (m / unit).round() as i64
+        } else {
+            (m * 1e300) as i64
+        }
+    };
+    // Screening pass: natural (+ max–min) orientations only; the kept grasps are then
+    // re-planned with every candidate of `settings` (leeway samples) and re-sorted.
+    let plain = StabilitySettings {
+        compute_quality: false,
+        leeway_fractions: Vec::new(),
+        ..settings.clone()
+    };
     let done = AtomicU64::new(0);
     let keep = triples
         .par_iter()
@@ -1058,10 +1257,13 @@ pub fn rank_triples_with_progress(
             let tr = Triple::new(poly, faces, mu).ok()?;
             plan_triple(&tr, &plain).into_grasp()
         })
-        .fold(|| TopK::new(top_k), |mut acc, g| {
-            acc.insert((quant(g.margin), g));
-            acc
-        })
+        .fold(
+            || TopK::new(top_k),
+            |mut acc, g| {
+                acc.insert((quant(g.margin), g));
+                acc
+            },
+        )
         .reduce(
             || TopK::new(top_k),
             |mut a, b| {
@@ -1075,7 +1277,21 @@ pub fn rank_triples_with_progress(
     let mut kept: Vec<(i64, f64, StableGrasp)> = keep
         .items
         .into_iter()
-        .map(|(q, mut g)| {
+        .map(|(_, g)| {
+            let mut g = match Triple::new(poly, g.faces, mu) {
+                Ok(tr) => plan_triple(
+                    &tr,
+                    &StabilitySettings {
+                        compute_quality: false,
+                        ..settings.clone()
+                    },
+                )
+                .into_grasp()
+                .filter(|h| h.margin >= g.margin)
+                .unwrap_or(g),
+                Err(_) => g,
+            };
+            let q = quant(g.margin);
             let eps = if settings.compute_quality {
                 let qv = grasp_quality(poly, &g, settings);
                 let e = qv.epsilon_l1;
@@ -1084,10 +1300,22 @@ pub fn rank_triples_with_progress(
             } else {
                 0.0
             };
-            (q, if eps.is_finite() { eps } else { f64::NEG_INFINITY }, g)
+            (
+                q,
+                if eps.is_finite() {
+                    eps
+                } else {
+                    f64::NEG_INFINITY
+                },
+                g,
+            )
         })
         .collect();
-    kept.sort_by(|a, b| b.0.cmp(&a.0).then(b.1.total_cmp(&a.1)).then(a.2.faces.cmp(&b.2.faces)));
+    kept.sort_by(|a, b| {
+        b.0.cmp(&a.0)
+            .then(b.1.total_cmp(&a.1))
+            .then(a.2.faces.cmp(&b.2.faces))
+    });
     kept.truncate(top_k);
     Ok(kept.into_iter().map(|(_, _, g)| g).collect())
 }
@@ -1100,7 +1328,10 @@ struct TopK {
 
 impl TopK {
     fn new(k: usize) -> Self {
-        Self { k, items: Vec::new() }
+        Self {
+            k,
+            items: Vec::new(),
+        }
     }
     fn insert(&mut self, x: (i64, StableGrasp)) {
         if self.items.len() >= self.k {

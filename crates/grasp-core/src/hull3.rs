@@ -85,7 +85,12 @@ pub(crate) fn hull_triangles(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> 
             continue;
         }
         let mut vis_edges: HashSet<(usize, usize)> = HashSet::new();
-        for (f, _, _) in faces.iter().zip(&visible).filter(|(_, v)| **v).map(|(f, _)| f) {
+        for (f, _, _) in faces
+            .iter()
+            .zip(&visible)
+            .filter(|(_, v)| **v)
+            .map(|(f, _)| f)
+        {
             for k in 0..3 {
                 vis_edges.insert((f[k], f[(k + 1) % 3]));
             }

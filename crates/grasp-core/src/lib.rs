@@ -25,8 +25,8 @@ pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
 pub use grasp::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
-    StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations, grasp_for_orientation,
-    rank_triples, stable_grasp,
+    StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
+    grasp_for_orientation, rank_triples, stable_grasp,
 };
 pub use plane::{RankCase, admissible};
 pub use polyhedron::{Face, MeshSettings, Polyhedron};

@@ -4,9 +4,7 @@
 //! slack `b − a·z ≥ 0`; a 3-D second-order cone row block asks `(b − A z) ∈ SOC₃`.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::*,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::*};
 
 /// A sparse row: `(variable, coefficient)` pairs and the right-hand side.
 type Row = (Vec<(usize, f64)>, f64);
@@ -27,6 +25,13 @@ impl Problem {
             n,
             c: vec![0.0; n],
             ..Default::default()
+        }
+    }
+    /// Adds variables (zero cost) up to `n`.
+    pub(crate) fn grow(&mut self, n: usize) {
+        if n > self.n {
+            self.n = n;
+            self.c.resize(n, 0.0);
         }
     }
     pub(crate) fn set_cost(&mut self, var: usize, c: f64) {

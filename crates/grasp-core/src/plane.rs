@@ -94,7 +94,9 @@ pub fn natural_orientation(
                     let x = normals[a].cross(&normals[b]).norm();
                     let y = normals[c].cross(&normals[d]).norm();
                     // Deterministic: first pair wins ties.
-                    x.partial_cmp(&y).unwrap_or(std::cmp::Ordering::Equal).then(std::cmp::Ordering::Greater)
+                    x.partial_cmp(&y)
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                        .then(std::cmp::Ordering::Greater)
                 })
                 .unwrap_or((0, 1));
             (normals[a].cross(&normals[b]).normalize(), None)
@@ -152,7 +154,12 @@ pub fn max_min_orientation(normals: &[Vector3<f64>; 3]) -> (Vector3<f64>, f64) {
         normals[2].transpose(),
     ]);
     if let Some(inv) = n.try_inverse() {
-        for s in [[1.0, 1.0, 1.0], [1.0, 1.0, -1.0], [1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]] {
+        for s in [
+            [1.0, 1.0, 1.0],
+            [1.0, 1.0, -1.0],
+            [1.0, -1.0, 1.0],
+            [-1.0, 1.0, 1.0],
+        ] {
             cands.push(inv * Vector3::from(s));
         }
     }
@@ -323,7 +330,9 @@ pub fn offset_interval(poly: &Polyhedron, faces: &[usize], m: &Vector3<f64>) -> 
         let (a, b) = poly
             .face_points(f)
             .map(|p| m.dot(&p.coords))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), h| (a.min(h), b.max(h)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), h| {
+                (a.min(h), b.max(h))
+            });
         lo = lo.max(a);
         hi = hi.min(b);
     }

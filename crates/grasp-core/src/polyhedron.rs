@@ -551,7 +551,10 @@ fn bbox_diagonal(vertices: &[Point3<f64>]) -> f64 {
 }
 
 /// Drops unreferenced vertices, keeping the order of the others.
-fn compact(vertices: Vec<Point3<f64>>, faces: Vec<Vec<usize>>) -> (Vec<Point3<f64>>, Vec<Vec<usize>>) {
+fn compact(
+    vertices: Vec<Point3<f64>>,
+    faces: Vec<Vec<usize>>,
+) -> (Vec<Point3<f64>>, Vec<Vec<usize>>) {
     let mut map = vec![usize::MAX; vertices.len()];
     for f in &faces {
         for &v in f {
@@ -572,7 +575,10 @@ fn compact(vertices: Vec<Point3<f64>>, faces: Vec<Vec<usize>>) -> (Vec<Point3<f6
     (out, faces)
 }
 
-fn compact_tris(points: &[Point3<f64>], tris: &[[usize; 3]]) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
+fn compact_tris(
+    points: &[Point3<f64>],
+    tris: &[[usize; 3]],
+) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
     let mut map = vec![usize::MAX; points.len()];
     let mut out = Vec::new();
     let mut tout = Vec::with_capacity(tris.len());
@@ -676,7 +682,10 @@ fn make_face(
         .map(|p| (normal.dot(&p.coords) - offset).abs())
         .fold(0.0, f64::max);
     if deviation > settings.planarity_tolerance * diag {
-        return Err(Error::NonPlanarFace { face: fi, deviation });
+        return Err(Error::NonPlanarFace {
+            face: fi,
+            deviation,
+        });
     }
     // Convex when no turn goes clockwise about the normal (collinear turns allowed).
     let m = pts.len();

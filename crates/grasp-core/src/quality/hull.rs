@@ -106,7 +106,7 @@ struct Builder<'a, const D: usize> {
     // Scratch reused across iterations.
     visible: Vec<u32>,
     new_facets: Vec<u32>,
-    ridges: Vec<([u32; D], u32, usize)>,
+    ridges: Vec<(u64, [u32; D], u32, usize)>,
     pending: Vec<u32>,
 }
 
@@ -120,18 +120,33 @@ fn sub<const D: usize>(a: &[f64; D], b: &[f64; D]) -> [f64; D] {
     std::array::from_fn(|i| a[i] - b[i])
 }
 
-/// Remove from `v` its components along the orthonormal `basis` (two passes of modified
-/// Gram–Schmidt: "twice is enough", Giraud et al. 2005) and return the residual norm.
+/// Remove from `v` its components along the orthonormal `basis` by modified Gram–Schmidt
+/// and return the residual norm. A second pass runs when the first cancelled more than
+/// half the norm (Kahan–Parlett "twice is enough": then the result is orthogonal to
+/// working precision).
 fn orthogonalise<const D: usize>(v: &mut [f64; D], basis: &[[f64; D]]) -> f64 {
-    for _ in 0..2 {
+    let before = dot(v, v);
+    for pass in 0..2 {
         for q in basis {
             let c = dot(v, q);
             for (vi, qi) in v.iter_mut().zip(q) {
                 *vi -= c * qi;
             }
         }
+        let after = dot(v, v);
+        if pass == 0 && after > 0.5 * before {
+            return after.sqrt();
+        }
     }
     dot(v, v).sqrt()
+}
+
+/// FNV-1a of a ridge key, to sort ridges by a `u64` before comparing whole keys.
+#[inline]
+fn ridge_hash(key: &[u32]) -> u64 {
+    key.iter().fold(0xcbf2_9ce4_8422_2325, |h, &x| {
+        (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 impl<'a, const D: usize> Builder<'a, D> {
@@ -333,6 +348,8 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
         }
 
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| eprintln!("CREATED {} iters {}", self.facets.len(), stamp));
         let facets = self
             .facets
             .iter()
@@ -419,27 +436,38 @@ impl<'a, const D: usize> Builder<'a, D> {
                             s += 1;
                         }
                     }
-                    key[..s].sort_unstable();
-                    self.ridges.push((key, nf, i));
+                    // Insertion sort: s = D − 2 is tiny.
+                    for a in 1..s {
+                        let mut b = a;
+                        while b > 0 && key[b - 1] > key[b] {
+                            key.swap(b - 1, b);
+                            b -= 1;
+                        }
+                    }
+                    self.ridges.push((ridge_hash(&key[..s]), key, nf, i));
                 }
             }
         }
         // Each ridge through p is shared by exactly two new facets.
-        self.ridges.sort_unstable_by_key(|r| r.0);
+        self.ridges
+            .sort_unstable_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         if !self.ridges.len().is_multiple_of(2) {
             return Err("horizon is not a closed ridge cycle");
         }
-        for pair in self.ridges.chunks_exact(2) {
-            let ((ka, fa, ia), (kb, fb, ib)) = (pair[0], pair[1]);
-            if ka != kb {
+        for (c, pair) in self.ridges.chunks_exact(2).enumerate() {
+            let ((_, ka, fa, ia), (_, kb, fb, ib)) = (pair[0], pair[1]);
+            // Exactly two: the next pair must start with another ridge.
+            let shared_again = self.ridges.get(2 * c + 2).is_some_and(|r| r.1 == ka);
+            if ka != kb || shared_again {
                 return Err("horizon is not a closed ridge cycle");
             }
             self.facets[fa as usize].neighbors[ia] = fb;
             self.facets[fb as usize].neighbors[ib] = fa;
         }
-        // Orphaned outside points go to the new facet they are farthest beyond (if any):
-        // a point beyond a removed facet and beyond no new facet is inside the new hull
-        // (Barber et al. 1996, §3).
+        // Orphaned outside points go to the first new facet they are beyond (as qhull
+        // does; any outside facet is correct, the farthest only saves iterations): a point
+        // beyond a removed facet and beyond no new facet is inside the new hull (Barber et
+        // al. 1996, §3).
         for vi in 0..self.visible.len() {
             let v = self.visible[vi] as usize;
             self.facets[v].alive = false;
@@ -448,16 +476,13 @@ impl<'a, const D: usize> Builder<'a, D> {
             while q != NONE {
                 let next = self.next_outside[q as usize];
                 if q != p {
-                    let mut best = (self.tol, NONE);
                     for ni in 0..self.new_facets.len() {
                         let nf = self.new_facets[ni];
                         let d = self.dist(nf, q);
-                        if d > best.0 {
-                            best = (d, nf);
+                        if d > self.tol {
+                            self.add_outside(nf, q, d);
+                            break;
                         }
-                    }
-                    if best.1 != NONE {
-                        self.add_outside(best.1, q, best.0);
                     }
                 }
                 q = next;
