@@ -348,8 +348,6 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
         }
 
-        static ONCE: std::sync::Once = std::sync::Once::new();
-        ONCE.call_once(|| eprintln!("CREATED {} iters {}", self.facets.len(), stamp));
         let facets = self
             .facets
             .iter()
