@@ -1,6 +1,8 @@
 //! Collision queries: hand-made cases with known depths and distances, self-collision
 //! filtering, fingertip contact rule, and the shipped robot at rest.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use grasp_robot::poses::{PUMA_QR, PUMA_QS, PUMA_QZ, with_open_hand};

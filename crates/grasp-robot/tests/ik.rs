@@ -1,6 +1,8 @@
 //! IK round trips: random in-limit q → FK (of the URDF model) → IK contains q, and every
 //! returned solution reproduces the target.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use std::f64::consts::TAU;

@@ -1,5 +1,7 @@
 //! Every analytic Jacobian against central finite differences of forward kinematics.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use grasp_robot::{
@@ -121,7 +123,7 @@ fn fingertip_jacobian_9x15_matches_finite_differences() {
             }
         }
         // Each tip depends on the 6 arm joints and its own 3 finger joints only.
-        assert!(nonzero <= 27 && nonzero >= 20, "{nonzero}");
+        assert!((20..=27).contains(&nonzero), "{nonzero}");
         for i in 0..3 {
             for f in 0..3 {
                 if f != i {

@@ -1,6 +1,8 @@
 //! One test per bad-URDF class, asserting the error variant; plus joint ordering and
 //! joint-limit helpers.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use grasp_robot::{
