@@ -8,6 +8,9 @@
 //! and the third force vanishes), [`repair_contacts`] moves the points inside their
 //! segments.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::focus::ContactEdge2;
 use crate::lp::Problem;
 use nalgebra::{Point2, Vector2};
@@ -87,8 +90,10 @@ pub fn repair_contacts(
     let mut p = Problem::new(7);
     p.set_cost(6, -1.0);
     for k in 0..2 {
-        let row = (0..3)
-            .flat_map(|i| [(2 * i, rays[i][0][k]), (2 * i + 1, rays[i][1][k])])
+        let row = rays
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| [(2 * i, r[0][k]), (2 * i + 1, r[1][k])])
             .collect();
         p.eq(row, 0.0);
     }

@@ -26,6 +26,9 @@
 //! bounded; it is inactive unless the optimum lies at infinity (all segments full at a
 //! far focus), which the equilibrium check later rejects.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::lp::Problem;
 use nalgebra::{Matrix3, Point2, Vector2, Vector3};
 
@@ -451,10 +454,10 @@ pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> Focu
                     rows.push(row(g, 0.0, BOX));
                     rows.push(row(-g, 0.0, BOX));
                 }
-                if let Some((t, f)) = best_vertex(&rows) {
-                    if best.is_none_or(|(bt, _)| t > bt) {
-                        best = Some((t, f));
-                    }
+                if let Some((t, f)) = best_vertex(&rows)
+                    && best.is_none_or(|(bt, _)| t > bt)
+                {
+                    best = Some((t, f));
                 }
             }
         }
@@ -556,7 +559,7 @@ mod tests {
             let e = random_edges(&mut rng);
             let a = focus_point_lp(&e, &s);
             let b = focus_point_regions(&e, &s);
-            assert_eq!(a.status == FocusStatus::SolverFailed, false, "case {case}");
+            assert_ne!(a.status, FocusStatus::SolverFailed, "case {case}");
             let (ta, tb) = (a.optimum.max(0.0), b.optimum.max(0.0));
             let scale = ta.abs().max(tb.abs());
             if scale > 1e-12 {
@@ -572,5 +575,46 @@ mod tests {
             positive > 300,
             "only {positive} cases with a positive margin"
         );
+    }
+
+    #[test]
+    fn both_methods_agree_with_a_dense_grid_search() {
+        let mut rng = StdRng::seed_from_u64(11);
+        let s = FocusSettings::default();
+        let n = 301;
+        let mut checked = 0;
+        for case in 0..60 {
+            let e = random_edges(&mut rng);
+            let (_, grid) = focus_point_grid(&e, n);
+            let sc = scale(&e);
+            // Grid spacing h; minᵢ sᵢ is Lipschitz with L = max(√(1 + μ'²), 2μ').
+            let h = 4.0 * sc.s / (n - 1) as f64;
+            let lip = e
+                .iter()
+                .map(|x| (1.0 + x.mu * x.mu).sqrt().max(2.0 * x.mu))
+                .fold(0.0, f64::max);
+            for r in [focus_point_lp(&e, &s), focus_point_regions(&e, &s)] {
+                let t = r.optimum.max(0.0);
+                // The grid never beats the optimum, and comes within L·h/√2 of it.
+                assert!(
+                    grid <= t + 1e-9 * sc.s,
+                    "case {case}: grid {grid} > optimum {t}"
+                );
+                assert!(
+                    grid >= t - lip * h / 2f64.sqrt() - 1e-12,
+                    "case {case}: grid {grid} ≪ optimum {t}"
+                );
+                // The returned focus achieves the optimum (after the tie-break).
+                if r.status == FocusStatus::Optimal {
+                    assert!(
+                        (r.margin - t).abs() <= 1e-8 * sc.s,
+                        "case {case}: {} vs {t}",
+                        r.margin
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 30);
     }
 }

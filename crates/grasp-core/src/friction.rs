@@ -1,5 +1,8 @@
 //! Effective coefficient of friction of a contact edge (§3.1.1, eq. 1; design §2.2).
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use nalgebra::Vector3;
 
 /// Effective friction of the contact edge cut by a grasp plane with unit normal `m` from

@@ -6,6 +6,9 @@
 //! "No stable grasp" (μ' = 0 on a face, the plane misses a face, margin ≤ 0, no
 //! equilibrium) is a [`StabilityOutcome::NoStableGrasp`] result; `Err` is for wrong input.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::Error;
 use crate::contacts::{contact_segments, equilibrium_forces, repair_contacts};
 use crate::focus::{
@@ -628,10 +631,10 @@ fn candidates(tr: &Triple, s: &StabilitySettings) -> Vec<CandidateOrientation> {
         let m = nat.normal;
         let mut axes: Vec<Vector3<f64>> = Vec::new();
         for ni in n {
-            if let Some((t, _)) = edge_frame(&m, ni) {
-                if !axes.iter().any(|a| a.dot(&t).abs() > 1.0 - 1e-6) {
-                    axes.push(t);
-                }
+            if let Some((t, _)) = edge_frame(&m, ni)
+                && !axes.iter().any(|a| a.dot(&t).abs() > 1.0 - 1e-6)
+            {
+                axes.push(t);
             }
         }
         for a in axes {
@@ -671,10 +674,10 @@ pub fn stable_grasp(
     settings.validate()?;
     let tr = Triple::new(poly, faces, mu)?;
     let mut out = plan_triple(&tr, settings);
-    if let StabilityOutcome::Stable(g) = &mut out {
-        if settings.compute_quality {
-            g.quality = Some(grasp_quality(poly, g, settings));
-        }
+    if let StabilityOutcome::Stable(g) = &mut out
+        && settings.compute_quality
+    {
+        g.quality = Some(grasp_quality(poly, g, settings));
     }
     Ok(out)
 }
@@ -743,10 +746,10 @@ pub fn grasp_for_orientation(
         Ok(g) => StabilityOutcome::Stable(Box::new(g)),
         Err(reason) => StabilityOutcome::NoStableGrasp { faces, mu, reason },
     };
-    if let StabilityOutcome::Stable(g) = &mut out {
-        if settings.compute_quality {
-            g.quality = Some(grasp_quality(poly, g, settings));
-        }
+    if let StabilityOutcome::Stable(g) = &mut out
+        && settings.compute_quality
+    {
+        g.quality = Some(grasp_quality(poly, g, settings));
     }
     Ok(out)
 }
@@ -844,6 +847,7 @@ fn offset_lp(
     let u_var = |i: usize| 4 + i;
     let w_var = |i: usize| 7 + i;
     let mut base = Problem::new(10);
+    #[allow(clippy::needless_range_loop)] // i indexes four parallel arrays
     for i in 0..3 {
         let n = tr.normals[i];
         let face = &tr.poly.faces()[tr.faces[i]];
@@ -1011,6 +1015,7 @@ fn plan_orientation(
     s: &StabilitySettings,
 ) -> Result<StableGrasp, NoGraspReason> {
     let mut mu_eff = [0.0; 3];
+    #[allow(clippy::needless_range_loop)]
     for i in 0..3 {
         mu_eff[i] = effective_friction(m, &tr.normals[i], tr.mu);
         if !(mu_eff[i] > 0.0) {
@@ -1247,7 +1252,7 @@ pub fn rank_triples_with_progress(
         .par_iter()
         .filter_map(|&faces| {
             let c = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if c % 256 == 0 {
+            if c.is_multiple_of(256) {
                 progress(c, total);
             }
             let normals = faces.map(|f| poly.faces()[f].normal);

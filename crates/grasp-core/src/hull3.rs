@@ -7,6 +7,9 @@
 //!
 //! [`Polyhedron::convex_hull`]: crate::Polyhedron::convex_hull
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use nalgebra::{Point3, Vector3};
 use std::collections::HashSet;
 

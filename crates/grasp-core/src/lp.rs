@@ -3,6 +3,9 @@
 //! Rows follow Clarabel's convention `A z + s = b`, `s ∈ K`: an inequality `a·z ≤ b` has
 //! slack `b − a·z ≥ 0`; a 3-D second-order cone row block asks `(b − A z) ∈ SOC₃`.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::*};
 

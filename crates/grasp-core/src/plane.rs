@@ -5,6 +5,9 @@
 //! faces, μ the friction coefficient, k = sin(atan μ) the value of |**m**·**n**ᵢ| at which
 //! the effective friction μ'ᵢ of eq. (1) vanishes.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::friction::{critical_sine, effective_friction};
 use crate::polyhedron::Polyhedron;
 use nalgebra::{Point2, Point3, Vector3};

@@ -10,6 +10,9 @@
 //! Faces may be non-convex simple polygons (a merged face of a non-convex mesh); collinear
 //! vertices are kept in the loops, so that neighbouring faces keep sharing their edges.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::Error;
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::collections::HashMap;
@@ -298,7 +301,6 @@ impl Polyhedron {
             single_index: false,
             ignore_points: true,
             ignore_lines: true,
-            ..Default::default()
         };
         let (models, _materials) = tobj::load_obj(path, &opts).map_err(|e| Error::Parse {
             path: path.to_path_buf(),
