@@ -227,7 +227,7 @@ mod tests {
     /// Random contact on a face of the box [−a, a]³ (face index 0..6: ±x, ±y, ±z).
     fn box_contact(rng: &mut StdRng, a: [f64; 3], face: usize) -> QualityContact {
         let axis = face / 2;
-        let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if face.is_multiple_of(2) { 1.0 } else { -1.0 };
         let mut p: [f64; 3] = std::array::from_fn(|i| rng.random_range(-0.9..0.9) * a[i]);
         p[axis] = sign * a[axis];
         let mut n = [0.0; 3];
@@ -270,9 +270,8 @@ mod tests {
     /// on 3-contact box grasps (24 wrenches in 6-D), force closure or not.
     #[test]
     fn box_grasp_wrench_hulls_match_brute_force() {
-        let a = [1.0, 0.7, 0.4];
-        let r = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) as f64;
-        let r = r.sqrt();
+        let a: [f64; 3] = [1.0, 0.7, 0.4];
+        let r = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
         let s = QualitySettings::default();
         let mut closures = 0;
         for (seed, faces) in [[0, 1, 2], [0, 1, 3], [2, 3, 4], [0, 2, 4], [4, 5, 0]]

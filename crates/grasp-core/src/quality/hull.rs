@@ -44,7 +44,7 @@ pub struct ConvexHull<const D: usize> {
     pub interior: [f64; D],
 }
 
-/// Outcome of [`ConvexHull::new`].
+/// Outcome of [`convex_hull`].
 #[derive(Debug, Clone)]
 pub enum HullResult<const D: usize> {
     /// The points span `D` dimensions; the hull has nonempty interior.
