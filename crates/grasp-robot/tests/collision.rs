@@ -477,3 +477,20 @@ fn capsule_link_depth_distance_and_witness_points() {
         (out[0].point_link.x - 0.05).abs() < 1e-9 && (out[0].point_other.x - 0.04).abs() < 1e-9
     );
 }
+
+#[test]
+fn moving_a_cylinder_obstacle_keeps_its_axis() {
+    let model = RobotModel::from_urdf_str(SLIDERS).unwrap();
+    let mut w = World::new();
+    let c = w
+        .add_cylinder("c", 0.1, 1.0, Isometry3::translation(5.0, 0.0, 2.0))
+        .unwrap();
+    w.set_obstacle_pose(c, Isometry3::translation(1.0, 0.0, 2.3))
+        .unwrap();
+    // Ball (r 0.05) at x = 0.93: radial depth 0.08 (the axis is still vertical: a lying
+    // cylinder would give a different depth).
+    let out = query(&model, &[0.5, 0.93], &w, &CollisionSettings::default());
+    assert_eq!(out.len(), 1);
+    assert!((out[0].depth() - 0.08).abs() < 1e-6, "{}", out[0].depth());
+    assert!(w.set_obstacle_pose(7, Isometry3::identity()).is_err());
+}

@@ -22,9 +22,10 @@
 //! is convex in the paper's examples).
 
 mod convert;
+mod probe;
 pub(crate) mod shapes;
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose;
 use parry3d_f64::shape::SharedShape;
@@ -39,9 +40,11 @@ use convert::{iso_to_pose, point_from_glam, vec_from_glam};
 pub struct Body {
     /// Name (for reports).
     pub name: String,
-    /// World pose of the shape frame.
+    /// World pose of the shape frame (for cylinders: axis = local z).
     pub pose: Isometry3<f64>,
     shape: SharedShape,
+    /// Extra rotation between `pose` and parry's shape frame (cylinders: z → y).
+    local_rotation: Option<UnitQuaternion<f64>>,
     pose_p: Pose,
     aabb: Aabb,
 }
@@ -56,19 +59,29 @@ impl std::fmt::Debug for Body {
 }
 
 impl Body {
-    fn new(name: &str, shape: SharedShape, pose: Isometry3<f64>) -> Result<Self, Error> {
+    fn new(
+        name: &str,
+        shape: SharedShape,
+        pose: Isometry3<f64>,
+        local_rotation: Option<UnitQuaternion<f64>>,
+    ) -> Result<Self, Error> {
         check_finite(pose.translation.vector.as_slice(), || {
             format!("pose of `{name}`")
         })?;
         check_finite(pose.rotation.coords.as_slice(), || {
             format!("pose of `{name}`")
         })?;
-        let pose_p = iso_to_pose(&pose);
+        let mut shape_pose = pose;
+        if let Some(r) = local_rotation {
+            shape_pose.rotation *= r;
+        }
+        let pose_p = iso_to_pose(&shape_pose);
         let aabb = shape.compute_aabb(&pose_p);
         Ok(Body {
             name: name.to_string(),
             pose,
             shape,
+            local_rotation,
             pose_p,
             aabb,
         })
@@ -184,6 +197,7 @@ impl World {
             name,
             SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z),
             pose,
+            None,
         )?)
     }
     /// Adds a sphere.
@@ -194,7 +208,7 @@ impl World {
         pose: Isometry3<f64>,
     ) -> Result<usize, Error> {
         check_pos(radius, "radius", name)?;
-        self.push(Body::new(name, SharedShape::ball(radius), pose)?)
+        self.push(Body::new(name, SharedShape::ball(radius), pose, None)?)
     }
     /// Adds a cylinder; its axis is the local z axis of `pose` (URDF convention).
     pub fn add_cylinder(
@@ -206,11 +220,12 @@ impl World {
     ) -> Result<usize, Error> {
         check_pos(radius, "radius", name)?;
         check_pos(length, "length", name)?;
-        let mut p = pose;
-        p.rotation *= shapes::y_to_z();
-        let mut b = Body::new(name, SharedShape::cylinder(length / 2.0, radius), p)?;
-        b.pose = pose;
-        self.push(b)
+        self.push(Body::new(
+            name,
+            SharedShape::cylinder(length / 2.0, radius),
+            pose,
+            Some(shapes::y_to_z()),
+        )?)
     }
     /// Adds the convex hull of `points` (local coordinates of `pose`).
     pub fn add_convex_hull(
@@ -223,7 +238,7 @@ impl World {
             check_finite(v.coords.as_slice(), || format!("`{name}` point {i}"))?;
         }
         let s = shapes::convex_hull(points, &|| format!("`{name}`"))?;
-        self.push(Body::new(name, s, pose)?)
+        self.push(Body::new(name, s, pose, None)?)
     }
     /// Adds a triangle mesh (a surface; see the module docs).
     pub fn add_trimesh(
@@ -234,7 +249,7 @@ impl World {
         pose: Isometry3<f64>,
     ) -> Result<usize, Error> {
         let s = trimesh(name, vertices, triangles)?;
-        self.push(Body::new(name, s, pose)?)
+        self.push(Body::new(name, s, pose, None)?)
     }
     /// Sets the target object to the convex hull of its vertices (local coordinates of
     /// `pose`); e.g. a polyhedron's vertices.
@@ -248,7 +263,7 @@ impl World {
             check_finite(v.coords.as_slice(), || format!("`{name}` vertex {i}"))?;
         }
         let s = shapes::convex_hull(vertices, &|| format!("`{name}`"))?;
-        self.target = Some(Body::new(name, s, pose)?);
+        self.target = Some(Body::new(name, s, pose, None)?);
         Ok(())
     }
     /// Sets the target object to a triangle mesh (vertices + triangle indices), for
@@ -261,7 +276,7 @@ impl World {
         pose: Isometry3<f64>,
     ) -> Result<(), Error> {
         let s = trimesh(name, vertices, triangles)?;
-        self.target = Some(Body::new(name, s, pose)?);
+        self.target = Some(Body::new(name, s, pose, None)?);
         Ok(())
     }
     /// Removes the target object.
@@ -276,7 +291,7 @@ impl World {
             expected: n,
             got: index,
         })?;
-        let nb = Body::new(&b.name, b.shape.clone(), pose)?;
+        let nb = Body::new(&b.name, b.shape.clone(), pose, b.local_rotation)?;
         *b = nb;
         Ok(())
     }
