@@ -3,7 +3,7 @@
 
 import os
 from collections.abc import Sequence
-from typing import Any, Literal, final
+from typing import Any, Literal, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +17,10 @@ __all__ = [
     "Robot",
     "stable_grasp",
     "rank_triples",
+    "Scene",
+    "Plan",
+    "plan",
+    "_panic_for_tests",
 ]
 
 __version__: str
@@ -25,6 +29,9 @@ _F64 = npt.NDArray[np.float64]
 # A float64 ndarray or a (nested) sequence of floats; other ndarray dtypes raise TypeError.
 _ArrayLike = _F64 | Sequence[float] | Sequence[Sequence[float]]
 _Path = str | os.PathLike[str]
+
+def _panic_for_tests() -> None:
+    """Test hook: a Rust panic, raised as GraspError("internal error ...")."""
 
 class GraspError(Exception):
     """Base class of every exception raised by grasp_rs."""
@@ -124,3 +131,49 @@ def rank_triples(
     *,
     method: Literal["lp", "regions"] = "lp",
 ) -> list[dict[str, Any]]: ...
+
+class _McapStats(TypedDict):
+    messages: int
+    bytes: int
+    channels: int
+
+@final
+class Scene:
+    """A planning scene: robot, object with μ, obstacles, settings."""
+
+    @staticmethod
+    def load(path: _Path) -> Scene: ...
+    @staticmethod
+    def default() -> Scene: ...
+    @staticmethod
+    def from_text(text: str, json: bool = False, base_dir: _Path | None = None) -> Scene: ...
+    @property
+    def settings(self) -> dict[str, dict[str, Any]]: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def faces(self) -> tuple[int, int, int] | None: ...
+
+@final
+class Plan:
+    """A planning run: report, trace, MCAP writer."""
+
+    @property
+    def report(self) -> dict[str, Any]: ...
+    @property
+    def status(self) -> Literal["feasible", "infeasible", "no_stable_grasp"]: ...
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def grasp(self) -> dict[str, Any] | None: ...
+    @property
+    def trace(self) -> dict[str, Any]: ...
+    def write_mcap(self, path: _Path) -> _McapStats: ...
+    def to_json(self) -> str: ...
+
+def plan(
+    scene: Scene,
+    *,
+    faces: tuple[int, int, int] | None = None,
+    **settings: dict[str, Any],
+) -> Plan: ...

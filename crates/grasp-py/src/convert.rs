@@ -13,7 +13,11 @@ use pyo3::types::{PyDict, PyList};
 
 /// Reads a float64 ndarray (any layout) or a (nested) Python sequence of numbers into a
 /// shape and row-major values. Other ndarray dtypes are a `TypeError`.
-fn read_f64(obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+fn read_f64(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    expected: &str,
+) -> PyResult<(Vec<usize>, Vec<f64>)> {
     let py = obj.py();
     if let Ok(arr) = obj.cast::<PyUntypedArray>() {
         if !arr.dtype().is_equiv_to(&numpy::dtype::<f64>(py)) {
@@ -27,7 +31,8 @@ fn read_f64(obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<(Vec
         let view = ro.as_array();
         return Ok((view.shape().to_vec(), view.iter().copied().collect()));
     }
-    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>()
+    {
         return Err(PyTypeError::new_err(format!(
             "{name} must be a float64 array of shape {expected}, got {}",
             obj.get_type().name()?
@@ -57,7 +62,11 @@ fn shape_str(shape: &[usize]) -> String {
         [n] => format!("({n},)"),
         _ => format!(
             "({})",
-            shape.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+            shape
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
@@ -101,7 +110,9 @@ pub fn isometry(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Isometry3<f64>> 
     }
     let m = Matrix4::from_row_slice(&v);
     let r = m.fixed_view::<3, 3>(0, 0).into_owned();
-    let ortho = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
+    let ortho = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
     let bottom = (m.fixed_view::<1, 4>(3, 0) - nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0))
         .abs()
         .max();
@@ -123,7 +134,10 @@ pub fn array1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// A (n, C) float64 array from rows.
-pub fn array2_rows<'py, const C: usize>(py: Python<'py>, rows: &[[f64; C]]) -> Bound<'py, PyArray2<f64>> {
+pub fn array2_rows<'py, const C: usize>(
+    py: Python<'py>,
+    rows: &[[f64; C]],
+) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((rows.len(), C), |(i, j)| rows[i][j]).into_pyarray(py)
 }
 
@@ -141,7 +155,11 @@ pub fn pose_array<'py>(py: Python<'py>, p: &Isometry3<f64>) -> Bound<'py, PyArra
 /// JSON → Python. `numpy_floats`: arrays whose elements are all JSON floats become float64
 /// ndarrays (1-D, or 2-D for equal-length rows of floats); integers stay Python ints, lists
 /// of integers stay lists. Without it the result is plain `json.loads` output.
-pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value, numpy_floats: bool) -> PyResult<Bound<'py, PyAny>> {
+pub fn json_to_py<'py>(
+    py: Python<'py>,
+    v: &serde_json::Value,
+    numpy_floats: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     use serde_json::Value;
     Ok(match v {
         Value::Null => py.None().into_bound(py),
@@ -157,10 +175,8 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value, numpy_floats: boo
         }
         Value::String(s) => s.into_pyobject(py)?.into_any(),
         Value::Array(a) => {
-            if numpy_floats {
-                if let Some(arr) = float_array(py, a) {
-                    return Ok(arr);
-                }
+            if numpy_floats && let Some(arr) = float_array(py, a) {
+                return Ok(arr);
             }
             let list = PyList::empty(py);
             for x in a {
@@ -194,7 +210,12 @@ fn float_array<'py>(py: Python<'py>, a: &[serde_json::Value]) -> Option<Bound<'p
     }
     let rows: Vec<Vec<f64>> = a
         .iter()
-        .map(|r| r.as_array()?.iter().map(as_float).collect::<Option<Vec<f64>>>())
+        .map(|r| {
+            r.as_array()?
+                .iter()
+                .map(as_float)
+                .collect::<Option<Vec<f64>>>()
+        })
         .collect::<Option<_>>()?;
     let cols = rows[0].len();
     if cols == 0 || rows.iter().any(|r| r.len() != cols) {
@@ -205,4 +226,51 @@ fn float_array<'py>(py: Python<'py>, a: &[serde_json::Value]) -> Option<Bound<'p
             .into_pyarray(py)
             .into_any(),
     )
+}
+
+/// Python → JSON for settings dicts: dict (str keys), list/tuple, str, bool, int, float
+/// (numpy scalars via `float()`/`int()`), None.
+pub fn py_to_json(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<serde_json::Value> {
+    use serde_json::Value;
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<pyo3::types::PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut map = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{name}: keys must be str")))?;
+            let val = py_to_json(&v, &format!("{name}.{key}"))?;
+            map.insert(key, val);
+        }
+        return Ok(Value::Object(map));
+    }
+    if let Ok(s) = obj.extract::<String>() {
+        return Ok(Value::String(s));
+    }
+    if (obj.is_instance_of::<pyo3::types::PyInt>() || obj.hasattr("__index__")?)
+        && let Ok(i) = obj.extract::<i64>()
+    {
+        return Ok(Value::from(i));
+    }
+    if let Ok(x) = obj.extract::<f64>() {
+        return serde_json::Number::from_f64(x)
+            .map(Value::Number)
+            .ok_or_else(|| PyValueError::new_err(format!("{name} is not finite ({x})")));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<pyo3::types::PyTuple>() {
+        let mut out = Vec::new();
+        for (i, v) in obj.try_iter()?.enumerate() {
+            out.push(py_to_json(&v?, &format!("{name}[{i}]"))?);
+        }
+        return Ok(Value::Array(out));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{name}: cannot use a {} as a setting value",
+        obj.get_type().name()?
+    )))
 }

@@ -113,11 +113,19 @@ pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     }
 }
 
+/// Test hook: panics inside [`guard`], to check that a Rust panic surfaces as
+/// `GraspError("internal error …")` (not part of the public API).
+#[pyfunction]
+pub fn _panic_for_tests() -> PyResult<()> {
+    guard(|| panic!("deliberate panic from the test hook"))
+}
+
 /// Registers the exception classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("GraspError", py.get_type::<GraspError>())?;
     m.add("InvalidInputError", invalid_input_type(py)?)?;
     m.add("NoGraspError", py.get_type::<NoGraspError>())?;
+    m.add_function(pyo3::wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

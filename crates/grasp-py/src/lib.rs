@@ -8,6 +8,7 @@
 
 mod convert;
 mod errors;
+mod plan;
 mod poly;
 mod robot;
 mod stability;
@@ -23,5 +24,8 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::Robot>()?;
     m.add_function(wrap_pyfunction!(stability::stable_grasp, m)?)?;
     m.add_function(wrap_pyfunction!(stability::rank_triples, m)?)?;
+    m.add_class::<plan::Scene>()?;
+    m.add_class::<plan::Plan>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     Ok(())
 }

@@ -19,7 +19,9 @@ pub struct Polyhedron {
 }
 
 fn to_points(v: Vec<[f64; 3]>) -> Vec<Point3<f64>> {
-    v.into_iter().map(|p| Point3::new(p[0], p[1], p[2])).collect()
+    v.into_iter()
+        .map(|p| Point3::new(p[0], p[1], p[2]))
+        .collect()
 }
 
 #[pymethods]
@@ -70,14 +72,23 @@ impl Polyhedron {
     /// Vertices, (n, 3) float64.
     #[getter]
     fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let v: Vec<[f64; 3]> = self.inner.vertices().iter().map(|p| [p.x, p.y, p.z]).collect();
+        let v: Vec<[f64; 3]> = self
+            .inner
+            .vertices()
+            .iter()
+            .map(|p| [p.x, p.y, p.z])
+            .collect();
         array2_rows(py, &v)
     }
 
     /// Faces as vertex index loops (counter-clockwise seen from outside).
     #[getter]
     fn faces(&self) -> Vec<Vec<usize>> {
-        self.inner.faces().iter().map(|f| f.vertices.clone()).collect()
+        self.inner
+            .faces()
+            .iter()
+            .map(|f| f.vertices.clone())
+            .collect()
     }
 
     /// Outward unit face normals, (m, 3) float64.

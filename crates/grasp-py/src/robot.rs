@@ -8,9 +8,9 @@ use grasp_robot::{
     point_jacobian,
 };
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
+use numpy::IntoPyArray;
 use numpy::PyArray2;
 use numpy::ndarray::Array2;
-use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -41,7 +41,12 @@ impl Robot {
     }
 
     /// Runs FK for `q` and gives the locked workspace to `f`.
-    fn with_fk<T>(&self, py: Python<'_>, q: &Bound<'_, PyAny>, f: impl FnOnce(&RobotData) -> PyResult<T>) -> PyResult<T> {
+    fn with_fk<T>(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        f: impl FnOnce(&RobotData) -> PyResult<T>,
+    ) -> PyResult<T> {
         let q = vector(q, "q", Some(self.model.dof()))?;
         guard(|| {
             let mut data = self.data.lock().unwrap_or_else(|p| p.into_inner());
@@ -50,7 +55,12 @@ impl Robot {
         })
     }
 
-    fn tip_set(&self, py: Python<'_>, tips: Option<Vec<String>>, offsets: Option<&Bound<'_, PyAny>>) -> PyResult<FingertipSet> {
+    fn tip_set(
+        &self,
+        py: Python<'_>,
+        tips: Option<Vec<String>>,
+        offsets: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<FingertipSet> {
         let offs: [Vector3<f64>; 3] = match offsets {
             None => [Vector3::zeros(); 3],
             Some(o) => {
@@ -68,7 +78,8 @@ impl Robot {
             None if offsets.is_none() => FingertipSet::salisbury(&self.model).py_err(py),
             None => {
                 let names = ["finger1_tip", "finger2_tip", "thumb_tip"];
-                FingertipSet::new(&self.model, std::array::from_fn(|i| (names[i], offs[i]))).py_err(py)
+                FingertipSet::new(&self.model, std::array::from_fn(|i| (names[i], offs[i])))
+                    .py_err(py)
             }
             Some(t) => {
                 if t.len() != 3 {
@@ -77,7 +88,11 @@ impl Robot {
                         t.len()
                     )));
                 }
-                FingertipSet::new(&self.model, std::array::from_fn(|i| (t[i].as_str(), offs[i]))).py_err(py)
+                FingertipSet::new(
+                    &self.model,
+                    std::array::from_fn(|i| (t[i].as_str(), offs[i])),
+                )
+                .py_err(py)
             }
         }
     }
@@ -88,7 +103,11 @@ impl Robot {
     /// Reads a URDF file; relative mesh paths resolve against its directory.
     #[staticmethod]
     fn from_urdf(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        guard(|| Ok(Self::from_model(RobotModel::from_urdf_file(&path).py_err(py)?)))
+        guard(|| {
+            Ok(Self::from_model(
+                RobotModel::from_urdf_file(&path).py_err(py)?,
+            ))
+        })
     }
 
     /// Parses a URDF string; relative mesh paths resolve against `mesh_dir` (default: the
@@ -120,7 +139,11 @@ impl Robot {
     /// Actuated joint names, in `q` order.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        self.model.dof_names().into_iter().map(String::from).collect()
+        self.model
+            .dof_names()
+            .into_iter()
+            .map(String::from)
+            .collect()
     }
 
     /// Link names, depth-first (index 0 = root).
@@ -157,7 +180,11 @@ impl Robot {
     }
 
     /// World pose of every link for `q` ((dof,) float64): `{link name: (4, 4) float64}`.
-    fn forward_kinematics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    fn forward_kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         self.with_fk(py, q, |data| {
             let d = PyDict::new(py);
             for (l, p) in self.model.links().iter().zip(data.link_poses()) {

@@ -45,13 +45,14 @@ pub fn stable_grasp<'py>(
     let s = settings(method, quality)?;
     let p = poly.inner.clone();
     let faces = [faces.0, faces.1, faces.2];
-    let out = guard(|| py.detach(move || grasp_core::stable_grasp(&p, faces, mu, &s)).py_err(py))?;
-    if raise_on_failure {
-        if let StabilityOutcome::NoStableGrasp { faces, reason, .. } = &out {
-            return Err(NoGraspError::new_err(format!(
-                "faces {faces:?}: no stable grasp: {reason}"
-            )));
-        }
+    let out = guard(|| {
+        py.detach(move || grasp_core::stable_grasp(&p, faces, mu, &s))
+            .py_err(py)
+    })?;
+    if raise_on_failure && let StabilityOutcome::NoStableGrasp { faces, reason, .. } = &out {
+        return Err(NoGraspError::new_err(format!(
+            "faces {faces:?}: no stable grasp: {reason}"
+        )));
     }
     Ok(json_to_py(py, &out.to_json_value(), true)?.cast_into::<PyDict>()?)
 }
@@ -70,8 +71,10 @@ pub fn rank_triples<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let s = settings(method, true)?;
     let p = poly.inner.clone();
-    let ranked: Vec<StableGrasp> =
-        guard(|| py.detach(move || grasp_core::rank_triples(&p, mu, &s, top)).py_err(py))?;
+    let ranked: Vec<StableGrasp> = guard(|| {
+        py.detach(move || grasp_core::rank_triples(&p, mu, &s, top))
+            .py_err(py)
+    })?;
     let list = PyList::empty(py);
     for g in &ranked {
         list.append(json_to_py(py, &g.to_json_value(), true)?)?;

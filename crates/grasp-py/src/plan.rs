@@ -1,0 +1,288 @@
+//! `Scene`, `plan` and `Plan` (grasp_plan): the whole pipeline, with the GIL released.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use grasp_plan::{PlannerSettings, Scene as PlanScene};
+use numpy::IntoPyArray;
+use numpy::ndarray::{Array1, Array2, Array3};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{json_to_py, py_to_json};
+use crate::errors::{IntoPyResult, guard, invalid_input};
+
+/// A planning scene: robot (URDF), base pose, target object with μ, obstacles, settings.
+#[pyclass(module = "grasp_rs", frozen)]
+pub struct Scene {
+    inner: Arc<PlanScene>,
+    /// Time spent loading (ms), reported as `timings.load_ms` like the CLI does.
+    load_ms: f64,
+}
+
+#[pymethods]
+impl Scene {
+    /// Loads a scene file (TOML, or JSON by extension); relative paths resolve against it.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        guard(|| {
+            let t = Instant::now();
+            let s = py.detach(|| PlanScene::load(&path)).py_err(py)?;
+            Ok(Self {
+                inner: Arc::new(s),
+                load_ms: t.elapsed().as_secs_f64() * 1e3,
+            })
+        })
+    }
+
+    /// The built-in default scene (the paper's §4.4 example), what `grasp plan` plans with
+    /// no arguments.
+    #[staticmethod]
+    fn default(py: Python<'_>) -> PyResult<Self> {
+        guard(|| {
+            let t = Instant::now();
+            let s = py.detach(PlanScene::builtin_default).py_err(py)?;
+            Ok(Self {
+                inner: Arc::new(s),
+                load_ms: t.elapsed().as_secs_f64() * 1e3,
+            })
+        })
+    }
+
+    /// Parses scene text (TOML, or JSON with `json=True`); relative paths resolve against
+    /// `base_dir` (default: the current directory).
+    #[staticmethod]
+    #[pyo3(signature = (text, json=false, base_dir=None))]
+    fn from_text(
+        py: Python<'_>,
+        text: &str,
+        json: bool,
+        base_dir: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let t = Instant::now();
+            let dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
+            let s = PlanScene::from_text(text, json, dir).py_err(py)?;
+            Ok(Self {
+                inner: Arc::new(s),
+                load_ms: t.elapsed().as_secs_f64() * 1e3,
+            })
+        })
+    }
+
+    /// The planner settings as a dict of sections (`feasibility`, `adjustment`, `search`,
+    /// `stability`), every field present (defaults filled in).
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(&self.inner.file.settings)
+            .map_err(|e| invalid_input(py, e.to_string()))?;
+        json_to_py(py, &v, false)
+    }
+
+    /// The robot's actuated joint names (the order of `q`).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner
+            .robot
+            .dof_names()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    }
+
+    /// The face triple fixed by the scene (`object.faces`), if any.
+    #[getter]
+    fn faces(&self) -> Option<(usize, usize, usize)> {
+        self.inner.file.object.faces.map(|f| (f[0], f[1], f[2]))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scene(source={:?}, robot={:?}, obstacles={})",
+            self.inner.source.display_name(),
+            self.inner.robot.name(),
+            self.inner.obstacles.len()
+        )
+    }
+}
+
+/// Deep-merges `over` into `base` (objects merged key by key, everything else replaced).
+fn merge(base: &mut serde_json::Value, over: serde_json::Value) {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o,
+    }
+}
+
+/// The result of `plan`: the report (the CLI's JSON), the trace as numpy arrays, and the
+/// MCAP writer.
+#[pyclass(module = "grasp_rs", frozen)]
+pub struct Plan {
+    scene: Arc<PlanScene>,
+    plan: grasp_plan::Plan,
+}
+
+/// Plans a grasp for `scene` (design §1: stable grasp → default wrist → collision
+/// elimination → grasp adjustment). The GIL is released while planning.
+///
+/// `faces=(i, j, k)` fixes the face triple (like `grasp plan --faces`); every other keyword
+/// is a settings section (`feasibility`, `adjustment`, `search`, `stability`) given as a
+/// dict of fields to override, e.g. `plan(scene, feasibility={"max_iterations": 50})`.
+/// Unknown sections or fields and invalid values raise `InvalidInputError`. Every planning
+/// outcome (feasible, infeasible, no stable grasp) is `Plan.status`, never an exception.
+#[pyfunction]
+#[pyo3(signature = (scene, *, faces=None, **settings))]
+pub fn plan(
+    py: Python<'_>,
+    scene: &Scene,
+    faces: Option<(usize, usize, usize)>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Plan> {
+    let mut s: PlanScene = (*scene.inner).clone();
+    if let Some(f) = faces {
+        s.file.object.faces = Some([f.0, f.1, f.2]);
+    }
+    if let Some(kw) = settings.filter(|d| !d.is_empty()) {
+        let mut v =
+            serde_json::to_value(&s.file.settings).map_err(|e| invalid_input(py, e.to_string()))?;
+        for (k, val) in kw.iter() {
+            let key: String = k.extract()?;
+            if !val.is_instance_of::<PyDict>() {
+                return Err(PyValueError::new_err(format!(
+                    "settings section `{key}` must be a dict of fields, got {}",
+                    val.get_type().name()?
+                )));
+            }
+            let mut over = serde_json::Map::new();
+            over.insert(key.clone(), py_to_json(&val, &key)?);
+            merge(&mut v, serde_json::Value::Object(over));
+        }
+        s.file.settings = serde_json::from_value::<PlannerSettings>(v)
+            .map_err(|e| invalid_input(py, format!("invalid settings: {e}")))?;
+    }
+    let load_ms = scene.load_ms;
+    guard(|| {
+        let mut p = py.detach(|| grasp_plan::plan(&s)).py_err(py)?;
+        p.report.timings.load_ms = load_ms;
+        Ok(Plan {
+            scene: Arc::new(s),
+            plan: p,
+        })
+    })
+}
+
+#[pymethods]
+impl Plan {
+    /// The report as a dict, equal to `json.loads` of `grasp plan --json -` (plain Python
+    /// lists and floats, not numpy).
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(&self.plan.report)
+            .map_err(|e| invalid_input(py, e.to_string()))?;
+        json_to_py(py, &v, false)
+    }
+
+    /// `"feasible"`, `"infeasible"` or `"no_stable_grasp"`.
+    #[getter]
+    fn status(&self) -> String {
+        self.plan.report.status.to_string()
+    }
+
+    /// Final joint angles (rad), (dof,) float64.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        Array1::from(self.plan.report.q.clone())
+            .into_pyarray(py)
+            .into_any()
+    }
+
+    /// The stable grasp of the report as a dict with numpy vectors (same keys as
+    /// `stable_grasp`), or None when there is none.
+    #[getter]
+    fn grasp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.plan.report.stability, true)
+    }
+
+    /// The per-iteration trace of the reported candidate (all rounds), N iterations:
+    /// `round`, `iteration` (N,) int64; `q` (N, dof); `wrist` (N, 4, 4) wrist (DH frame {6})
+    /// poses; `wrist_position` (N, 3); `collisions` (N,) int64 colliding pairs;
+    /// `max_penetration`, `fingertip_error`, `torque_norm`, `damping` (N,) float64; and
+    /// `rounds`, a list of per-round dicts.
+    #[getter]
+    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let it = &self.plan.trace.iterations;
+        let n = it.len();
+        let dof = self.scene.robot.dof();
+        let d = PyDict::new(py);
+        let ints = |f: &dyn Fn(usize) -> i64| Array1::from_shape_fn(n, f).into_pyarray(py);
+        let floats = |f: &dyn Fn(usize) -> f64| Array1::from_shape_fn(n, f).into_pyarray(py);
+        d.set_item("round", ints(&|i| it[i].round as i64))?;
+        d.set_item("iteration", ints(&|i| it[i].iteration as i64))?;
+        d.set_item(
+            "q",
+            Array2::from_shape_fn((n, dof), |(i, j)| {
+                it[i].q.get(j).copied().unwrap_or(f64::NAN)
+            })
+            .into_pyarray(py),
+        )?;
+        let homs: Vec<_> = it.iter().map(|r| r.wrist.to_homogeneous()).collect();
+        d.set_item(
+            "wrist",
+            Array3::from_shape_fn((n, 4, 4), |(i, r, c)| homs[i][(r, c)]).into_pyarray(py),
+        )?;
+        d.set_item(
+            "wrist_position",
+            Array2::from_shape_fn((n, 3), |(i, j)| it[i].wrist.translation.vector[j])
+                .into_pyarray(py),
+        )?;
+        d.set_item("collisions", ints(&|i| it[i].collisions.len() as i64))?;
+        d.set_item("max_penetration", floats(&|i| it[i].max_penetration))?;
+        d.set_item("fingertip_error", floats(&|i| it[i].fingertip_error))?;
+        d.set_item("torque_norm", floats(&|i| it[i].torque_norm))?;
+        d.set_item("damping", floats(&|i| it[i].damping))?;
+        let rounds = serde_json::to_value(&self.plan.trace.rounds)
+            .map_err(|e| invalid_input(py, e.to_string()))?;
+        d.set_item("rounds", json_to_py(py, &rounds, true)?)?;
+        Ok(d)
+    }
+
+    /// Writes the Foxglove MCAP log of this run (atomically) and returns
+    /// `{"messages": int, "bytes": int}`. The GIL is released while writing.
+    fn write_mcap<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let stats = py
+                .detach(|| grasp_plan::mcap_log::write_plan_mcap(&path, &self.scene, &self.plan))
+                .py_err(py)?;
+            let d = PyDict::new(py);
+            d.set_item("messages", stats.messages)?;
+            d.set_item("bytes", stats.bytes)?;
+            d.set_item("channels", stats.channels)?;
+            Ok(d)
+        })
+    }
+
+    /// The report as pretty JSON text (the CLI's `--json` output).
+    fn to_json(&self) -> String {
+        self.plan.report.to_json_pretty()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Plan(status={:?}, iterations={}, rounds={})",
+            self.plan.report.status.to_string(),
+            self.plan.report.iterations,
+            self.plan.report.rounds
+        )
+    }
+}
