@@ -7,6 +7,7 @@
 use clap::{Parser, Subcommand};
 
 mod core_cmds;
+mod replay_cmd;
 mod robot_cmd;
 
 /// Grasp stability and feasibility planner (Pollard & Lozano-Pérez 1990).
@@ -27,6 +28,9 @@ enum Command {
     Rank(core_cmds::RankArgs),
     /// Inspect a robot URDF: joints, limits, links and fingertip positions.
     Robot(robot_cmd::RobotArgs),
+    /// Summarise an MCAP recording: channels, schemas, message counts, attachments,
+    /// metadata and the final metrics.
+    ReplaySummary(replay_cmd::ReplaySummaryArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -36,6 +40,7 @@ fn main() -> std::process::ExitCode {
         Command::Stability(args) => args.run(),
         Command::Rank(args) => args.run(),
         Command::Robot(args) => args.run(),
+        Command::ReplaySummary(args) => args.run(),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
