@@ -198,7 +198,16 @@ pub fn eliminate(
         checker.query(model, data, problem.world, &mut prox)?;
         // The hand is meant to touch the grasped object: against it only real penetration
         // counts, not the clearance band.
-        prox.retain(|p| !(p.other == Other::Target && p.distance >= 0.0));
+        // A link no joint moves (the robot's base) cannot be pushed: its contacts are left
+        // to the final verification.
+        prox.retain(|p| {
+            !(p.other == Other::Target && p.distance >= 0.0)
+                && !(model.link_dofs(p.link).is_empty()
+                    && match p.other {
+                        Other::Link { link, .. } => model.link_dofs(link).is_empty(),
+                        _ => true,
+                    })
+        });
         let collisions: Vec<CollisionRecord> = prox
             .iter()
             .map(|p| {

@@ -105,11 +105,17 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     };
     let mut grasps: Vec<StableGrasp> = Vec::new();
     let mut no_grasp_reason = None;
+    let mut blocked: Option<String> = None;
     for &faces in &triples {
         let candidates = candidate_orientations(&scene.object, faces, mu, &stab).map_err(PlanError::Stability)?;
         for c in candidates.iter().take(settings.search.max_planes) {
             match grasp_for_orientation(&scene.object, faces, mu, &c.normal, &stab).map_err(PlanError::Stability)? {
-                StabilityOutcome::Stable(g) => grasps.push(*g),
+                StabilityOutcome::Stable(g) => match blocked_tip(scene, &g) {
+                    None => grasps.push(*g),
+                    Some(why) => {
+                        blocked.get_or_insert(why);
+                    }
+                },
                 StabilityOutcome::NoStableGrasp { reason, .. } => {
                     no_grasp_reason.get_or_insert_with(|| reason.to_string());
                 }
@@ -118,16 +124,24 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     }
     let stability_ms = ms(start);
     if grasps.is_empty() {
-        let reason = if let Some(faces) = scene.file.object.faces {
+        // Stable grasps whose fingertips would sit inside an obstacle make the scene
+        // infeasible, not the object ungraspable.
+        let (status, reason) = if let Some(why) = blocked {
+            (PlanStatus::Infeasible, format!("every stable grasp is blocked by an obstacle: {why}"))
+        } else if let Some(faces) = scene.file.object.faces {
             let outcome = stable_grasp(&scene.object, faces, mu, &stab).map_err(PlanError::Stability)?;
-            match outcome {
+            let reason = match outcome {
                 StabilityOutcome::NoStableGrasp { reason, .. } => format!("faces {faces:?}: {reason}"),
                 StabilityOutcome::Stable(_) => no_grasp_reason.unwrap_or_default(),
-            }
+            };
+            (PlanStatus::NoStableGrasp, reason)
         } else {
-            format!("no face triple of the object ({} faces) admits a stable grasp", scene.object.face_count())
+            (
+                PlanStatus::NoStableGrasp,
+                format!("no face triple of the object ({} faces) admits a stable grasp", scene.object.face_count()),
+            )
         };
-        let report = base_report(scene, PlanStatus::NoStableGrasp, Some(reason), start, stability_ms);
+        let report = base_report(scene, status, Some(reason), start, stability_ms);
         return Ok(Plan {
             report,
             trace: Trace::default(),
@@ -157,9 +171,19 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     'search: for (gi, grasp) in grasps.iter().enumerate() {
         let preferred = approach_side(&scene.base_pose, grasp);
         for side in [preferred, -preferred] {
+            // Both finger orders of each thumb choice, the cheaper ideal grasp first.
+            let mut wrists = Vec::with_capacity(6);
             for assignment in finger_assignments(grasp) {
-                let wrist = default_wrist(kin, &scene.base_pose, grasp, scene.tip_radius(), assignment, side, &weights, &q_ref)
-                    .map_err(|e| robot_error(scene, e))?;
+                wrists.push(
+                    default_wrist(kin, &scene.base_pose, grasp, scene.tip_radius(), assignment, side, &weights, &q_ref)
+                        .map_err(|e| robot_error(scene, e))?,
+                );
+            }
+            for pair in wrists.chunks_mut(2) {
+                pair.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+            }
+            for wrist in &wrists {
+                let assignment = wrist.assignment;
                 let fingers = finger_names(assignment);
                 if wrist.solutions.is_empty() {
                     tried.push(CandidateReport {
@@ -182,7 +206,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
                     }
                     runs += 1;
                     let attempt = run_candidate(
-                        scene, &tips, &obstacle_names, &allowed, wrist_link, &mut data, grasp, &wrist, solution, &weights, &stab,
+                        scene, &tips, &obstacle_names, &allowed, wrist_link, &mut data, grasp, wrist, solution, &weights, &stab,
                     )?;
                     tried.push(CandidateReport {
                         faces: grasp.faces,
@@ -230,6 +254,25 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         });
     };
     finish(scene, &tips, attempt, tried, start, stability_ms, feasibility_ms)
+}
+
+/// Why a grasp cannot be used whatever the robot does: a fingertip sphere on its contact
+/// would overlap an obstacle (e.g. the table under the object's bottom face).
+fn blocked_tip(scene: &Scene, grasp: &StableGrasp) -> Option<String> {
+    let clearance = scene.file.settings.feasibility.clearance;
+    for (c, target) in tip_targets(grasp, scene.tip_radius()).iter().enumerate() {
+        if let Some((i, gap)) = scene.world.sphere_clearance(target, scene.tip_radius()) {
+            if gap < clearance {
+                return Some(format!(
+                    "the fingertip on face {} would be inside obstacle `{}` ({:.1} mm clearance)",
+                    grasp.contacts[c].face,
+                    scene.world.obstacles()[i].name,
+                    gap * 1e3
+                ));
+            }
+        }
+    }
+    None
 }
 
 fn ms(start: Instant) -> f64 {
@@ -322,7 +365,9 @@ fn run_candidate(
         if feasible || !attempt.feasible() {
             attempt.chosen = round;
         }
-        if round == settings.adjustment.rounds {
+        // Adjust only from a feasible round: the paper moves the plane toward the hand's
+        // collision-free orientation (§4.3), not toward a stuck one.
+        if round == settings.adjustment.rounds || !feasible {
             break;
         }
         // §4.3: re-plan the grasp plane to match the hand, if it moved.

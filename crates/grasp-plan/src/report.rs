@@ -126,8 +126,7 @@ pub struct PlanReport {
     pub schema_version: u32,
     /// Outcome.
     pub status: PlanStatus,
-    /// Why, when not feasible (what blocked it).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Why, when not feasible (what blocked it); `null` when feasible.
     pub reason: Option<String>,
     /// The grasp (same object as `grasp stability --json`, world frame); `null` when no
     /// stable grasp exists.

@@ -274,9 +274,10 @@ impl ResolvedPath {
     pub fn display_name(&self) -> String {
         match self {
             ResolvedPath::File(p) => p.display().to_string(),
-            ResolvedPath::Builtin(name) => {
-                format!("builtin:assets/scenes/{name}")
-            }
+            ResolvedPath::Builtin(name) => match name.strip_prefix("../") {
+                Some(rest) => format!("builtin:assets/{rest}"),
+                None => format!("builtin:assets/scenes/{name}"),
+            },
         }
     }
 

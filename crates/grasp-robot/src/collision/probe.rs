@@ -3,7 +3,6 @@
 //! object's bottom face, a wall beside a side face).
 
 use nalgebra::Point3;
-use parry3d_f64::query::PointQuery;
 
 use super::World;
 use super::convert::{point_from_glam, point_to_glam};
