@@ -7,6 +7,7 @@
 use clap::{Parser, Subcommand};
 
 mod core_cmds;
+mod plan_cmd;
 mod replay_cmd;
 mod robot_cmd;
 
@@ -26,6 +27,8 @@ enum Command {
     Stability(core_cmds::StabilityArgs),
     /// Rank the face triples of an object by stability margin.
     Rank(core_cmds::RankArgs),
+    /// Plan a stable, feasible grasp for a scene (default: the built-in §4.4 example).
+    Plan(plan_cmd::PlanArgs),
     /// Inspect a robot URDF: joints, limits, links and fingertip positions.
     Robot(robot_cmd::RobotArgs),
     /// Summarise an MCAP recording: channels, schemas, message counts, attachments,
@@ -39,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Faces(args) => args.run(),
         Command::Stability(args) => args.run(),
         Command::Rank(args) => args.run(),
+        Command::Plan(args) => args.run(),
         Command::Robot(args) => args.run(),
         Command::ReplaySummary(args) => args.run(),
     };

@@ -74,8 +74,11 @@ impl PlanArgs {
             if target == "-" {
                 println!("{text}");
             } else {
-                grasp_plan::io::write_atomic(std::path::Path::new(target), format!("{text}\n").as_bytes())
-                    .with_context(|| format!("writing the report to {target}"))?;
+                grasp_plan::io::write_atomic(
+                    std::path::Path::new(target),
+                    format!("{text}\n").as_bytes(),
+                )
+                .with_context(|| format!("writing the report to {target}"))?;
             }
         }
         Ok(())
@@ -92,7 +95,11 @@ fn print_summary(scene: &Scene, plan: &Plan) {
     if r.status == PlanStatus::NoStableGrasp {
         return;
     }
-    if let Some(g) = plan.grasps.get(plan.report.rounds.saturating_sub(1)).or(plan.grasps.first()) {
+    if let Some(g) = plan
+        .grasps
+        .get(plan.report.rounds.saturating_sub(1))
+        .or(plan.grasps.first())
+    {
         let n = g.plane.normal;
         eprintln!(
             "grasp    faces {:?}, μ = {}, plane normal ({:+.3}, {:+.3}, {:+.3}), margin {:.4} m",
@@ -101,7 +108,7 @@ fn print_summary(scene: &Scene, plan: &Plan) {
     }
     for (c, finger) in r.fingers.iter().enumerate() {
         if let Some(contact) = r.stability["contacts"].get(c) {
-            let p = &contact["point"];
+            let p: Vec<f64> = (0..3).map(|k| contact["point"][k].as_f64().unwrap_or(f64::NAN)).collect();
             eprintln!(
                 "contact  {finger:<8} face {:>2} at ({:+.4}, {:+.4}, {:+.4})",
                 contact["face"], p[0], p[1], p[2]
