@@ -4,7 +4,7 @@
 //!
 //! Conventions: vectors and matrices are float64 numpy arrays (C order); a wrong dtype is a
 //! `TypeError`, a wrong shape a `ValueError`, both naming the expected shape. Rust errors
-//! become `InvalidInputError` (see [`errors`]). Long computations run with the GIL released.
+//! become `InvalidInputError` (see `src/errors.rs`). Long computations run with the GIL released.
 
 mod convert;
 mod errors;
