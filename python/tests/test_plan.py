@@ -185,3 +185,22 @@ def test_plan_errors_and_settings() -> None:
     # Face indices out of range are bad input, not a planning outcome.
     with pytest.raises(grasp_rs.InvalidInputError):
         grasp_rs.plan(scene, faces=(0, 1, 99))
+
+
+def test_report_matches_json_schema(default_plan: grasp_rs.Plan) -> None:
+    import jsonschema
+
+    schema = json.loads((ASSETS / "schema" / "plan-report.schema.json").read_text())
+    jsonschema.validate(default_plan.report, schema)
+    bad = dict(default_plan.report, status="maybe")
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(bad, schema)
+
+
+def test_faces_override_equals_cli(default_plan: grasp_rs.Plan) -> None:
+    faces = tuple(default_plan.report["stability"]["faces"])
+    p = grasp_rs.plan(grasp_rs.Scene.default(), faces=faces)
+    assert strip(p.report) == strip(cli_report("--faces", ",".join(map(str, faces))))
+    g = p.grasp
+    assert g is not None and tuple(g["faces"]) == faces
+    assert isinstance(g["focus"], np.ndarray) and g["focus"].shape == (3,)
