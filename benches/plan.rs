@@ -1,9 +1,12 @@
 //! Benchmarks of the feasibility stage (§4): one collision-elimination iteration and the
 //! whole default plan (the paper's §4.4 scene).
+#![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_rs::grasp_plan::eliminate::{EliminationProblem, eliminate};
-use grasp_rs::grasp_plan::wrist::{IdealGraspWeights, approach_side, default_wrist, finger_assignments};
+use grasp_rs::grasp_plan::wrist::{
+    IdealGraspWeights, approach_side, default_wrist, finger_assignments,
+};
 use grasp_rs::grasp_plan::{Scene, plan};
 use grasp_rs::grasp_robot::{FingertipSet, RobotData};
 use nalgebra::Vector3;
@@ -11,7 +14,9 @@ use std::hint::black_box;
 
 fn bench_plan(c: &mut Criterion) {
     let scene = Scene::builtin_default().unwrap();
-    c.bench_function("plan_default_scene", |b| b.iter(|| black_box(plan(&scene).unwrap())));
+    c.bench_function("plan_default_scene", |b| {
+        b.iter(|| black_box(plan(&scene).unwrap()))
+    });
 
     // One elimination iteration from the default (colliding) configuration: FK, tip
     // Jacobian, collision query, τ, eq. (2) — with `max_iterations = 1` the loop runs one
@@ -25,13 +30,38 @@ fn bench_plan(c: &mut Criterion) {
     let side = approach_side(&scene.base_pose, &grasp);
     let assignment = finger_assignments(&grasp)[0];
     let q_ref = grasp_rs::grasp_plan::plan::reference_q(scene.robot.dof());
-    let wrist = default_wrist(&scene.kinematics, &scene.base_pose, &grasp, scene.tip_radius(), assignment, side, &IdealGraspWeights::default(), &q_ref).unwrap();
+    let wrist = default_wrist(
+        &scene.kinematics,
+        &scene.base_pose,
+        &grasp,
+        scene.tip_radius(),
+        assignment,
+        side,
+        &IdealGraspWeights::default(),
+        &q_ref,
+    )
+    .unwrap();
     let q0 = wrist.solutions[0].q.clone();
-    let tips = FingertipSet::new(&scene.robot, std::array::from_fn(|f| (scene.file.robot.fingertip_links[f].as_str(), Vector3::zeros()))).unwrap();
-    let names: Vec<String> = scene.world.obstacles().iter().map(|b| b.name.clone()).collect();
+    let tips = FingertipSet::new(
+        &scene.robot,
+        std::array::from_fn(|f| {
+            (
+                scene.file.robot.fingertip_links[f].as_str(),
+                Vector3::zeros(),
+            )
+        }),
+    )
+    .unwrap();
+    let names: Vec<String> = scene
+        .world
+        .obstacles()
+        .iter()
+        .map(|b| b.name.clone())
+        .collect();
     let mut settings = scene.file.settings.feasibility.clone();
     settings.max_iterations = 1;
-    let targets = grasp_rs::grasp_plan::plan::targets_by_finger(&grasp, assignment, scene.tip_radius());
+    let targets =
+        grasp_rs::grasp_plan::plan::targets_by_finger(&grasp, assignment, scene.tip_radius());
     let mut contacts = [nalgebra::Point3::origin(); 3];
     for (ci, &f) in assignment.iter().enumerate() {
         contacts[f] = grasp.contacts[ci].point;

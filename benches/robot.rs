@@ -3,6 +3,7 @@
 //! whole robot against a table + block (+ target) scene.
 //!
 //! Run: `cargo bench --bench robot -- --warm-up-time 1 --measurement-time 3`.
+#![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::hint::black_box;
 

@@ -130,8 +130,8 @@ fn recheck(poly: &Polyhedron, g: &StableGrasp) -> [f64; 3] {
     );
     let resid: Vector3<f64> = (0..3).map(|i| d[i] * alpha[i]).sum();
     assert!(resid.norm() < 1e-9, "forces do not sum to zero: {resid}");
-    for i in 0..3 {
-        assert!((alpha[i] - g.contacts[i].force_magnitude).abs() < 1e-6);
+    for (a, c) in alpha.iter().zip(&g.contacts) {
+        assert!((a - c.force_magnitude).abs() < 1e-6);
     }
     assert!(g.margin > 0.0);
     alpha
@@ -263,7 +263,7 @@ fn box_two_opposite_and_one_adjacent_face_is_non_marginal() {
 fn natural_orientation_properties() {
     use rand::{Rng, SeedableRng, rngs::StdRng};
     let mut rng = StdRng::seed_from_u64(3);
-    let mut unit = |rng: &mut StdRng| {
+    let unit = |rng: &mut StdRng| {
         Vector3::new(
             rng.random_range(-1.0..1.0),
             rng.random_range(-1.0..1.0),

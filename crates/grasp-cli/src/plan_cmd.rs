@@ -108,7 +108,9 @@ fn print_summary(scene: &Scene, plan: &Plan) {
     }
     for (c, finger) in r.fingers.iter().enumerate() {
         if let Some(contact) = r.stability["contacts"].get(c) {
-            let p: Vec<f64> = (0..3).map(|k| contact["point"][k].as_f64().unwrap_or(f64::NAN)).collect();
+            let p: Vec<f64> = (0..3)
+                .map(|k| contact["point"][k].as_f64().unwrap_or(f64::NAN))
+                .collect();
             eprintln!(
                 "contact  {finger:<8} face {:>2} at ({:+.4}, {:+.4}, {:+.4})",
                 contact["face"], p[0], p[1], p[2]

@@ -146,6 +146,22 @@ pub fn collision_record(
     }
 }
 
+/// Whether the loop should push on this pair.
+///
+/// The hand is meant to touch the grasped object: against it only real penetration
+/// counts, not the clearance band. A link no joint moves (the robot's base) cannot be
+/// pushed; its contacts are left to the final verification.
+fn pushable(model: &RobotModel, p: &Proximity) -> bool {
+    if p.other == Other::Target && p.distance >= 0.0 {
+        return false;
+    }
+    let fixed = |link: usize| model.link_dofs(link).is_empty();
+    match p.other {
+        Other::Link { link, .. } => !(fixed(p.link) && fixed(link)),
+        _ => !fixed(p.link),
+    }
+}
+
 /// Runs one elimination loop from `q0`, appending an [`IterationRecord`] per iteration.
 pub fn eliminate(
     problem: &EliminationProblem<'_>,
@@ -190,24 +206,13 @@ pub fn eliminate(
         let tips_now = problem.tips.positions(data)?;
         let mut dx = SVector::<f64, 9>::zeros();
         let mut tip_error: f64 = 0.0;
-        for f in 0..3 {
-            let d = problem.targets[f] - tips_now[f];
+        for (f, (target, now)) in problem.targets.iter().zip(&tips_now).enumerate() {
+            let d = target - now;
             tip_error = tip_error.max(d.norm());
             dx.fixed_rows_mut::<3>(3 * f).copy_from(&d);
         }
         checker.query(model, data, problem.world, &mut prox)?;
-        // The hand is meant to touch the grasped object: against it only real penetration
-        // counts, not the clearance band.
-        // A link no joint moves (the robot's base) cannot be pushed: its contacts are left
-        // to the final verification.
-        prox.retain(|p| {
-            !(p.other == Other::Target && p.distance >= 0.0)
-                && !(model.link_dofs(p.link).is_empty()
-                    && match p.other {
-                        Other::Link { link, .. } => model.link_dofs(link).is_empty(),
-                        _ => true,
-                    })
-        });
+        prox.retain(|p| pushable(model, p));
         let collisions: Vec<CollisionRecord> = prox
             .iter()
             .map(|p| {
@@ -220,7 +225,8 @@ pub fn eliminate(
                 )
             })
             .collect();
-        let total_depth: f64 = prox.iter().map(|p| s.clearance - p.distance).sum::<f64>() + prox.len() as f64 * s.clearance;
+        let total_depth: f64 = prox.iter().map(|p| s.clearance - p.distance).sum::<f64>()
+            + prox.len() as f64 * s.clearance;
         let max_penetration = prox.iter().map(|p| p.depth()).fold(0.0, f64::max);
         // τ of eq. (3).
         tau.fill(0.0);
@@ -297,9 +303,9 @@ pub fn eliminate(
         } else {
             1.0
         };
-        for k in 0..n {
+        for (k, qk) in q.iter_mut().enumerate() {
             let (lo, hi) = model.dof_limits(k);
-            q[k] = (q[k] + scale * ws.delta[k]).clamp(lo, hi);
+            *qk = (*qk + scale * ws.delta[k]).clamp(lo, hi);
         }
         iteration += 1;
     }

@@ -12,10 +12,10 @@ pub mod eliminate;
 pub mod io;
 pub mod mcap_log;
 pub mod minimize;
+pub mod plan;
 pub mod record;
 pub mod report;
 pub mod trace;
-pub mod plan;
 pub mod verify;
 pub mod wrist;
 

@@ -50,9 +50,13 @@ pub fn link_visuals(model: &RobotModel) -> Vec<LinkVisual> {
                             length: *length,
                         },
                         Geometry::ConvexHull { points, .. } => {
-                            let hull = Polyhedron::convex_hull(points, &MeshSettings::default()).ok()?;
+                            let hull =
+                                Polyhedron::convex_hull(points, &MeshSettings::default()).ok()?;
                             let (vertices, triangles) = triangulate(&hull);
-                            ShapeGeometry::Mesh { vertices, triangles }
+                            ShapeGeometry::Mesh {
+                                vertices,
+                                triangles,
+                            }
                         }
                         Geometry::Mesh { .. } => return None,
                     };
@@ -95,7 +99,13 @@ pub fn grasp_visual(grasp: &StableGrasp, poly: &Polyhedron) -> GraspVisual {
 }
 
 /// The chord of face `face` cut by the plane m·x = d that contains `near` (or is nearest).
-fn chord_through(poly: &Polyhedron, face: usize, m: &Vector3<f64>, d: f64, near: &Point3<f64>) -> Option<[Point3<f64>; 2]> {
+fn chord_through(
+    poly: &Polyhedron,
+    face: usize,
+    m: &Vector3<f64>,
+    d: f64,
+    near: &Point3<f64>,
+) -> Option<[Point3<f64>; 2]> {
     let f = poly.face(face)?;
     let pts: Vec<Point3<f64>> = f.vertices.iter().map(|&i| poly.vertices()[i]).collect();
     let mut hits = Vec::new();
@@ -114,18 +124,24 @@ fn chord_through(poly: &Polyhedron, face: usize, m: &Vector3<f64>, d: f64, near:
     let dir = m.cross(&f.normal);
     hits.sort_by(|p, q| dir.dot(&p.coords).total_cmp(&dir.dot(&q.coords)));
     let t_near = dir.dot(&near.coords);
-    hits.chunks_exact(2)
-        .map(|c| [c[0], c[1]])
-        .min_by(|a, b| {
-            let dist = |s: &[Point3<f64>; 2]| {
-                let (lo, hi) = (dir.dot(&s[0].coords), dir.dot(&s[1].coords));
-                if t_near < lo { lo - t_near } else if t_near > hi { t_near - hi } else { 0.0 }
-            };
-            dist(a).total_cmp(&dist(b))
-        })
+    hits.chunks_exact(2).map(|c| [c[0], c[1]]).min_by(|a, b| {
+        let dist = |s: &[Point3<f64>; 2]| {
+            let (lo, hi) = (dir.dot(&s[0].coords), dir.dot(&s[1].coords));
+            if t_near < lo {
+                lo - t_near
+            } else if t_near > hi {
+                t_near - hi
+            } else {
+                0.0
+            }
+        };
+        dist(a).total_cmp(&dist(b))
+    })
 }
 
-fn obstacle_geometry(scene: &Scene) -> Result<Vec<(String, ShapeGeometry, Isometry3<f64>)>, PlanError> {
+fn obstacle_geometry(
+    scene: &Scene,
+) -> Result<Vec<(String, ShapeGeometry, Isometry3<f64>)>, PlanError> {
     let mut out = Vec::new();
     for (i, ob) in scene.obstacles.iter().enumerate() {
         let pose = ob.pose.to_isometry(&format!("obstacles[{i}].pose"))?;
@@ -139,9 +155,11 @@ fn obstacle_geometry(scene: &Scene) -> Result<Vec<(String, ShapeGeometry, Isomet
                 length: c.height,
             }
         } else if let Some(mesh) = &ob.mesh {
-            let poly = Polyhedron::from_mesh_file(mesh, &MeshSettings::default()).map_err(|e| PlanError::Object {
-                source_name: mesh.display().to_string(),
-                source: e,
+            let poly = Polyhedron::from_mesh_file(mesh, &MeshSettings::default()).map_err(|e| {
+                PlanError::Object {
+                    source_name: mesh.display().to_string(),
+                    source: e,
+                }
             })?;
             let poly = if ob.convex {
                 Polyhedron::convex_hull(poly.vertices(), &MeshSettings::default()).unwrap_or(poly)
@@ -149,7 +167,10 @@ fn obstacle_geometry(scene: &Scene) -> Result<Vec<(String, ShapeGeometry, Isomet
                 poly
             };
             let (vertices, triangles) = triangulate(&poly);
-            ShapeGeometry::Mesh { vertices, triangles }
+            ShapeGeometry::Mesh {
+                vertices,
+                triangles,
+            }
         } else {
             continue;
         };
@@ -197,7 +218,12 @@ pub fn frames(scene: &Scene, plan: &Plan) -> Result<Vec<FrameRecord>, PlanError>
 /// Writes the MCAP log of a planning run to `path` (atomically).
 pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapStats, PlanError> {
     let links = link_visuals(&scene.robot);
-    let joint_names: Vec<String> = scene.robot.dof_names().iter().map(|s| s.to_string()).collect();
+    let joint_names: Vec<String> = scene
+        .robot
+        .dof_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let mut frames = frames(scene, plan)?;
     if frames.is_empty() {
         // No robot motion (no stable grasp, or nothing reachable): one frame at rest.
@@ -240,7 +266,9 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
     let scene_text = match &scene.source {
         crate::scene::SceneSource::File(p) => std::fs::read(p).unwrap_or_default(),
         crate::scene::SceneSource::Builtin => crate::scene::DEFAULT_SCENE_TOML.as_bytes().to_vec(),
-        crate::scene::SceneSource::Text { .. } => toml::to_string(&scene.file).unwrap_or_default().into_bytes(),
+        crate::scene::SceneSource::Text { .. } => toml::to_string(&scene.file)
+            .unwrap_or_default()
+            .into_bytes(),
     };
     let attachments = vec![
         (

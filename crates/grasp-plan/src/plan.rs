@@ -14,13 +14,16 @@ use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
 use crate::eliminate::{EliminationProblem, LoopResult, LoopStop, eliminate};
 use crate::error::PlanError;
-use crate::report::{CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport, Timings};
+use crate::report::{
+    CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport,
+    Timings,
+};
 use crate::scene::{PoseSpec, Scene};
 use crate::trace::{IterationRecord, RoundRecord, Trace};
 use crate::verify::verify_configuration;
 use crate::wrist::{
-    DefaultWrist, FINGER_NAMES, IdealGraspWeights, approach_side, default_wrist, finger_assignments,
-    tip_targets,
+    DefaultWrist, FINGER_NAMES, IdealGraspWeights, approach_side, default_wrist,
+    finger_assignments, tip_targets,
 };
 
 /// Arm branches tried per default wrist.
@@ -107,9 +110,12 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let mut no_grasp_reason = None;
     let mut blocked: Option<String> = None;
     for &faces in &triples {
-        let candidates = candidate_orientations(&scene.object, faces, mu, &stab).map_err(PlanError::Stability)?;
+        let candidates = candidate_orientations(&scene.object, faces, mu, &stab)
+            .map_err(PlanError::Stability)?;
         for c in candidates.iter().take(settings.search.max_planes) {
-            match grasp_for_orientation(&scene.object, faces, mu, &c.normal, &stab).map_err(PlanError::Stability)? {
+            match grasp_for_orientation(&scene.object, faces, mu, &c.normal, &stab)
+                .map_err(PlanError::Stability)?
+            {
                 StabilityOutcome::Stable(g) => match blocked_tip(scene, &g) {
                     None => grasps.push(*g),
                     Some(why) => {
@@ -127,18 +133,27 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         // Stable grasps whose fingertips would sit inside an obstacle make the scene
         // infeasible, not the object ungraspable.
         let (status, reason) = if let Some(why) = blocked {
-            (PlanStatus::Infeasible, format!("every stable grasp is blocked by an obstacle: {why}"))
+            (
+                PlanStatus::Infeasible,
+                format!("every stable grasp is blocked by an obstacle: {why}"),
+            )
         } else if let Some(faces) = scene.file.object.faces {
-            let outcome = stable_grasp(&scene.object, faces, mu, &stab).map_err(PlanError::Stability)?;
+            let outcome =
+                stable_grasp(&scene.object, faces, mu, &stab).map_err(PlanError::Stability)?;
             let reason = match outcome {
-                StabilityOutcome::NoStableGrasp { reason, .. } => format!("faces {faces:?}: {reason}"),
+                StabilityOutcome::NoStableGrasp { reason, .. } => {
+                    format!("faces {faces:?}: {reason}")
+                }
                 StabilityOutcome::Stable(_) => no_grasp_reason.unwrap_or_default(),
             };
             (PlanStatus::NoStableGrasp, reason)
         } else {
             (
                 PlanStatus::NoStableGrasp,
-                format!("no face triple of the object ({} faces) admits a stable grasp", scene.object.face_count()),
+                format!(
+                    "no face triple of the object ({} faces) admits a stable grasp",
+                    scene.object.face_count()
+                ),
             )
         };
         let report = base_report(scene, status, Some(reason), start, stability_ms);
@@ -155,12 +170,24 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let kin = &scene.kinematics;
     let tips = FingertipSet::new(
         model,
-        std::array::from_fn(|f| (scene.file.robot.fingertip_links[f].as_str(), Vector3::zeros())),
+        std::array::from_fn(|f| {
+            (
+                scene.file.robot.fingertip_links[f].as_str(),
+                Vector3::zeros(),
+            )
+        }),
     )
     .map_err(|e| robot_error(scene, e))?;
-    let obstacle_names: Vec<String> = scene.world.obstacles().iter().map(|b| b.name.clone()).collect();
+    let obstacle_names: Vec<String> = scene
+        .world
+        .obstacles()
+        .iter()
+        .map(|b| b.name.clone())
+        .collect();
     let allowed: Vec<(String, String)> = Vec::new();
-    let wrist_link = model.link_index("puma_link6").map_err(|e| robot_error(scene, e))?;
+    let wrist_link = model
+        .link_index("puma_link6")
+        .map_err(|e| robot_error(scene, e))?;
     let weights = IdealGraspWeights::default();
     let q_ref = reference_q(model.dof());
     let mut data = RobotData::new(model);
@@ -175,8 +202,17 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
             let mut wrists = Vec::with_capacity(6);
             for assignment in finger_assignments(grasp) {
                 wrists.push(
-                    default_wrist(kin, &scene.base_pose, grasp, scene.tip_radius(), assignment, side, &weights, &q_ref)
-                        .map_err(|e| robot_error(scene, e))?,
+                    default_wrist(
+                        kin,
+                        &scene.base_pose,
+                        grasp,
+                        scene.tip_radius(),
+                        assignment,
+                        side,
+                        &weights,
+                        &q_ref,
+                    )
+                    .map_err(|e| robot_error(scene, e))?,
                 );
             }
             for pair in wrists.chunks_mut(2) {
@@ -200,13 +236,26 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
                     });
                     continue;
                 }
-                for (branch, solution) in distinct_arm_branches(&wrist.solutions).into_iter().enumerate() {
+                for (branch, solution) in distinct_arm_branches(&wrist.solutions)
+                    .into_iter()
+                    .enumerate()
+                {
                     if runs >= settings.search.max_candidates {
                         break 'search;
                     }
                     runs += 1;
                     let attempt = run_candidate(
-                        scene, &tips, &obstacle_names, &allowed, wrist_link, &mut data, grasp, wrist, solution, &weights, &stab,
+                        scene,
+                        &tips,
+                        &obstacle_names,
+                        &allowed,
+                        wrist_link,
+                        &mut data,
+                        grasp,
+                        wrist,
+                        solution,
+                        &weights,
+                        &stab,
                     )?;
                     tried.push(CandidateReport {
                         faces: grasp.faces,
@@ -242,7 +291,13 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
             tried.len(),
             tried.first().map(|c| c.outcome.as_str()).unwrap_or("none")
         );
-        let mut report = base_report(scene, PlanStatus::Infeasible, Some(reason), start, stability_ms);
+        let mut report = base_report(
+            scene,
+            PlanStatus::Infeasible,
+            Some(reason),
+            start,
+            stability_ms,
+        );
         report.stability = grasps[0].to_json_value();
         report.candidates = tried;
         report.timings.feasibility_ms = feasibility_ms;
@@ -253,7 +308,15 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
             default_palms: Vec::new(),
         });
     };
-    finish(scene, &tips, attempt, tried, start, stability_ms, feasibility_ms)
+    finish(
+        scene,
+        &tips,
+        attempt,
+        tried,
+        start,
+        stability_ms,
+        feasibility_ms,
+    )
 }
 
 /// Why a grasp cannot be used whatever the robot does: a fingertip sphere on its contact
@@ -261,15 +324,15 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
 fn blocked_tip(scene: &Scene, grasp: &StableGrasp) -> Option<String> {
     let clearance = scene.file.settings.feasibility.clearance;
     for (c, target) in tip_targets(grasp, scene.tip_radius()).iter().enumerate() {
-        if let Some((i, gap)) = scene.world.sphere_clearance(target, scene.tip_radius()) {
-            if gap < clearance {
-                return Some(format!(
-                    "the fingertip on face {} would be inside obstacle `{}` ({:.1} mm clearance)",
-                    grasp.contacts[c].face,
-                    scene.world.obstacles()[i].name,
-                    gap * 1e3
-                ));
-            }
+        if let Some((i, gap)) = scene.world.sphere_clearance(target, scene.tip_radius())
+            && gap < clearance
+        {
+            return Some(format!(
+                "the fingertip on face {} would be inside obstacle `{}` ({:.1} mm clearance)",
+                grasp.contacts[c].face,
+                scene.world.obstacles()[i].name,
+                gap * 1e3
+            ));
         }
     }
     None
@@ -294,7 +357,12 @@ fn finger_names(assignment: [usize; 3]) -> [String; 3] {
 fn distinct_arm_branches(solutions: &[ArmHandIkSolution]) -> Vec<&ArmHandIkSolution> {
     let mut out: Vec<&ArmHandIkSolution> = Vec::new();
     for s in solutions {
-        let same = |o: &&ArmHandIkSolution| o.q[..6].iter().zip(&s.q[..6]).all(|(a, b)| (a - b).abs() < 1e-6);
+        let same = |o: &&ArmHandIkSolution| {
+            o.q[..6]
+                .iter()
+                .zip(&s.q[..6])
+                .all(|(a, b)| (a - b).abs() < 1e-6)
+        };
         if !out.iter().any(same) {
             out.push(s);
             if out.len() == BRANCHES_PER_WRIST {
@@ -335,7 +403,10 @@ fn run_candidate(
     let mut q0 = solution.q.clone();
     for round in 0..=settings.adjustment.rounds {
         let targets = by_finger(wrist.assignment, tip_targets(&grasp, scene.tip_radius()));
-        let contacts = by_finger(wrist.assignment, std::array::from_fn(|c| grasp.contacts[c].point));
+        let contacts = by_finger(
+            wrist.assignment,
+            std::array::from_fn(|c| grasp.contacts[c].point),
+        );
         let problem = EliminationProblem {
             model: &scene.robot,
             world: &scene.world,
@@ -348,7 +419,8 @@ fn run_candidate(
             wrist_link,
             finger_dofs: scene.kinematics.finger_dofs,
         };
-        let result = eliminate(&problem, data, &q0, round, &mut attempt.trace).map_err(|e| robot_error(scene, e))?;
+        let result = eliminate(&problem, data, &q0, round, &mut attempt.trace)
+            .map_err(|e| robot_error(scene, e))?;
         attempt.rounds.push(RoundRecord {
             round,
             plane_normal: grasp.plane.normal,
@@ -372,7 +444,8 @@ fn run_candidate(
         }
         // §4.3: re-plan the grasp plane to match the hand, if it moved.
         let Some((new_grasp, new_wrist)) =
-            adjust(scene, data, &grasp, &palm, wrist, &q_end, weights, stab).map_err(|e| robot_error(scene, e))?
+            adjust(scene, data, &grasp, &palm, wrist, &q_end, weights, stab)
+                .map_err(|e| robot_error(scene, e))?
         else {
             break;
         };
@@ -426,9 +499,9 @@ fn adjust(
     let mu = scene.mu();
     let normals: [Vector3<f64>; 3] = std::array::from_fn(|i| grasp.contacts[i].normal);
     let ok = |v: &Vector3<f64>| {
-        normals
-            .iter()
-            .all(|n| grasp_core::friction::effective_friction(v, n, mu) >= settings.leeway_reserve * mu)
+        normals.iter().all(|n| {
+            grasp_core::friction::effective_friction(v, n, mu) >= settings.leeway_reserve * mu
+        })
     };
     let along = |t: f64| slerp_unit(&m, &m_d, t);
     let (mut lo, mut hi) = (0.0, 1.0);
@@ -478,7 +551,13 @@ fn slerp_unit(a: &Vector3<f64>, b: &Vector3<f64>, t: f64) -> Vector3<f64> {
     }
 }
 
-fn base_report(scene: &Scene, status: PlanStatus, reason: Option<String>, start: Instant, stability_ms: f64) -> PlanReport {
+fn base_report(
+    scene: &Scene,
+    status: PlanStatus,
+    reason: Option<String>,
+    start: Instant,
+    stability_ms: f64,
+) -> PlanReport {
     let n = scene.robot.dof();
     let q = vec![0.0; n];
     PlanReport {
@@ -486,7 +565,12 @@ fn base_report(scene: &Scene, status: PlanStatus, reason: Option<String>, start:
         status,
         reason,
         stability: serde_json::Value::Null,
-        joint_names: scene.robot.dof_names().iter().map(|s| s.to_string()).collect(),
+        joint_names: scene
+            .robot
+            .dof_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         q,
         fingertip_links: scene.file.robot.fingertip_links.clone(),
         fingers: FINGER_NAMES.map(String::from),
@@ -548,20 +632,35 @@ fn finish(
     let grasp = &attempt.grasps[chosen];
     let q = attempt.finals[chosen].q.clone();
     let targets = by_finger(attempt.assignment, tip_targets(grasp, scene.tip_radius()));
-    let contacts = by_finger(attempt.assignment, std::array::from_fn(|c| grasp.contacts[c].point));
-    let verification = verify_configuration(scene, tips, &q, &targets, &contacts).map_err(|e| robot_error(scene, e))?;
+    let contacts = by_finger(
+        attempt.assignment,
+        std::array::from_fn(|c| grasp.contacts[c].point),
+    );
+    let verification = verify_configuration(scene, tips, &q, &targets, &contacts)
+        .map_err(|e| robot_error(scene, e))?;
     let mut data = RobotData::new(model);
     data.set_base_pose(scene.base_pose);
     grasp_robot::forward_kinematics(model, &mut data, &q).map_err(|e| robot_error(scene, e))?;
-    let wrist = *data.link_pose(model.link_index("puma_link6").map_err(|e| robot_error(scene, e))?);
-    let palm = *data.link_pose(model.link_index("palm").map_err(|e| robot_error(scene, e))?);
+    let wrist = *data.link_pose(
+        model
+            .link_index("puma_link6")
+            .map_err(|e| robot_error(scene, e))?,
+    );
+    let palm = *data.link_pose(
+        model
+            .link_index("palm")
+            .map_err(|e| robot_error(scene, e))?,
+    );
     let feasible = attempt.feasible() && verification.report.passed;
     let (status, reason) = if feasible {
         (PlanStatus::Feasible, None)
     } else if attempt.feasible() {
         (
             PlanStatus::Infeasible,
-            Some(format!("the final configuration failed verification: {}", verification.summary)),
+            Some(format!(
+                "the final configuration failed verification: {}",
+                verification.summary
+            )),
         )
     } else {
         let blocked: Vec<String> = verification
@@ -574,13 +673,22 @@ fn finish(
             Some(format!(
                 "no candidate became feasible ({} tried); the best still collides: {}",
                 tried.len(),
-                if blocked.is_empty() { "none at zero clearance".into() } else { blocked.join(", ") }
+                if blocked.is_empty() {
+                    "none at zero clearance".into()
+                } else {
+                    blocked.join(", ")
+                }
             )),
         )
     };
     let assignment = attempt.assignment;
-    let fingertip_links = std::array::from_fn(|c| scene.file.robot.fingertip_links[assignment[c]].clone());
-    let max_penetration = verification.collisions.iter().map(|c| c.depth.max(0.0)).fold(0.0, f64::max);
+    let fingertip_links =
+        std::array::from_fn(|c| scene.file.robot.fingertip_links[assignment[c]].clone());
+    let max_penetration = verification
+        .collisions
+        .iter()
+        .map(|c| c.depth.max(0.0))
+        .fold(0.0, f64::max);
     let report = PlanReport {
         schema_version: REPORT_SCHEMA_VERSION,
         status,
@@ -627,6 +735,10 @@ fn describe_other(o: &crate::trace::Contact) -> String {
 }
 
 /// Fingertip targets in finger order for a grasp and assignment (for re-checks).
-pub fn targets_by_finger(grasp: &StableGrasp, assignment: [usize; 3], tip_radius: f64) -> [Point3<f64>; 3] {
+pub fn targets_by_finger(
+    grasp: &StableGrasp,
+    assignment: [usize; 3],
+    tip_radius: f64,
+) -> [Point3<f64>; 3] {
     by_finger(assignment, tip_targets(grasp, tip_radius))
 }

@@ -42,7 +42,9 @@ pub fn verify_configuration(
     data.set_base_pose(scene.base_pose);
     forward_kinematics(model, &mut data, q)?;
     let now = tips.positions(&data)?;
-    let fingertip_error = (0..3).map(|f| (now[f] - targets[f]).norm()).fold(0.0, f64::max);
+    let fingertip_error = (0..3)
+        .map(|f| (now[f] - targets[f]).norm())
+        .fold(0.0, f64::max);
     let mut checker = CollisionChecker::new(model, &CollisionSettings::default())?;
     let rules: Vec<TipContact> = (0..3)
         .map(|f| TipContact {
@@ -54,7 +56,12 @@ pub fn verify_configuration(
     checker.set_tip_contacts(model, &rules)?;
     let mut found: Vec<Proximity> = Vec::new();
     checker.query(model, &mut data, &scene.world, &mut found)?;
-    let names: Vec<String> = scene.world.obstacles().iter().map(|b| b.name.clone()).collect();
+    let names: Vec<String> = scene
+        .world
+        .obstacles()
+        .iter()
+        .map(|b| b.name.clone())
+        .collect();
     let collisions: Vec<CollisionRecord> = found
         .iter()
         .filter(|p| p.is_collision())
@@ -67,7 +74,9 @@ pub fn verify_configuration(
         problems.push(limits.to_string());
     }
     if fingertip_error > tolerance {
-        problems.push(format!("fingertip error {fingertip_error:.2e} m > {tolerance:.1e} m"));
+        problems.push(format!(
+            "fingertip error {fingertip_error:.2e} m > {tolerance:.1e} m"
+        ));
     }
     if !collisions.is_empty() {
         problems.push(format!("{} colliding pairs", collisions.len()));

@@ -150,10 +150,10 @@ impl Placement<'_> {
         let w = &self.w;
         let mut total = 0.0;
         let mut reach = [0.0; 3];
-        for f in 0..3 {
+        for (f, reach_f) in reach.iter_mut().enumerate() {
             let base = palm * self.kin.finger_bases[f];
             let p = base.inverse_transform_point(&self.tips[f]);
-            reach[f] = p.coords.norm();
+            *reach_f = p.coords.norm();
             let geom = &self.kin.fingers[f];
             let mut best = f64::INFINITY;
             let mut best_violation = f64::INFINITY;
@@ -178,7 +178,7 @@ impl Placement<'_> {
                     best_violation
                 } else {
                     let max = geom.a1 + geom.a2 + geom.a3;
-                    (reach[f] - max).abs().max(1e-3)
+                    (*reach_f - max).abs().max(1e-3)
                 };
                 total += 100.0 + 1000.0 * out_of_reach;
             }

@@ -258,35 +258,34 @@ fn color_problem(c: [f32; 4]) -> Option<String> {
 pub(crate) mod check {
     use super::*;
 
-    pub(crate) fn finite(path: &str, field: &str, v: f64) -> Result<(), PlanError> {
-        if v.is_finite() {
-            Ok(())
-        } else {
-            Err(invalid(path, field, format!("not finite ({v})")))
+    pub(crate) fn finite_problem(v: f64) -> Option<String> {
+        (!v.is_finite()).then(|| format!("not finite ({v})"))
+    }
+
+    pub(crate) fn vector_problem(v: &Vector3<f64>) -> Option<String> {
+        (!v.iter().all(|x| x.is_finite())).then(|| format!("not finite ({:?})", v.as_slice()))
+    }
+
+    /// A pose is valid when its translation is finite and its quaternion finite and unit
+    /// (|q| within 1e-6 of 1; nalgebra keeps it unit unless built unchecked).
+    pub(crate) fn pose_problem(iso: &Isometry3<f64>) -> Option<String> {
+        let t = &iso.translation.vector;
+        let q = iso.rotation.quaternion();
+        if !(t.iter().all(|v| v.is_finite()) && q.coords.iter().all(|v| v.is_finite())) {
+            return Some("pose is not finite".into());
         }
+        let n = q.norm();
+        ((n - 1.0).abs() > 1e-6).then(|| format!("rotation quaternion has norm {n}"))
     }
 
     pub(crate) fn point(path: &str, field: &str, p: &Point3<f64>) -> Result<(), PlanError> {
-        if p.coords.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(invalid(
-                path,
-                field,
-                format!("not finite ({:?})", p.coords.as_slice()),
-            ))
-        }
+        vector(path, field, &p.coords)
     }
 
     pub(crate) fn vector(path: &str, field: &str, v: &Vector3<f64>) -> Result<(), PlanError> {
-        if v.iter().all(|x| x.is_finite()) {
-            Ok(())
-        } else {
-            Err(invalid(
-                path,
-                field,
-                format!("not finite ({:?})", v.as_slice()),
-            ))
+        match vector_problem(v) {
+            None => Ok(()),
+            Some(r) => Err(invalid(path, field, r)),
         }
     }
 
@@ -299,23 +298,11 @@ pub(crate) mod check {
         }
     }
 
-    /// A pose is valid when its translation is finite and its quaternion finite and unit
-    /// (|q| within 1e-6 of 1; nalgebra keeps it unit unless built unchecked).
     pub(crate) fn pose(path: &str, field: &str, iso: &Isometry3<f64>) -> Result<(), PlanError> {
-        let t = &iso.translation.vector;
-        let q = iso.rotation.quaternion();
-        if !(t.iter().all(|v| v.is_finite()) && q.coords.iter().all(|v| v.is_finite())) {
-            return Err(invalid(path, field, "pose is not finite"));
+        match pose_problem(iso) {
+            None => Ok(()),
+            Some(r) => Err(invalid(path, field, r)),
         }
-        let n = q.norm();
-        if (n - 1.0).abs() > 1e-6 {
-            return Err(invalid(
-                path,
-                field,
-                format!("rotation quaternion has norm {n}"),
-            ));
-        }
-        Ok(())
     }
 
     pub(crate) fn color(path: &str, field: &str, c: [f32; 4]) -> Result<(), PlanError> {
@@ -540,47 +527,66 @@ impl RecordInput<'_> {
     }
 
     /// Checks frame `index`: sizes of `q` and `link_poses`, every pose, every number finite.
+    /// Field names are formatted only on failure (this runs once per written frame).
     pub fn validate_frame(&self, path: &str, index: usize) -> Result<(), PlanError> {
-        use check::*;
+        use check::{finite_problem, pose_problem, vector_problem};
         let f = &self.frames[index];
-        let field = format!("frames[{index}]");
+        let bad = |field: String, reason: String| {
+            Err(invalid(path, &format!("frames[{index}].{field}"), reason))
+        };
         if f.q.len() != self.joint_names.len() {
-            return Err(invalid(
-                path,
-                &format!("{field}.q"),
+            return bad(
+                "q".into(),
                 format!(
                     "expected {} joint values (joint_names), got {}",
                     self.joint_names.len(),
                     f.q.len()
                 ),
-            ));
+            );
         }
         if f.link_poses.len() != self.links.len() {
-            return Err(invalid(
-                path,
-                &format!("{field}.link_poses"),
+            return bad(
+                "link_poses".into(),
                 format!(
                     "expected {} link poses (links), got {}",
                     self.links.len(),
                     f.link_poses.len()
                 ),
-            ));
+            );
         }
         for (k, &v) in f.q.iter().enumerate() {
-            finite(path, &format!("{field}.q[{k}]"), v)?;
+            if let Some(r) = finite_problem(v) {
+                return bad(format!("q[{k}]"), r);
+            }
         }
         for (k, p) in f.link_poses.iter().enumerate() {
-            check::pose(path, &format!("{field}.link_poses[{k}]"), p)?;
+            if let Some(r) = pose_problem(p) {
+                return bad(format!("link_poses[{k}]"), r);
+            }
         }
-        check::pose(path, &format!("{field}.wrist"), &f.wrist)?;
+        if let Some(r) = pose_problem(&f.wrist) {
+            return bad("wrist".into(), r);
+        }
         for (k, c) in f.collisions.iter().enumerate() {
-            point(path, &format!("{field}.collisions[{k}].point"), &c.point)?;
-            vector(path, &format!("{field}.collisions[{k}].force"), &c.force)?;
-            finite(path, &format!("{field}.collisions[{k}].depth"), c.depth)?;
+            if let Some(r) = vector_problem(&c.point.coords) {
+                return bad(format!("collisions[{k}].point"), r);
+            }
+            if let Some(r) = vector_problem(&c.force) {
+                return bad(format!("collisions[{k}].force"), r);
+            }
+            if let Some(r) = finite_problem(c.depth) {
+                return bad(format!("collisions[{k}].depth"), r);
+            }
         }
-        finite(path, &format!("{field}.fingertip_error"), f.fingertip_error)?;
-        finite(path, &format!("{field}.torque_norm"), f.torque_norm)?;
-        finite(path, &format!("{field}.max_penetration"), f.max_penetration)?;
+        for (name, v) in [
+            ("fingertip_error", f.fingertip_error),
+            ("torque_norm", f.torque_norm),
+            ("max_penetration", f.max_penetration),
+        ] {
+            if let Some(r) = finite_problem(v) {
+                return bad(name.into(), r);
+            }
+        }
         Ok(())
     }
 }

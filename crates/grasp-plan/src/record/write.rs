@@ -168,8 +168,10 @@ where
     let ctx = Context::new();
     let options = McapWriteOptions::new()
         .compression(Some(McapCompression::Zstd))
-        // Single-threaded zstd: deterministic and cheaper for files of this size.
-        .compression_threads(0);
+        // Single-threaded zstd: deterministic, and cheaper for files of this size.
+        .compression_threads(0)
+        // zstd level 1: on the record bench ~5 % larger and ~35 % faster than the default 3.
+        .compression_level(1);
     let io_error = Arc::new(Mutex::new(None));
     // The recorded I/O error, when there is one, is the more useful cause.
     let fg_fail = |e: foxglove::FoxgloveError| match first_error(&io_error) {

@@ -37,12 +37,20 @@ mod tests {
         let mut w = World::new();
         assert!(w.sphere_clearance(&Point3::origin(), 0.1).is_none());
         // Table: top face at z = 0.
-        w.add_box("table", Vector3::new(0.5, 0.5, 0.1), Isometry3::translation(0.0, 0.0, -0.1))
+        w.add_box(
+            "table",
+            Vector3::new(0.5, 0.5, 0.1),
+            Isometry3::translation(0.0, 0.0, -0.1),
+        )
+        .unwrap();
+        let (i, d) = w
+            .sphere_clearance(&Point3::new(0.0, 0.0, 0.03), 0.01)
             .unwrap();
-        let (i, d) = w.sphere_clearance(&Point3::new(0.0, 0.0, 0.03), 0.01).unwrap();
         assert_eq!(i, 0);
         assert!((d - 0.02).abs() < 1e-12, "{d}");
-        let (_, d) = w.sphere_clearance(&Point3::new(0.0, 0.0, -0.02), 0.01).unwrap();
+        let (_, d) = w
+            .sphere_clearance(&Point3::new(0.0, 0.0, -0.02), 0.01)
+            .unwrap();
         assert!((d + 0.03).abs() < 1e-12, "{d}");
     }
 }
