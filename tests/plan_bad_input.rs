@@ -43,21 +43,31 @@ fn unknown_field_is_named() {
 
 #[test]
 fn wrong_type_is_named() {
-    let err = scene(&format!("{ROBOT}[object]\nbox = [0.05, 0.06, 0.06]\nmu = \"high\"\n")).unwrap_err();
+    let err = scene(&format!(
+        "{ROBOT}[object]\nbox = [0.05, 0.06, 0.06]\nmu = \"high\"\n"
+    ))
+    .unwrap_err();
     assert!(matches!(err, PlanError::SceneParse { .. }), "{err:?}");
     assert!(err.to_string().contains("line 6"), "{err}");
 }
 
 #[test]
 fn missing_mesh_names_the_file() {
-    let err = scene(&format!("{ROBOT}[object]\nmesh = \"no/such/part.obj\"\nmu = 0.5\n")).unwrap_err();
+    let err = scene(&format!(
+        "{ROBOT}[object]\nmesh = \"no/such/part.obj\"\nmu = 0.5\n"
+    ))
+    .unwrap_err();
     assert!(matches!(err, PlanError::Object { .. }), "{err:?}");
     assert!(err.to_string().contains("part.obj"), "{err}");
 }
 
 #[test]
 fn missing_urdf_names_the_file() {
-    let err = scene(&format!("[robot]\nurdf = \"nowhere/robot.urdf\"\n{}", good_object())).unwrap_err();
+    let err = scene(&format!(
+        "[robot]\nurdf = \"nowhere/robot.urdf\"\n{}",
+        good_object()
+    ))
+    .unwrap_err();
     assert!(matches!(err, PlanError::Io { .. }), "{err:?}");
     assert!(err.to_string().contains("nowhere/robot.urdf"), "{err}");
 }
@@ -83,7 +93,10 @@ fn nan_pose_is_rejected() {
 #[test]
 fn non_positive_mu_is_rejected() {
     for mu in ["0.0", "-0.5", "inf"] {
-        let err = scene(&format!("{ROBOT}[object]\nbox = [0.05, 0.06, 0.06]\nmu = {mu}\n")).unwrap_err();
+        let err = scene(&format!(
+            "{ROBOT}[object]\nbox = [0.05, 0.06, 0.06]\nmu = {mu}\n"
+        ))
+        .unwrap_err();
         match &err {
             PlanError::InvalidScene { field, .. } => assert_eq!(field, "object.mu"),
             e => panic!("unexpected {e:?}"),
@@ -110,24 +123,38 @@ fn nonexistent_fingertip_link_is_named() {
 #[test]
 fn bad_face_triple_is_rejected() {
     let err = scene(&format!("{ROBOT}{}faces = [0, 1, 9]\n", good_object())).unwrap_err();
-    assert!(matches!(&err, PlanError::InvalidScene { field, .. } if field == "object.faces"), "{err:?}");
+    assert!(
+        matches!(&err, PlanError::InvalidScene { field, .. } if field == "object.faces"),
+        "{err:?}"
+    );
     let err = scene(&format!("{ROBOT}{}faces = [0, 1, 1]\n", good_object())).unwrap_err();
-    assert!(matches!(&err, PlanError::InvalidScene { field, .. } if field == "object.faces"), "{err:?}");
+    assert!(
+        matches!(&err, PlanError::InvalidScene { field, .. } if field == "object.faces"),
+        "{err:?}"
+    );
 }
 
 #[test]
 fn obstacle_with_two_shapes_is_rejected() {
-    let text = format!("{ROBOT}{}[[obstacles]]\nname = \"odd\"\nbox = [1, 1, 1]\nsphere = 0.2\n", good_object());
+    let text = format!(
+        "{ROBOT}{}[[obstacles]]\nname = \"odd\"\nbox = [1, 1, 1]\nsphere = 0.2\n",
+        good_object()
+    );
     let err = scene(&text).unwrap_err();
     assert!(err.to_string().contains("odd"), "{err}");
 }
 
 #[test]
 fn bad_setting_is_named() {
-    let text = format!("{ROBOT}{}[settings.feasibility]\nmax_step = -1.0\n", good_object());
+    let text = format!(
+        "{ROBOT}{}[settings.feasibility]\nmax_step = -1.0\n",
+        good_object()
+    );
     let err = scene(&text).unwrap_err();
     match &err {
-        PlanError::InvalidSettings { field, .. } => assert_eq!(field, "settings.feasibility.max_step"),
+        PlanError::InvalidSettings { field, .. } => {
+            assert_eq!(field, "settings.feasibility.max_step")
+        }
         e => panic!("unexpected {e:?}"),
     }
 }

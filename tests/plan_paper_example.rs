@@ -20,10 +20,9 @@ fn default_configuration_collides_with_table_and_block() {
     let first = &plan.trace.iterations[0];
     assert_eq!((first.round, first.iteration), (0, 0));
     let hits = |obstacle: &str, pred: &dyn Fn(&str) -> bool| {
-        first
-            .collisions
-            .iter()
-            .any(|c| c.depth > 0.0 && c.other == Contact::Obstacle(obstacle.into()) && pred(&c.link))
+        first.collisions.iter().any(|c| {
+            c.depth > 0.0 && c.other == Contact::Obstacle(obstacle.into()) && pred(&c.link)
+        })
     };
     assert!(
         hits("table", &|l| l == "palm" || l.starts_with("puma_link")),
@@ -31,7 +30,8 @@ fn default_configuration_collides_with_table_and_block() {
         first.collisions
     );
     assert!(
-        hits("block", &|l| l.starts_with("finger") || l.starts_with("thumb")),
+        hits("block", &|l| l.starts_with("finger")
+            || l.starts_with("thumb")),
         "fingers vs block expected: {:?}",
         first.collisions
     );
@@ -42,7 +42,12 @@ fn default_configuration_collides_with_table_and_block() {
 #[test]
 fn wrist_rises_first_then_moves_away_from_the_block() {
     let (_, plan) = default_plan();
-    let round0: Vec<_> = plan.trace.iterations.iter().filter(|r| r.round == 0).collect();
+    let round0: Vec<_> = plan
+        .trace
+        .iterations
+        .iter()
+        .filter(|r| r.round == 0)
+        .collect();
     assert!(round0.len() > 5);
     let start = round0[0].wrist;
     let end = round0.last().unwrap().wrist;
@@ -52,11 +57,17 @@ fn wrist_rises_first_then_moves_away_from_the_block() {
     assert!(dy > 0.005, "wrist moved only {dy} m in +y");
     // The first iteration at which each coordinate has done 90 % of its change.
     let reached = |f: &dyn Fn(&nalgebra::Isometry3<f64>) -> f64, total: f64, s: f64| {
-        round0.iter().position(|r| (f(&r.wrist) - s) >= 0.9 * total).unwrap()
+        round0
+            .iter()
+            .position(|r| (f(&r.wrist) - s) >= 0.9 * total)
+            .unwrap()
     };
     let z90 = reached(&|w| w.translation.z, dz, start.translation.z);
     let y90 = reached(&|w| w.translation.y, dy, start.translation.y);
-    assert!(z90 < y90, "z finished at iteration {z90}, y at {y90}: the wrist should rise first");
+    assert!(
+        z90 < y90,
+        "z finished at iteration {z90}, y at {y90}: the wrist should rise first"
+    );
     let turn = start.rotation.angle_to(&end.rotation).to_degrees();
     assert!(turn < 15.0, "wrist orientation changed {turn}°");
 }
@@ -65,7 +76,12 @@ fn wrist_rises_first_then_moves_away_from_the_block() {
 #[test]
 fn default_plan_is_feasible_and_rechecks() {
     let (scene, plan) = default_plan();
-    assert_eq!(plan.report.status, PlanStatus::Feasible, "{:?}", plan.report.reason);
+    assert_eq!(
+        plan.report.status,
+        PlanStatus::Feasible,
+        "{:?}",
+        plan.report.reason
+    );
     let json: serde_json::Value = serde_json::from_str(&plan.report.to_json_pretty()).unwrap();
     common::check_required_keys(&json);
     common::recheck_feasible(&scene, &json);
@@ -78,17 +94,27 @@ fn default_plan_is_feasible_and_rechecks() {
 #[test]
 fn adjustment_finds_a_new_plane_inside_the_leeway_with_a_feasible_grasp() {
     let (scene, plan) = default_plan();
-    assert!(plan.trace.rounds.len() >= 2, "no adjustment round: {:?}", plan.trace.rounds);
+    assert!(
+        plan.trace.rounds.len() >= 2,
+        "no adjustment round: {:?}",
+        plan.trace.rounds
+    );
     let first = &plan.grasps[0];
     let second = &plan.grasps[1];
     let turn = first.plane.normal.angle(&second.plane.normal);
     assert!(turn > 0.01, "the plane did not change ({turn} rad)");
-    assert!(turn <= first.plane.leeway + 1e-9, "turned {turn} rad, beyond the leeway {}", first.plane.leeway);
+    assert!(
+        turn <= first.plane.leeway + 1e-9,
+        "turned {turn} rad, beyond the leeway {}",
+        first.plane.leeway
+    );
     let normals = std::array::from_fn(|i| scene.object.face(first.faces[i]).unwrap().normal);
     assert!(admissible(&second.plane.normal, &normals, scene.mu()));
     assert!(plan.trace.rounds[1].feasible, "{:?}", plan.trace.rounds[1]);
     // The reported grasp is the last feasible round's, in the adjusted plane.
-    let reported = common::vec3(&serde_json::to_value(plan.report.stability.clone()).unwrap()["plane"]["normal"]);
+    let reported = common::vec3(
+        &serde_json::to_value(plan.report.stability.clone()).unwrap()["plane"]["normal"],
+    );
     let last_feasible = plan.trace.rounds.iter().rposition(|r| r.feasible).unwrap();
     assert!((reported - plan.grasps[last_feasible].plane.normal).norm() < 1e-12);
 }

@@ -16,14 +16,24 @@ fn run(name: &str) -> (Scene, grasp_rs::grasp_plan::Plan, serde_json::Value) {
 #[test]
 fn rotated_object_with_searched_triple_is_feasible() {
     let (scene, p, json) = run("rotated_box.toml");
-    assert_eq!(p.report.status, PlanStatus::Feasible, "{:?}", p.report.reason);
+    assert_eq!(
+        p.report.status,
+        PlanStatus::Feasible,
+        "{:?}",
+        p.report.reason
+    );
     common::recheck_feasible(&scene, &json);
 }
 
 #[test]
 fn object_near_the_reach_limit_is_feasible() {
     let (scene, p, json) = run("reach_limit.toml");
-    assert_eq!(p.report.status, PlanStatus::Feasible, "{:?}", p.report.reason);
+    assert_eq!(
+        p.report.status,
+        PlanStatus::Feasible,
+        "{:?}",
+        p.report.reason
+    );
     common::recheck_feasible(&scene, &json);
     // The object really is near the limit: the wrist is far from the shoulder.
     let w = &json["wrist_pose"]["position"];
@@ -35,7 +45,12 @@ fn object_near_the_reach_limit_is_feasible() {
 #[test]
 fn mesh_object_between_walls_is_feasible() {
     let (scene, p, json) = run("walls_both_sides.toml");
-    assert_eq!(p.report.status, PlanStatus::Feasible, "{:?}", p.report.reason);
+    assert_eq!(
+        p.report.status,
+        PlanStatus::Feasible,
+        "{:?}",
+        p.report.reason
+    );
     common::recheck_feasible(&scene, &json);
 }
 
@@ -44,7 +59,10 @@ fn caged_object_is_honestly_infeasible() {
     let (_, p, json) = run("caged.toml");
     assert_eq!(p.report.status, PlanStatus::Infeasible);
     let reason = p.report.reason.clone().unwrap();
-    assert!(reason.contains("cage"), "the reason should name what blocked: {reason}");
+    assert!(
+        reason.contains("cage"),
+        "the reason should name what blocked: {reason}"
+    );
     assert!(!json["collisions"].as_array().unwrap().is_empty());
     assert!(!p.report.verification.passed);
     assert!(!p.report.candidates.is_empty());

@@ -6,7 +6,9 @@
 #![allow(dead_code)]
 
 use grasp_rs::grasp_plan::Scene;
-use grasp_rs::grasp_robot::collision::{CollisionChecker, CollisionSettings, Proximity, TipContact};
+use grasp_rs::grasp_robot::collision::{
+    CollisionChecker, CollisionSettings, Proximity, TipContact,
+};
 use grasp_rs::grasp_robot::{RobotData, RobotModel, forward_kinematics};
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde_json::Value;
@@ -17,7 +19,11 @@ pub fn scene_path(name: &str) -> String {
 }
 
 pub fn vec3(v: &Value) -> Vector3<f64> {
-    Vector3::new(v[0].as_f64().unwrap(), v[1].as_f64().unwrap(), v[2].as_f64().unwrap())
+    Vector3::new(
+        v[0].as_f64().unwrap(),
+        v[1].as_f64().unwrap(),
+        v[2].as_f64().unwrap(),
+    )
 }
 
 pub fn point3(v: &Value) -> Point3<f64> {
@@ -34,7 +40,10 @@ pub fn recheck_stability(scene: &Scene, s: &Value) {
     let d = s["plane"]["offset"].as_f64().unwrap();
     let focus = point3(&s["focus"]);
     assert!((m.norm() - 1.0).abs() < 1e-9);
-    assert!((m.dot(&focus.coords) - d).abs() < 1e-7, "focus off the plane");
+    assert!(
+        (m.dot(&focus.coords) - d).abs() < 1e-7,
+        "focus off the plane"
+    );
     let contacts = s["contacts"].as_array().unwrap();
     let mut points = Vec::new();
     let mut dirs = Vec::new();
@@ -43,14 +52,26 @@ pub fn recheck_stability(scene: &Scene, s: &Value) {
         let p = point3(&c["point"]);
         let f = scene.object.face(face).unwrap();
         // On the face's plane and inside its polygon (winding test in the face plane).
-        assert!((f.normal.dot(&p.coords) - f.offset).abs() < 1e-7, "contact off face {face}");
-        assert!(inside_polygon(scene, face, &p), "contact outside face {face} polygon");
-        assert!((m.dot(&p.coords) - d).abs() < 1e-7, "contact off the grasp plane");
+        assert!(
+            (f.normal.dot(&p.coords) - f.offset).abs() < 1e-7,
+            "contact off face {face}"
+        );
+        assert!(
+            inside_polygon(scene, face, &p),
+            "contact outside face {face} polygon"
+        );
+        assert!(
+            (m.dot(&p.coords) - d).abs() < 1e-7,
+            "contact off the grasp plane"
+        );
         // The line to the focus lies in the face's 3-D friction cone (half-angle atan μ
         // about the inward normal −n).
         let to_focus = (focus - p).normalize();
         let cos = (-f.normal).dot(&to_focus);
-        assert!(cos >= 1.0 / (1.0 + mu * mu).sqrt() - 1e-9, "contact on face {face} outside its cone");
+        assert!(
+            cos >= 1.0 / (1.0 + mu * mu).sqrt() - 1e-9,
+            "contact on face {face} outside its cone"
+        );
         points.push(p);
         dirs.push(to_focus);
     }
@@ -69,21 +90,38 @@ pub fn recheck_stability(scene: &Scene, s: &Value) {
         1.0,
         1.0,
     );
-    let lambda = a.lu().solve(&Vector3::new(0.0, 0.0, 1.0)).expect("equilibrium system");
-    assert!(lambda.iter().all(|l| *l > 1e-6), "equilibrium forces not all positive: {lambda:?}");
+    let lambda = a
+        .lu()
+        .solve(&Vector3::new(0.0, 0.0, 1.0))
+        .expect("equilibrium system");
+    assert!(
+        lambda.iter().all(|l| *l > 1e-6),
+        "equilibrium forces not all positive: {lambda:?}"
+    );
     let net: Vector3<f64> = (0..3).map(|i| dirs[i] * lambda[i]).sum();
     assert!(net.norm() < 1e-9);
     // Focus strictly inside the contact triangle (barycentric coordinates > 0).
     let (p0, p1, p2) = (points[0], points[1], points[2]);
     let area = |a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>| (b - a).cross(&(c - a)).dot(&m);
     let total = area(&p0, &p1, &p2);
-    let w = [area(&focus, &p1, &p2) / total, area(&p0, &focus, &p2) / total, area(&p0, &p1, &focus) / total];
-    assert!(w.iter().all(|x| *x > 1e-9), "focus not strictly inside the contact triangle: {w:?}");
+    let w = [
+        area(&focus, &p1, &p2) / total,
+        area(&p0, &focus, &p2) / total,
+        area(&p0, &p1, &focus) / total,
+    ];
+    assert!(
+        w.iter().all(|x| *x > 1e-9),
+        "focus not strictly inside the contact triangle: {w:?}"
+    );
 }
 
 fn inside_polygon(scene: &Scene, face: usize, p: &Point3<f64>) -> bool {
     let f = scene.object.face(face).unwrap();
-    let v: Vec<Point3<f64>> = f.vertices.iter().map(|&i| scene.object.vertices()[i]).collect();
+    let v: Vec<Point3<f64>> = f
+        .vertices
+        .iter()
+        .map(|&i| scene.object.vertices()[i])
+        .collect();
     // Sum of signed angles about the normal: 2π inside, 0 outside (boundary counts in).
     let mut winding = 0.0;
     for k in 0..v.len() {
@@ -104,13 +142,27 @@ pub fn recheck_feasible(scene: &Scene, report: &Value) {
     assert_eq!(report["status"], "feasible", "{}", report["reason"]);
     recheck_stability(scene, &report["stability"]);
     let model = RobotModel::from_urdf_str(&scene.urdf_text).expect("URDF parses");
-    let names: Vec<String> = report["joint_names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_owned()).collect();
+    let names: Vec<String> = report["joint_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_owned())
+        .collect();
     let dof_names: Vec<String> = model.dof_names().iter().map(|s| s.to_string()).collect();
     assert_eq!(names, dof_names);
-    let q: Vec<f64> = report["q"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let q: Vec<f64> = report["q"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
     for (k, v) in q.iter().enumerate() {
         let (lo, hi) = model.dof_limits(k);
-        assert!(*v >= lo - 1e-9 && *v <= hi + 1e-9, "joint {} = {v} outside [{lo}, {hi}]", names[k]);
+        assert!(
+            *v >= lo - 1e-9 && *v <= hi + 1e-9,
+            "joint {} = {v} outside [{lo}, {hi}]",
+            names[k]
+        );
     }
     let mut data = RobotData::new(&model);
     data.set_base_pose(scene.base_pose);
@@ -124,7 +176,11 @@ pub fn recheck_feasible(scene: &Scene, report: &Value) {
         let li = model.link_index(link).unwrap();
         let tip = Point3::from(data.link_pose(li).translation.vector);
         let target = point3(&contact["point"]) + vec3(&contact["normal"]) * r;
-        assert!((tip - target).norm() <= tol, "fingertip {link} is {} m from its target", (tip - target).norm());
+        assert!(
+            (tip - target).norm() <= tol,
+            "fingertip {link} is {} m from its target",
+            (tip - target).norm()
+        );
         rules.push(TipContact {
             link: li,
             point: point3(&contact["point"]),
@@ -134,19 +190,32 @@ pub fn recheck_feasible(scene: &Scene, report: &Value) {
     let mut checker = CollisionChecker::new(&model, &CollisionSettings::default()).unwrap();
     checker.set_tip_contacts(&model, &rules).unwrap();
     let mut found: Vec<Proximity> = Vec::new();
-    checker.query(&model, &mut data, &scene.world, &mut found).unwrap();
+    checker
+        .query(&model, &mut data, &scene.world, &mut found)
+        .unwrap();
     let overlapping: Vec<String> = found
         .iter()
         .filter(|p| p.is_collision())
-        .map(|p| format!("{} {:?} {:.4}", model.links()[p.link].name, p.other, p.distance))
+        .map(|p| {
+            format!(
+                "{} {:?} {:.4}",
+                model.links()[p.link].name,
+                p.other,
+                p.distance
+            )
+        })
         .collect();
-    assert!(overlapping.is_empty(), "collisions in a feasible report: {overlapping:?}");
+    assert!(
+        overlapping.is_empty(),
+        "collisions in a feasible report: {overlapping:?}"
+    );
 }
 
 /// Checks every key the contract names is present (a light JSON-Schema check of the
 /// schema file's top-level `required`).
 pub fn check_required_keys(report: &Value) {
-    let schema: Value = serde_json::from_str(include_str!("../../assets/schema/plan-report.schema.json")).unwrap();
+    let schema: Value =
+        serde_json::from_str(include_str!("../../assets/schema/plan-report.schema.json")).unwrap();
     for key in schema["required"].as_array().unwrap() {
         let key = key.as_str().unwrap();
         assert!(report.get(key).is_some(), "report lacks `{key}`");
