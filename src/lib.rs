@@ -17,3 +17,8 @@
 pub use grasp_core;
 pub use grasp_plan;
 pub use grasp_robot;
+
+/// The README's Rust examples, compiled as doctests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
