@@ -38,7 +38,12 @@ fn default_plan_log_matches_the_trace_and_the_kinematics() {
     let mut seen = std::collections::BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        let schema = m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
         seen.insert(m.channel.topic.clone(), schema);
     }
     assert_eq!(seen[TOPIC_TF], "foxglove.FrameTransforms");
@@ -74,8 +79,16 @@ fn default_plan_log_matches_the_trace_and_the_kinematics() {
                 UnitQuaternion::new_unchecked(Quaternion::new(r.w, r.x, r.y, r.z)),
             );
             let expected = data.link_pose(k);
-            assert!((got.translation.vector - expected.translation.vector).norm() < 1e-12, "{}", link.name);
-            assert!(got.rotation.angle_to(&expected.rotation) < 1e-9, "{}", link.name);
+            assert!(
+                (got.translation.vector - expected.translation.vector).norm() < 1e-12,
+                "{}",
+                link.name
+            );
+            assert!(
+                got.rotation.angle_to(&expected.rotation) < 1e-9,
+                "{}",
+                link.name
+            );
         }
     }
     // /metrics wrist positions equal the trace.
@@ -90,7 +103,11 @@ fn default_plan_log_matches_the_trace_and_the_kinematics() {
     }
     // The URDF and the scene are attached.
     let summary = grasp_plan::record::read_summary(&path).unwrap();
-    let names: Vec<&str> = summary.attachments.iter().map(|a| a.name.as_str()).collect();
+    let names: Vec<&str> = summary
+        .attachments
+        .iter()
+        .map(|a| a.name.as_str())
+        .collect();
     assert!(names.contains(&"puma560_salisbury.urdf"), "{names:?}");
     assert!(names.contains(&"paper_example.toml"), "{names:?}");
     std::fs::remove_dir_all(dir).unwrap();
