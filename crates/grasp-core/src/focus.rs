@@ -278,7 +278,15 @@ fn pieces(e: &ContactEdge2) -> ([Aff; 4], Aff) {
 /// (The design's form with uᵢ, wᵢ is the same LP with the min/max split into variables.)
 pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
     let sc = scale(edges);
-    // z = [f₁, f₂, t]
+    let p = single_lp(&sc);
+    let Some(z) = p.solve(s.solver_tolerance, s.max_iter) else {
+        return failed(&sc);
+    };
+    finish(edges, &sc, Point2::new(z[0], z[1]), z[2], s)
+}
+
+/// The single LP on the scaled edges: z = [f₁, f₂, t], minimise −t.
+fn single_lp(sc: &Scaled) -> Problem {
     let mut p = Problem::new(3);
     p.set_cost(2, -1.0);
     for e in &sc.edges {
@@ -291,10 +299,7 @@ pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResu
         p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
     }
     add_box(&mut p);
-    let Some(z) = p.solve(s.solver_tolerance, s.max_iter) else {
-        return failed(&sc);
-    };
-    finish(edges, &sc, Point2::new(z[0], z[1]), z[2], s)
+    p
 }
 
 fn add_box(p: &mut Problem) {
@@ -575,6 +580,36 @@ mod tests {
             positive > 300,
             "only {positive} cases with a positive margin"
         );
+    }
+
+    #[test]
+    fn dual_simplex_bound_matches_the_clarabel_optimum() {
+        let mut rng = StdRng::seed_from_u64(23);
+        let s = FocusSettings::default();
+        for case in 0..300 {
+            let e = random_edges(&mut rng);
+            let p = single_lp(&scale(&e));
+            let bound = p.max_upper_bound().expect("bound");
+            let z = p.solve(s.solver_tolerance, s.max_iter).expect("solved");
+            let regions = focus_point_regions(&e, &s).optimum / scale(&e).s;
+            // Clarabel's t is feasible, so ≤ the bound; all three agree to tolerance.
+            assert!(
+                z[2] <= bound + 1e-9,
+                "case {case}: lp {} > bound {bound}",
+                z[2]
+            );
+            assert!(
+                (z[2] - bound).abs() <= 1e-8,
+                "case {case}: {} vs {bound}",
+                z[2]
+            );
+            if regions > 0.0 {
+                assert!(
+                    (regions - bound).abs() <= 1e-8,
+                    "case {case}: regions {regions} vs {bound}"
+                );
+            }
+        }
     }
 
     #[test]

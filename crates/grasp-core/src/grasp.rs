@@ -695,6 +695,13 @@ fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcome {
     let mut best: Option<StableGrasp> = None;
     let mut worst_reason: Option<NoGraspReason> = None;
     for c in &cands {
+        // Skip an orientation whose margin bound cannot beat the best so far (its margin
+        // is ≤ the bound, so it would not be `better` below): same result, fewer solves.
+        if let Some(b) = &best
+            && orientation_bound(tr, &c.normal, s) <= b.margin * (1.0 + 1e-9)
+        {
+            continue;
+        }
         match plan_orientation(tr, &c.normal, c.source, s) {
             Ok(g) => {
                 let better = best
@@ -835,90 +842,10 @@ fn offset_lp(
     interval: (f64, f64),
     s: &StabilitySettings,
 ) -> Option<(f64, f64, Point2<f64>)> {
-    let m = frame.normal;
     let sc = tr.scale;
-    let h0 = m.dot(&tr.p0.coords);
-    // Scaled coordinates x' = (x − p0)/S: d' = (d − m·p0)/S.
+    let h0 = frame.normal.dot(&tr.p0.coords);
     let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
-    const F1: usize = 0;
-    const F2: usize = 1;
-    const D: usize = 2;
-    const T: usize = 3;
-    let u_var = |i: usize| 4 + i;
-    let w_var = |i: usize| 7 + i;
-    let mut base = Problem::new(10);
-    #[allow(clippy::needless_range_loop)] // i indexes four parallel arrays
-    for i in 0..3 {
-        let n = tr.normals[i];
-        let face = &tr.poly.faces()[tr.faces[i]];
-        let (t, u) = edge_frame(&m, &n)?;
-        let c = m.dot(&n);
-        let rho = (1.0 - c * c).sqrt();
-        let h = n.dot(&(face.centroid - tr.p0)) / sc;
-        let (t2, u2) = (
-            Vector2::new(frame.e1.dot(&t), frame.e2.dot(&t)),
-            Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u)),
-        );
-        let mu = mu_eff[i];
-        let (ui, wi) = (u_var(i), w_var(i));
-        base.le(vec![(T, 1.0), (ui, -1.0), (wi, 1.0)], 0.0);
-        // Uᵢ − t₂·f − μ'u₂·f + μ'(c/ρ) d ≤ μ'h/ρ
-        base.le(
-            vec![
-                (ui, 1.0),
-                (F1, -t2.x - mu * u2.x),
-                (F2, -t2.y - mu * u2.y),
-                (D, mu * c / rho),
-            ],
-            mu * h / rho,
-        );
-        // t₂·f − μ'u₂·f + μ'(c/ρ) d − Wᵢ ≤ μ'h/ρ
-        base.le(
-            vec![
-                (wi, -1.0),
-                (F1, t2.x - mu * u2.x),
-                (F2, t2.y - mu * u2.y),
-                (D, mu * c / rho),
-            ],
-            mu * h / rho,
-        );
-        // −u₂·f + (c/ρ) d ≤ h/ρ   (yᵢ ≥ 0)
-        base.le(vec![(F1, -u2.x), (F2, -u2.y), (D, c / rho)], h / rho);
-        // Slice pieces: the polygon in (η, τ), signed area gives its orientation.
-        let pts: Vec<(f64, f64)> = tr
-            .poly
-            .face_points(tr.faces[i])
-            .map(|p| {
-                let q = (p - tr.p0) / sc;
-                (m.dot(&q), t.dot(&q))
-            })
-            .collect();
-        let k = pts.len();
-        let area: f64 = (0..k)
-            .map(|j| pts[j].0 * pts[(j + 1) % k].1 - pts[(j + 1) % k].0 * pts[j].1)
-            .sum();
-        for j in 0..k {
-            let (a, b) = (pts[j], pts[(j + 1) % k]);
-            let de = b.0 - a.0;
-            if de.abs() <= 1e-9 {
-                continue; // parallel to the plane: bounded by its neighbours and the d range
-            }
-            let beta = (b.1 - a.1) / de;
-            let alpha = a.1 - beta * a.0;
-            // Counter-clockwise in (η, τ): edges with η increasing bound from below.
-            if (de > 0.0) == (area > 0.0) {
-                base.le(vec![(wi, -1.0), (D, beta)], -alpha); // Wᵢ ≥ α + βd
-            } else {
-                base.le(vec![(ui, 1.0), (D, -beta)], alpha); // Uᵢ ≤ α + βd
-            }
-        }
-    }
-    base.le(vec![(D, 1.0)], dhi);
-    base.le(vec![(D, -1.0)], -dlo);
-    for k in [F1, F2] {
-        base.le(vec![(k, 1.0)], 4.0);
-        base.le(vec![(k, -1.0)], 4.0);
-    }
+    let base = offset_lp_base(tr, frame, mu_eff, interval)?;
     let mut p1 = base.clone();
     p1.set_cost(T, -1.0);
     let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
@@ -952,6 +879,38 @@ fn offset_lp(
     }
     let f0 = frame.to_plane(&tr.p0);
     Some((h0 + sc * d.clamp(dlo, dhi), t_star * sc, f0 + f * sc))
+}
+
+/// An upper bound (m) on the margin of [`plan_orientation`] for orientation **m**:
+/// −∞ when it certainly fails (μ'ᵢ = 0, the plane misses a face, a face ∥ plane), the
+/// offset LP's optimum t* from the exact dual simplex ([`Problem::max_upper_bound`],
+/// inflated by 1e-7 relative against round-off) for the LP method on convex faces, +∞
+/// otherwise. Valid because every returned margin minᵢ sᵢ(**f**) at an offset d in the
+/// interval is a feasible t of the offset LP (it relaxes the segment sizes).
+fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySettings) -> f64 {
+    let mut mu_eff = [0.0; 3];
+    for (mu, n) in mu_eff.iter_mut().zip(&tr.normals) {
+        *mu = effective_friction(m, n, tr.mu);
+        if !(*mu > 0.0) {
+            return f64::NEG_INFINITY;
+        }
+    }
+    let Some(interval) = offset_interval(tr.poly, &tr.faces, m) else {
+        return f64::NEG_INFINITY;
+    };
+    let all_convex = tr.faces.iter().all(|&f| tr.poly.faces()[f].convex);
+    if !(s.method == FocusMethod::Lp && all_convex) {
+        return f64::INFINITY;
+    }
+    let frame = PlaneFrame::new(m);
+    let Some(mut p) = offset_lp_base(tr, &frame, &mu_eff, interval) else {
+        return f64::NEG_INFINITY;
+    };
+    p.set_cost(T, -1.0);
+    match p.max_upper_bound() {
+        Some(t) if t.is_finite() => (t + 1e-7 * (1.0 + t.abs())) * tr.scale,
+        _ => f64::INFINITY,
+    }
 }
 
 /// 1-D offset search: samples plus golden-section refinement of the best bracket; ties
@@ -1191,8 +1150,10 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
 }
 
 /// Ranks the unordered face triples of an object: the [`triple_filter`] first, then a
-/// screening plan of the survivors in parallel (rayon) with the natural and max–min
-/// orientations only, a bounded top-K by margin (plus ties with the K-th), then the kept
+/// screening plan of the survivors with the natural and max–min orientations only, a
+/// bounded top-K by margin (plus ties with the K-th) — survivors are planned in parallel
+/// (rayon) in order of decreasing margin bound (the offset LP's optimum by an exact dual
+/// simplex) and the search stops once no bound reaches the K-th margin — then the kept
 /// triples re-planned with every candidate orientation of `settings` and their quality; order: margin (ties within
 /// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger
 /// assignments are the same geometry, so triples, not permutations, are ranked.
@@ -1247,8 +1208,11 @@ pub fn rank_triples_with_progress(
         leeway_fractions: Vec::new(),
         ..settings.clone()
     };
+    // Phase 1 (parallel, cheap): the filter and an upper bound on each survivor's
+    // screening margin (max over its screening orientations of [`orientation_bound`]).
+    let floor = settings.min_margin * poly.max_radius();
     let done = AtomicU64::new(0);
-    let keep = triples
+    let mut bounded: Vec<(f64, [usize; 3])> = triples
         .par_iter()
         .filter_map(|&faces| {
             let c = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -1260,24 +1224,38 @@ pub fn rank_triples_with_progress(
                 return None;
             }
             let tr = Triple::new(poly, faces, mu).ok()?;
-            plan_triple(&tr, &plain).into_grasp()
+            let b = candidates(&tr, &plain)
+                .iter()
+                .map(|c| orientation_bound(&tr, &c.normal, &plain))
+                .fold(f64::NEG_INFINITY, f64::max);
+            // A grasp needs margin > floor; the margin is ≤ the bound.
+            (b > floor).then_some((b, faces))
         })
-        .fold(
-            || TopK::new(top_k),
-            |mut acc, g| {
-                acc.insert((quant(g.margin), g));
-                acc
-            },
-        )
-        .reduce(
-            || TopK::new(top_k),
-            |mut a, b| {
-                for x in b.items {
-                    a.insert(x);
-                }
-                a
-            },
-        );
+        .collect();
+    // Phase 2: plan in order of decreasing bound, a chunk at a time in parallel, and stop
+    // once the bound of the next triple is below the K-th best margin. A skipped triple
+    // has quant(margin) ≤ quant(bound) < K-th, so the bounded top-K (plus ties) holds the
+    // same grasps as planning every triple.
+    bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut keep = TopK::new(top_k);
+    let chunk = (4 * rayon::current_num_threads()).max(8);
+    for part in bounded.chunks(chunk) {
+        let kth = keep.full().then(|| keep.kth());
+        if kth.is_some_and(|k| quant(part[0].0) < k) {
+            break;
+        }
+        let found: Vec<StableGrasp> = part
+            .par_iter()
+            .filter(|(b, _)| kth.is_none_or(|k| quant(*b) >= k))
+            .filter_map(|&(_, faces)| {
+                let tr = Triple::new(poly, faces, mu).ok()?;
+                plan_triple(&tr, &plain).into_grasp()
+            })
+            .collect();
+        for g in found {
+            keep.insert((quant(g.margin), g));
+        }
+    }
     progress(total, total);
     let mut kept: Vec<(i64, f64, StableGrasp)> = keep
         .items
@@ -1351,10 +1329,167 @@ impl TopK {
             self.items.retain(|(q, _)| *q >= kth);
         }
     }
+    /// Holds at least k grasps (the k-th is defined).
+    fn full(&self) -> bool {
+        self.items.len() >= self.k
+    }
     /// The k-th largest quantised margin.
     fn kth(&self) -> i64 {
         let mut qs: Vec<i64> = self.items.iter().map(|(q, _)| *q).collect();
         qs.sort_unstable_by(|a, b| b.cmp(a));
         qs[self.k.min(qs.len()) - 1]
+    }
+}
+
+/// Variables of the offset LP (scaled): focus, offset, margin; Uᵢ = 4 + i, Wᵢ = 7 + i.
+const F1: usize = 0;
+const F2: usize = 1;
+const D: usize = 2;
+const T: usize = 3;
+
+/// The constraints of the offset LP of [`offset_lp`] (no cost), in coordinates scaled
+/// by the triple's reference point and scale; `None` when a face is parallel to the plane.
+fn offset_lp_base(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+) -> Option<Problem> {
+    let m = frame.normal;
+    let sc = tr.scale;
+    let h0 = m.dot(&tr.p0.coords);
+    // Scaled coordinates x' = (x − p0)/S: d' = (d − m·p0)/S.
+    let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
+    let u_var = |i: usize| 4 + i;
+    let w_var = |i: usize| 7 + i;
+    let mut base = Problem::new(10);
+    #[allow(clippy::needless_range_loop)] // i indexes four parallel arrays
+    for i in 0..3 {
+        let n = tr.normals[i];
+        let face = &tr.poly.faces()[tr.faces[i]];
+        let (t, u) = edge_frame(&m, &n)?;
+        let c = m.dot(&n);
+        let rho = (1.0 - c * c).sqrt();
+        let h = n.dot(&(face.centroid - tr.p0)) / sc;
+        let (t2, u2) = (
+            Vector2::new(frame.e1.dot(&t), frame.e2.dot(&t)),
+            Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u)),
+        );
+        let mu = mu_eff[i];
+        let (ui, wi) = (u_var(i), w_var(i));
+        base.le(vec![(T, 1.0), (ui, -1.0), (wi, 1.0)], 0.0);
+        // Uᵢ − t₂·f − μ'u₂·f + μ'(c/ρ) d ≤ μ'h/ρ
+        base.le(
+            vec![
+                (ui, 1.0),
+                (F1, -t2.x - mu * u2.x),
+                (F2, -t2.y - mu * u2.y),
+                (D, mu * c / rho),
+            ],
+            mu * h / rho,
+        );
+        // t₂·f − μ'u₂·f + μ'(c/ρ) d − Wᵢ ≤ μ'h/ρ
+        base.le(
+            vec![
+                (wi, -1.0),
+                (F1, t2.x - mu * u2.x),
+                (F2, t2.y - mu * u2.y),
+                (D, mu * c / rho),
+            ],
+            mu * h / rho,
+        );
+        // −u₂·f + (c/ρ) d ≤ h/ρ   (yᵢ ≥ 0)
+        base.le(vec![(F1, -u2.x), (F2, -u2.y), (D, c / rho)], h / rho);
+        // Slice pieces: the polygon in (η, τ), signed area gives its orientation.
+        let pts: Vec<(f64, f64)> = tr
+            .poly
+            .face_points(tr.faces[i])
+            .map(|p| {
+                let q = (p - tr.p0) / sc;
+                (m.dot(&q), t.dot(&q))
+            })
+            .collect();
+        let k = pts.len();
+        let area: f64 = (0..k)
+            .map(|j| pts[j].0 * pts[(j + 1) % k].1 - pts[(j + 1) % k].0 * pts[j].1)
+            .sum();
+        for j in 0..k {
+            let (a, b) = (pts[j], pts[(j + 1) % k]);
+            let de = b.0 - a.0;
+            if de.abs() <= 1e-9 {
+                continue; // parallel to the plane: bounded by its neighbours and the d range
+            }
+            let beta = (b.1 - a.1) / de;
+            let alpha = a.1 - beta * a.0;
+            // Counter-clockwise in (η, τ): edges with η increasing bound from below.
+            if (de > 0.0) == (area > 0.0) {
+                base.le(vec![(wi, -1.0), (D, beta)], -alpha); // Wᵢ ≥ α + βd
+            } else {
+                base.le(vec![(ui, 1.0), (D, -beta)], alpha); // Uᵢ ≤ α + βd
+            }
+        }
+    }
+    base.le(vec![(D, 1.0)], dhi);
+    base.le(vec![(D, -1.0)], -dlo);
+    for k in [F1, F2] {
+        base.le(vec![(k, 1.0)], 4.0);
+        base.le(vec![(k, -1.0)], 4.0);
+    }
+    Some(base)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::polyhedron::MeshSettings;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// The pruning bound is never below the margin that planning the orientation returns.
+    #[test]
+    fn orientation_bound_is_an_upper_bound_on_the_margin() {
+        let mut rng = StdRng::seed_from_u64(5);
+        let pts: Vec<Point3<f64>> = (0..14)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.05..0.05),
+                    rng.random_range(-0.03..0.03),
+                    rng.random_range(-0.04..0.04),
+                )
+            })
+            .collect();
+        let hull = Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap();
+        let boxp = Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap();
+        let s = StabilitySettings::default().without_quality();
+        let mut planned = 0;
+        for poly in [&boxp, &hull] {
+            let nf = poly.face_count();
+            for i in 0..nf {
+                for j in i + 1..nf {
+                    for k in j + 1..nf {
+                        let tr = Triple::new(poly, [i, j, k], 0.6).unwrap();
+                        for c in candidates(&tr, &s) {
+                            let b = orientation_bound(&tr, &c.normal, &s);
+                            if let Ok(g) = plan_orientation(&tr, &c.normal, c.source, &s) {
+                                planned += 1;
+                                assert!(
+                                    g.margin <= b,
+                                    "{:?}: margin {} > bound {b}",
+                                    g.faces,
+                                    g.margin
+                                );
+                                assert!(
+                                    b <= g.margin + 1e-6 * tr.scale,
+                                    "{:?}: loose bound {b} vs {} scale {}",
+                                    g.faces,
+                                    g.margin,
+                                    tr.scale
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(planned > 20, "only {planned} planned orientations");
     }
 }
