@@ -1,6 +1,7 @@
 //! Benchmark of the MCAP recorder: a 300-frame, 25-link recording (about the size of a
 //! default planning run), written to a file (atomic: temp file, fsync, rename) and to
-//! memory. Prints the file size once.
+//! memory; and the default plan's log (the built-in §4.4 scene, planned once), written
+//! through the planner's adapter. Prints the sizes once.
 //!
 //! Run: `cargo bench --bench record -- --warm-up-time 1 --measurement-time 3`.
 
@@ -190,6 +191,20 @@ fn record(c: &mut Criterion) {
     });
     c.bench_function("record/write_mcap_300x25_memory", |b| {
         b.iter(|| write_mcap_to(Cursor::new(Vec::with_capacity(1 << 20)), &input(&d)).unwrap())
+    });
+
+    let scene = grasp_plan::Scene::builtin_default().unwrap();
+    let plan = grasp_plan::plan(&scene).unwrap();
+    let default_path = dir.join("default.mcap");
+    let stats = grasp_plan::mcap_log::write_plan_mcap(&default_path, &scene, &plan).unwrap();
+    println!(
+        "record: default plan → {} bytes ({:.1} kB), {} messages",
+        stats.bytes,
+        stats.bytes as f64 / 1e3,
+        stats.messages
+    );
+    c.bench_function("record/write_default_plan_mcap", |b| {
+        b.iter(|| grasp_plan::mcap_log::write_plan_mcap(&default_path, &scene, &plan).unwrap())
     });
     std::fs::remove_dir_all(dir).unwrap();
 }

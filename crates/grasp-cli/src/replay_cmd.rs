@@ -71,8 +71,12 @@ fn render(file: &str, s: &McapSummary) -> String {
         };
         let _ = writeln!(
             out,
-            "  {:width$}  {:schema_width$}  {:>6} messages  ({})",
-            c.topic, schema, c.message_count, c.message_encoding
+            "  {:width$}  {:schema_width$}  {:>6} messages  {:>9.1} kB  ({})",
+            c.topic,
+            schema,
+            c.message_count,
+            c.message_bytes as f64 / 1e3,
+            c.message_encoding
         );
     }
     let _ = writeln!(out, "attachments ({}):", s.attachments.len());
@@ -129,6 +133,7 @@ mod tests {
                 schema_encoding: "protobuf".into(),
                 message_encoding: "protobuf".into(),
                 message_count: 42,
+                message_bytes: 12_345,
             }],
             attachments: vec![AttachmentSummary {
                 name: "robot.urdf".into(),
@@ -162,7 +167,11 @@ mod tests {
         };
         let text = render("run.mcap", &s);
         assert!(text.contains("run.mcap: 42 messages, log time 1.000000000 s to 3.050000000 s"));
-        assert!(text.contains("/tf  foxglove.FrameTransforms      42 messages  (protobuf)"));
+        assert!(
+            text.contains(
+                "/tf  foxglove.FrameTransforms      42 messages       12.3 kB  (protobuf)"
+            )
+        );
         assert!(text.contains("robot.urdf  application/xml  123 bytes"));
         assert!(text.contains("status = feasible"));
         assert!(text.contains("… (150 chars)"));

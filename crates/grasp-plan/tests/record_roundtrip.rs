@@ -649,6 +649,11 @@ fn stats_match_the_file() {
     assert_eq!(stats.bytes, std::fs::metadata(&path).unwrap().len());
     assert_eq!(stats.messages, read_summary(&path).unwrap().message_count);
     assert_eq!(stats.channels, 5);
+    let bytes = std::fs::read(&path).unwrap();
+    for c in read_summary(&path).unwrap().channels {
+        let data: usize = messages(&bytes, &c.topic).iter().map(|m| m.1.len()).sum();
+        assert_eq!(c.message_bytes, data as u64, "{}", c.topic);
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -22,6 +22,8 @@ pub struct ChannelSummary {
     pub message_encoding: String,
     /// Messages on the channel.
     pub message_count: u64,
+    /// Bytes of message data on the channel, before chunk compression.
+    pub message_bytes: u64,
 }
 
 /// One attachment of an MCAP file.
@@ -68,7 +70,8 @@ pub fn read_summary(path: &Path) -> Result<McapSummary, PlanError> {
     // channels, so they are keyed by id.
     let mut schemas: BTreeMap<u16, (String, String)> = BTreeMap::new();
     let mut channels: BTreeMap<u16, mcap::records::Channel> = BTreeMap::new();
-    let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
+    // Per channel id: message count and bytes.
+    let mut counts: BTreeMap<u16, (u64, u64)> = BTreeMap::new();
     let mut attachments = Vec::new();
     let mut metadata = Vec::new();
     let mut message_count = 0u64;
@@ -86,7 +89,9 @@ pub fn read_summary(path: &Path) -> Result<McapSummary, PlanError> {
             }
             Record::Message { header, data } => {
                 message_count += 1;
-                *counts.entry(header.channel_id).or_default() += 1;
+                let entry = counts.entry(header.channel_id).or_default();
+                entry.0 += 1;
+                entry.1 += data.len() as u64;
                 let t = header.log_time;
                 time_range = Some(match time_range {
                     None => (t, t),
@@ -119,7 +124,8 @@ pub fn read_summary(path: &Path) -> Result<McapSummary, PlanError> {
                 schema_name,
                 schema_encoding,
                 message_encoding: c.message_encoding.clone(),
-                message_count: counts.get(id).copied().unwrap_or(0),
+                message_count: counts.get(id).map_or(0, |c| c.0),
+                message_bytes: counts.get(id).map_or(0, |c| c.1),
             }
         })
         .collect();
