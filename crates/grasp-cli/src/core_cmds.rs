@@ -27,8 +27,8 @@ impl FacesArgs {
             fmt3(poly.centroid().coords.as_slice())
         );
         println!(
-            "{:>5}  {:<30} {:>12}  {:<30} {}",
-            "face", "normal", "area", "centroid", "vertices"
+            "{:>5}  {:<30} {:>12}  {:<30} vertices",
+            "face", "normal", "area", "centroid"
         );
         for (i, f) in poly.faces().iter().enumerate() {
             println!(
@@ -177,8 +177,8 @@ impl RankArgs {
                 ranked.len()
             );
             println!(
-                "{:>4}  {:<14} {:>12} {:>12} {:>6}  {}",
-                "#", "faces", "margin (m)", "epsilon", "rank", "plane normal"
+                "{:>4}  {:<14} {:>12} {:>12} {:>6}  plane normal",
+                "#", "faces", "margin (m)", "epsilon", "rank"
             );
             for (k, g) in ranked.iter().enumerate() {
                 let eps = g.quality.as_ref().map_or(f64::NAN, |q| q.epsilon_l1);
