@@ -8,10 +8,12 @@ pub mod settings;
 pub mod spring;
 
 pub use error::PlanError;
+pub mod batch;
 pub mod eliminate;
 pub mod io;
 pub mod mcap_log;
 pub mod minimize;
+pub mod objects;
 pub mod plan;
 pub mod record;
 pub mod report;
