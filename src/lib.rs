@@ -6,7 +6,7 @@
 //! * [`grasp_core`] — polyhedra and grasp stability (§3);
 //! * [`grasp_robot`] — the robot model: kinematics, IK, collision;
 //! * [`grasp_plan`] — scenes, feasibility (§4) and reports; the embedding entry point is
-//!   [`grasp_plan::plan`]:
+//!   [`grasp_plan::plan()`]:
 //!
 //! ```
 //! let scene = grasp_rs::grasp_plan::Scene::builtin_default()?;

@@ -56,6 +56,16 @@ pub enum PlanError {
     /// The stability stage rejected its input.
     #[error("stability: {0}")]
     Stability(#[source] grasp_core::Error),
+    /// The input of an MCAP recording is invalid (nothing is written under the final name).
+    #[error("cannot record {path}: invalid recording input `{field}`: {reason}")]
+    InvalidRecord {
+        /// The output path.
+        path: String,
+        /// The offending field, e.g. `frames[15].link_poses[2]`.
+        field: String,
+        /// Why it is invalid.
+        reason: String,
+    },
     /// Writing an output file failed.
     #[error("cannot write {path}: {reason}")]
     Write {

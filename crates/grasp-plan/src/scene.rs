@@ -370,7 +370,7 @@ fn toml_message(text: &str, err: &toml::de::Error) -> String {
 pub struct Scene {
     /// Where the scene came from.
     pub source: SceneSource,
-    /// The scene as written (settings may be changed before planning; [`crate::plan`]
+    /// The scene as written (settings may be changed before planning; [`crate::plan()`]
     /// validates them again).
     pub file: SceneFile,
     /// The URDF's resolved path.

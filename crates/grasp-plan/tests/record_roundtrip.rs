@@ -676,10 +676,10 @@ fn a_write_failing_mid_way_keeps_the_old_file_and_leaves_no_temp() {
     f.frames[15].link_poses[2].translation.vector.y = f64::NAN;
     let err = write_mcap(&path, &f.input()).unwrap_err();
     match err {
-        PlanError::Write { reason, .. } => {
-            assert!(reason.contains("frames[15].link_poses[2]"), "{reason}")
+        PlanError::InvalidRecord { field, .. } => {
+            assert_eq!(field, "frames[15].link_poses[2]")
         }
-        other => panic!("expected Write, got {other:?}"),
+        other => panic!("expected InvalidRecord, got {other:?}"),
     }
     assert_eq!(std::fs::read(&path).unwrap(), b"old recording");
     assert_eq!(dir_entries(&dir), ["run.mcap"]);
@@ -721,8 +721,8 @@ fn assert_rejected(name: &str, f: &Fixture, field: &str) {
     let path = dir.join("run.mcap");
     let err = write_mcap(&path, &f.input()).unwrap_err();
     match &err {
-        PlanError::Write { reason, .. } => assert!(reason.contains(field), "{reason}"),
-        other => panic!("expected Write naming {field}, got {other:?}"),
+        PlanError::InvalidRecord { field: got, .. } => assert!(got.contains(field), "{got}"),
+        other => panic!("expected InvalidRecord naming {field}, got {other:?}"),
     }
     assert!(dir_entries(&dir).is_empty(), "{name}: left files behind");
     std::fs::remove_dir_all(dir).unwrap();
@@ -824,7 +824,9 @@ fn bad_input_frames_and_step() {
     let mut input = f.input();
     input.step_seconds = 0.0;
     let err = write_mcap(&dir.join("run.mcap"), &input).unwrap_err();
-    assert!(matches!(err, PlanError::Write { ref reason, .. } if reason.contains("step_seconds")));
+    assert!(
+        matches!(err, PlanError::InvalidRecord { ref field, .. } if field.contains("step_seconds"))
+    );
     assert!(dir_entries(&dir).is_empty());
     std::fs::remove_dir_all(dir).unwrap();
 }

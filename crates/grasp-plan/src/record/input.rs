@@ -240,9 +240,10 @@ pub struct RecordInput<'a> {
 /// Builds the error for a recording input that is wrong. One place, so the variant can be
 /// refined later without touching the checks.
 pub(crate) fn invalid(path: &str, field: &str, reason: impl std::fmt::Display) -> PlanError {
-    PlanError::Write {
+    PlanError::InvalidRecord {
         path: path.to_string(),
-        reason: format!("invalid recording input `{field}`: {reason}"),
+        field: field.to_string(),
+        reason: reason.to_string(),
     }
 }
 
