@@ -6,6 +6,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod batch_cmd;
 mod core_cmds;
 mod plan_cmd;
 mod replay_cmd;
@@ -34,6 +35,10 @@ enum Command {
     /// Summarise an MCAP recording: channels, schemas, message counts, attachments,
     /// metadata and the final metrics.
     ReplaySummary(replay_cmd::ReplaySummaryArgs),
+    /// Plan many scenes or object meshes in parallel into a resumable JSON Lines file.
+    Batch(batch_cmd::BatchArgs),
+    /// Write a seeded set of benchmark objects (convex polyhedra, boxes, prisms) as OBJ.
+    GenerateObjects(batch_cmd::GenerateObjectsArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -45,6 +50,8 @@ fn main() -> std::process::ExitCode {
         Command::Plan(args) => args.run(),
         Command::Robot(args) => args.run(),
         Command::ReplaySummary(args) => args.run(),
+        Command::Batch(args) => args.run(),
+        Command::GenerateObjects(args) => args.run(),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -17,7 +17,7 @@
 //! ```
 //! A JSON manifest may also be a top-level array of items, and a JSON Lines manifest has one
 //! item per line (`{"scene": …}` or `{"mesh": …}`). A directory stands for every `.obj` and
-//! `.stl` file in it (sorted), with the template given separately.
+//! `.stl` file in it (sorted; ids are the file names), with the template given separately.
 //!
 //! The template's `object.faces` is dropped for mesh items (its indices belong to the
 //! template's object); its `object.box` is replaced by the mesh.
@@ -254,7 +254,8 @@ pub fn load_manifest(path: &Path, template: Option<&Path>) -> Result<Vec<BatchIt
             .into_iter()
             .map(|mesh| ObjectItemSpec {
                 id: mesh.file_name().map(|s| s.to_string_lossy().into_owned()),
-                mesh,
+                // Relative to the directory (joined with it below).
+                mesh: mesh.file_name().map(PathBuf::from).unwrap_or(mesh),
                 pose: None,
                 mu: None,
                 faces: None,

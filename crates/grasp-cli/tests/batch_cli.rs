@@ -1,0 +1,250 @@
+//! `grasp generate-objects` and `grasp batch`: a 200-object batch, interrupted and resumed
+//! runs equal to an uninterrupted one, bad items as error lines.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn grasp(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_grasp"))
+        .args(args)
+        .output()
+        .expect("runs grasp");
+    assert!(
+        out.status.success(),
+        "grasp {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("grasp-batch-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A table scene with the object frame on the table top; cheap search settings.
+fn write_template(dir: &Path) -> PathBuf {
+    let urdf = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/robots/puma560_salisbury.urdf");
+    let text = format!(
+        "[robot]\nurdf = {:?}\n\
+         [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.451] }}\nmu = 0.5\n\
+         [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
+         pose = {{ position = [0.30, 0.65, 0.225] }}\n\
+         [settings.search]\nmax_candidates = 4\nmax_triples = 2\nmax_planes = 2\n\
+         [settings.feasibility]\nmax_iterations = 100\n",
+        urdf.display().to_string()
+    );
+    let p = dir.join("template.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Every line parsed, keyed by item id, timings removed; panics on a line that does not
+/// parse or a duplicate id.
+fn records(path: &Path) -> BTreeMap<String, Value> {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.ends_with('\n'), "last line is whole");
+    let mut map = BTreeMap::new();
+    for line in text.lines() {
+        let mut v: Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"));
+        if let Some(r) = v.get_mut("report") {
+            r.as_object_mut()
+                .unwrap()
+                .remove("timings")
+                .expect("timings");
+        }
+        let id = v["item"].as_str().unwrap().to_owned();
+        assert!(map.insert(id.clone(), v).is_none(), "duplicate {id}");
+    }
+    map
+}
+
+#[test]
+fn batch_of_200_generated_objects_resumes_to_the_same_results() {
+    let d = tmpdir("200");
+    let objs = d.join("objs");
+    let out = grasp(&[
+        "generate-objects",
+        "--count",
+        "200",
+        "--seed",
+        "11",
+        "--out",
+        objs.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("200 objects"));
+    let manifest = objs.join("objects.toml");
+    let tpl = write_template(&d);
+    let (m, t) = (manifest.to_str().unwrap(), tpl.to_str().unwrap());
+
+    // Uninterrupted.
+    let full = d.join("full.jsonl");
+    let out = grasp(&[
+        "batch",
+        m,
+        "--template",
+        t,
+        "--out",
+        full.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    let summary = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(summary.contains("items 200 (skipped 0"), "{summary}");
+    assert!(summary.contains("errors 0"), "{summary}");
+    let reference = records(&full);
+    assert_eq!(reference.len(), 200);
+    let feasible = reference
+        .values()
+        .filter(|v| v["report"]["status"] == "feasible")
+        .count();
+    assert!(
+        summary.contains(&format!("feasible {feasible},")),
+        "{summary}"
+    );
+    assert!(feasible > 0, "some generated objects are graspable");
+    for v in reference.values() {
+        assert_eq!(v["report"]["schema_version"], 1);
+    }
+
+    // Stopped after 100 items, then resumed (single thread: order differs from above).
+    let part = d.join("part.jsonl");
+    let p = part.to_str().unwrap();
+    grasp(&[
+        "batch",
+        m,
+        "--template",
+        t,
+        "--out",
+        p,
+        "--jobs",
+        "1",
+        "--limit",
+        "100",
+    ]);
+    assert_eq!(records(&part).len(), 100);
+    let out = grasp(&[
+        "batch",
+        m,
+        "--template",
+        t,
+        "--out",
+        p,
+        "--resume",
+        "--jobs",
+        "2",
+    ]);
+    let summary = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(summary.contains("items 100 (skipped 100"), "{summary}");
+    assert_eq!(records(&part), reference);
+
+    // Killed mid-line: cut the file inside its 150th line; the resume drops the partial
+    // line and plans that item again.
+    let text = std::fs::read_to_string(&full).unwrap();
+    let cut = text.match_indices('\n').nth(148).unwrap().0 + 1 + 40;
+    std::fs::write(&part, &text[..cut]).unwrap();
+    let out = grasp(&["batch", m, "--template", t, "--out", p, "--resume"]);
+    let summary = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(summary.contains("items 51 (skipped 149"), "{summary}");
+    assert_eq!(records(&part), reference);
+
+    // A further resume has nothing to do.
+    let out = grasp(&["batch", m, "--template", t, "--out", p, "--resume"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("items 0 (skipped 200"));
+    assert_eq!(records(&part), reference);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_items_become_error_lines_and_the_batch_goes_on() {
+    let d = tmpdir("bad");
+    let tpl = write_template(&d);
+    grasp(&[
+        "generate-objects",
+        "--count",
+        "2",
+        "--seed",
+        "3",
+        "--out",
+        d.join("m").to_str().unwrap(),
+    ]);
+    std::fs::write(d.join("m/zz_broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 1\n").unwrap();
+    // Directory form.
+    let out_path = d.join("dir.jsonl");
+    let out = grasp(&[
+        "batch",
+        d.join("m").to_str().unwrap(),
+        "--template",
+        tpl.to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("items 3 (skipped 0"));
+    let r = records(&out_path);
+    assert_eq!(
+        r.keys().collect::<Vec<_>>(),
+        ["obj_0000.obj", "obj_0001.obj", "zz_broken.obj"]
+    );
+    let err = r["zz_broken.obj"]["error"].as_str().unwrap();
+    assert!(err.contains("zz_broken.obj"), "{err}");
+    assert!(r["obj_0000.obj"].get("report").is_some());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("item zz_broken.obj:"));
+
+    // JSON Lines form: a list of scene files, one missing, one with an invalid μ.
+    std::fs::write(
+        d.join("badmu.toml"),
+        std::fs::read_to_string(&tpl)
+            .unwrap()
+            .replace("mu = 0.5", "mu = -1.0"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("scenes.jsonl"),
+        "{\"scene\": \"template.toml\"}\n\"missing.toml\"\n{\"id\": \"neg\", \"scene\": \"badmu.toml\"}\n",
+    )
+    .unwrap();
+    let out_path = d.join("scenes.jsonl.out");
+    let out = grasp(&[
+        "batch",
+        d.join("scenes.jsonl").to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ]);
+    let s = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(s.contains("errors 2"), "{s}");
+    let r = records(&out_path);
+    assert!(r["template.toml"].get("report").is_some());
+    assert!(
+        r["missing.toml"]["error"]
+            .as_str()
+            .unwrap()
+            .contains("missing.toml")
+    );
+    assert!(
+        r["neg"]["error"].as_str().unwrap().contains("mu"),
+        "{:?}",
+        r["neg"]
+    );
+
+    // A manifest error stops before planning, with a cause.
+    let out = Command::new(env!("CARGO_BIN_EXE_grasp"))
+        .args([
+            "batch",
+            d.join("m/objects.toml").to_str().unwrap(),
+            "--out",
+            d.join("x.jsonl").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("template"));
+    let _ = std::fs::remove_dir_all(&d);
+}
