@@ -18,6 +18,7 @@ from grasp_rs._grasp_rs import (
     Scene,
     __version__,
     plan,
+    plan_many,
     rank_triples,
     stable_grasp,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "Scene",
     "__version__",
     "plan",
+    "plan_many",
     "rank_triples",
     "stable_grasp",
 ]

@@ -20,6 +20,7 @@ __all__ = [
     "Scene",
     "Plan",
     "plan",
+    "plan_many",
     "_panic_for_tests",
 ]
 
@@ -177,3 +178,7 @@ def plan(
     faces: tuple[int, int, int] | None = None,
     **settings: dict[str, Any],
 ) -> Plan: ...
+
+def plan_many(
+    items: Sequence[Scene | _Path], jobs: int | None = None
+) -> list[dict[str, Any]]: ...

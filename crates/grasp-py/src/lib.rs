@@ -6,6 +6,7 @@
 //! `TypeError`, a wrong shape a `ValueError`, both naming the expected shape. Rust errors
 //! become `InvalidInputError` (see `src/errors.rs`). Long computations run with the GIL released.
 
+mod batch;
 mod convert;
 mod errors;
 mod plan;
@@ -27,5 +28,6 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::Scene>()?;
     m.add_class::<plan::Plan>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::plan_many, m)?)?;
     Ok(())
 }

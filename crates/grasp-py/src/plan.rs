@@ -17,9 +17,9 @@ use crate::errors::{IntoPyResult, guard, invalid_input};
 /// A planning scene: robot (URDF), base pose, target object with μ, obstacles, settings.
 #[pyclass(module = "grasp_rs", frozen)]
 pub struct Scene {
-    inner: Arc<PlanScene>,
+    pub(crate) inner: Arc<PlanScene>,
     /// Time spent loading (ms), reported as `timings.load_ms` like the CLI does.
-    load_ms: f64,
+    pub(crate) load_ms: f64,
 }
 
 #[pymethods]
