@@ -37,6 +37,9 @@ pub struct BatchArgs {
 impl BatchArgs {
     /// Runs the subcommand.
     pub fn run(self) -> anyhow::Result<()> {
+        if self.jobs == Some(0) {
+            anyhow::bail!("--jobs must be at least 1");
+        }
         let items = batch::load_manifest(&self.manifest, self.template.as_deref())
             .context("cannot read the manifest")?;
         let (mut writer, done) = ResultsWriter::open(&self.out, self.resume)?;
