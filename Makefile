@@ -54,7 +54,10 @@ py-build: py-venv
 ## Python tests (they also run the CLI binary, built here), the stub check and mypy on
 ## the package.
 py-test: py-build
-	$(CARGO) build --release -p grasp-cli
+	# The CLI binary the tests compare against. `cargo test --no-run` resolves features
+	# exactly as `rust-test` does, so after it this builds nothing (a bare
+	# `cargo build -p grasp-cli` would rebuild the dependencies with other features).
+	$(CARGO) test --release --no-run --quiet
 	$(VENV_BIN)/python -m pytest python/tests
 	$(VENV_BIN)/python -m mypy.stubtest grasp_rs._grasp_rs
 	$(VENV_BIN)/python -m mypy --strict python/grasp_rs
