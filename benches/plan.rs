@@ -52,12 +52,7 @@ fn bench_plan(c: &mut Criterion) {
         }),
     )
     .unwrap();
-    let names: Vec<String> = scene
-        .world
-        .obstacles()
-        .iter()
-        .map(|b| b.name.clone())
-        .collect();
+    let names: Vec<String> = scene.obstacle_names();
     let mut settings = scene.file.settings.feasibility.clone();
     settings.max_iterations = 1;
     let targets =

@@ -13,28 +13,27 @@ fn run(name: &str) -> (Scene, grasp_rs::grasp_plan::Plan, serde_json::Value) {
     (scene, p, json)
 }
 
-#[test]
-fn rotated_object_with_searched_triple_is_feasible() {
-    let (scene, p, json) = run("rotated_box.toml");
+/// Plans a scene that must be feasible and re-checks the report independently.
+fn run_feasible(name: &str) -> serde_json::Value {
+    let (scene, p, json) = run(name);
     assert_eq!(
         p.report.status,
         PlanStatus::Feasible,
-        "{:?}",
+        "{name}: {:?}",
         p.report.reason
     );
     common::recheck_feasible(&scene, &json);
+    json
+}
+
+#[test]
+fn rotated_object_with_searched_triple_is_feasible() {
+    run_feasible("rotated_box.toml");
 }
 
 #[test]
 fn object_near_the_reach_limit_is_feasible() {
-    let (scene, p, json) = run("reach_limit.toml");
-    assert_eq!(
-        p.report.status,
-        PlanStatus::Feasible,
-        "{:?}",
-        p.report.reason
-    );
-    common::recheck_feasible(&scene, &json);
+    let json = run_feasible("reach_limit.toml");
     // The object really is near the limit: the wrist is far from the shoulder.
     let w = &json["wrist_pose"]["position"];
     let shoulder = nalgebra::Vector3::new(0.0, 0.0, 0.67183);
@@ -44,14 +43,7 @@ fn object_near_the_reach_limit_is_feasible() {
 
 #[test]
 fn mesh_object_between_walls_is_feasible() {
-    let (scene, p, json) = run("walls_both_sides.toml");
-    assert_eq!(
-        p.report.status,
-        PlanStatus::Feasible,
-        "{:?}",
-        p.report.reason
-    );
-    common::recheck_feasible(&scene, &json);
+    run_feasible("walls_both_sides.toml");
 }
 
 #[test]

@@ -200,20 +200,7 @@ impl BatchItem {
     }
 }
 
-/// The error's text followed by every `source()` it does not already contain.
-pub fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut msg = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        let text = c.to_string();
-        if !msg.contains(&text) {
-            msg.push_str(": ");
-            msg.push_str(&text);
-        }
-        cause = c.source();
-    }
-    msg
-}
+pub use crate::error::error_chain;
 
 /// Reads a manifest (file or mesh directory) into items. `template` overrides (or
 /// supplies) the manifest's `template`; it is required for mesh items. Ids must be unique.

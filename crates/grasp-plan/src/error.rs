@@ -75,3 +75,19 @@ pub enum PlanError {
         reason: String,
     },
 }
+
+/// The error's text followed by every `source()` whose text it does not already contain,
+/// joined by `": "` — one line for CLIs, logs and Python exceptions.
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut msg = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+        cause = c.source();
+    }
+    msg
+}

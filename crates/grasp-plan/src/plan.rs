@@ -178,12 +178,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         }),
     )
     .map_err(|e| robot_error(scene, e))?;
-    let obstacle_names: Vec<String> = scene
-        .world
-        .obstacles()
-        .iter()
-        .map(|b| b.name.clone())
-        .collect();
+    let obstacle_names: Vec<String> = scene.obstacle_names();
     let allowed: Vec<(String, String)> = Vec::new();
     let wrist_link = model
         .link_index("puma_link6")

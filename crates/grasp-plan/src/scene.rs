@@ -600,6 +600,15 @@ impl Scene {
         self.file.robot.tip_radius
     }
 
+    /// Obstacle names, index = obstacle index in [`Scene::world`].
+    pub fn obstacle_names(&self) -> Vec<String> {
+        self.world
+            .obstacles()
+            .iter()
+            .map(|b| b.name.clone())
+            .collect()
+    }
+
     /// Friction coefficient of the object.
     pub fn mu(&self) -> f64 {
         self.file.object.mu

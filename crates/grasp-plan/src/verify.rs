@@ -56,12 +56,7 @@ pub fn verify_configuration(
     checker.set_tip_contacts(model, &rules)?;
     let mut found: Vec<Proximity> = Vec::new();
     checker.query(model, &mut data, &scene.world, &mut found)?;
-    let names: Vec<String> = scene
-        .world
-        .obstacles()
-        .iter()
-        .map(|b| b.name.clone())
-        .collect();
+    let names: Vec<String> = scene.obstacle_names();
     let collisions: Vec<CollisionRecord> = found
         .iter()
         .filter(|p| p.is_collision())

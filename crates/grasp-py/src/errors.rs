@@ -58,17 +58,7 @@ pub fn invalid_input_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
 /// The error's `Display` followed by every `source()` whose text it does not already
 /// contain, joined by `": "`.
 pub fn message_with_causes(e: &dyn std::error::Error) -> String {
-    let mut msg = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        let text = c.to_string();
-        if !msg.contains(&text) {
-            msg.push_str(": ");
-            msg.push_str(&text);
-        }
-        cause = c.source();
-    }
-    msg
+    grasp_plan::error::error_chain(e)
 }
 
 /// An `InvalidInputError` with this message.
