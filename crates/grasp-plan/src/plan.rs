@@ -188,7 +188,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let mut data = RobotData::new(model);
     data.set_base_pose(scene.base_pose);
     let mut tried: Vec<CandidateReport> = Vec::new();
-    let mut best: Option<(Attempt, Vec<CandidateReport>)> = None;
+    let mut best: Option<Attempt> = None;
     let mut runs = 0usize;
     'search: for (gi, grasp) in grasps.iter().enumerate() {
         let preferred = approach_side(&scene.base_pose, grasp);
@@ -266,11 +266,11 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
                     });
                     let better = match &best {
                         None => true,
-                        Some((b, _)) => attempt.badness() < b.badness(),
+                        Some(b) => attempt.badness() < b.badness(),
                     };
                     let feasible = attempt.feasible();
                     if better || feasible {
-                        best = Some((attempt, Vec::new()));
+                        best = Some(attempt);
                     }
                     if feasible {
                         break 'search;
@@ -280,7 +280,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         }
     }
     let feasibility_ms = ms(start) - stability_ms;
-    let Some((attempt, _)) = best else {
+    let Some(attempt) = best else {
         let reason = format!(
             "no default wrist configuration is reachable: {} candidates tried ({})",
             tried.len(),

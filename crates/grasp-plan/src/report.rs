@@ -77,7 +77,7 @@ pub struct SceneReport {
 pub struct CandidateReport {
     /// Face triple.
     pub faces: [usize; 3],
-    /// Index of the plane orientation among the triple's candidates.
+    /// Index of the stable grasp (face triple × plane orientation) in the search order.
     pub plane: usize,
     /// Finger for each contact (`finger1`, `finger2`, `thumb`).
     pub fingers: [String; 3],
