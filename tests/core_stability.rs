@@ -641,3 +641,146 @@ proptest! {
         }
     }
 }
+
+/// The 14 points of `hull20` in `python/tests/test_stability.py`
+/// (`np.random.default_rng(3).normal(size=(14, 3)) * [0.04, 0.03, 0.05]`).
+const PY_HULL: [[f64; 3]; 14] = [
+    [
+        0.0816367648554073,
+        -0.07666995093942545,
+        0.020904942336288944,
+    ],
+    [
+        -0.02271078424511719,
+        -0.013579478763313375,
+        -0.010779858154488295,
+    ],
+    [
+        -0.08079944516589004,
+        -0.006957971329325684,
+        -0.04326065381374709,
+    ],
+    [
+        0.1329199806657953,
+        0.006773598396837653,
+        -0.01763153971707977,
+    ],
+    [
+        -0.011251496726054015,
+        -0.020041390383268503,
+        -0.05275752756025607,
+    ],
+    [
+        -0.01563203908938619,
+        0.014458361655203575,
+        -0.011927680328668335,
+    ],
+    [
+        0.03831034811839056,
+        -0.0059940638719974,
+        0.0012129782538332313,
+    ],
+    [
+        0.06183283404851248,
+        0.016353165680629337,
+        -0.025261436780700905,
+    ],
+    [
+        -0.007313558983909396,
+        0.016215753952644064,
+        0.09675440170494265,
+    ],
+    [
+        -0.01078481309367654,
+        -0.0073067603723731365,
+        0.050115680063784564,
+    ],
+    [
+        -0.035458397726423486,
+        -0.00875160697319592,
+        0.044126948372824194,
+    ],
+    [
+        0.023214000647635964,
+        0.0027455010984705655,
+        0.033505217741423975,
+    ],
+    [
+        -0.1131264922737505,
+        0.030639204525002395,
+        -0.04798223799040709,
+    ],
+    [
+        -0.06674479370623879,
+        0.008293372785629988,
+        0.035027244267469504,
+    ],
+];
+
+/// Margins of both focus methods (free offset), `None` when neither is stable; panics when
+/// only one is.
+fn both_margins(poly: &Polyhedron, faces: [usize; 3], mu: f64) -> Option<(f64, f64)> {
+    let s = settings();
+    let a = stable_grasp(poly, faces, mu, &s).unwrap();
+    let b = stable_grasp(
+        poly,
+        faces,
+        mu,
+        &s.clone().with_method(FocusMethod::Regions),
+    )
+    .unwrap();
+    match (a.grasp(), b.grasp()) {
+        (Some(a), Some(b)) => Some((a.margin, b.margin)),
+        (None, None) => None,
+        (a, b) => panic!(
+            "{faces:?} μ {mu}: lp {:?} vs regions {:?}",
+            a.map(|g| g.margin),
+            b.map(|g| g.margin)
+        ),
+    }
+}
+
+#[test]
+fn lp_and_regions_agree_with_a_free_offset_on_the_python_hull() {
+    let pts: Vec<Point3<f64>> = PY_HULL.iter().map(|p| Point3::from(*p)).collect();
+    let poly = Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap();
+    let (a, b) = both_margins(&poly, [0, 1, 2], 0.5).expect("stable");
+    // Known before the exact offset search: LP 0.01708 vs regions 0.01483.
+    assert!(a > 0.017, "lp margin {a}");
+    assert!((a - b).abs() <= 1e-7 * a, "lp {a} regions {b}");
+}
+
+#[test]
+fn lp_and_regions_agree_with_a_free_offset_on_random_hull_triples() {
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    let mut rng = StdRng::seed_from_u64(41);
+    let (mut stable, mut worst) = (0, 0.0f64);
+    for _ in 0..8 {
+        let pts: Vec<Point3<f64>> = (0..12)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.06..0.06),
+                    rng.random_range(-0.04..0.04),
+                    rng.random_range(-0.05..0.05),
+                )
+            })
+            .collect();
+        let poly = Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap();
+        let mu = rng.random_range(0.3..1.0);
+        let nf = poly.face_count();
+        for _ in 0..30 {
+            let mut f = [0; 3];
+            while f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+                f = std::array::from_fn(|_| rng.random_range(0..nf));
+            }
+            if let Some((a, b)) = both_margins(&poly, f, mu) {
+                stable += 1;
+                let rel = (a - b).abs() / a;
+                worst = worst.max(rel);
+                assert!(rel <= 1e-7, "{f:?} μ {mu}: lp {a} regions {b} rel {rel:e}");
+            }
+        }
+    }
+    assert!(stable > 40, "only {stable} stable triples");
+    eprintln!("{stable} stable triples, worst relative difference {worst:e}");
+}

@@ -176,18 +176,14 @@ def test_stable_grasp_rechecked_in_numpy(name, make, faces, mu, method) -> None:
 
 @pytest.mark.parametrize("name,make,faces,mu", CASES, ids=IDS)
 def test_lp_and_regions_agree(name, make, faces, mu) -> None:
-    """The single LP and the paper's 64 regions give the same margin on the box and the
-    prism. On the random hull the regions method searches the offset by sampling while the
-    LP optimises it exactly, so there the LP margin is only required to be at least as
-    large (known: triple (0, 1, 2) of this hull, LP 0.01708 vs regions 0.01483)."""
+    """The single LP and the paper's 64 regions give the same margin, also with the plane
+    offset free (the random hull; e.g. its triple (0, 1, 2): 0.01708 m): the LP optimises
+    the offset as a variable, the regions method exactly over its breakpoint intervals."""
     poly = make()
     for t in [faces] if faces is not None else stable_triples(poly, mu):
         a = grasp_rs.stable_grasp(poly, t, mu, method="lp", quality=False)
         b = grasp_rs.stable_grasp(poly, t, mu, method="regions", quality=False)
-        if name == "hull":
-            assert a["margin"] >= b["margin"] * (1 - 1e-6), t
-        else:
-            assert a["margin"] == pytest.approx(b["margin"], rel=1e-6, abs=1e-9), t
+        assert a["margin"] == pytest.approx(b["margin"], rel=1e-7, abs=1e-12), t
 
 
 @pytest.mark.parametrize("name,make,faces,mu", CASES, ids=IDS)

@@ -397,6 +397,27 @@ enum Region {
 /// enumerating the vertices of its feasible polytope (every triple of constraints).
 pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
     let sc = scale(edges);
+    match regions_scaled(&sc) {
+        Some((t, f)) => finish(edges, &sc, f, t, s),
+        // Every region empty: all sizes are 0 everywhere.
+        None => FocusResult {
+            status: FocusStatus::NoPositiveMargin,
+            focus: sc.c,
+            margin: 0.0,
+            optimum: 0.0,
+        },
+    }
+}
+
+/// First stage of [`focus_point_regions`] alone (no tie-break): the best t over the 64
+/// regions and a focus attaining it, in plane units; `None` when every region is empty.
+pub fn regions_optimum(edges: &[ContactEdge2; 3]) -> Option<(f64, Point2<f64>)> {
+    let sc = scale(edges);
+    regions_scaled(&sc).map(|(t, f)| (t * sc.s, sc.c + f.coords * sc.s))
+}
+
+/// The 64 region LPs on the scaled edges: (t, f) scaled.
+fn regions_scaled(sc: &Scaled) -> Option<(f64, Point2<f64>)> {
     const R: [Region; 4] = [Region::R2, Region::R4, Region::R5, Region::R6];
     // Rows a·(f₁, f₂, t) ≤ b.
     let mut rows: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(20);
@@ -467,16 +488,7 @@ pub fn focus_point_regions(edges: &[ContactEdge2; 3], s: &FocusSettings) -> Focu
             }
         }
     }
-    match best {
-        Some((t, f)) => finish(edges, &sc, f, t, s),
-        // Every region empty: all sizes are 0 everywhere.
-        None => FocusResult {
-            status: FocusStatus::NoPositiveMargin,
-            focus: sc.c,
-            margin: 0.0,
-            optimum: 0.0,
-        },
-    }
+    best
 }
 
 /// Maximum of t over the polytope {a·z ≤ b} by vertex enumeration; `None` when empty.

@@ -13,6 +13,7 @@ use crate::Error;
 use crate::contacts::{contact_segments, equilibrium_forces, repair_contacts};
 use crate::focus::{
     ContactEdge2, FocusMethod, FocusResult, FocusSettings, FocusStatus, focus_point,
+    regions_optimum,
 };
 use crate::friction::{critical_sine, effective_friction};
 use crate::lp::Problem;
@@ -49,8 +50,9 @@ pub struct StabilitySettings {
     /// Largest rotation (rad) sampled when the leeway is larger or unlimited
     /// (default: π/4).
     pub leeway_cap: f64,
-    /// Samples of the 1-D offset search used with [`FocusMethod::Regions`] or non-convex
-    /// faces (default: 16, ≥ 2); the best is refined by golden-section search.
+    /// Samples of the 1-D offset search used when a face is non-convex (default: 16, ≥ 2);
+    /// the best is refined by golden-section search. Convex faces need none: the LP
+    /// optimises d exactly and the regions method searches it over breakpoint intervals.
     pub offset_samples: usize,
     /// A grasp needs margin > `min_margin` × the object's max radius (default: 1e-9).
     pub min_margin: f64,
@@ -849,36 +851,153 @@ fn offset_lp(
     let mut p1 = base.clone();
     p1.set_cost(T, -1.0);
     let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
-    let t_star = z[T];
-    let mut d = z[D];
-    let mut f = Vector2::new(z[F1], z[F2]);
-    if t_star > s.focus.tie_tolerance {
-        // Stage 2 (ties, one SOCP for offset and focus together): among (f, d) with
-        // t ≥ t* − tol, minimise 10·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the
-        // faces' mean centroid p0 (the scaled origin). Euclidean and offset terms are
-        // frame-independent, so the answer moves rigidly with the object; the weight
-        // makes the offset tie (design §2.5: "ties go to the middle") dominate.
-        // e ≥ |d − d_mid| is variable 10, r ≥ ‖f‖ variable 11.
-        let mid = 0.5 * (dlo + dhi);
-        let mut p2 = base;
-        p2.grow(12);
-        p2.le(vec![(T, -1.0)], -(t_star - s.focus.tie_tolerance));
-        p2.le(vec![(D, 1.0), (10, -1.0)], mid);
-        p2.le(vec![(D, -1.0), (10, -1.0)], -mid);
-        p2.soc([
-            (vec![(11, -1.0)], 0.0),
-            (vec![(F1, -1.0)], 0.0),
-            (vec![(F2, -1.0)], 0.0),
-        ]);
-        p2.set_cost(10, 10.0);
-        p2.set_cost(11, 1.0);
-        if let Some(z2) = p2.solve(s.focus.solver_tolerance.max(1e-10), s.focus.max_iter) {
-            d = z2[D];
-            f = Vector2::new(z2[F1], z2[F2]);
+    let (d, f) = offset_tie_break(
+        base,
+        z[T],
+        (z[D], Vector2::new(z[F1], z[F2])),
+        (dlo, dhi),
+        s,
+    );
+    let f0 = frame.to_plane(&tr.p0);
+    Some((h0 + sc * d.clamp(dlo, dhi), z[T] * sc, f0 + f * sc))
+}
+
+/// Stage 2 of the offset problem, common to both focus methods (as the focus tie-break
+/// of [`crate::focus`] is): given the first-stage optimum `t_star` (scaled) and one
+/// optimal (d, f), pick among (f, d) with t ≥ t* − tol, in one SOCP, the minimiser of
+/// 10·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the faces' mean centroid p0 (the
+/// scaled origin). Euclidean and offset terms are frame-independent, so the answer moves
+/// rigidly with the object; the weight makes the offset tie (design §2.5: "ties go to the
+/// middle") dominate. Falls back to the given (d, f) when t* ≤ tol or the SOCP fails.
+fn offset_tie_break(
+    base: Problem,
+    t_star: f64,
+    first: (f64, Vector2<f64>),
+    (dlo, dhi): (f64, f64),
+    s: &StabilitySettings,
+) -> (f64, Vector2<f64>) {
+    if !(t_star > s.focus.tie_tolerance) {
+        return first;
+    }
+    // e ≥ |d − d_mid| is variable 10, r ≥ ‖f‖ variable 11.
+    let mid = 0.5 * (dlo + dhi);
+    let mut p2 = base;
+    p2.grow(12);
+    p2.le(vec![(T, -1.0)], -(t_star - s.focus.tie_tolerance));
+    p2.le(vec![(D, 1.0), (10, -1.0)], mid);
+    p2.le(vec![(D, -1.0), (10, -1.0)], -mid);
+    p2.soc([
+        (vec![(11, -1.0)], 0.0),
+        (vec![(F1, -1.0)], 0.0),
+        (vec![(F2, -1.0)], 0.0),
+    ]);
+    p2.set_cost(10, 10.0);
+    p2.set_cost(11, 1.0);
+    match p2.solve(s.focus.solver_tolerance.max(1e-10), s.focus.max_iter) {
+        Some(z2) => (z2[D], Vector2::new(z2[F1], z2[F2])),
+        None => first,
+    }
+}
+
+/// The offset for [`FocusMethod::Regions`] on convex faces: the margin
+/// v(d) = max_f minᵢ sᵢ(f, d) is maximised over d with the paper's 64-region method
+/// ([`crate::focus::focus_point_regions`]) evaluating v at each d.
+///
+/// Between breakpoints (the heights **m**·v of the three faces' vertices) every chord end
+/// moves linearly in d, so each region LP is a parametric LP whose right-hand side is
+/// affine in d, and v is concave piecewise-linear there. Across breakpoints it stays
+/// concave for convex faces: the slice [loᵢ(d), hiᵢ(d)] has hiᵢ concave and loᵢ convex
+/// (see [`offset_lp`]), so s̃ᵢ(f, d) is jointly concave in (f, d) and so is its max over f.
+/// Hence: evaluate v at the breakpoints, and golden-section search the (at most two)
+/// breakpoint intervals next to the best one down to a width of 1e-10 × the object's
+/// scale — the true maximum, to round-off. The offset tie-break is then the common
+/// second stage ([`offset_tie_break`]), so both methods pick the same (f, d) among ties.
+/// Returns (d, t*, f) in world units like [`offset_lp`].
+fn regions_offset(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> Option<(f64, f64, Point2<f64>)> {
+    let (lo, hi) = interval;
+    let m = frame.normal;
+    // v(d) by the regions' first stage (convex faces: one chord each); −∞ off the faces.
+    let value = |d: f64| -> (f64, Point2<f64>) {
+        chords_at(tr, frame, mu_eff, d)
+            .and_then(|c| regions_optimum(&[c[0][0], c[1][0], c[2][0]]))
+            .map_or((f64::NEG_INFINITY, frame.to_plane(&tr.p0)), |(t, f)| {
+                (t.max(0.0), f)
+            })
+    };
+    let mut bps: Vec<f64> = tr
+        .faces
+        .iter()
+        .flat_map(|&f| tr.poly.face_points(f).map(move |p| m.dot(&p.coords)))
+        .filter(|&h| h > lo && h < hi)
+        .chain([lo, hi])
+        .collect();
+    bps.sort_by(f64::total_cmp);
+    bps.dedup_by(|a, b| (*a - *b).abs() <= 1e-14 * tr.scale);
+    let vals: Vec<(f64, Point2<f64>)> = bps.iter().map(|&d| value(d)).collect();
+    let kb = (0..bps.len()).max_by(|&a, &b| vals[a].0.total_cmp(&vals[b].0))?;
+    let mut best = (vals[kb].0, bps[kb], vals[kb].1);
+    // The maximum of a concave v lies in an interval adjacent to the best breakpoint.
+    for (a, b) in [(kb.wrapping_sub(1), kb), (kb, kb + 1)] {
+        if a >= bps.len() || b >= bps.len() {
+            continue;
+        }
+        let (mut a, mut b) = (bps[a], bps[b]);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+        let (mut v1, mut v2) = (value(x1), value(x2));
+        // Width 1e-10 × scale, or round-off of d for an object far from the origin.
+        let tol = (1e-10 * tr.scale).max(1e-15 * lo.abs().max(hi.abs()));
+        for _ in 0..200 {
+            if b - a <= tol {
+                break;
+            }
+            if v1.0 >= v2.0 {
+                b = x2;
+                x2 = x1;
+                v2 = v1;
+                x1 = b - g * (b - a);
+                v1 = value(x1);
+            } else {
+                a = x1;
+                x1 = x2;
+                v1 = v2;
+                x2 = a + g * (b - a);
+                v2 = value(x2);
+            }
+        }
+        for (x, v) in [(x1, v1), (x2, v2)] {
+            if v.0 > best.0 {
+                best = (v.0, x, v.1);
+            }
         }
     }
+    let (t, d, f) = best;
+    if !t.is_finite() {
+        return None;
+    }
+    // Scaled coordinates of the common stage 2.
+    let sc = tr.scale;
+    let h0 = m.dot(&tr.p0.coords);
     let f0 = frame.to_plane(&tr.p0);
-    Some((h0 + sc * d.clamp(dlo, dhi), t_star * sc, f0 + f * sc))
+    let base = offset_lp_base(tr, frame, mu_eff, interval)?;
+    let (ds, fs) = offset_tie_break(
+        base,
+        t / sc,
+        ((d - h0) / sc, (f - f0) / sc),
+        ((lo - h0) / sc, (hi - h0) / sc),
+        s,
+    );
+    Some((
+        h0 + sc * ds.clamp((lo - h0) / sc, (hi - h0) / sc),
+        t,
+        f0 + fs * sc,
+    ))
 }
 
 /// An upper bound (m) on the margin of [`plan_orientation`] for orientation **m**:
@@ -984,9 +1103,12 @@ fn plan_orientation(
     let interval = offset_interval(tr.poly, &tr.faces, m).ok_or(NoGraspReason::PlaneMissesFaces)?;
     let frame = PlaneFrame::new(m);
     let all_convex = tr.faces.iter().all(|&f| tr.poly.faces()[f].convex);
-    let (d, at) = if s.method == FocusMethod::Lp && all_convex {
-        let (d, t, f) =
-            offset_lp(tr, &frame, &mu_eff, interval, s).ok_or(NoGraspReason::SolverFailed)?;
+    let (d, at) = if all_convex {
+        let (d, t, f) = match s.method {
+            FocusMethod::Lp => offset_lp(tr, &frame, &mu_eff, interval, s),
+            FocusMethod::Regions => regions_offset(tr, &frame, &mu_eff, interval, s),
+        }
+        .ok_or(NoGraspReason::SolverFailed)?;
         if !(t > s.min_margin * tr.scale) {
             return Err(NoGraspReason::NonPositiveMargin { margin: t.max(0.0) });
         }
