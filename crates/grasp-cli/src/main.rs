@@ -11,6 +11,7 @@ mod core_cmds;
 mod plan_cmd;
 mod replay_cmd;
 mod robot_cmd;
+mod verify_cmd;
 
 /// Grasp stability and feasibility planner (Pollard & Lozano-Pérez 1990).
 #[derive(Debug, Parser)]
@@ -39,6 +40,8 @@ enum Command {
     Batch(batch_cmd::BatchArgs),
     /// Write a seeded set of benchmark objects (convex polyhedra, boxes, prisms) as OBJ.
     GenerateObjects(batch_cmd::GenerateObjectsArgs),
+    /// Check a planned grasp in a rigid-body simulation (rapier) under disturbances.
+    Verify(verify_cmd::VerifyArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -52,6 +55,7 @@ fn main() -> std::process::ExitCode {
         Command::ReplaySummary(args) => args.run(),
         Command::Batch(args) => args.run(),
         Command::GenerateObjects(args) => args.run(),
+        Command::Verify(args) => args.run(),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

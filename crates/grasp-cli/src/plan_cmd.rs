@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use grasp_plan::{Plan, PlanStatus, Scene};
 
 /// Arguments of `grasp plan`.
@@ -28,6 +27,9 @@ pub struct PlanArgs {
     /// Do not write a Foxglove log.
     #[arg(long)]
     pub no_mcap: bool,
+    /// Also check the grasp in a rigid-body simulation and add `physics` to the report.
+    #[arg(long)]
+    pub verify: bool,
 }
 
 fn parse_faces(s: &str) -> Result<[usize; 3], String> {
@@ -69,17 +71,15 @@ impl PlanArgs {
                 stats.bytes as f64 / 1e3
             );
         }
-        if let Some(target) = &self.json {
-            let text = plan.report.to_json_pretty();
-            if target == "-" {
-                println!("{text}");
-            } else {
-                grasp_plan::io::write_atomic(
-                    std::path::Path::new(target),
-                    format!("{text}\n").as_bytes(),
-                )
-                .with_context(|| format!("writing the report to {target}"))?;
-            }
+        if self.verify && !plan.report.stability.is_null() {
+            let settings = grasp_plan::physics::PhysicsSettings::default();
+            let v = crate::verify_cmd::physics_of(&scene, &plan.report.stability, &settings)?;
+            eprintln!("physics  {}", v.summary());
+            let mut value = serde_json::to_value(&plan.report)?;
+            crate::verify_cmd::insert_physics(&mut value, &v)?;
+            crate::verify_cmd::write_json(self.json.as_deref(), &value)?;
+        } else if let Some(target) = &self.json {
+            crate::verify_cmd::write_text(target, &plan.report.to_json_pretty())?;
         }
         Ok(())
     }

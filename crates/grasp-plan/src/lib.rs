@@ -14,6 +14,7 @@ pub mod io;
 pub mod mcap_log;
 pub mod minimize;
 pub mod objects;
+pub mod physics;
 pub mod plan;
 pub mod record;
 pub mod report;

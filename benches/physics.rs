@@ -1,0 +1,29 @@
+//! Time of one physics verification (issue 9): the best grasp of a generated box, prism and
+//! convex polyhedron, simulated for 6.5 s (settle + six disturbances) at the default settings.
+
+// `criterion_group!` generates undocumented `pub fn`s.
+#![allow(missing_docs)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use grasp_core::{StabilitySettings, rank_triples};
+use grasp_plan::objects::generate_objects;
+use grasp_plan::physics::{PhysicsContact, PhysicsSettings, verify_physics};
+
+fn bench_physics(c: &mut Criterion) {
+    let s = PhysicsSettings::default();
+    for o in generate_objects(3, 7).expect("objects") {
+        let g = rank_triples(&o.polyhedron, 0.5, &StabilitySettings::default(), 1).expect("rank");
+        let Some(g) = g.first() else { continue };
+        let contacts = PhysicsContact::from_grasp(g);
+        c.bench_function(&format!("verify_physics/{}", o.kind.name()), |b| {
+            b.iter(|| verify_physics(&o.polyhedron, &contacts, 0.5, 0.01, &s).expect("valid"))
+        });
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10);
+    targets = bench_physics
+}
+criterion_main!(benches);

@@ -1,0 +1,103 @@
+//! `grasp verify REPORT.json`: the physics check of a planned grasp (issue 9), without
+//! re-planning — the report's stability contacts and the scene it names.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use grasp_plan::Scene;
+use grasp_plan::physics::{PhysicsContact, PhysicsSettings, PhysicsVerification, verify_physics};
+
+/// Arguments of `grasp verify`.
+#[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// A report written by `grasp plan --json`.
+    pub report: PathBuf,
+    /// Write the report with a `physics` object added here (`-` for standard output).
+    #[arg(long, value_name = "PATH|-")]
+    pub json: Option<String>,
+    /// Simulated friction as a multiple of the planned μ (default 1).
+    #[arg(long, value_name = "X")]
+    pub friction_scale: Option<f64>,
+}
+
+impl VerifyArgs {
+    /// Runs the command: fails (non-zero exit) on invalid input, not on a failed check.
+    pub fn run(self) -> anyhow::Result<()> {
+        let text = std::fs::read_to_string(&self.report)
+            .with_context(|| format!("reading {}", self.report.display()))?;
+        let mut report: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("parsing {}", self.report.display()))?;
+        let scene_name = report["scene"]["file"]
+            .as_str()
+            .context("the report has no `scene.file`")?
+            .to_owned();
+        let scene = if scene_name.starts_with("builtin:") {
+            Scene::builtin_default()?
+        } else {
+            Scene::load(&scene_name).with_context(|| format!("loading the scene {scene_name}"))?
+        };
+        let mut settings = PhysicsSettings::default();
+        if let Some(x) = self.friction_scale {
+            settings.friction_scale = x;
+        }
+        let v = physics_of(&scene, &report["stability"], &settings)?;
+        eprintln!(
+            "physics  {} ({} {})",
+            v.summary(),
+            v.engine,
+            v.engine_version
+        );
+        insert_physics(&mut report, &v)?;
+        write_json(self.json.as_deref(), &report)
+    }
+}
+
+/// The physics check of the report's `stability` object in `scene`.
+pub fn physics_of(
+    scene: &Scene,
+    stability: &serde_json::Value,
+    settings: &PhysicsSettings,
+) -> anyhow::Result<PhysicsVerification> {
+    anyhow::ensure!(
+        !stability.is_null(),
+        "the report has no stable grasp to verify"
+    );
+    let (contacts, mu): (Vec<PhysicsContact>, f64) =
+        PhysicsContact::from_stability_json(stability)?;
+    Ok(verify_physics(
+        &scene.object,
+        &contacts,
+        mu,
+        scene.tip_radius(),
+        settings,
+    )?)
+}
+
+/// Adds `v` as `"physics"` to a report object.
+pub fn insert_physics(
+    report: &mut serde_json::Value,
+    v: &PhysicsVerification,
+) -> anyhow::Result<()> {
+    let obj = report
+        .as_object_mut()
+        .context("the report is not a JSON object")?;
+    obj.insert("physics".into(), serde_json::to_value(v)?);
+    Ok(())
+}
+
+/// Writes pretty JSON to `target` (`-`: standard output; `None`: nothing).
+pub fn write_json(target: Option<&str>, value: &serde_json::Value) -> anyhow::Result<()> {
+    let Some(target) = target else { return Ok(()) };
+    write_text(target, &serde_json::to_string_pretty(value)?)
+}
+
+/// Writes `text` to `target` (`-`: standard output), atomically for files.
+pub fn write_text(target: &str, text: &str) -> anyhow::Result<()> {
+    if target == "-" {
+        println!("{text}");
+    } else {
+        grasp_plan::io::write_atomic(std::path::Path::new(target), format!("{text}\n").as_bytes())
+            .with_context(|| format!("writing the report to {target}"))?;
+    }
+    Ok(())
+}
