@@ -923,7 +923,7 @@ fn regions_offset(
     let (lo, hi) = interval;
     let m = frame.normal;
     // v(d) by the regions' first stage (convex faces: one chord each); −∞ off the faces.
-    let value = |d: f64| -> (f64, Point2<f64>) {
+    let mut value = |d: f64| -> (f64, Point2<f64>) {
         chords_at(tr, frame, mu_eff, d)
             .and_then(|c| regions_optimum(&[c[0][0], c[1][0], c[2][0]]))
             .map_or((f64::NEG_INFINITY, frame.to_plane(&tr.p0)), |(t, f)| {
@@ -947,31 +947,10 @@ fn regions_offset(
         if a >= bps.len() || b >= bps.len() {
             continue;
         }
-        let (mut a, mut b) = (bps[a], bps[b]);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
-        let (mut v1, mut v2) = (value(x1), value(x2));
         // Width 1e-10 × scale, or round-off of d for an object far from the origin.
         let tol = (1e-10 * tr.scale).max(1e-15 * lo.abs().max(hi.abs()));
-        for _ in 0..200 {
-            if b - a <= tol {
-                break;
-            }
-            if v1.0 >= v2.0 {
-                b = x2;
-                x2 = x1;
-                v2 = v1;
-                x1 = b - g * (b - a);
-                v1 = value(x1);
-            } else {
-                a = x1;
-                x1 = x2;
-                v1 = v2;
-                x2 = a + g * (b - a);
-                v2 = value(x2);
-            }
-        }
-        for (x, v) in [(x1, v1), (x2, v2)] {
+        let probes = golden_section_max(&mut value, |v| v.0, bps[a], bps[b], tol, 200);
+        for (x, v) in probes {
             if v.0 > best.0 {
                 best = (v.0, x, v.1);
             }
@@ -1043,7 +1022,7 @@ fn offset_search(
 ) -> f64 {
     let (lo, hi) = interval;
     let n = s.offset_samples;
-    let value =
+    let mut value =
         |d: f64| focus_at(tr, frame, mu_eff, d, s).map_or(f64::NEG_INFINITY, |a| a.focus.margin);
     // Interior samples plus the middle of the interval (where ties go).
     let mut ds: Vec<f64> = (0..n)
@@ -1060,30 +1039,53 @@ fn offset_search(
         .filter(|&k| vs[k] >= vmax - tol)
         .min_by(|&a, &b| (ds[a] - mid).abs().total_cmp(&(ds[b] - mid).abs()))
         .unwrap_or(n / 2);
-    let (mut a, mut b) = (
+    let (a, b) = (
         if kbest == 0 { lo } else { ds[kbest - 1] },
         if kbest + 1 == n { hi } else { ds[kbest + 1] },
     );
+    let [(x1, f1), (x2, f2)] = golden_section_max(&mut value, |v| *v, a, b, 0.0, 30);
+    let (dr, vr) = if f1 >= f2 { (x1, f1) } else { (x2, f2) };
+    if vr > vs[kbest] + tol { dr } else { ds[kbest] }
+}
+
+/// Golden-section search for the maximum of a unimodal `value` on [a, b]: at most
+/// `max_iter` shrink steps, stopping once the bracket is no wider than `tol`. Returns the
+/// two final probes `(x, value(x))`; `key` reads the number to maximise from a value.
+fn golden_section_max<T, F, K>(
+    value: &mut F,
+    key: K,
+    mut a: f64,
+    mut b: f64,
+    tol: f64,
+    max_iter: usize,
+) -> [(f64, T); 2]
+where
+    F: FnMut(f64) -> T,
+    K: Fn(&T) -> f64,
+    T: Copy,
+{
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
-    let (mut f1, mut f2) = (value(x1), value(x2));
-    for _ in 0..30 {
-        if f1 >= f2 {
+    let (mut v1, mut v2) = (value(x1), value(x2));
+    for _ in 0..max_iter {
+        if b - a <= tol {
+            break;
+        }
+        if key(&v1) >= key(&v2) {
             b = x2;
             x2 = x1;
-            f2 = f1;
+            v2 = v1;
             x1 = b - g * (b - a);
-            f1 = value(x1);
+            v1 = value(x1);
         } else {
             a = x1;
             x1 = x2;
-            f1 = f2;
+            v1 = v2;
             x2 = a + g * (b - a);
-            f2 = value(x2);
+            v2 = value(x2);
         }
     }
-    let (dr, vr) = if f1 >= f2 { (x1, f1) } else { (x2, f2) };
-    if vr > vs[kbest] + tol { dr } else { ds[kbest] }
+    [(x1, v1), (x2, v2)]
 }
 
 fn plan_orientation(

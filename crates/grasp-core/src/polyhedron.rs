@@ -322,14 +322,7 @@ impl Polyhedron {
                 ]);
             }
         }
-        if tris.is_empty() {
-            return Err(Error::Parse {
-                path: path.to_path_buf(),
-                message: "no triangles".into(),
-            });
-        }
-        let (vertices, tris) = weld(vertices, tris);
-        Self::from_triangles(vertices, &tris, settings)
+        Self::from_file_triangles(path, vertices, tris, settings)
     }
 
     /// Loads an STL (ASCII or binary) triangle mesh, welds identical vertices and merges
@@ -350,6 +343,17 @@ impl Polyhedron {
             .map(|v| Point3::new(v.0[0] as f64, v.0[1] as f64, v.0[2] as f64))
             .collect();
         let tris: Vec<[usize; 3]> = mesh.faces.iter().map(|f| f.vertices).collect();
+        Self::from_file_triangles(path, vertices, tris, settings)
+    }
+
+    /// The common end of the file loaders: a file without triangles is a parse error;
+    /// identical vertices are welded, then coplanar triangles merged.
+    fn from_file_triangles(
+        path: &Path,
+        vertices: Vec<Point3<f64>>,
+        tris: Vec<[usize; 3]>,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
         if tris.is_empty() {
             return Err(Error::Parse {
                 path: path.to_path_buf(),
