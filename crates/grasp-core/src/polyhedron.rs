@@ -296,32 +296,33 @@ impl Polyhedron {
                 source,
             });
         }
-        let opts = tobj::LoadOptions {
-            triangulate: true,
-            single_index: false,
-            ignore_points: true,
-            ignore_lines: true,
-        };
-        let (models, _materials) = tobj::load_obj(path, &opts).map_err(|e| Error::Parse {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        let mut vertices = Vec::new();
-        let mut tris = Vec::new();
-        for m in &models {
-            let base = vertices.len();
-            let p = &m.mesh.positions;
-            for c in p.chunks_exact(3) {
-                vertices.push(Point3::new(c[0] as f64, c[1] as f64, c[2] as f64));
-            }
-            for t in m.mesh.indices.chunks_exact(3) {
-                tris.push([
-                    base + t[0] as usize,
-                    base + t[1] as usize,
-                    base + t[2] as usize,
-                ]);
-            }
-        }
+        let (models, _materials) =
+            tobj::load_obj(path, &OBJ_LOAD_OPTIONS).map_err(|e| Error::Parse {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        let (vertices, tris) = obj_triangles(&models);
+        Self::from_file_triangles(path, vertices, tris, settings)
+    }
+
+    /// Parses Wavefront OBJ text held in memory, exactly as [`Polyhedron::from_obj_file`]
+    /// does a file, except that no other file is read (`mtllib` is ignored: materials are
+    /// unused). `name` is the path reported in errors.
+    pub fn from_obj_bytes(
+        bytes: &[u8],
+        name: impl AsRef<Path>,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        let path = name.as_ref();
+        let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
+        let (models, _materials) =
+            tobj::load_obj_buf(&mut &bytes[..], &OBJ_LOAD_OPTIONS, no_materials).map_err(|e| {
+                Error::Parse {
+                    path: path.to_path_buf(),
+                    message: e.to_string(),
+                }
+            })?;
+        let (vertices, tris) = obj_triangles(&models);
         Self::from_file_triangles(path, vertices, tris, settings)
     }
 
@@ -333,7 +334,25 @@ impl Polyhedron {
             path: path.to_path_buf(),
             source,
         })?;
-        let mesh = stl_io::read_stl(&mut file).map_err(|e| Error::Parse {
+        Self::from_stl_reader(&mut file, path, settings)
+    }
+
+    /// Parses an STL (ASCII or binary) mesh held in memory, exactly as
+    /// [`Polyhedron::from_stl_file`] does a file. `name` is the path reported in errors.
+    pub fn from_stl_bytes(
+        bytes: &[u8],
+        name: impl AsRef<Path>,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        Self::from_stl_reader(&mut std::io::Cursor::new(bytes), name.as_ref(), settings)
+    }
+
+    fn from_stl_reader(
+        reader: &mut (impl std::io::Read + std::io::Seek),
+        path: &Path,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        let mesh = stl_io::read_stl(reader).map_err(|e| Error::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
@@ -519,6 +538,35 @@ impl Polyhedron {
         out.volume *= s * s * s;
         Ok(out)
     }
+}
+
+/// How OBJ files are read: polygons fan-triangulated, points and lines ignored.
+const OBJ_LOAD_OPTIONS: tobj::LoadOptions = tobj::LoadOptions {
+    triangulate: true,
+    single_index: false,
+    ignore_points: true,
+    ignore_lines: true,
+};
+
+/// All models of an OBJ file as one triangle soup.
+fn obj_triangles(models: &[tobj::Model]) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
+    let mut vertices = Vec::new();
+    let mut tris = Vec::new();
+    for m in models {
+        let base = vertices.len();
+        let p = &m.mesh.positions;
+        for c in p.chunks_exact(3) {
+            vertices.push(Point3::new(c[0] as f64, c[1] as f64, c[2] as f64));
+        }
+        for t in m.mesh.indices.chunks_exact(3) {
+            tris.push([
+                base + t[0] as usize,
+                base + t[1] as usize,
+                base + t[2] as usize,
+            ]);
+        }
+    }
+    (vertices, tris)
 }
 
 fn check_finite(vertices: &[Point3<f64>]) -> Result<(), Error> {
