@@ -267,8 +267,8 @@ fn print_grasp(g: &StableGrasp) {
     }
 }
 
-/// Writes JSON to stdout (`-`) or atomically to a file (temp file in the same directory,
-/// then rename).
+/// Writes JSON to stdout (`-`) or atomically to a file (`grasp_plan::io`: temporary file
+/// in the same directory, then rename).
 fn write_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<()> {
     let text = serde_json::to_string_pretty(v)?;
     if path == Path::new("-") {
@@ -276,17 +276,6 @@ fn write_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<()> {
         writeln!(out, "{text}")?;
         return Ok(());
     }
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().context("--json: not a file path")?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, text + "\n").with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    grasp_plan::io::write_atomic(path, (text + "\n").as_bytes())?;
     Ok(())
 }

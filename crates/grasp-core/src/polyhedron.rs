@@ -290,19 +290,13 @@ impl Polyhedron {
     /// form one mesh.
     pub fn from_obj_file(path: impl AsRef<Path>, settings: &MeshSettings) -> Result<Self, Error> {
         let path = path.as_ref();
-        if let Err(source) = std::fs::metadata(path) {
-            return Err(Error::Io {
-                path: path.to_path_buf(),
-                source,
-            });
-        }
-        let (models, _materials) =
-            tobj::load_obj(path, &OBJ_LOAD_OPTIONS).map_err(|e| Error::Parse {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })?;
-        let (vertices, tris) = obj_triangles(&models);
-        Self::from_file_triangles(path, vertices, tris, settings)
+        // Read the whole file first: the I/O error (a directory, EIO, …) is then reported
+        // as such instead of tobj's bare "read error".
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_obj_bytes(&bytes, path, settings)
     }
 
     /// Parses Wavefront OBJ text held in memory, exactly as [`Polyhedron::from_obj_file`]
@@ -330,11 +324,12 @@ impl Polyhedron {
     /// coplanar triangles (see [`Polyhedron::from_triangles`]).
     pub fn from_stl_file(path: impl AsRef<Path>, settings: &MeshSettings) -> Result<Self, Error> {
         let path = path.as_ref();
-        let mut file = std::fs::File::open(path).map_err(|source| Error::Io {
+        // As for OBJ: read errors (a directory, EIO, …) are I/O errors, not parse errors.
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_stl_reader(&mut file, path, settings)
+        Self::from_stl_bytes(&bytes, path, settings)
     }
 
     /// Parses an STL (ASCII or binary) mesh held in memory, exactly as
@@ -572,8 +567,10 @@ fn obj_triangles(models: &[tobj::Model]) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) 
 fn check_finite(vertices: &[Point3<f64>]) -> Result<(), Error> {
     for (i, v) in vertices.iter().enumerate() {
         if !v.iter().all(|c| c.is_finite()) {
+            // The coordinates identify the vertex in a file too, where `i` (the index
+            // after loading) need not be the file's numbering.
             return Err(Error::NotFinite {
-                what: format!("vertex {i}"),
+                what: format!("vertex {i} ({:.6}, {:.6}, {:.6})", v.x, v.y, v.z),
             });
         }
     }

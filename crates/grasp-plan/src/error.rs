@@ -66,6 +66,16 @@ pub enum PlanError {
         /// Why it is invalid.
         reason: String,
     },
+    /// An error found while loading a scene file, with the file named (from
+    /// [`crate::Scene::load`], for errors whose text does not name the file already).
+    #[error("{file}: {source}")]
+    InSceneFile {
+        /// The scene file.
+        file: String,
+        /// The error.
+        #[source]
+        source: Box<PlanError>,
+    },
     /// Writing an output file failed.
     #[error("cannot write {path}: {reason}")]
     Write {

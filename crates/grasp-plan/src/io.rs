@@ -1,6 +1,11 @@
 //! Atomic file output: write to a temporary file beside the target, then rename, so an
 //! interrupted or failing write never leaves a half-written file under the final name and
-//! an existing file is replaced only on success.
+//! an existing file is replaced only on success. The temporary file is owned by a
+//! [`TempFileGuard`], so it is removed on error *and* when a panic unwinds through the
+//! write.
+//!
+//! Also home of the test-only fault injection [`inject_panic`] that the CLI and Python
+//! panic-firewall tests use.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -21,10 +26,64 @@ pub fn temp_path_for(path: &Path) -> PathBuf {
     }
 }
 
+/// The environment variable of the test-only fault injection, see [`inject_panic`].
+pub const INJECT_PANIC_ENV: &str = "GRASP_RS_INJECT_PANIC";
+
+/// Test-only fault injection: panics (deliberately) when the environment variable
+/// [`INJECT_PANIC_ENV`] (`GRASP_RS_INJECT_PANIC`) equals `stage`; otherwise does nothing.
+///
+/// It exists so that tests can check the panic firewalls of the `grasp` CLI and the Python
+/// module without a real bug. Stages: `start` (the CLI checks it before running a
+/// subcommand, the Python bindings at the start of every guarded call) and `write` (every
+/// atomic file write, after the temporary file is filled and before the rename). Never set
+/// it outside tests.
+pub fn inject_panic(stage: &str) {
+    if std::env::var_os(INJECT_PANIC_ENV).is_some_and(|v| v == stage) {
+        panic!("injected panic at stage `{stage}` ({INJECT_PANIC_ENV}={stage})");
+    }
+}
+
+/// Owns a temporary file path: dropping the guard removes the file unless
+/// [`TempFileGuard::persist`] renamed it to its final name first. Removal on drop also runs
+/// while a panic unwinds, so no temporary file is left behind.
+#[derive(Debug)]
+pub struct TempFileGuard {
+    path: Option<PathBuf>,
+}
+
+impl TempFileGuard {
+    /// Guards `path` (the file need not exist yet).
+    pub fn new(path: PathBuf) -> Self {
+        Self { path: Some(path) }
+    }
+
+    /// The guarded temporary path.
+    pub fn path(&self) -> &Path {
+        self.path.as_deref().unwrap_or(Path::new(""))
+    }
+
+    /// Renames the temporary file to `target` and disarms the guard.
+    pub fn persist(mut self, target: &Path) -> std::io::Result<()> {
+        if let Some(tmp) = &self.path {
+            std::fs::rename(tmp, target)?;
+        }
+        self.path = None;
+        Ok(())
+    }
+}
+
+impl Drop for TempFileGuard {
+    fn drop(&mut self) {
+        if let Some(tmp) = self.path.take() {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
 /// Writes `path` atomically with the bytes produced by `fill`.
 ///
-/// `fill` writes into the temporary file; if it fails, the temporary file is removed and
-/// `path` is untouched.
+/// `fill` writes into the temporary file; if it fails (or panics), the temporary file is
+/// removed and `path` is untouched.
 pub fn write_atomic_with<F>(path: &Path, fill: F) -> Result<(), PlanError>
 where
     F: FnOnce(&mut std::fs::File) -> std::io::Result<()>,
@@ -36,20 +95,20 @@ where
     if path.is_dir() {
         return Err(err("is a directory".into()));
     }
-    let tmp = temp_path_for(path);
+    let tmp = TempFileGuard::new(temp_path_for(path));
     let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
+        let mut file = std::fs::File::create(tmp.path())?;
         fill(&mut file)?;
         file.flush()?;
         file.sync_all()?;
         drop(file);
-        std::fs::rename(&tmp, path)
+        inject_panic("write");
+        Ok(())
     })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(err(e.to_string()));
-    }
-    Ok(())
+    // On error `tmp` is dropped here, which removes the temporary file.
+    result
+        .and_then(|()| tmp.persist(path))
+        .map_err(|e: std::io::Error| err(e.to_string()))
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -92,6 +151,37 @@ mod tests {
         assert!(r.is_err());
         assert!(!target.exists());
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn panicking_fill_leaves_no_temp_and_keeps_the_old_file() {
+        let dir = scratch("panic");
+        let target = dir.join("out.json");
+        std::fs::write(&target, b"old").unwrap();
+        let r = std::panic::catch_unwind(|| {
+            write_atomic_with(&target, |f| {
+                f.write_all(b"half")?;
+                panic!("bug in the writer")
+            })
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read(&target).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn temp_guard_persists_or_removes() {
+        let dir = scratch("guard");
+        let kept = TempFileGuard::new(dir.join("a.tmp"));
+        std::fs::write(kept.path(), b"x").unwrap();
+        kept.persist(&dir.join("a")).unwrap();
+        assert!(dir.join("a").exists() && !dir.join("a.tmp").exists());
+        let dropped = TempFileGuard::new(dir.join("b.tmp"));
+        std::fs::write(dropped.path(), b"x").unwrap();
+        drop(dropped);
+        assert!(!dir.join("b.tmp").exists());
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

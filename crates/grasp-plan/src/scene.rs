@@ -355,13 +355,43 @@ fn toml_message(text: &str, err: &toml::de::Error) -> String {
     let msg = err.message().trim().to_owned();
     match err.span() {
         Some(span) => {
-            let before = &text[..span.start.min(text.len())];
+            let start = span.start.min(text.len());
+            let before = text.get(..start).unwrap_or("");
             let line = before.matches('\n').count() + 1;
             let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            format!("line {line}, column {column}: {msg}")
+            match toml_field_at(text, line) {
+                Some(field) => format!("field `{field}`, line {line}, column {column}: {msg}"),
+                None => format!("line {line}, column {column}: {msg}"),
+            }
         }
         None => msg,
     }
+}
+
+/// The dotted field name of a `key = value` on `line` (1-based) of TOML text: the nearest
+/// table header above it, then the key (e.g. `object.mu`); `None` if the line has no
+/// simple key. Only for error messages.
+fn toml_field_at(text: &str, line: usize) -> Option<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let here = lines.get(line.checked_sub(1)?)?.trim();
+    let key = here.split_once('=')?.0.trim();
+    let simple = |k: &str| {
+        !k.is_empty()
+            && k.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+    };
+    if !simple(key) {
+        return None;
+    }
+    let table = lines[..line - 1].iter().rev().find_map(|l| {
+        let t = l.trim();
+        t.starts_with('[')
+            .then(|| t.trim_matches(|c| c == '[' || c == ']').trim())
+    });
+    Some(match table {
+        Some(t) if simple(t) => format!("{t}.{key}"),
+        _ => key.to_owned(),
+    })
 }
 
 /// A scene ready to plan: the robot model loaded, the object in the world frame, the
@@ -402,7 +432,18 @@ impl Scene {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, PlanError> {
         let path = path.as_ref();
         let file = SceneFile::read(path)?;
-        Self::resolve(file, SceneSource::File(path.to_owned()))
+        Self::resolve(file, SceneSource::File(path.to_owned())).map_err(|e| {
+            // Name the scene file unless the message does already.
+            let name = path.display().to_string();
+            if e.to_string().contains(&name) {
+                e
+            } else {
+                PlanError::InSceneFile {
+                    file: name,
+                    source: Box::new(e),
+                }
+            }
+        })
     }
 
     /// Parses scene text; relative paths resolve against `base_dir`.

@@ -68,21 +68,18 @@ pub fn write_mcap(path: &Path, input: &RecordInput) -> Result<McapStats, PlanErr
     if path.is_dir() {
         return Err(write_err("is a directory".into()));
     }
-    let tmp = crate::io::temp_path_for(path);
-    let file = std::fs::File::create(&tmp).map_err(|e| write_err(e.to_string()))?;
-    let result = write_into(BufWriter::new(file), input, &label).and_then(|(w, stats)| {
-        let file = w
-            .into_inner()
-            .map_err(|e| write_err(e.error().to_string()))?;
-        file.sync_all().map_err(|e| write_err(e.to_string()))?;
-        drop(file);
-        std::fs::rename(&tmp, path).map_err(|e| write_err(e.to_string()))?;
-        Ok(stats)
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    // The guard removes the temporary file on error and when a panic unwinds.
+    let tmp = crate::io::TempFileGuard::new(crate::io::temp_path_for(path));
+    let file = std::fs::File::create(tmp.path()).map_err(|e| write_err(e.to_string()))?;
+    let (w, stats) = write_into(BufWriter::new(file), input, &label)?;
+    let file = w
+        .into_inner()
+        .map_err(|e| write_err(e.error().to_string()))?;
+    file.sync_all().map_err(|e| write_err(e.to_string()))?;
+    drop(file);
+    crate::io::inject_panic("write");
+    tmp.persist(path).map_err(|e| write_err(e.to_string()))?;
+    Ok(stats)
 }
 
 /// Writes `input` as MCAP into any seekable writer (e.g. a `Cursor<Vec<u8>>` for an
