@@ -1,0 +1,91 @@
+//! Regression tests of the fuzzing work (issue 7, `fuzz/`): the in-memory mesh loaders the
+//! fuzz targets call behave exactly as the file loaders, and the seed corpus' bad inputs
+//! give typed errors. Every crash a fuzz run finds gets a test here (input inline).
+
+use grasp_rs::grasp_core::{Error, MeshSettings, Polyhedron};
+use std::path::{Path, PathBuf};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn corpus(target: &str, name: &str) -> PathBuf {
+    root().join("fuzz/corpus").join(target).join(name)
+}
+
+fn obj(bytes: &[u8]) -> Result<Polyhedron, Error> {
+    Polyhedron::from_obj_bytes(bytes, "case.obj", &MeshSettings::default())
+}
+
+fn stl(bytes: &[u8]) -> Result<Polyhedron, Error> {
+    Polyhedron::from_stl_bytes(bytes, "case.stl", &MeshSettings::default())
+}
+
+#[test]
+fn bytes_loaders_equal_file_loaders_on_the_assets() {
+    let s = MeshSettings::default();
+    for name in ["box.obj", "prism.obj", "lshape.obj", "box.stl"] {
+        let path = root().join("assets/meshes").join(name);
+        let bytes = std::fs::read(&path).unwrap();
+        let from_file = Polyhedron::from_mesh_file(&path, &s).unwrap();
+        let from_bytes = if name.ends_with(".obj") {
+            obj(&bytes)
+        } else {
+            stl(&bytes)
+        }
+        .unwrap();
+        assert_eq!(from_file, from_bytes, "{name}");
+    }
+    // Binary STL of the same box (committed seed): same polyhedron as the ASCII one.
+    let ascii = stl(&std::fs::read(corpus("stl", "box.stl")).unwrap()).unwrap();
+    let binary = stl(&std::fs::read(corpus("stl", "box_binary.stl")).unwrap()).unwrap();
+    assert_eq!(ascii.face_count(), binary.face_count());
+    assert!((ascii.volume() - binary.volume()).abs() < 1e-12);
+}
+
+#[test]
+fn bytes_loader_errors_name_the_given_path() {
+    match obj(b"v 0 0 0\nf 1 2 3\n") {
+        Err(Error::Parse { path, .. }) => assert_eq!(path, Path::new("case.obj")),
+        other => panic!("{other:?}"),
+    }
+    match stl(b"solid nothing") {
+        Err(Error::Parse { path, .. }) => assert_eq!(path, Path::new("case.stl")),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn obj_bytes_loader_reads_no_material_file() {
+    // `mtllib` naming a file that does not exist (or any file) is ignored, not opened.
+    let text = "mtllib /nonexistent/x.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n\
+                f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    let p = obj(text.as_bytes()).unwrap();
+    assert_eq!(p.face_count(), 4);
+    assert!((p.volume() - 1.0 / 6.0).abs() < 1e-12);
+}
+
+#[test]
+fn corpus_bad_meshes_give_typed_errors() {
+    let read = |name: &str| std::fs::read(corpus("obj", name)).unwrap();
+    assert!(matches!(
+        obj(&read("nan_vertex.obj")),
+        Err(Error::NotFinite { .. })
+    ));
+    assert!(matches!(
+        obj(&read("open.obj")),
+        Err(Error::OpenMesh { .. })
+    ));
+    assert!(obj(&read("truncated.obj")).is_err());
+    assert!(obj(&read("bad_index.obj")).is_err());
+    assert!(matches!(
+        obj(&read("degenerate.obj")),
+        Err(Error::ZeroAreaFace { .. })
+    ));
+    // A consistently inward mesh is fixed, not refused (module docs of `polyhedron`).
+    let flipped = obj(&read("tetra_flipped.obj")).unwrap();
+    assert!(flipped.volume() > 0.0);
+    let stl_read = |name: &str| std::fs::read(corpus("stl", name)).unwrap();
+    assert!(stl(&stl_read("truncated_binary.stl")).is_err());
+    assert!(stl(&stl_read("open_tetra.stl")).is_err());
+}
