@@ -5,11 +5,13 @@ The native extension is ``grasp_rs._grasp_rs`` (Rust, pyo3); everything public i
 re-exported here. Vectors and matrices are float64 numpy arrays in the world frame, metres
 and radians. Errors derive from :class:`GraspError`; bad input raises
 :class:`InvalidInputError` (also a ``ValueError``), a wrong array dtype ``TypeError`` and a
-wrong shape ``ValueError``.
+wrong shape ``ValueError``. An internal error (a Rust panic, i.e. a bug in grasp-rs) raises
+:class:`InternalError` naming the function and its input.
 """
 
 from grasp_rs._grasp_rs import (
     GraspError,
+    InternalError,
     InvalidInputError,
     NoGraspError,
     Plan,
@@ -25,6 +27,7 @@ from grasp_rs._grasp_rs import (
 
 __all__ = [
     "GraspError",
+    "InternalError",
     "InvalidInputError",
     "NoGraspError",
     "Plan",

@@ -13,6 +13,7 @@ __all__ = [
     "GraspError",
     "InvalidInputError",
     "NoGraspError",
+    "InternalError",
     "Polyhedron",
     "Robot",
     "stable_grasp",
@@ -32,7 +33,7 @@ _ArrayLike = _F64 | Sequence[float] | Sequence[Sequence[float]]
 _Path = str | os.PathLike[str]
 
 def _panic_for_tests() -> None:
-    """Test hook: a Rust panic, raised as GraspError("internal error ...")."""
+    """Test hook: a Rust panic, raised as InternalError("internal error ...")."""
 
 class GraspError(Exception):
     """Base class of every exception raised by grasp_rs."""
@@ -42,6 +43,10 @@ class InvalidInputError(GraspError, ValueError):
 
 class NoGraspError(GraspError):
     """No stable grasp (raised only with ``raise_on_failure=True``)."""
+
+class InternalError(GraspError):
+    """A Rust panic (a bug in grasp-rs): the message names the function, its input and the
+    panic. Raised instead of pyo3's ``PanicException``."""
 
 @final
 class Polyhedron:

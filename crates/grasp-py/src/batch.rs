@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::json_to_py;
-use crate::errors::{IntoPyResult, guard, invalid_input};
+use crate::errors::{IntoPyResult, guard_call, invalid_input};
 use crate::plan::Scene;
 
 /// Plans every item in parallel on `jobs` threads (default: one per core) with the GIL
@@ -47,27 +47,32 @@ pub fn plan_many<'py>(
     if jobs == Some(0) {
         return Err(invalid_input(py, "jobs must be at least 1"));
     }
-    guard(|| {
-        let outcomes = py.detach(|| batch::plan_all(&work, jobs)).py_err(py)?;
-        outcomes
-            .into_iter()
-            .zip(load_ms)
-            .map(|(o, load)| match o.record.result {
-                ItemResult::Report(mut r) => {
-                    if let Some(ms) = load {
-                        r.timings.load_ms = ms;
+    let n = work.len();
+    guard_call(
+        "plan_many",
+        || format!("{n} items"),
+        || {
+            let outcomes = py.detach(|| batch::plan_all(&work, jobs)).py_err(py)?;
+            outcomes
+                .into_iter()
+                .zip(load_ms)
+                .map(|(o, load)| match o.record.result {
+                    ItemResult::Report(mut r) => {
+                        if let Some(ms) = load {
+                            r.timings.load_ms = ms;
+                        }
+                        let v = serde_json::to_value(&*r)
+                            .map_err(|e| invalid_input(py, e.to_string()))?;
+                        json_to_py(py, &v, false)
                     }
-                    let v =
-                        serde_json::to_value(&*r).map_err(|e| invalid_input(py, e.to_string()))?;
-                    json_to_py(py, &v, false)
-                }
-                ItemResult::Error(e) => {
-                    let d = PyDict::new(py);
-                    d.set_item("error", e)?;
-                    d.set_item("source", o.record.source)?;
-                    Ok(d.into_any())
-                }
-            })
-            .collect()
-    })
+                    ItemResult::Error(e) => {
+                        let d = PyDict::new(py);
+                        d.set_item("error", e)?;
+                        d.set_item("source", o.record.source)?;
+                        Ok(d.into_any())
+                    }
+                })
+                .collect()
+        },
+    )
 }

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{json_to_py, py_to_json};
-use crate::errors::{IntoPyResult, guard, invalid_input};
+use crate::errors::{IntoPyResult, guard_call, invalid_input};
 
 /// A planning scene: robot (URDF), base pose, target object with μ, obstacles, settings.
 #[pyclass(module = "grasp_rs", frozen)]
@@ -27,21 +27,25 @@ impl Scene {
     /// Loads a scene file (TOML, or JSON by extension); relative paths resolve against it.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        guard(|| {
-            let t = Instant::now();
-            let s = py.detach(|| PlanScene::load(&path)).py_err(py)?;
-            Ok(Self {
-                inner: Arc::new(s),
-                load_ms: t.elapsed().as_secs_f64() * 1e3,
-            })
-        })
+        guard_call(
+            "Scene.load",
+            || path.display().to_string(),
+            || {
+                let t = Instant::now();
+                let s = py.detach(|| PlanScene::load(&path)).py_err(py)?;
+                Ok(Self {
+                    inner: Arc::new(s),
+                    load_ms: t.elapsed().as_secs_f64() * 1e3,
+                })
+            },
+        )
     }
 
     /// The built-in default scene (the paper's §4.4 example), what `grasp plan` plans with
     /// no arguments.
     #[staticmethod]
     fn default(py: Python<'_>) -> PyResult<Self> {
-        guard(|| {
+        guard_call("Scene.default", String::new, || {
             let t = Instant::now();
             let s = py.detach(PlanScene::builtin_default).py_err(py)?;
             Ok(Self {
@@ -61,15 +65,20 @@ impl Scene {
         json: bool,
         base_dir: Option<PathBuf>,
     ) -> PyResult<Self> {
-        guard(|| {
-            let t = Instant::now();
-            let dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
-            let s = PlanScene::from_text(text, json, dir).py_err(py)?;
-            Ok(Self {
-                inner: Arc::new(s),
-                load_ms: t.elapsed().as_secs_f64() * 1e3,
-            })
-        })
+        let n = text.len();
+        guard_call(
+            "Scene.from_text",
+            || format!("{n} bytes"),
+            || {
+                let t = Instant::now();
+                let dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
+                let s = PlanScene::from_text(text, json, dir).py_err(py)?;
+                Ok(Self {
+                    inner: Arc::new(s),
+                    load_ms: t.elapsed().as_secs_f64() * 1e3,
+                })
+            },
+        )
     }
 
     /// The planner settings as a dict of sections (`feasibility`, `adjustment`, `search`,
@@ -172,14 +181,19 @@ pub fn plan(
             .map_err(|e| invalid_input(py, format!("invalid settings: {e}")))?;
     }
     let load_ms = scene.load_ms;
-    guard(|| {
-        let mut p = py.detach(|| grasp_plan::plan(&s)).py_err(py)?;
-        p.report.timings.load_ms = load_ms;
-        Ok(Plan {
-            scene: Arc::new(s),
-            plan: p,
-        })
-    })
+    let name = s.source.display_name();
+    guard_call(
+        "plan",
+        || name,
+        || {
+            let mut p = py.detach(|| grasp_plan::plan(&s)).py_err(py)?;
+            p.report.timings.load_ms = load_ms;
+            Ok(Plan {
+                scene: Arc::new(s),
+                plan: p,
+            })
+        },
+    )
 }
 
 #[pymethods]
@@ -260,16 +274,22 @@ impl Plan {
     /// Writes the Foxglove MCAP log of this run (atomically) and returns
     /// `{"messages": int, "bytes": int}`. The GIL is released while writing.
     fn write_mcap<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-        guard(|| {
-            let stats = py
-                .detach(|| grasp_plan::mcap_log::write_plan_mcap(&path, &self.scene, &self.plan))
-                .py_err(py)?;
-            let d = PyDict::new(py);
-            d.set_item("messages", stats.messages)?;
-            d.set_item("bytes", stats.bytes)?;
-            d.set_item("channels", stats.channels)?;
-            Ok(d)
-        })
+        guard_call(
+            "Plan.write_mcap",
+            || path.display().to_string(),
+            || {
+                let stats = py
+                    .detach(|| {
+                        grasp_plan::mcap_log::write_plan_mcap(&path, &self.scene, &self.plan)
+                    })
+                    .py_err(py)?;
+                let d = PyDict::new(py);
+                d.set_item("messages", stats.messages)?;
+                d.set_item("bytes", stats.bytes)?;
+                d.set_item("channels", stats.channels)?;
+                Ok(d)
+            },
+        )
     }
 
     /// The report as pretty JSON text (the CLI's `--json` output).

@@ -9,7 +9,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use crate::convert::{array1, array2_rows, rows};
-use crate::errors::{IntoPyResult, guard};
+use crate::errors::{IntoPyResult, file_err, guard_call};
 
 /// A closed, consistently oriented polyhedron with planar polygon faces and outward
 /// normals. Face indices are stable (they are what `stable_grasp(faces=…)` takes).
@@ -31,30 +31,45 @@ impl Polyhedron {
     #[new]
     fn new(py: Python<'_>, vertices: &Bound<'_, PyAny>, faces: Vec<Vec<usize>>) -> PyResult<Self> {
         let v = to_points(rows::<3>(vertices, "vertices")?);
-        guard(|| {
-            Ok(Self {
-                inner: Arc::new(CorePolyhedron::new(v, faces).py_err(py)?),
-            })
-        })
+        let (nv, nf) = (v.len(), faces.len());
+        guard_call(
+            "Polyhedron",
+            || format!("{nv} vertices, {nf} faces"),
+            || {
+                Ok(Self {
+                    inner: Arc::new(CorePolyhedron::new(v, faces).py_err(py)?),
+                })
+            },
+        )
     }
 
     /// Loads an OBJ or STL triangle mesh and merges coplanar triangles into faces.
     #[staticmethod]
     fn from_mesh(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        guard(|| {
-            let p = CorePolyhedron::from_mesh_file(&path, &MeshSettings::default()).py_err(py)?;
-            Ok(Self { inner: Arc::new(p) })
-        })
+        guard_call(
+            "Polyhedron.from_mesh",
+            || path.display().to_string(),
+            || {
+                let p = CorePolyhedron::from_mesh_file(&path, &MeshSettings::default())
+                    .map_err(|e| file_err(py, &path, &e))?;
+                Ok(Self { inner: Arc::new(p) })
+            },
+        )
     }
 
     /// Convex hull of a point cloud ((n, 3) float64).
     #[staticmethod]
     fn convex_hull(py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Self> {
         let pts = to_points(rows::<3>(points, "points")?);
-        guard(|| {
-            let p = CorePolyhedron::convex_hull(&pts, &MeshSettings::default()).py_err(py)?;
-            Ok(Self { inner: Arc::new(p) })
-        })
+        let n = pts.len();
+        guard_call(
+            "Polyhedron.convex_hull",
+            || format!("{n} points"),
+            || {
+                let p = CorePolyhedron::convex_hull(&pts, &MeshSettings::default()).py_err(py)?;
+                Ok(Self { inner: Arc::new(p) })
+            },
+        )
     }
 
     /// Axis-aligned box of size x × y × z centred at the origin. Faces: 0 = +x, 1 = −x,
@@ -62,11 +77,15 @@ impl Polyhedron {
     #[staticmethod]
     #[pyo3(name = "box")]
     fn cuboid(py: Python<'_>, x: f64, y: f64, z: f64) -> PyResult<Self> {
-        guard(|| {
-            Ok(Self {
-                inner: Arc::new(CorePolyhedron::cuboid(x, y, z).py_err(py)?),
-            })
-        })
+        guard_call(
+            "Polyhedron.box",
+            || format!("{x}, {y}, {z}"),
+            || {
+                Ok(Self {
+                    inner: Arc::new(CorePolyhedron::cuboid(x, y, z).py_err(py)?),
+                })
+            },
+        )
     }
 
     /// Vertices, (n, 3) float64.

@@ -16,7 +16,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{array2_matrix, array2_rows, isometry, pose_array, rows, vector};
-use crate::errors::{IntoPyResult, guard};
+use crate::errors::{IntoPyResult, file_err, guard_call};
 
 /// A robot model read from URDF: joint tree, limits, collision shapes.
 ///
@@ -43,12 +43,14 @@ impl Robot {
     /// Runs FK for `q` and gives the locked workspace to `f`.
     fn with_fk<T>(
         &self,
+        what: &str,
         py: Python<'_>,
         q: &Bound<'_, PyAny>,
         f: impl FnOnce(&RobotData) -> PyResult<T>,
     ) -> PyResult<T> {
         let q = vector(q, "q", Some(self.model.dof()))?;
-        guard(|| {
+        let input = || format!("robot `{}`, q = {q:?}", self.model.name());
+        guard_call(what, input, || {
             let mut data = self.data.lock().unwrap_or_else(|p| p.into_inner());
             forward_kinematics(&self.model, &mut data, &q).py_err(py)?;
             f(&data)
@@ -103,11 +105,15 @@ impl Robot {
     /// Reads a URDF file; relative mesh paths resolve against its directory.
     #[staticmethod]
     fn from_urdf(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        guard(|| {
-            Ok(Self::from_model(
-                RobotModel::from_urdf_file(&path).py_err(py)?,
-            ))
-        })
+        guard_call(
+            "Robot.from_urdf",
+            || path.display().to_string(),
+            || {
+                Ok(Self::from_model(
+                    RobotModel::from_urdf_file(&path).map_err(|e| file_err(py, &path, &e))?,
+                ))
+            },
+        )
     }
 
     /// Parses a URDF string; relative mesh paths resolve against `mesh_dir` (default: the
@@ -115,13 +121,18 @@ impl Robot {
     #[staticmethod]
     #[pyo3(signature = (urdf, mesh_dir=None))]
     fn from_urdf_string(py: Python<'_>, urdf: &str, mesh_dir: Option<PathBuf>) -> PyResult<Self> {
-        guard(|| {
-            let m = match mesh_dir {
-                Some(d) => RobotModel::from_urdf_str_in(urdf, d),
-                None => RobotModel::from_urdf_str(urdf),
-            };
-            Ok(Self::from_model(m.py_err(py)?))
-        })
+        let n = urdf.len();
+        guard_call(
+            "Robot.from_urdf_string",
+            || format!("{n} bytes"),
+            || {
+                let m = match mesh_dir {
+                    Some(d) => RobotModel::from_urdf_str_in(urdf, d),
+                    None => RobotModel::from_urdf_str(urdf),
+                };
+                Ok(Self::from_model(m.py_err(py)?))
+            },
+        )
     }
 
     /// The URDF robot name.
@@ -185,7 +196,7 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        self.with_fk(py, q, |data| {
+        self.with_fk("Robot.forward_kinematics", py, q, |data| {
             let d = PyDict::new(py);
             for (l, p) in self.model.links().iter().zip(data.link_poses()) {
                 d.set_item(&l.name, pose_array(py, p))?;
@@ -215,7 +226,7 @@ impl Robot {
         }
         let p = point.map(|p| vector(p, "point", Some(3))).transpose()?;
         let li = self.model.link_index(link).py_err(py)?;
-        self.with_fk(py, q, |data| {
+        self.with_fk("Robot.jacobian", py, q, |data| {
             let pose = data.link_pose(li);
             let pw = match (&p, frame) {
                 (None, _) => Point3::from(pose.translation.vector),
@@ -242,7 +253,7 @@ impl Robot {
         offsets: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let set = self.tip_set(py, tips, offsets)?;
-        self.with_fk(py, q, |data| {
+        self.with_fk("Robot.fingertip_jacobian", py, q, |data| {
             let mut j = Matrix9xX::zeros(self.model.dof());
             fingertip_jacobian(&self.model, data, &set, &mut j).py_err(py)?;
             let m = DMatrix::from_fn(9, j.ncols(), |r, c| j[(r, c)]);
@@ -261,7 +272,7 @@ impl Robot {
         offsets: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let set = self.tip_set(py, tips, offsets)?;
-        self.with_fk(py, q, |data| {
+        self.with_fk("Robot.fingertip_positions", py, q, |data| {
             let p = set.positions(data).py_err(py)?;
             Ok(Array2::from_shape_fn((3, 3), |(i, j)| p[i][j]).into_pyarray(py))
         })

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::json_to_py;
-use crate::errors::{IntoPyResult, NoGraspError, guard};
+use crate::errors::{IntoPyResult, NoGraspError, guard_call};
 use crate::poly::Polyhedron;
 
 fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
@@ -45,7 +45,8 @@ pub fn stable_grasp<'py>(
     let s = settings(method, quality)?;
     let p = poly.inner.clone();
     let faces = [faces.0, faces.1, faces.2];
-    let out = guard(|| {
+    let input = || format!("faces {faces:?}, mu = {mu}, method = {method:?}");
+    let out = guard_call("stable_grasp", input, || {
         py.detach(move || grasp_core::stable_grasp(&p, faces, mu, &s))
             .py_err(py)
     })?;
@@ -71,7 +72,8 @@ pub fn rank_triples<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let s = settings(method, true)?;
     let p = poly.inner.clone();
-    let ranked: Vec<StableGrasp> = guard(|| {
+    let input = || format!("mu = {mu}, top = {top}, method = {method:?}");
+    let ranked: Vec<StableGrasp> = guard_call("rank_triples", input, || {
         py.detach(move || grasp_core::rank_triples(&p, mu, &s, top))
             .py_err(py)
     })?;
