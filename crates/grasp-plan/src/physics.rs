@@ -35,6 +35,12 @@
 //! than BODex's 5 cm / 15°: Chen et al., *BODex*, ICRA 2025). The check passes when the
 //! settle phase and all six disturbances pass.
 //!
+//! Contact fidelity (issue 9 diagnosis): the planner's contacts often lie within 0.1–2 mm
+//! of a face edge and the grip is 10–60 × a light object's weight, so the contact model
+//! must not let the balls sink or the contact data go stale. Contacts are therefore
+//! stiff (`contact_frequency_hz`, see there), recomputed every step (rapier's contact
+//! recycling off), and use one Coulomb cone per point (no torsional "twist" friction).
+//!
 //! This module is the only place that talks to rapier: nalgebra ↔ glam conversion is here.
 
 use grasp_core::Polyhedron;
@@ -42,7 +48,7 @@ use grasp_core::grasp::StableGrasp;
 use grasp_core::quality::{
     GripForceStatus, QualityContact, QualitySettings, gravity_wrench, min_grip_force,
 };
-use nalgebra::{Point3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -93,6 +99,14 @@ pub struct PhysicsSettings {
     pub preload_m: f64,
     /// Damping ratio ζ of the finger springs (default 1.0, critical; > 0).
     pub damping_ratio: f64,
+    /// Natural frequency of rapier's soft contact constraints (Hz, default 300, > 0; rapier's
+    /// own default is 30). A contact acts as a spring of stiffness `m_eff (2π f)²` (`m_eff` the
+    /// effective mass of the pair), so a push `F` sinks the ball `F / (m_eff (2π f)²)` into
+    /// the object: at 30 Hz, 2–9 mm for the generated objects (grip forces 10–60 × their
+    /// weight), enough to reach the edges of the contacted faces; at 300 Hz below 0.1 mm.
+    pub contact_frequency_hz: f64,
+    /// Damping ratio of the contact constraints (default 1.0, > 0; rapier's default 10).
+    pub contact_damping_ratio: f64,
     /// Mass of each fingertip ball as a multiple of the object's mass (default 1.0, > 0;
     /// comparable masses keep the contact solver well conditioned).
     pub tip_mass_ratio: f64,
@@ -115,6 +129,8 @@ impl Default for PhysicsSettings {
             max_rotation_deg: 10.0,
             preload_m: 0.005,
             damping_ratio: 1.0,
+            contact_frequency_hz: 300.0,
+            contact_damping_ratio: 1.0,
             tip_mass_ratio: 1.0,
         }
     }
@@ -175,6 +191,12 @@ impl PhysicsSettings {
         }
         if !pos(self.damping_ratio) {
             return bad("damping_ratio", "must be finite and > 0");
+        }
+        if !pos(self.contact_frequency_hz) {
+            return bad("contact_frequency_hz", "must be finite and > 0");
+        }
+        if !pos(self.contact_damping_ratio) {
+            return bad("contact_damping_ratio", "must be finite and > 0");
         }
         if !pos(self.tip_mass_ratio) {
             return bad("tip_mass_ratio", "must be finite and > 0");
@@ -398,6 +420,63 @@ pub fn verify_physics(
     tip_radius: f64,
     settings: &PhysicsSettings,
 ) -> Result<PhysicsVerification, PlanError> {
+    verify_physics_observed(object, contacts, mu, tip_radius, settings, None)
+}
+
+/// One sampled state of the simulation, handed to a [`SimObserver`] (world frame).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimFrame<'a> {
+    /// Steps taken so far (0 = the initial state).
+    pub step: usize,
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Phase: 0 settle, 1–6 the disturbances in [`DISTURBANCES`] order.
+    pub phase: usize,
+    /// Object pose: maps the polyhedron's (initial world) coordinates to the current world.
+    pub object: Isometry3<f64>,
+    /// The three fingertip ball centres.
+    pub tips: [Point3<f64>; 3],
+    /// External disturbance force on the object's centre of mass (N).
+    pub external_force: Vector3<f64>,
+    /// The contacts between the fingertips and the object rapier's solver used this step.
+    pub contacts: &'a [SimContact],
+}
+
+/// One fingertip–object contact point as rapier's solver saw it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimContact {
+    /// Fingertip index (0–2).
+    pub tip: usize,
+    /// Contact point on the object's surface (world, m).
+    pub point: Point3<f64>,
+    /// Outward unit normal of the object at the contact (world).
+    pub normal: Vector3<f64>,
+    /// Force of the fingertip on the object (N): the normal impulse over the step, plus the
+    /// friction impulse (rapier stores the last substep's friction in world space; it is
+    /// scaled by the ratio of the step's normal impulse to the last substep's).
+    pub force: Vector3<f64>,
+    /// Signed distance between the surfaces (m; negative = penetration).
+    pub distance_m: f64,
+}
+
+/// Receives sampled [`SimFrame`]s from [`verify_physics_observed`].
+pub struct SimObserver<'a> {
+    /// Sampling rate (Hz): a frame every `round(1 / (rate · dt))` steps (at least every
+    /// step), plus the initial state and the last step of each phase.
+    pub rate_hz: f64,
+    /// Called with each sampled frame.
+    pub on_frame: &'a mut dyn FnMut(&SimFrame<'_>),
+}
+
+/// [`verify_physics`] that also hands sampled frames (poses, contacts) to `observer`.
+pub fn verify_physics_observed(
+    object: &Polyhedron,
+    contacts: &[PhysicsContact],
+    mu: f64,
+    tip_radius: f64,
+    settings: &PhysicsSettings,
+    mut observer: Option<SimObserver<'_>>,
+) -> Result<PhysicsVerification, PlanError> {
     settings.validate()?;
     let invalid = |field: &str, reason: &str| PlanError::InvalidScene {
         field: field.to_owned(),
@@ -516,6 +595,20 @@ pub fn verify_physics(
     world.gravity = gv(&g);
     world.integration_parameters.dt = settings.dt;
     world.integration_parameters.num_solver_iterations = settings.solver_iterations;
+    // Fresh contacts every step. Recycling keeps a pair's contact points, normal and lever
+    // arms (frozen in world space) while the pair moved less than 5 cm — as large as the
+    // object — so a turning object kept being pushed along its initial normals.
+    world.integration_parameters.contact_recycling = false;
+    // One Coulomb cone per contact point: the simplified model adds a "twist" constraint
+    // (torsional friction) that a point contact of a ball does not have.
+    world.integration_parameters.friction_model = FrictionModel::Coulomb;
+    // Contact stiffness: rapier's contacts are springs of stiffness m_eff ω² (ω = 2π f), so
+    // its default 30 Hz lets a grip of tens of times a light object's weight sink the balls
+    // millimetres into it — past the face edges the planner's contacts sit near.
+    world.integration_parameters.contact_softness = SpringCoefficients::new(
+        settings.contact_frequency_hz,
+        settings.contact_damping_ratio,
+    );
     let points: Vec<Vector> = object.vertices().iter().map(|p| gv(&p.coords)).collect();
     let object_collider = ColliderBuilder::convex_hull(&points)
         .ok_or_else(|| invalid("object", "convex hull of the vertices failed"))?
@@ -527,11 +620,13 @@ pub fn verify_physics(
     let body = world
         .bodies
         .insert(RigidBodyBuilder::dynamic().can_sleep(false));
-    world
-        .colliders
-        .insert_with_parent(object_collider, body, &mut world.bodies);
+    let object_handle =
+        world
+            .colliders
+            .insert_with_parent(object_collider, body, &mut world.bodies);
     let anchor = world.bodies.insert(RigidBodyBuilder::fixed());
     let mut tips = [body; 3];
+    let mut tip_colliders = [object_handle; 3];
     for i in 0..3 {
         let centre = contacts[i].point.coords + tip_radius * n[i];
         let tip = world.bodies.insert(
@@ -548,7 +643,7 @@ pub fn verify_physics(
             .friction_combine_rule(CoefficientCombineRule::Min)
             .restitution(0.0)
             .restitution_combine_rule(CoefficientCombineRule::Min);
-        world
+        tip_colliders[i] = world
             .colliders
             .insert_with_parent(ball, tip, &mut world.bodies);
         // Free axis dᵢ in the anchor's (= world) frame, joint coordinate 0 at the initial
@@ -587,15 +682,50 @@ pub fn verify_physics(
     let mut phases: Vec<([f64; 3], usize)> = vec![([0.0; 3], settle_steps)];
     phases.extend(DISTURBANCES.iter().map(|dir| (*dir, dist_steps)));
     let mut steps = 0;
+    let every = observer
+        .as_ref()
+        .map(|o| ((1.0 / (o.rate_hz * settings.dt)).round().max(1.0)) as usize)
+        .unwrap_or(usize::MAX);
+    let mut sim_contacts = Vec::new();
+    let mut emit = |world: &PhysicsWorld,
+                    steps: usize,
+                    phase: usize,
+                    force: Vector3<f64>,
+                    buf: &mut Vec<SimContact>| {
+        if let Some(o) = observer.as_mut() {
+            let Some(frame_tips) = tip_positions(world, &tips) else {
+                return;
+            };
+            let Some(ob) = world.bodies.get(body) else {
+                return;
+            };
+            collect_contacts(world, object_handle, &tip_colliders, settings.dt, buf);
+            let frame = SimFrame {
+                step: steps,
+                time_s: steps as f64 * settings.dt,
+                phase,
+                object: isometry(ob.position()),
+                tips: frame_tips,
+                external_force: force,
+                contacts: buf,
+            };
+            (o.on_frame)(&frame);
+        }
+    };
+    emit(&world, 0, 0, Vector3::zeros(), &mut sim_contacts);
     for (pi, (dir, count)) in phases.iter().enumerate() {
+        let force = weight * Vector3::from(*dir);
         if let Some(b) = world.bodies.get_mut(body) {
             b.reset_forces(true);
-            b.add_force(gv(&(weight * Vector3::from(*dir))), true);
+            b.add_force(gv(&force), true);
         }
         let (mut max_d, mut max_r): (f64, f64) = (0.0, 0.0);
-        for _ in 0..*count {
+        for k in 0..*count {
             world.step();
             steps += 1;
+            if steps % every == 0 || k + 1 == *count {
+                emit(&world, steps, pi, force, &mut sim_contacts);
+            }
             let (p, r) = relative(&world).ok_or_else(|| invalid("object", "body handle lost"))?;
             let disp = (p - p0).norm();
             let ang = (r0.inverse() * r).angle().to_degrees();
@@ -628,4 +758,74 @@ pub fn verify_physics(
     out.passed =
         out.settle.as_ref().is_some_and(|p| p.passed) && out.disturbances.iter().all(|p| p.passed);
     Ok(out)
+}
+
+fn isometry(p: &Pose) -> Isometry3<f64> {
+    let q = p.rotation;
+    Isometry3::from_parts(
+        Translation3::new(p.translation.x, p.translation.y, p.translation.z),
+        UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
+    )
+}
+
+fn tip_positions(world: &PhysicsWorld, tips: &[RigidBodyHandle; 3]) -> Option<[Point3<f64>; 3]> {
+    let mut out = [Point3::origin(); 3];
+    for (o, h) in out.iter_mut().zip(tips) {
+        *o = Point3::from(nv(world.bodies.get(*h)?.translation()));
+    }
+    Some(out)
+}
+
+/// The solver's contacts between the object and each fingertip (see [`SimContact`]).
+fn collect_contacts(
+    world: &PhysicsWorld,
+    object: ColliderHandle,
+    tips: &[ColliderHandle; 3],
+    dt: f64,
+    out: &mut Vec<SimContact>,
+) {
+    out.clear();
+    for (i, tip) in tips.iter().enumerate() {
+        let Some(pair) = world.narrow_phase.contact_pair(object, *tip) else {
+            continue;
+        };
+        let PairContacts::Rigid(rigid) = &pair.contacts else {
+            continue;
+        };
+        // `normal` points out of collider1; impulses act on collider1's body.
+        let object_first = pair.collider1 == object;
+        let Some(c1) = world.colliders.get(pair.collider1) else {
+            continue;
+        };
+        let Some(c2) = world.colliders.get(pair.collider2) else {
+            continue;
+        };
+        for m in rigid.solver_manifolds() {
+            if m.data.solver_contacts.is_empty() {
+                continue;
+            }
+            let n1 = nv(m.data.normal);
+            for p in &m.points {
+                let (on_object, normal) = if object_first {
+                    (c1.position().transform_point(p.local_p1), n1)
+                } else {
+                    (c2.position().transform_point(p.local_p2), -n1)
+                };
+                let ratio = if p.data.warmstart_impulse.abs() > 1e-15 {
+                    p.data.impulse / p.data.warmstart_impulse
+                } else {
+                    0.0
+                };
+                let on_first = -p.data.impulse * n1 + ratio * nv(p.data.warmstart_tangent_world);
+                let force = if object_first { on_first } else { -on_first } / dt;
+                out.push(SimContact {
+                    tip: i,
+                    point: Point3::from(nv(on_object)),
+                    normal,
+                    force,
+                    distance_m: p.dist,
+                });
+            }
+        }
+    }
 }

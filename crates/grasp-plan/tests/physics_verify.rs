@@ -29,9 +29,7 @@ fn objects_of_each_kind() -> Vec<(String, Polyhedron)> {
         "cuboid".to_owned(),
         Polyhedron::cuboid(0.08, 0.06, 0.1).expect("cuboid"),
     )];
-    // Random convex polyhedra are not included: about half of their best grasps fail in
-    // this simulation (see `sweep_generated_objects`), an open problem of the model.
-    for kind in [ObjectKind::Box, ObjectKind::Prism] {
+    for kind in [ObjectKind::Box, ObjectKind::Prism, ObjectKind::Convex] {
         out.extend(
             objs.iter()
                 .filter(|o| o.kind == kind)
@@ -43,7 +41,7 @@ fn objects_of_each_kind() -> Vec<(String, Polyhedron)> {
 }
 
 #[test]
-fn stable_grasps_of_boxes_and_prisms_hold() {
+fn stable_grasps_of_boxes_prisms_and_convex_polyhedra_hold() {
     let s = PhysicsSettings::default();
     for (name, poly) in objects_of_each_kind() {
         let c = best_grasp(&poly, MU);
@@ -67,22 +65,45 @@ fn the_same_grasps_fail_with_a_fifth_of_the_planned_friction() {
     }
 }
 
-/// Three contacts on a 10 cm cube in the plane z = 0.05: two on the ±x faces near the
-/// bottom (y = −0.04), one on the +y face, forces toward the focus (0, 0, 0.05). The side
-/// forces make 38.7° with their normals: inside the cone for μ = 1 (45°), outside for
-/// μ = 0.5 (26.6°). Magnitudes from planar equilibrium: m₁ = m₂, m₃ = 1.25 m₁.
-fn cube_with_steep_contacts() -> (Polyhedron, Vec<PhysicsContact>) {
-    let cube = Polyhedron::cuboid(0.1, 0.1, 0.1).expect("cube");
-    let c = cube.centroid();
-    let z = c.z;
-    let focus = Point3::new(c.x, c.y, z);
+/// A wedge (trapezoidal prism, axis z, 6 cm tall): narrow end x = 0 (half-width 2 cm),
+/// wide end x = 8 cm, side faces inclined β = 25° to the x axis. Contacts in the plane
+/// z = 3 cm: one on each side face at x = 4 cm, one at the centre of the narrow end; forces
+/// toward the focus (x_f, 0) with x_f chosen so that the side forces make 40° with their
+/// inward normals — inside the cone for μ = 1 (45°), outside for μ = 0.5 (26.6°).
+///
+/// Every contact normal pushes the wedge toward its wide end, so only friction on the side
+/// faces holds it: it needs μ ≥ tan β + F₃ / (2 N cos β) (0.466 + the end push) — the
+/// squeeze-out ("watermelon seed") that a cone violation means physically, whatever the
+/// fingers' stiffness. (A cube squeezed between opposite faces is no such test: laterally
+/// stiff fingers hold it with forces inside the cones whatever the planned directions.)
+fn wedge_with_steep_contacts() -> (Polyhedron, Vec<PhysicsContact>) {
+    let beta = 25f64.to_radians();
+    let (w0, len, h) = (0.02, 0.08, 0.06);
+    let w1 = w0 + len * beta.tan();
+    let mut pts = Vec::new();
+    for z in [0.0, h] {
+        for (x, w) in [(0.0, w0), (len, w1)] {
+            pts.push(Point3::new(x, w, z));
+            pts.push(Point3::new(x, -w, z));
+        }
+    }
+    let wedge = Polyhedron::convex_hull(&pts, &Default::default()).expect("wedge");
+    let (xc, z) = (0.04, h / 2.0);
+    let yc = w0 + xc * beta.tan();
+    let xf = xc - yc * 15f64.to_radians().tan();
+    let focus = Point3::new(xf, 0.0, z);
     let p = [
-        Point3::new(c.x - 0.05, c.y - 0.04, z),
-        Point3::new(c.x + 0.05, c.y - 0.04, z),
-        Point3::new(c.x, c.y + 0.05, z),
+        Point3::new(xc, yc, z),
+        Point3::new(xc, -yc, z),
+        Point3::new(0.0, 0.0, z),
     ];
-    let n = [-Vector3::x(), Vector3::x(), Vector3::y()];
-    let m3 = 2.0 * 0.04 / 0.05_f64.hypot(0.04);
+    let n = [
+        Vector3::new(-beta.sin(), beta.cos(), 0.0),
+        Vector3::new(-beta.sin(), -beta.cos(), 0.0),
+        -Vector3::x(),
+    ];
+    let l = (focus - p[0]).norm();
+    let m3 = 2.0 * (xc - xf) / l;
     let m = [1.0 / (2.0 + m3), 1.0 / (2.0 + m3), m3 / (2.0 + m3)];
     let contacts = (0..3)
         .map(|i| PhysicsContact {
@@ -92,26 +113,35 @@ fn cube_with_steep_contacts() -> (Polyhedron, Vec<PhysicsContact>) {
             force_magnitude: m[i],
         })
         .collect();
-    (cube, contacts)
+    (wedge, contacts)
 }
 
 #[test]
 fn contacts_outside_their_friction_cones_fail() {
-    let (cube, contacts) = cube_with_steep_contacts();
-    // Sanity of the construction: equilibrium of the pushes.
+    let (wedge, contacts) = wedge_with_steep_contacts();
+    // Sanity of the construction: equilibrium of the pushes, 40° from the inward normals.
     let sum: Vector3<f64> = contacts
         .iter()
         .map(|c| c.force_magnitude * c.force_direction)
         .sum();
     assert!(sum.norm() < 1e-12);
+    for c in &contacts[..2] {
+        let angle = c.force_direction.angle(&-c.normal).to_degrees();
+        assert!((angle - 40.0).abs() < 1e-9, "{angle}");
+    }
     let s = PhysicsSettings::default();
-    let inside = check(&cube, &contacts, 1.0, &s);
+    let inside = check(&wedge, &contacts, 1.0, &s);
     assert!(
         inside.passed,
         "μ = 1 (inside the cones): {}",
         inside.summary()
     );
-    let outside = check(&cube, &contacts, 0.5, &s);
+    let outside = check(&wedge, &contacts, 0.5, &s);
+    assert!(
+        outside.reason.is_none(),
+        "the grip is sized and simulated: {}",
+        outside.summary()
+    );
     assert!(
         !outside.passed,
         "μ = 0.5 (outside the cones): {}",
