@@ -225,3 +225,6 @@ pub fn check_required_keys(report: &Value) {
     }
     assert_eq!(report["schema_version"], 1);
 }
+
+/// Large generated meshes (scale test and benchmark).
+pub mod meshes;

@@ -136,6 +136,18 @@ pub enum Error {
         /// Why (out of range, repeated).
         reason: String,
     },
+    /// The object has more faces than triple ranking accepts (its cost is cubic in the
+    /// face count).
+    #[error(
+        "the object has {faces} faces, more than the {limit} that triple ranking accepts \
+         (StabilitySettings::max_rank_faces); name the face triple or simplify the mesh"
+    )]
+    TooManyFaces {
+        /// Faces of the object (after merging coplanar triangles).
+        faces: usize,
+        /// The limit in force.
+        limit: usize,
+    },
     /// A setting is outside its valid range.
     #[error("invalid setting {field}: {reason}")]
     InvalidSetting {

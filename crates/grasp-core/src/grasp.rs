@@ -70,6 +70,10 @@ pub struct StabilitySettings {
     /// Ranking: margins closer than this × max radius are ties, decided by ε, then by
     /// face indices (default: 1e-9).
     pub margin_tie_tolerance: f64,
+    /// [`rank_triples`] refuses objects with more faces than this with
+    /// [`Error::TooManyFaces`] (default: 256, ≥ 3). Ranking is cubic in the face count:
+    /// 256 faces are C(256, 3) ≈ 2.8 × 10⁶ triples, a few seconds on two cores.
+    pub max_rank_faces: usize,
 }
 
 impl Default for StabilitySettings {
@@ -90,6 +94,7 @@ impl Default for StabilitySettings {
             gravity: Vector3::new(0.0, 0.0, -9.81),
             mass: 1.0,
             margin_tie_tolerance: 1e-9,
+            max_rank_faces: 256,
         }
     }
 }
@@ -161,6 +166,9 @@ impl StabilitySettings {
                 "margin_tie_tolerance",
                 format!("{} not in [0, 1e-3)", self.margin_tie_tolerance),
             ));
+        }
+        if self.max_rank_faces < 3 {
+            return Err(bad("max_rank_faces", "must be ≥ 3".into()));
         }
         Ok(())
     }
@@ -1281,6 +1289,11 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
 /// triples re-planned with every candidate orientation of `settings` and their quality; order: margin (ties within
 /// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger
 /// assignments are the same geometry, so triples, not permutations, are ranked.
+///
+/// Scale: time is cubic in the face count (C(n, 3) filter tests), so objects with more
+/// than `settings.max_rank_faces` faces are refused with [`Error::TooManyFaces`]. Memory
+/// does not grow with the number of triples: they are enumerated in blocks of about 2¹⁶
+/// and only a block's survivors and the top-K (plus ties with the K-th) are held.
 pub fn rank_triples(
     poly: &Polyhedron,
     mu: f64,
@@ -1304,16 +1317,19 @@ pub fn rank_triples_with_progress(
     settings.validate()?;
     check_mu(mu)?;
     let nf = poly.face_count();
-    let mut triples = Vec::with_capacity(nf * nf * nf / 6);
-    for i in 0..nf {
-        for j in i + 1..nf {
-            for k in j + 1..nf {
-                triples.push([i, j, k]);
-            }
-        }
+    if nf > settings.max_rank_faces {
+        return Err(Error::TooManyFaces {
+            faces: nf,
+            limit: settings.max_rank_faces,
+        });
     }
-    let total = triples.len() as u64;
-    if top_k == 0 || triples.is_empty() {
+    // Triples (i < j < k) are enumerated, never stored: memory is bounded by one block.
+    let pairs_after = |i: usize| {
+        let r = (nf - 1 - i) as u64;
+        r * r.saturating_sub(1) / 2
+    };
+    let total: u64 = (0..nf).map(pairs_after).sum();
+    if top_k == 0 || total == 0 {
         progress(total, total);
         return Ok(Vec::new());
     }
@@ -1332,53 +1348,66 @@ pub fn rank_triples_with_progress(
         leeway_fractions: Vec::new(),
         ..settings.clone()
     };
-    // Phase 1 (parallel, cheap): the filter and an upper bound on each survivor's
-    // screening margin (max over its screening orientations of [`orientation_bound`]).
     let floor = settings.min_margin * poly.max_radius();
     let done = AtomicU64::new(0);
-    let mut bounded: Vec<(f64, [usize; 3])> = triples
-        .par_iter()
-        .filter_map(|&faces| {
-            let c = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if c.is_multiple_of(256) {
-                progress(c, total);
-            }
-            let normals = faces.map(|f| poly.faces()[f].normal);
-            if triple_filter(&normals, mu).is_some() {
-                return None;
-            }
-            let tr = Triple::new(poly, faces, mu).ok()?;
-            let b = candidates(&tr, &plain)
-                .iter()
-                .map(|c| orientation_bound(&tr, &c.normal, &plain))
-                .fold(f64::NEG_INFINITY, f64::max);
-            // A grasp needs margin > floor; the margin is ≤ the bound.
-            (b > floor).then_some((b, faces))
-        })
-        .collect();
-    // Phase 2: plan in order of decreasing bound, a chunk at a time in parallel, and stop
-    // once the bound of the next triple is below the K-th best margin. A skipped triple
-    // has quant(margin) ≤ quant(bound) < K-th, so the bounded top-K (plus ties) holds the
-    // same grasps as planning every triple.
-    bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let mut keep = TopK::new(top_k);
     let chunk = (4 * rayon::current_num_threads()).max(8);
-    for part in bounded.chunks(chunk) {
-        let kth = keep.full().then(|| keep.kth());
-        if kth.is_some_and(|k| quant(part[0].0) < k) {
-            break;
+    // Blocks of consecutive first faces i with about `RANK_BLOCK` triples each.
+    let mut i0 = 0;
+    while i0 < nf {
+        let mut i1 = i0 + 1;
+        let mut count = pairs_after(i0);
+        while i1 < nf && count + pairs_after(i1) <= RANK_BLOCK {
+            count += pairs_after(i1);
+            i1 += 1;
         }
-        let found: Vec<StableGrasp> = part
-            .par_iter()
-            .filter(|(b, _)| kth.is_none_or(|k| quant(*b) >= k))
-            .filter_map(|&(_, faces)| {
+        let kth0 = keep.full().then(|| keep.kth());
+        // Phase 1 (parallel, cheap): the filter and an upper bound on each survivor's
+        // screening margin (max over its screening orientations of [`orientation_bound`]).
+        let mut bounded: Vec<(f64, [usize; 3])> = (i0..i1)
+            .into_par_iter()
+            .flat_map_iter(|i| (i + 1..nf).flat_map(move |j| (j + 1..nf).map(move |k| [i, j, k])))
+            .filter_map(|faces| {
+                let c = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if c.is_multiple_of(256) {
+                    progress(c, total);
+                }
+                let normals = faces.map(|f| poly.faces()[f].normal);
+                if triple_filter(&normals, mu).is_some() {
+                    return None;
+                }
                 let tr = Triple::new(poly, faces, mu).ok()?;
-                plan_triple(&tr, &plain).into_grasp()
+                let b = candidates(&tr, &plain)
+                    .iter()
+                    .map(|c| orientation_bound(&tr, &c.normal, &plain))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                // A grasp needs margin > floor; the margin is ≤ the bound.
+                (b > floor && kth0.is_none_or(|k| quant(b) >= k)).then_some((b, faces))
             })
             .collect();
-        for g in found {
-            keep.insert((quant(g.margin), g));
+        // Phase 2: plan in order of decreasing bound, a chunk at a time in parallel, and
+        // stop once the bound of the next triple is below the K-th best margin. A skipped
+        // triple has quant(margin) ≤ quant(bound) < K-th, so the bounded top-K (plus ties)
+        // holds the same grasps as planning every triple — in any block order.
+        bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        for part in bounded.chunks(chunk) {
+            let kth = keep.full().then(|| keep.kth());
+            if kth.is_some_and(|k| quant(part[0].0) < k) {
+                break;
+            }
+            let found: Vec<StableGrasp> = part
+                .par_iter()
+                .filter(|(b, _)| kth.is_none_or(|k| quant(*b) >= k))
+                .filter_map(|&(_, faces)| {
+                    let tr = Triple::new(poly, faces, mu).ok()?;
+                    plan_triple(&tr, &plain).into_grasp()
+                })
+                .collect();
+            for g in found {
+                keep.insert((quant(g.margin), g));
+            }
         }
+        i0 = i1;
     }
     progress(total, total);
     let mut kept: Vec<(i64, f64, StableGrasp)> = keep
@@ -1426,6 +1455,10 @@ pub fn rank_triples_with_progress(
     kept.truncate(top_k);
     Ok(kept.into_iter().map(|(_, _, g)| g).collect())
 }
+
+/// Triples per block of [`rank_triples`]: the survivors of one block (≤ 32 bytes each)
+/// are the only per-triple memory.
+const RANK_BLOCK: u64 = 1 << 16;
 
 /// The best `k` by quantised margin, plus everything tied with the k-th (ε decides later).
 struct TopK {

@@ -95,13 +95,24 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         } else {
             FocusMethod::Lp
         },
+        max_rank_faces: settings.search.max_faces,
         ..StabilitySettings::default()
     };
     // §3: the stable grasps to try, in order.
     let triples: Vec<[usize; 3]> = match scene.file.object.faces {
         Some(f) => vec![f],
         None => rank_triples(&scene.object, mu, &stab, settings.search.max_triples)
-            .map_err(PlanError::Stability)?
+            .map_err(|e| match e {
+                // Names the object file and the limit (`settings.search.max_faces`).
+                e @ grasp_core::Error::TooManyFaces { .. } => PlanError::Object {
+                    source_name: format!(
+                        "{} (settings.search.max_faces)",
+                        scene_report(scene).object
+                    ),
+                    source: e,
+                },
+                e => PlanError::Stability(e),
+            })?
             .iter()
             .map(|g| g.faces)
             .collect(),

@@ -103,6 +103,10 @@ pub struct SearchSettings {
     /// Candidates (triple × plane × finger assignment × arm branch) run through collision
     /// elimination before giving up (default 60).
     pub max_candidates: usize,
+    /// Largest object face count whose triples are ranked when the scene names no face
+    /// triple (default 256, ≥ 3; ranking is cubic in it). A larger object is an error
+    /// naming the object and this limit.
+    pub max_faces: usize,
 }
 
 impl Default for SearchSettings {
@@ -111,6 +115,7 @@ impl Default for SearchSettings {
             max_triples: 12,
             max_planes: 5,
             max_candidates: 60,
+            max_faces: 256,
         }
     }
 }
@@ -199,6 +204,7 @@ impl PlannerSettings {
             "settings.search.max_candidates",
             "must be > 0",
         )?;
+        check(s.max_faces >= 3, "settings.search.max_faces", "must be ≥ 3")?;
         check(
             matches!(self.stability.method.as_str(), "lp" | "regions"),
             "settings.stability.method",
