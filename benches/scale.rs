@@ -1,0 +1,64 @@
+//! Scale (issue 7, README "Scale limits"): loading + merging 10⁴ / 10⁵ / 10⁶-triangle
+//! meshes, and the triple ranking on increasing face counts. The meshes are generated here
+//! (`tests/common/meshes.rs`); memory is measured by `tests/scale_limits.rs`, not here.
+
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use grasp_rs::grasp_core::{MeshSettings, Polyhedron, StabilitySettings, rank_triples};
+
+#[path = "../tests/common/meshes.rs"]
+mod meshes;
+
+use meshes::{box_grid_for, noisy_ellipsoid, tessellated_box, write_binary_stl};
+
+fn load_and_merge(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("grasp-bench-scale-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let settings = MeshSettings::default();
+    let mut g = c.benchmark_group("load_merge");
+    g.sample_size(10);
+    // A tessellated box (merges to 6 faces), read from a binary STL: parse, weld, merge.
+    for target in [10_000, 100_000, 1_000_000] {
+        let (v, t) = tessellated_box(box_grid_for(target), [0.05, 0.07, 0.06]);
+        let path = dir.join(format!("box_{target}.stl"));
+        write_binary_stl(&path, &v, &t).unwrap();
+        g.bench_with_input(BenchmarkId::new("box_stl", t.len()), &path, |b, p| {
+            b.iter(|| {
+                let poly = Polyhedron::from_mesh_file(p, &settings).unwrap();
+                assert_eq!(poly.face_count(), 6);
+            })
+        });
+        let _ = std::fs::remove_file(&path);
+    }
+    // A noisy ellipsoid (every triangle its own face), merged in memory.
+    for (s, m) in [(100, 51), (316, 159)] {
+        let (v, t) = noisy_ellipsoid(s, m, [0.04, 0.03, 0.05]);
+        g.bench_with_input(
+            BenchmarkId::new("ellipsoid", t.len()),
+            &(v, t),
+            |b, (v, t)| b.iter(|| Polyhedron::from_triangles(v.clone(), t, &settings).unwrap()),
+        );
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn ranking(c: &mut Criterion) {
+    let settings = StabilitySettings::default();
+    let mut g = c.benchmark_group("rank_triples");
+    g.sample_size(10);
+    for (s, m) in [(6, 3), (8, 4), (12, 5), (12, 8), (16, 8)] {
+        let (v, t) = noisy_ellipsoid(s, m, [0.04, 0.03, 0.05]);
+        let poly = Polyhedron::from_triangles(v, &t, &MeshSettings::default()).unwrap();
+        g.bench_with_input(
+            BenchmarkId::new("faces", poly.face_count()),
+            &poly,
+            |b, p| b.iter(|| rank_triples(p, 0.5, &settings, 12).unwrap()),
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, load_and_merge, ranking);
+criterion_main!(benches);
