@@ -73,8 +73,21 @@ impl PlanArgs {
         }
         if self.verify && !plan.report.stability.is_null() {
             let settings = grasp_plan::physics::PhysicsSettings::default();
-            let v = crate::verify_cmd::physics_of(&scene, &plan.report.stability, &settings)?;
+            let (v, rec) = crate::verify_cmd::physics_recorded(
+                &scene,
+                &plan.report.stability,
+                &settings,
+            )?;
             eprintln!("physics  {}", v.summary());
+            if !self.no_mcap {
+                let stats =
+                    grasp_plan::record::append_simulation(&self.mcap, &scene.object, &rec, &v)?;
+                eprintln!(
+                    "appended the simulation to {} ({} messages on /physics/*)",
+                    self.mcap.display(),
+                    stats.messages
+                );
+            }
             let mut value = serde_json::to_value(&plan.report)?;
             crate::verify_cmd::insert_physics(&mut value, &v)?;
             crate::verify_cmd::write_json(self.json.as_deref(), &value)?;

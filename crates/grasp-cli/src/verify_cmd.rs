@@ -5,7 +5,10 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use grasp_plan::Scene;
-use grasp_plan::physics::{PhysicsContact, PhysicsSettings, PhysicsVerification, verify_physics};
+use grasp_plan::physics::{
+    PhysicsContact, PhysicsSettings, PhysicsVerification, SimRecording, verify_physics,
+    verify_physics_recorded,
+};
 
 /// Arguments of `grasp verify`.
 #[derive(Debug, clap::Args)]
@@ -15,6 +18,9 @@ pub struct VerifyArgs {
     /// Write the report with a `physics` object added here (`-` for standard output).
     #[arg(long, value_name = "PATH|-")]
     pub json: Option<String>,
+    /// Append the simulation (50 Hz) to this existing MCAP (e.g. the plan's recording).
+    #[arg(long, value_name = "PATH")]
+    pub mcap: Option<PathBuf>,
     /// Simulated friction as a multiple of the planned μ (default 1).
     #[arg(long, value_name = "X")]
     pub friction_scale: Option<f64>,
@@ -40,7 +46,19 @@ impl VerifyArgs {
         if let Some(x) = self.friction_scale {
             settings.friction_scale = x;
         }
-        let v = physics_of(&scene, &report["stability"], &settings)?;
+        let v = match &self.mcap {
+            Some(path) => {
+                let (v, rec) = physics_recorded(&scene, &report["stability"], &settings)?;
+                let stats = grasp_plan::record::append_simulation(path, &scene.object, &rec, &v)?;
+                eprintln!(
+                    "appended the simulation to {} ({} messages on /physics/*)",
+                    path.display(),
+                    stats.messages
+                );
+                v
+            }
+            None => physics_of(&scene, &report["stability"], &settings)?,
+        };
         eprintln!(
             "physics  {} ({} {})",
             v.summary(),
@@ -72,6 +90,30 @@ pub fn physics_of(
         settings,
     )?)
 }
+
+/// [`physics_of`] that also records the simulation at [`SIM_RATE_HZ`] for the MCAP.
+pub fn physics_recorded(
+    scene: &Scene,
+    stability: &serde_json::Value,
+    settings: &PhysicsSettings,
+) -> anyhow::Result<(PhysicsVerification, SimRecording)> {
+    anyhow::ensure!(
+        !stability.is_null(),
+        "the report has no stable grasp to verify"
+    );
+    let (contacts, mu) = PhysicsContact::from_stability_json(stability)?;
+    Ok(verify_physics_recorded(
+        &scene.object,
+        &contacts,
+        mu,
+        scene.tip_radius(),
+        settings,
+        SIM_RATE_HZ,
+    )?)
+}
+
+/// Sampling rate of the simulation in the MCAP (Hz).
+pub const SIM_RATE_HZ: f64 = 50.0;
 
 /// Adds `v` as `"physics"` to a report object.
 pub fn insert_physics(

@@ -362,7 +362,7 @@ impl PhysicsVerification {
                 self.disturbances
                     .iter()
                     .filter(|p| !p.passed)
-                    .map(|p| direction_name(&p.direction)),
+                    .map(|p| direction_label(&p.direction)),
             )
             .collect();
         format!(
@@ -376,7 +376,8 @@ impl PhysicsVerification {
     }
 }
 
-fn direction_name(d: &[f64; 3]) -> String {
+/// `+x`, `-y`, … for a disturbance direction (`none` for zeros).
+pub fn direction_label(d: &[f64; 3]) -> String {
     let axis = ["x", "y", "z"];
     for (k, a) in axis.iter().enumerate() {
         if d[k] > 0.5 {
@@ -828,4 +829,80 @@ fn collect_contacts(
             }
         }
     }
+}
+
+/// One recorded sample of the simulation (see [`SimFrame`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSample {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Phase: 0 settle, 1–6 the disturbances.
+    pub phase: usize,
+    /// Object pose (maps polyhedron coordinates to the world).
+    pub object: Isometry3<f64>,
+    /// Fingertip ball centres.
+    pub tips: [Point3<f64>; 3],
+    /// External disturbance force (N).
+    pub external_force: Vector3<f64>,
+    /// Fingertip–object contacts.
+    pub contacts: Vec<SimContact>,
+}
+
+/// The sampled simulation, for logging ([`crate::record::append_simulation`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimRecording {
+    /// Fingertip ball radius (m).
+    pub tip_radius: f64,
+    /// Object weight `m g` (N), the scale of the force arrows.
+    pub weight_n: f64,
+    /// The samples, in time order.
+    pub samples: Vec<SimSample>,
+}
+
+/// [`verify_physics`] that also records the simulation at `rate_hz` (see [`SimObserver`]).
+pub fn verify_physics_recorded(
+    object: &Polyhedron,
+    contacts: &[PhysicsContact],
+    mu: f64,
+    tip_radius: f64,
+    settings: &PhysicsSettings,
+    rate_hz: f64,
+) -> Result<(PhysicsVerification, SimRecording), PlanError> {
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(PlanError::InvalidSettings {
+            field: "physics.rate_hz".into(),
+            reason: "must be finite and > 0".into(),
+        });
+    }
+    let mut samples = Vec::new();
+    let mut on = |f: &SimFrame<'_>| {
+        samples.push(SimSample {
+            time_s: f.time_s,
+            phase: f.phase,
+            object: f.object,
+            tips: f.tips,
+            external_force: f.external_force,
+            contacts: f.contacts.to_vec(),
+        })
+    };
+    let v = verify_physics_observed(
+        object,
+        contacts,
+        mu,
+        tip_radius,
+        settings,
+        Some(SimObserver {
+            rate_hz,
+            on_frame: &mut on,
+        }),
+    )?;
+    let weight_n = v.mass_kg * settings.gravity;
+    Ok((
+        v,
+        SimRecording {
+            tip_radius,
+            weight_n,
+            samples,
+        },
+    ))
 }

@@ -26,6 +26,7 @@
 mod convert;
 mod input;
 mod metrics;
+mod physics;
 mod summary;
 mod write;
 
@@ -35,6 +36,10 @@ pub use input::{
     ShapeVisual, WORLD_FRAME, WRIST_FRAME,
 };
 pub use metrics::{METRICS_JSON_SCHEMA, METRICS_SCHEMA_NAME, Metrics};
+pub use physics::{
+    PHYSICS_OBJECT_FRAME, PHYSICS_RESULT_SCHEMA_NAME, SimulationStats, TOPIC_PHYSICS_RESULT,
+    TOPIC_PHYSICS_SCENE, TOPIC_PHYSICS_TF, append_simulation, physics_tip_frame,
+};
 pub use summary::{AttachmentSummary, ChannelSummary, McapSummary, read_summary};
 pub use write::{McapStats, frame_log_time, write_mcap, write_mcap_to};
 

@@ -1,0 +1,328 @@
+//! The physics check's simulation (issue 9) appended to a recording, for watching a
+//! failure in Foxglove.
+//!
+//! | topic | schema | when |
+//! |---|---|---|
+//! | [`TOPIC_PHYSICS_TF`] `/physics/tf` | `foxglove.FrameTransforms` | every sample: `world` → `physics_object`, `physics_tip_0..2` |
+//! | [`TOPIC_PHYSICS_SCENE`] `/physics/scene` | `foxglove.SceneUpdate` | once: object and balls, frame-locked; every sample: contact forces as arrows (world) |
+//! | [`TOPIC_PHYSICS_RESULT`] `/physics/result` | JSON | at the end of each phase (its [`PhaseResult`]), and the whole [`PhysicsVerification`] last |
+//!
+//! The simulation starts 1 s after the last message of the recording; sample `k` is logged
+//! at that start plus its simulated time.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::Path;
+use std::sync::Arc;
+
+use foxglove::Encode;
+use foxglove::messages as fg;
+use grasp_core::Polyhedron;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use super::convert;
+use super::input::WORLD_FRAME;
+use crate::error::PlanError;
+use crate::physics::{PhaseResult, PhysicsVerification, SimRecording};
+
+/// Object and fingertip transforms of the simulation.
+pub const TOPIC_PHYSICS_TF: &str = "/physics/tf";
+/// Object, fingertip balls (once) and contact-force arrows (every sample).
+pub const TOPIC_PHYSICS_SCENE: &str = "/physics/scene";
+/// Per-phase results and the final verification, JSON.
+pub const TOPIC_PHYSICS_RESULT: &str = "/physics/result";
+/// Frame of the simulated object.
+pub const PHYSICS_OBJECT_FRAME: &str = "physics_object";
+/// JSON schema name of `/physics/result`.
+pub const PHYSICS_RESULT_SCHEMA_NAME: &str = "grasp_rs.PhysicsResult";
+
+/// Frame of fingertip ball `i`.
+pub fn physics_tip_frame(i: usize) -> String {
+    format!("physics_tip_{i}")
+}
+
+/// What [`append_simulation`] added.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SimulationStats {
+    /// Messages added.
+    pub messages: u64,
+    /// Log time of the first simulation message (ns).
+    pub start_ns: u64,
+    /// Size of the file afterwards (bytes).
+    pub bytes: u64,
+}
+
+struct Out<W: std::io::Write + std::io::Seek> {
+    w: mcap::Writer<W>,
+    seq: u32,
+    messages: u64,
+}
+
+impl<W: std::io::Write + std::io::Seek> Out<W> {
+    fn put(
+        &mut self,
+        channel: &Arc<mcap::Channel<'static>>,
+        t: u64,
+        data: &[u8],
+    ) -> Result<(), mcap::McapError> {
+        self.seq += 1;
+        self.messages += 1;
+        self.w.write(&mcap::Message {
+            channel: channel.clone(),
+            sequence: self.seq,
+            log_time: t,
+            publish_time: t,
+            data: Cow::Borrowed(data),
+        })
+    }
+}
+
+fn channel_of<T: Encode>(id: u16, topic: &str) -> Arc<mcap::Channel<'static>> {
+    let schema = T::get_schema().map(|s| {
+        Arc::new(mcap::Schema {
+            id,
+            name: s.name,
+            encoding: s.encoding,
+            data: Cow::Owned(s.data.into_owned()),
+        })
+    });
+    Arc::new(mcap::Channel {
+        id,
+        topic: topic.into(),
+        schema,
+        message_encoding: T::get_message_encoding(),
+        metadata: BTreeMap::new(),
+    })
+}
+
+fn encode<T: Encode>(m: &T, buf: &mut Vec<u8>) -> Result<(), String> {
+    buf.clear();
+    m.encode(buf).map_err(|e| e.to_string())
+}
+
+fn scene_once(object: &Polyhedron, rec: &SimRecording, ns: u64) -> fg::SceneUpdate {
+    let stamp = Some(convert::timestamp(ns));
+    let mut points = Vec::new();
+    let mut indices = Vec::new();
+    for (i, _) in object.faces().iter().enumerate() {
+        let base = points.len() as u32;
+        let face: Vec<_> = object.face_points(i).collect();
+        points.extend(face.iter().map(convert::point3));
+        // Faces are convex polygons: a fan.
+        for k in 1..face.len().saturating_sub(1) {
+            indices.extend([base, base + k as u32, base + k as u32 + 1]);
+        }
+    }
+    let object_entity = fg::SceneEntity {
+        timestamp: stamp,
+        frame_id: PHYSICS_OBJECT_FRAME.into(),
+        id: "physics/object".into(),
+        frame_locked: true,
+        triangles: vec![fg::TriangleListPrimitive {
+            pose: Some(convert::pose(&Isometry3::identity())),
+            points,
+            color: Some(convert::color([0.9, 0.6, 0.2, 0.8])),
+            colors: Vec::new(),
+            indices,
+        }],
+        ..Default::default()
+    };
+    let d = 2.0 * rec.tip_radius;
+    let tips = (0..3).map(|i| fg::SceneEntity {
+        timestamp: stamp,
+        frame_id: physics_tip_frame(i),
+        id: format!("physics/tip_{i}"),
+        frame_locked: true,
+        spheres: vec![fg::SpherePrimitive {
+            pose: Some(convert::pose(&Isometry3::identity())),
+            size: Some(fg::Vector3 { x: d, y: d, z: d }),
+            color: Some(convert::color([0.3, 0.5, 0.9, 0.9])),
+        }],
+        ..Default::default()
+    });
+    fg::SceneUpdate {
+        deletions: Vec::new(),
+        entities: std::iter::once(object_entity).chain(tips).collect(),
+    }
+}
+
+/// Arrow length per newton: the object's weight is drawn 3 cm long.
+fn arrows(rec: &SimRecording, k: usize, ns: u64) -> fg::SceneUpdate {
+    let s = &rec.samples[k];
+    let per_newton = 0.03 / rec.weight_n.max(1e-12);
+    let mut e = fg::SceneEntity {
+        timestamp: Some(convert::timestamp(ns)),
+        frame_id: WORLD_FRAME.into(),
+        id: "physics/contact_forces".into(),
+        ..Default::default()
+    };
+    for c in &s.contacts {
+        let f = c.force.norm();
+        if f <= 0.0 {
+            continue;
+        }
+        let length = (per_newton * f).clamp(0.002, 0.2);
+        let rot = UnitQuaternion::rotation_between(&Vector3::x(), &c.force).unwrap_or_else(|| {
+            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI)
+        });
+        // The arrow ends at the contact point, pointing along the force on the object.
+        let tail = c.point - length * c.force / f;
+        e.arrows.push(fg::ArrowPrimitive {
+            pose: Some(convert::pose(&Isometry3::from_parts(
+                Translation3::from(tail.coords),
+                rot,
+            ))),
+            shaft_length: 0.75 * length,
+            shaft_diameter: 0.0015,
+            head_length: 0.25 * length,
+            head_diameter: 0.004,
+            color: Some(convert::color([0.9, 0.1, 0.1, 1.0])),
+        });
+        e.metadata.push(fg::KeyValuePair {
+            key: format!("tip{}_force_n", c.tip),
+            value: format!("{f:.4}"),
+        });
+    }
+    fg::SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// Appends the simulation `rec` of `v` (object `object`, world frame) to the MCAP at `path`:
+/// the file is read, rewritten with every original schema, channel, message, attachment
+/// and metadata record plus the channels of the module docs (zstd chunks), and replaced
+/// atomically ([`crate::io::write_atomic`]-style temporary file, renamed when complete).
+pub fn append_simulation(
+    path: &Path,
+    object: &Polyhedron,
+    rec: &SimRecording,
+    v: &PhysicsVerification,
+) -> Result<SimulationStats, PlanError> {
+    let label = path.display().to_string();
+    let fail = |reason: String| PlanError::Write {
+        path: label.clone(),
+        reason,
+    };
+    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+    let tmp = crate::io::TempFileGuard::new(crate::io::temp_path_for(path));
+    let file = std::fs::File::create(tmp.path()).map_err(|e| fail(e.to_string()))?;
+    let options = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
+        .compression_threads(0);
+    let w = options
+        .create(BufWriter::new(file))
+        .map_err(|e| fail(e.to_string()))?;
+    let mut out = Out {
+        w,
+        seq: 0,
+        messages: 0,
+    };
+    let me = |e: mcap::McapError| fail(e.to_string());
+
+    // Copy: metadata and attachments (top level), then every message.
+    for r in mcap::read::LinearReader::new(&bytes).map_err(me)? {
+        match r.map_err(me)? {
+            mcap::records::Record::Metadata(m) => out.w.write_metadata(&m).map_err(me)?,
+            mcap::records::Record::Attachment { header, data, .. } => out
+                .w
+                .attach(&mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name,
+                    media_type: header.media_type,
+                    data,
+                })
+                .map_err(me)?,
+            _ => {}
+        }
+    }
+    let mut last = super::T0_NS;
+    let mut max_id = 0u16;
+    for m in mcap::MessageStream::new(&bytes).map_err(me)? {
+        let m = m.map_err(me)?;
+        last = last.max(m.log_time);
+        max_id = max_id.max(m.channel.id);
+        out.w.write(&m).map_err(me)?;
+    }
+    let copied = out.messages;
+
+    let tf = channel_of::<fg::FrameTransforms>(max_id + 1, TOPIC_PHYSICS_TF);
+    let scene = channel_of::<fg::SceneUpdate>(max_id + 2, TOPIC_PHYSICS_SCENE);
+    let result = Arc::new(mcap::Channel {
+        id: max_id + 3,
+        topic: TOPIC_PHYSICS_RESULT.into(),
+        schema: Some(Arc::new(mcap::Schema {
+            id: max_id + 3,
+            name: PHYSICS_RESULT_SCHEMA_NAME.into(),
+            encoding: "jsonschema".into(),
+            data: Cow::Borrowed(br#"{"type":"object"}"#),
+        })),
+        message_encoding: "json".into(),
+        metadata: BTreeMap::new(),
+    });
+    let start = last + 1_000_000_000;
+    let at = |time_s: f64| start + (time_s * 1e9).round() as u64;
+    let mut buf = Vec::with_capacity(1024);
+    encode(&scene_once(object, rec, start), &mut buf).map_err(&fail)?;
+    out.put(&scene, start, &buf).map_err(me)?;
+    let phase_json = |p: &PhaseResult, index: usize| {
+        serde_json::json!({
+            "phase": index,
+            "name": if index == 0 { "settle".to_owned() } else { crate::physics::direction_label(&p.direction) },
+            "direction": p.direction,
+            "max_displacement_m": p.max_displacement_m,
+            "max_rotation_deg": p.max_rotation_deg,
+            "passed": p.passed,
+        })
+    };
+    let phases: Vec<&PhaseResult> = v.settle.iter().chain(&v.disturbances).collect();
+    for (k, s) in rec.samples.iter().enumerate() {
+        let t = at(s.time_s);
+        let stamp = Some(convert::timestamp(t));
+        let frame = |child: String, iso: &Isometry3<f64>| fg::FrameTransform {
+            timestamp: stamp,
+            parent_frame_id: WORLD_FRAME.into(),
+            child_frame_id: child,
+            translation: Some(convert::vector3(&iso.translation.vector)),
+            rotation: Some(convert::quaternion(&iso.rotation)),
+        };
+        let transforms = fg::FrameTransforms {
+            transforms: std::iter::once(frame(PHYSICS_OBJECT_FRAME.into(), &s.object))
+                .chain(s.tips.iter().enumerate().map(|(i, p)| {
+                    frame(physics_tip_frame(i), &Isometry3::translation(p.x, p.y, p.z))
+                }))
+                .collect(),
+        };
+        encode(&transforms, &mut buf).map_err(&fail)?;
+        out.put(&tf, t, &buf).map_err(me)?;
+        encode(&arrows(rec, k, t), &mut buf).map_err(&fail)?;
+        out.put(&scene, t, &buf).map_err(me)?;
+        let phase_ends = rec.samples.get(k + 1).is_none_or(|n| n.phase != s.phase);
+        if phase_ends && let Some(p) = phases.get(s.phase) {
+            let json =
+                serde_json::to_vec(&phase_json(p, s.phase)).map_err(|e| fail(e.to_string()))?;
+            out.put(&result, t, &json).map_err(me)?;
+        }
+    }
+    let end = rec.samples.last().map(|s| at(s.time_s)).unwrap_or(start);
+    let json = serde_json::to_vec(v).map_err(|e| fail(e.to_string()))?;
+    out.put(&result, end, &json).map_err(me)?;
+    out.w.finish().map_err(me)?;
+    let file = out
+        .w
+        .into_inner()
+        .into_inner()
+        .map_err(|e| fail(e.error().to_string()))?;
+    file.sync_all().map_err(|e| fail(e.to_string()))?;
+    let size = file.metadata().map_err(|e| fail(e.to_string()))?.len();
+    drop(file);
+    tmp.persist(path).map_err(|e| fail(e.to_string()))?;
+    Ok(SimulationStats {
+        messages: out.messages - copied,
+        start_ns: start,
+        bytes: size,
+    })
+}

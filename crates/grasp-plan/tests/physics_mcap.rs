@@ -1,0 +1,149 @@
+//! The physics simulation appended to the plan's MCAP (issue 9), read back with the `mcap`
+//! crate and decoded with the `foxglove` schemas: the original messages are kept, the
+//! simulated poses and contact forces are the recorded ones, one result per phase.
+
+use foxglove::Decode;
+use foxglove::messages as fg;
+use grasp_plan::mcap_log::write_plan_mcap;
+use grasp_plan::physics::{PhysicsContact, PhysicsSettings, verify_physics_recorded};
+use grasp_plan::record::{
+    PHYSICS_OBJECT_FRAME, TOPIC_PHYSICS_RESULT, TOPIC_PHYSICS_SCENE, TOPIC_PHYSICS_TF,
+    append_simulation, physics_tip_frame,
+};
+use grasp_plan::{Scene, plan};
+
+fn count(bytes: &[u8]) -> std::collections::BTreeMap<String, (usize, String)> {
+    let mut seen = std::collections::BTreeMap::new();
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        seen.entry(m.channel.topic.clone()).or_insert((0, schema)).0 += 1;
+    }
+    seen
+}
+
+#[test]
+fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
+    let scene = Scene::builtin_default().unwrap();
+    let p = plan(&scene).unwrap();
+    let dir = std::env::temp_dir().join(format!("grasp-physics-mcap-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("grasp.mcap");
+    write_plan_mcap(&path, &scene, &p).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    let original = count(&before);
+    let last_plan_time = mcap::MessageStream::new(&before)
+        .unwrap()
+        .map(|m| m.unwrap().log_time)
+        .max()
+        .unwrap();
+
+    let (contacts, mu) = PhysicsContact::from_stability_json(&p.report.stability).unwrap();
+    let s = PhysicsSettings::default();
+    let (v, rec) =
+        verify_physics_recorded(&scene.object, &contacts, mu, scene.tip_radius(), &s, 50.0)
+            .unwrap();
+    // 50 Hz at dt = 2 ms: every 10th step, plus the initial state (3250 steps, phase ends
+    // on multiples of 10).
+    assert_eq!(rec.samples.len(), 3250 / 10 + 1);
+    let stats = append_simulation(&path, &scene.object, &rec, &v).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(stats.bytes as usize, bytes.len());
+    let after = count(&bytes);
+
+    // Every original channel keeps its messages and schema.
+    for (topic, n) in &original {
+        assert_eq!(&after[topic], n, "{topic}");
+    }
+    assert_eq!(
+        after[TOPIC_PHYSICS_TF],
+        (rec.samples.len(), "foxglove.FrameTransforms".into())
+    );
+    assert_eq!(after[TOPIC_PHYSICS_SCENE].0, rec.samples.len() + 1);
+    assert_eq!(after[TOPIC_PHYSICS_SCENE].1, "foxglove.SceneUpdate");
+    // One result per phase (settle + 6) and the whole verification.
+    assert_eq!(after[TOPIC_PHYSICS_RESULT].0, 8);
+    assert_eq!(
+        stats.messages as usize,
+        rec.samples.len() * 2 + 1 + 8,
+        "messages added"
+    );
+    assert!(stats.start_ns > last_plan_time);
+
+    // The transforms are the recorded poses, at start + simulated time.
+    let tf: Vec<_> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == TOPIC_PHYSICS_TF)
+        .collect();
+    for (k, m) in tf.iter().enumerate().step_by(37) {
+        let sample = &rec.samples[k];
+        assert_eq!(
+            m.log_time,
+            stats.start_ns + (sample.time_s * 1e9).round() as u64
+        );
+        let msg = fg::FrameTransforms::decode(&m.data[..]).unwrap();
+        assert_eq!(msg.transforms.len(), 4);
+        let o = &msg.transforms[0];
+        assert_eq!(o.child_frame_id, PHYSICS_OBJECT_FRAME);
+        let t = o.translation.as_ref().unwrap();
+        let want = sample.object.translation.vector;
+        assert!((t.x - want.x).abs() + (t.y - want.y).abs() + (t.z - want.z).abs() < 1e-12);
+        for i in 0..3 {
+            let tip = &msg.transforms[i + 1];
+            assert_eq!(tip.child_frame_id, physics_tip_frame(i));
+            let t = tip.translation.as_ref().unwrap();
+            assert!((t.x - sample.tips[i].x).abs() < 1e-12);
+        }
+    }
+
+    // Contact forces as arrows: one per recorded contact with a force; the forces on the
+    // object balance gravity while settling (quasi-static hold).
+    let scene_msgs: Vec<fg::SceneUpdate> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == TOPIC_PHYSICS_SCENE)
+        .map(|m| fg::SceneUpdate::decode(&m.data[..]).unwrap())
+        .collect();
+    let first = &scene_msgs[0];
+    assert_eq!(first.entities.len(), 4, "object and three balls");
+    assert!(first.entities.iter().all(|e| e.frame_locked));
+    let k = 20; // 0.4 s, settling
+    let arrows = &scene_msgs[k + 1].entities[0].arrows;
+    let forced = rec.samples[k]
+        .contacts
+        .iter()
+        .filter(|c| c.force.norm() > 0.0)
+        .count();
+    assert_eq!(arrows.len(), forced);
+    assert!(forced >= 3, "all three balls touch while settling");
+    let net: nalgebra::Vector3<f64> = rec.samples[k].contacts.iter().map(|c| c.force).sum();
+    let weight = rec.weight_n;
+    assert!(
+        (net - nalgebra::Vector3::new(0.0, 0.0, weight)).norm() < 0.05 * weight,
+        "contacts carry the weight: {net:?} vs {weight}"
+    );
+
+    // Results: the phases in order, then the verification as in the report.
+    let results: Vec<serde_json::Value> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == TOPIC_PHYSICS_RESULT)
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect();
+    assert_eq!(results[0]["name"], "settle");
+    assert_eq!(results[1]["name"], "+x");
+    assert_eq!(results[6]["name"], "-z");
+    for (i, d) in v.disturbances.iter().enumerate() {
+        assert_eq!(results[i + 1]["max_displacement_m"], d.max_displacement_m);
+        assert_eq!(results[i + 1]["passed"], d.passed);
+    }
+    assert_eq!(results[7], serde_json::to_value(&v).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}
