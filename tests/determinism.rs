@@ -211,3 +211,37 @@ fn batch_records_are_identical_in_order_and_content_across_thread_counts() {
     assert_all_equal("plan_all", &outputs);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Regression: the open-mesh error named whichever edge a hash map yielded first, so the
+/// same file gave different messages on different runs; it now names the first open edge
+/// in face order.
+#[test]
+fn open_mesh_error_names_the_same_edge_every_time() {
+    let v: Vec<nalgebra::Point3<f64>> = (0..8)
+        .map(|k| {
+            nalgebra::Point3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64)
+        })
+        .collect();
+    // The unit cube without its +x and +y faces: eight open edges.
+    let faces = vec![
+        vec![0, 4, 6, 2],
+        vec![0, 1, 5, 4],
+        vec![4, 5, 7, 6],
+        vec![0, 2, 3, 1],
+    ];
+    let messages: Vec<String> = (0..20)
+        .map(|_| {
+            Polyhedron::new(v.clone(), faces.clone())
+                .unwrap_err()
+                .to_string()
+        })
+        .collect();
+    assert!(messages[0].contains("open"), "{}", messages[0]);
+    assert!(messages.iter().all(|m| *m == messages[0]), "{messages:?}");
+    // Face 0's edge (6, 2) is the first without a reverse.
+    assert!(
+        messages[0].contains("edge (6, 2) of face 0"),
+        "{}",
+        messages[0]
+    );
+}

@@ -687,13 +687,17 @@ fn check_edges(
             owner.insert(e, fi);
         }
     }
-    // Each undirected edge must be used by exactly two faces, once each way.
-    for (&(a, b), &fi) in &owner {
-        if !owner.contains_key(&(b, a)) {
-            return Err(Error::OpenMesh {
-                edge: (a, b),
-                face: face_id(fi),
-            });
+    // Each undirected edge must be used by exactly two faces, once each way. Faces are
+    // walked in order (not the hash map), so the reported edge is the same on every run.
+    for (fi, f) in faces.iter().enumerate() {
+        for k in 0..f.len() {
+            let (a, b) = (f[k], f[(k + 1) % f.len()]);
+            if !owner.contains_key(&(b, a)) {
+                return Err(Error::OpenMesh {
+                    edge: (a, b),
+                    face: face_id(fi),
+                });
+            }
         }
     }
     Ok(owner)
