@@ -32,6 +32,10 @@ pub struct BatchArgs {
     /// No progress bar.
     #[arg(long)]
     pub no_progress: bool,
+    /// Also check each planned grasp in a rigid-body simulation (default physics settings)
+    /// and add `physics` to its record.
+    #[arg(long)]
+    pub verify: bool,
 }
 
 impl BatchArgs {
@@ -70,7 +74,9 @@ impl BatchArgs {
         };
         let start = Instant::now();
         let mut write_err = None;
-        batch::run_batch(&pending, self.jobs, |outcome| {
+        let physics = grasp_plan::physics::PhysicsSettings::default();
+        let verify = self.verify.then_some(&physics);
+        batch::run_batch_with(&pending, self.jobs, verify, |outcome| {
             if write_err.is_some() {
                 return;
             }

@@ -356,6 +356,10 @@ pub struct BatchRecord {
     /// Report or error.
     #[serde(flatten)]
     pub result: ItemResult,
+    /// The physics check of the planned grasp ([`plan_item_with`] with settings; `None`
+    /// otherwise, or without a stable grasp); written as `"physics"` beside the report.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physics: Option<crate::physics::PhysicsVerification>,
 }
 
 impl BatchRecord {
@@ -377,16 +381,36 @@ pub struct ItemOutcome {
 /// Loads and plans one item; every failure (including a panic, which would be a bug) is
 /// an error record.
 pub fn plan_item(item: &BatchItem) -> ItemOutcome {
+    plan_item_with(item, None)
+}
+
+/// [`plan_item`], then (with `verify`) the physics check of the planned grasp
+/// ([`crate::physics::verify_physics`] with these settings) into [`BatchRecord::physics`].
+pub fn plan_item_with(
+    item: &BatchItem,
+    verify: Option<&crate::physics::PhysicsSettings>,
+) -> ItemOutcome {
     let t = Instant::now();
-    let run = || -> Result<PlanReport, PlanError> {
+    type Out = (PlanReport, Option<crate::physics::PhysicsVerification>);
+    let run = || -> Result<Out, PlanError> {
         let scene = item.load()?;
         let load_ms = t.elapsed().as_secs_f64() * 1e3;
         let mut report = crate::plan::plan(&scene)?.report;
         report.timings.load_ms = load_ms;
-        Ok(report)
+        let physics = match verify {
+            Some(settings) if !report.stability.is_null() => Some(
+                crate::physics::verify_report_stability(&scene, &report.stability, settings)?,
+            ),
+            _ => None,
+        };
+        Ok((report, physics))
     };
+    let mut physics = None;
     let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {
-        Ok(Ok(r)) => ItemResult::Report(Box::new(r)),
+        Ok(Ok((r, v))) => {
+            physics = v;
+            ItemResult::Report(Box::new(r))
+        }
         Ok(Err(e)) => ItemResult::Error(error_chain(&e)),
         Err(p) => {
             let msg = p
@@ -402,6 +426,7 @@ pub fn plan_item(item: &BatchItem) -> ItemOutcome {
             item: item.id.clone(),
             source: item.source.clone(),
             result,
+            physics,
         },
         elapsed: t.elapsed(),
     }
@@ -428,13 +453,43 @@ pub fn plan_all(items: &[BatchItem], jobs: Option<usize>) -> Result<Vec<ItemOutc
     Ok(pool(jobs)?.install(|| items.par_iter().map(plan_item).collect()))
 }
 
+/// [`plan_all`] with the physics check of each planned grasp ([`plan_item_with`]).
+pub fn plan_all_with(
+    items: &[BatchItem],
+    jobs: Option<usize>,
+    verify: Option<&crate::physics::PhysicsSettings>,
+) -> Result<Vec<ItemOutcome>, PlanError> {
+    if let Some(s) = verify {
+        s.validate()?;
+    }
+    Ok(pool(jobs)?.install(|| {
+        items
+            .par_iter()
+            .map(|it| plan_item_with(it, verify))
+            .collect()
+    }))
+}
+
 /// Plans every item on a pool of `jobs` threads, handing each outcome to `sink` on the
 /// calling thread as soon as it is done (completion order).
 pub fn run_batch(
     items: &[BatchItem],
     jobs: Option<usize>,
+    sink: impl FnMut(ItemOutcome),
+) -> Result<(), PlanError> {
+    run_batch_with(items, jobs, None, sink)
+}
+
+/// [`run_batch`] with the physics check of each planned grasp ([`plan_item_with`]).
+pub fn run_batch_with(
+    items: &[BatchItem],
+    jobs: Option<usize>,
+    verify: Option<&crate::physics::PhysicsSettings>,
     mut sink: impl FnMut(ItemOutcome),
 ) -> Result<(), PlanError> {
+    if let Some(s) = verify {
+        s.validate()?;
+    }
     let pool = pool(jobs)?;
     let (tx, rx) = std::sync::mpsc::channel::<ItemOutcome>();
     std::thread::scope(|s| {
@@ -442,7 +497,7 @@ pub fn run_batch(
             pool.install(|| {
                 items.par_iter().for_each_with(tx, |tx, it| {
                     // The receiver outlives the senders; a send cannot fail.
-                    let _ = tx.send(plan_item(it));
+                    let _ = tx.send(plan_item_with(it, verify));
                 });
             });
         });
@@ -744,6 +799,7 @@ mod tests {
             item: "b".into(),
             source: "s".into(),
             result: ItemResult::Error("e".into()),
+            physics: None,
         })
         .unwrap();
         drop(w);
@@ -769,6 +825,7 @@ mod tests {
                     item: i.to_string(),
                     source: String::new(),
                     result: ItemResult::Error("e".into()),
+                    physics: None,
                 },
                 elapsed: Duration::from_millis(*ms),
             });

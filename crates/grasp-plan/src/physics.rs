@@ -906,3 +906,15 @@ pub fn verify_physics_recorded(
         },
     ))
 }
+
+/// The physics check of a plan report's `stability` object (its contacts and μ) in
+/// `scene` (object, fingertip radius): what `grasp verify`, `grasp plan --verify` and the
+/// batch runner call.
+pub fn verify_report_stability(
+    scene: &crate::Scene,
+    stability: &serde_json::Value,
+    settings: &PhysicsSettings,
+) -> Result<PhysicsVerification, PlanError> {
+    let (contacts, mu) = PhysicsContact::from_stability_json(stability)?;
+    verify_physics(&scene.object, &contacts, mu, scene.tip_radius(), settings)
+}
