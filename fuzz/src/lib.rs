@@ -193,8 +193,8 @@ pub struct StabilityInput {
     pub faces: [u8; 3],
     /// A plane normal for `grasp_for_orientation` (else `stable_grasp`).
     pub normal: Option<[i8; 3]>,
-    /// Regions focus method (else LP).
-    pub regions: bool,
+    /// Focus method: regions when k % 4 == 0 (it is the slower one), else LP.
+    pub method: u8,
     /// Compute the quality figures.
     pub quality: bool,
     /// Also try the max-min plane.
@@ -257,7 +257,7 @@ pub fn check_stability(input: &StabilityInput) {
     let faces = input.faces.map(|f| f as usize % (n + 1));
     let mu = (input.mu as f64 + 1.0) / 50.0;
     let mut s = StabilitySettings::default();
-    s.method = if input.regions {
+    s.method = if input.method % 4 == 0 {
         FocusMethod::Regions
     } else {
         FocusMethod::Lp
