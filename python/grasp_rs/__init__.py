@@ -23,6 +23,7 @@ from grasp_rs._grasp_rs import (
     plan_many,
     rank_triples,
     stable_grasp,
+    verify,
 )
 
 __all__ = [
@@ -39,4 +40,5 @@ __all__ = [
     "plan_many",
     "rank_triples",
     "stable_grasp",
+    "verify",
 ]

@@ -22,6 +22,7 @@ __all__ = [
     "Plan",
     "plan",
     "plan_many",
+    "verify",
     "_panic_for_tests",
 ]
 
@@ -185,5 +186,12 @@ def plan(
 ) -> Plan: ...
 
 def plan_many(
-    items: Sequence[Scene | _Path], jobs: int | None = None
+    items: Sequence[Scene | _Path], jobs: int | None = None, verify: bool = False
 ) -> list[dict[str, Any]]: ...
+def verify(
+    scene: Scene,
+    report: dict[str, Any] | str,
+    *,
+    friction_scale: float | None = None,
+    **settings: Any,
+) -> dict[str, Any]: ...

@@ -19,12 +19,16 @@ use crate::plan::Scene;
 /// that cannot be planned (unreadable or invalid scene file, invalid settings) does not
 /// raise: its dict is `{"error": "<cause>", "source": "<scene>"}`. Only a wrong item type
 /// (`TypeError`) or `jobs < 1` (`InvalidInputError`) raise.
+///
+/// With `verify=True` each report with a stable grasp also gets a `"physics"` key: the
+/// rigid-body check of `verify()` at the default physics settings.
 #[pyfunction]
-#[pyo3(signature = (items, jobs=None))]
+#[pyo3(signature = (items, jobs=None, verify=false))]
 pub fn plan_many<'py>(
     py: Python<'py>,
     items: &Bound<'py, PyAny>,
     jobs: Option<usize>,
+    verify: bool,
 ) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let mut work = Vec::new();
     let mut load_ms = Vec::new();
@@ -52,7 +56,11 @@ pub fn plan_many<'py>(
         "plan_many",
         || format!("{n} items"),
         || {
-            let outcomes = py.detach(|| batch::plan_all(&work, jobs)).py_err(py)?;
+            let physics = grasp_plan::physics::PhysicsSettings::default();
+            let settings = verify.then_some(&physics);
+            let outcomes = py
+                .detach(|| batch::plan_all_with(&work, jobs, settings))
+                .py_err(py)?;
             outcomes
                 .into_iter()
                 .zip(load_ms)
@@ -61,8 +69,13 @@ pub fn plan_many<'py>(
                         if let Some(ms) = load {
                             r.timings.load_ms = ms;
                         }
-                        let v = serde_json::to_value(&*r)
+                        let mut v = serde_json::to_value(&*r)
                             .map_err(|e| invalid_input(py, e.to_string()))?;
+                        if let (Some(p), Some(obj)) = (&o.record.physics, v.as_object_mut()) {
+                            let p = serde_json::to_value(p)
+                                .map_err(|e| invalid_input(py, e.to_string()))?;
+                            obj.insert("physics".into(), p);
+                        }
                         json_to_py(py, &v, false)
                     }
                     ItemResult::Error(e) => {

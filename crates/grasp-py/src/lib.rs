@@ -29,5 +29,6 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::Plan>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(batch::plan_many, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::verify, m)?)?;
     Ok(())
 }

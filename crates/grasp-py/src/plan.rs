@@ -306,3 +306,82 @@ impl Plan {
         )
     }
 }
+
+/// Physics settings: the defaults with the given fields overridden (unknown fields and
+/// invalid values raise `InvalidInputError`).
+pub(crate) fn physics_settings(
+    py: Python<'_>,
+    friction_scale: Option<f64>,
+    fields: Option<&Bound<'_, PyDict>>,
+) -> PyResult<grasp_plan::physics::PhysicsSettings> {
+    let mut v = serde_json::to_value(grasp_plan::physics::PhysicsSettings::default())
+        .map_err(|e| invalid_input(py, e.to_string()))?;
+    if let Some(kw) = fields {
+        for (k, val) in kw.iter() {
+            let key: String = k.extract()?;
+            let slot = v
+                .get_mut(&key)
+                .ok_or_else(|| invalid_input(py, format!("unknown physics setting `{key}`")))?;
+            *slot = py_to_json(&val, &key)?;
+        }
+    }
+    let mut s: grasp_plan::physics::PhysicsSettings = serde_json::from_value(v)
+        .map_err(|e| invalid_input(py, format!("invalid physics settings: {e}")))?;
+    if let Some(x) = friction_scale {
+        s.friction_scale = x;
+    }
+    s.validate().py_err(py)?;
+    Ok(s)
+}
+
+/// Checks a planned grasp in a rigid-body simulation (rapier3d-f64; issue 9): the object
+/// of `scene` held by three fingertip balls pressing along the planned force directions,
+/// under gravity and weight-sized pushes along ±x, ±y, ±z. The GIL is released while
+/// simulating.
+///
+/// `report` is a plan report (dict, e.g. `Plan.report`, or its JSON text) or just its
+/// `stability` object. `friction_scale` multiplies the simulated μ; other keywords are
+/// `PhysicsSettings` fields (e.g. `density=800.0`). Returns the verification dict (as in
+/// `grasp plan --verify --json`: `passed`, `settle`, `disturbances`, …). A report without a
+/// stable grasp or invalid input raises `InvalidInputError`.
+#[pyfunction]
+#[pyo3(signature = (scene, report, *, friction_scale=None, **settings))]
+pub fn verify<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    report: &Bound<'py, PyAny>,
+    friction_scale: Option<f64>,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = physics_settings(py, friction_scale, settings)?;
+    let value: serde_json::Value = if let Ok(text) = report.extract::<String>() {
+        serde_json::from_str(&text)
+            .map_err(|e| invalid_input(py, format!("report is not JSON: {e}")))?
+    } else {
+        py_to_json(report, "report")?
+    };
+    let stability = match value.get("stability") {
+        Some(st) => st.clone(),
+        None => value,
+    };
+    if stability.is_null() {
+        return Err(invalid_input(
+            py,
+            "the report has no stable grasp to verify",
+        ));
+    }
+    let name = scene.inner.source.display_name();
+    guard_call(
+        "verify",
+        || name,
+        || {
+            let v = py
+                .detach(|| {
+                    grasp_plan::physics::verify_report_stability(&scene.inner, &stability, &s)
+                })
+                .py_err(py)?;
+            let j = serde_json::to_value(&v).map_err(|e| invalid_input(py, e.to_string()))?;
+            json_to_py(py, &j, false)
+        },
+    )
+}
