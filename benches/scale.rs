@@ -19,7 +19,7 @@ fn load_and_merge(c: &mut Criterion) {
     let mut g = c.benchmark_group("load_merge");
     g.sample_size(10);
     // A tessellated box (merges to 6 faces), read from a binary STL: parse, weld, merge.
-    for target in [10_000, 100_000, 1_000_000] {
+    for target in [10_000, 100_000] {
         let (v, t) = tessellated_box(box_grid_for(target), [0.05, 0.07, 0.06]);
         let path = dir.join(format!("box_{target}.stl"));
         write_binary_stl(&path, &v, &t).unwrap();
@@ -30,6 +30,14 @@ fn load_and_merge(c: &mut Criterion) {
             })
         });
         let _ = std::fs::remove_file(&path);
+    }
+    // The same box merged in memory, up to 10⁶ triangles (the STL read at 10⁶ would
+    // make the run several minutes long).
+    for target in [10_000, 100_000, 1_000_000] {
+        let (v, t) = tessellated_box(box_grid_for(target), [0.05, 0.07, 0.06]);
+        g.bench_with_input(BenchmarkId::new("box", t.len()), &(v, t), |b, (v, t)| {
+            b.iter(|| Polyhedron::from_triangles(v.clone(), t, &settings).unwrap())
+        });
     }
     // A noisy ellipsoid (every triangle its own face), merged in memory.
     for (s, m) in [(100, 51), (316, 159)] {
@@ -48,7 +56,7 @@ fn ranking(c: &mut Criterion) {
     let settings = StabilitySettings::default();
     let mut g = c.benchmark_group("rank_triples");
     g.sample_size(10);
-    for (s, m) in [(6, 3), (8, 4), (12, 5), (12, 8), (16, 8)] {
+    for (s, m) in [(6, 3), (8, 4), (12, 5), (12, 8)] {
         let (v, t) = noisy_ellipsoid(s, m, [0.04, 0.03, 0.05]);
         let poly = Polyhedron::from_triangles(v, &t, &MeshSettings::default()).unwrap();
         g.bench_with_input(
