@@ -192,13 +192,16 @@ fn sweep_generated_objects() {
     let (mut stable, mut passed) = (0, 0);
     let mut per_kind = std::collections::BTreeMap::new();
     let start = std::time::Instant::now();
+    let mut verify_s = 0.0;
     for o in &objs {
         let Ok(g) = rank_triples(&o.polyhedron, MU, &StabilitySettings::default(), 1) else {
             continue;
         };
         let Some(g) = g.first() else { continue };
         stable += 1;
+        let tv = std::time::Instant::now();
         let v = check(&o.polyhedron, &PhysicsContact::from_grasp(g), MU, &s);
+        verify_s += tv.elapsed().as_secs_f64();
         *per_kind.entry(o.kind.name()).or_insert((0, 0)) = {
             let (a, b) = per_kind.get(o.kind.name()).copied().unwrap_or((0, 0));
             (a + usize::from(v.passed), b + 1)
@@ -216,4 +219,8 @@ fn sweep_generated_objects() {
         1e3 * secs / n as f64
     );
     println!("per kind (passed, stable): {per_kind:?}");
+    println!(
+        "mean time per verification {:.1} ms",
+        1e3 * verify_s / stable.max(1) as f64
+    );
 }
