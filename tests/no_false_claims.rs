@@ -424,3 +424,56 @@ fn every_feasible_plan_holds_from_scratch() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The re-check can fail: tampered claims of a real stable grasp are each caught.
+#[test]
+fn recheck_rejects_tampered_claims() {
+    let poly = Polyhedron::cuboid(0.05, 0.07, 0.06).unwrap();
+    let faces = [0, 1, 4];
+    let out = stable_grasp(&poly, faces, 0.5, &StabilitySettings::default()).unwrap();
+    let good = out.to_json_value();
+    assert!(check_stable(&poly, &good, faces, 0.5).is_empty());
+    let tamper = |f: &dyn Fn(&mut Value)| {
+        let mut v = good.clone();
+        f(&mut v);
+        v
+    };
+    let cases: Vec<(&str, Value, f64)> = vec![
+        (
+            "contact off its face",
+            tamper(&|v| v["contacts"][0]["point"][0] = (0.03).into()),
+            0.5,
+        ),
+        (
+            "contact outside its polygon",
+            tamper(&|v| v["contacts"][2]["point"][1] = (0.2).into()),
+            0.5,
+        ),
+        ("friction too low for the claim", good.clone(), 0.01),
+        (
+            "non-positive margin",
+            tamper(&|v| v["margin"] = (0.0).into()),
+            0.5,
+        ),
+        (
+            "unbalanced forces",
+            tamper(&|v| v["contacts"][1]["force_magnitude"] = (7.0).into()),
+            0.5,
+        ),
+        (
+            "focus moved",
+            tamper(&|v| v["focus"][2] = (0.029).into()),
+            0.5,
+        ),
+    ];
+    for (what, claim, mu) in cases {
+        let mut claim = claim;
+        if mu != 0.5 {
+            claim["mu"] = mu.into();
+        }
+        assert!(
+            !check_stable(&poly, &claim, faces, mu).is_empty(),
+            "not caught: {what}"
+        );
+    }
+}
