@@ -89,3 +89,43 @@ fn corpus_bad_meshes_give_typed_errors() {
     assert!(stl(&stl_read("truncated_binary.stl")).is_err());
     assert!(stl(&stl_read("open_tetra.stl")).is_err());
 }
+
+/// Found with the `urdf` target's harness: 50 000 nested elements overflowed the stack
+/// inside the XML parser (SIGSEGV, not a panic). Now a typed error before parsing.
+#[test]
+fn deeply_nested_urdf_is_an_error_not_a_stack_overflow() {
+    use grasp_rs::grasp_robot::{Error as RobotError, RobotModel};
+    let deep = |n: usize| {
+        format!(
+            "<robot name=\"d\"><link name=\"a\"/>{}{}</robot>",
+            "<x>".repeat(n),
+            "</x>".repeat(n)
+        )
+    };
+    // In a 2 MB thread, like a rayon worker of `grasp batch`.
+    let result = std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || {
+            [300, 50_000].map(|n| match RobotModel::from_urdf_str(&deep(n)) {
+                Err(RobotError::Urdf { message, .. }) => message,
+                other => panic!("{n}: {other:?}"),
+            })
+        })
+        .unwrap()
+        .join()
+        .unwrap();
+    for message in result {
+        assert!(message.contains("nested deeper than 256"), "{message}");
+    }
+    // Shallow documents still parse: `<` in comments, `>` in attribute values, CDATA.
+    let ok = "<?xml version=\"1.0\"?><!-- <<<< --><robot name=\"a>b\">\
+              <link name=\"l\"><![CDATA[ <<<< ]]></link></robot>";
+    let model = RobotModel::from_urdf_str(ok).unwrap();
+    assert_eq!(model.links().len(), 1);
+    // The committed corpus seed (1000 levels) is refused the same way.
+    let seed = std::fs::read_to_string(corpus("urdf", "deep_nesting.urdf")).unwrap();
+    assert!(matches!(
+        RobotModel::from_urdf_str(&seed),
+        Err(RobotError::Urdf { .. })
+    ));
+}

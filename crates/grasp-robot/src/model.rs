@@ -193,6 +193,14 @@ impl RobotModel {
     }
 
     fn parse(text: &str, source_name: &str, dir: &Path) -> Result<Self, Error> {
+        // The XML parser recurses per element: a deeply nested document overflows the
+        // stack (an abort, not a panic; found by fuzzing). URDFs nest about 5 deep.
+        if xml_depth_exceeds(text, MAX_XML_DEPTH) {
+            return Err(Error::Urdf {
+                source_name: source_name.to_string(),
+                message: format!("XML elements nested deeper than {MAX_XML_DEPTH}"),
+            });
+        }
         let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
             source_name: source_name.to_string(),
             message: e.to_string(),
@@ -603,6 +611,63 @@ fn convert_shape(
         }
     };
     Ok(LinkShape { origin, geometry })
+}
+
+/// Deepest element nesting [`RobotModel`] accepts from URDF text.
+const MAX_XML_DEPTH: usize = 256;
+
+/// Whether the elements of `text` nest deeper than `limit` (one linear scan; comments,
+/// CDATA, processing instructions and declarations skipped, `>` inside quoted attribute
+/// values allowed). Malformed XML is left to the parser.
+fn xml_depth_exceeds(text: &str, limit: usize) -> bool {
+    let b = text.as_bytes();
+    let skip_to = |from: usize, end: &[u8]| {
+        b[from..]
+            .windows(end.len())
+            .position(|w| w == end)
+            .map_or(b.len(), |k| from + k + end.len())
+    };
+    let (mut i, mut depth) = (0, 0usize);
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = skip_to(i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_to(i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_to(i + 2, b"?>");
+        } else if rest.starts_with(b"<!") {
+            i = skip_to(i + 2, b">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(i + 2, b">");
+        } else {
+            // An opening tag: find its `>` outside quotes; `/>` closes it at once.
+            let mut j = i + 1;
+            let mut quote = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (None, b'"' | b'\'') => quote = Some(b[j]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if !(j < b.len() && b[j - 1] == b'/') {
+                depth += 1;
+                if depth > limit {
+                    return true;
+                }
+            }
+            i = j + 1;
+        }
+    }
+    false
 }
 
 fn resolve_mesh_path(filename: &str, dir: &Path) -> PathBuf {
