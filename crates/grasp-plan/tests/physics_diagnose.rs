@@ -11,7 +11,12 @@ use grasp_plan::physics::{
 use nalgebra::{Point3, Vector3};
 
 const MU: f64 = 0.5;
-const TIP_RADIUS: f64 = 0.01;
+fn tip_radius() -> f64 {
+    std::env::var("DIAG_TIP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.01)
+}
 
 fn edge_distance(poly: &Polyhedron, face: usize, p: &Point3<f64>) -> f64 {
     let pts: Vec<Point3<f64>> = poly.face_points(face).collect();
@@ -59,9 +64,9 @@ fn describe(f: &SimFrame<'_>, planned: &[PhysicsContact; 3], mass: f64, g: f64) 
     lines.push(format!(
         "  contacts per tip {per_tip:?}, net force on object {:.3e} N, tips moved {:.4} {:.4} {:.4} m",
         total.norm(),
-        (f.tips[0] - (planned[0].point + TIP_RADIUS * planned[0].normal)).norm(),
-        (f.tips[1] - (planned[1].point + TIP_RADIUS * planned[1].normal)).norm(),
-        (f.tips[2] - (planned[2].point + TIP_RADIUS * planned[2].normal)).norm(),
+        (f.tips[0] - (planned[0].point + tip_radius() * planned[0].normal)).norm(),
+        (f.tips[1] - (planned[1].point + tip_radius() * planned[1].normal)).norm(),
+        (f.tips[2] - (planned[2].point + tip_radius() * planned[2].normal)).norm(),
     ));
     lines
 }
@@ -74,7 +79,11 @@ fn diagnose_sweep() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(100);
     let only: Option<String> = std::env::var("DIAG_ONLY").ok();
-    let s = PhysicsSettings::default();
+    // DIAG_SETTINGS: a JSON object of PhysicsSettings fields to override.
+    let s: PhysicsSettings = std::env::var("DIAG_SETTINGS")
+        .ok()
+        .map(|j| serde_json::from_str(&j).expect("DIAG_SETTINGS is PhysicsSettings JSON"))
+        .unwrap_or_default();
     let objs = generate_objects(n, 2026).expect("objects");
     for o in &objs {
         if only.as_ref().is_some_and(|x| !o.name.contains(x.as_str())) {
@@ -122,7 +131,7 @@ fn diagnose_sweep() {
             &o.polyhedron,
             &planned,
             MU,
-            TIP_RADIUS,
+            tip_radius(),
             &s,
             Some(SimObserver {
                 rate_hz: 1e9,
