@@ -145,5 +145,10 @@ fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
         assert_eq!(results[i + 1]["passed"], d.passed);
     }
     assert_eq!(results[7], serde_json::to_value(&v).unwrap());
+
+    // Appending again replaces the simulation: same counts, same start.
+    let again = append_simulation(&path, &scene.object, &rec, &v).unwrap();
+    assert_eq!(again.start_ns, stats.start_ns);
+    assert_eq!(count(&std::fs::read(&path).unwrap()), after);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -192,7 +192,8 @@ fn arrows(rec: &SimRecording, k: usize, ns: u64) -> fg::SceneUpdate {
 
 /// Appends the simulation `rec` of `v` (object `object`, world frame) to the MCAP at `path`:
 /// the file is read, rewritten with every original schema, channel, message, attachment
-/// and metadata record plus the channels of the module docs (zstd chunks), and replaced
+/// and metadata record plus the channels of the module docs (zstd chunks; a simulation
+/// appended before, i.e. the `/physics/*` messages, is dropped), and replaced
 /// atomically ([`crate::io::write_atomic`]-style temporary file, renamed when complete).
 pub fn append_simulation(
     path: &Path,
@@ -243,8 +244,12 @@ pub fn append_simulation(
     let mut max_id = 0u16;
     for m in mcap::MessageStream::new(&bytes).map_err(me)? {
         let m = m.map_err(me)?;
-        last = last.max(m.log_time);
         max_id = max_id.max(m.channel.id);
+        // A simulation appended before is replaced, not duplicated.
+        if m.channel.topic.starts_with("/physics/") {
+            continue;
+        }
+        last = last.max(m.log_time);
         out.w.write(&m).map_err(me)?;
     }
     let copied = out.messages;
