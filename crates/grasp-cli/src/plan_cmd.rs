@@ -73,11 +73,8 @@ impl PlanArgs {
         }
         if self.verify && !plan.report.stability.is_null() {
             let settings = grasp_plan::physics::PhysicsSettings::default();
-            let (v, rec) = crate::verify_cmd::physics_recorded(
-                &scene,
-                &plan.report.stability,
-                &settings,
-            )?;
+            let (v, rec) =
+                crate::verify_cmd::physics_recorded(&scene, &plan.report.stability, &settings)?;
             eprintln!("physics  {}", v.summary());
             if !self.no_mcap {
                 let stats =
