@@ -1,7 +1,7 @@
 //! Determinism of the CLI's JSON (issue 7): byte-identical output across repeated runs and
 //! `RAYON_NUM_THREADS` = 1, 2, 4 for `grasp stability`, `grasp rank`, `grasp plan` (timings
-//! excluded) and `grasp batch` (records; the file is in completion order by design, so
-//! lines are compared by item — `--jobs 1` keeps the manifest order).
+//! excluded) and `grasp batch` (the JSON Lines file, line by line in manifest order, for
+//! `--jobs` 1, 2, 4).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -193,15 +193,8 @@ fn batch_records_are_identical_across_job_counts() {
         .collect();
     let expected: Vec<String> = (0..6).map(|k| format!("obj_{k:04}")).collect();
     assert_eq!(ids, expected, "--jobs 1 writes the manifest order");
-    let mut sorted = serial.clone();
-    sorted.sort();
     for jobs in [2, 4, 1] {
-        let mut lines = run(jobs);
-        if jobs == 1 {
-            assert_eq!(lines, serial);
-        }
-        lines.sort();
-        assert_eq!(lines, sorted, "--jobs {jobs}: records differ");
+        assert_eq!(run(jobs), serial, "--jobs {jobs}: the file differs");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

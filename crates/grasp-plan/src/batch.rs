@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
 use crate::report::{PlanReport, PlanStatus};
-use crate::scene::{PoseSpec, Scene, SceneFile, SceneSource, read_text};
+use crate::scene::{read_text, PoseSpec, Scene, SceneFile, SceneSource};
 
 /// A scene file item: a bare path, or a table with an explicit id.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -471,7 +471,9 @@ pub fn plan_all_with(
 }
 
 /// Plans every item on a pool of `jobs` threads, handing each outcome to `sink` on the
-/// calling thread as soon as it is done (completion order).
+/// calling thread in input order, as soon as it and every item before it are done (so the
+/// output is the same whatever the thread count and timing; outcomes that finish early
+/// wait in a reorder buffer).
 pub fn run_batch(
     items: &[BatchItem],
     jobs: Option<usize>,
@@ -491,18 +493,27 @@ pub fn run_batch_with(
         s.validate()?;
     }
     let pool = pool(jobs)?;
-    let (tx, rx) = std::sync::mpsc::channel::<ItemOutcome>();
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, ItemOutcome)>();
     std::thread::scope(|s| {
         s.spawn(move || {
             pool.install(|| {
-                items.par_iter().for_each_with(tx, |tx, it| {
-                    // The receiver outlives the senders; a send cannot fail.
-                    let _ = tx.send(plan_item_with(it, verify));
-                });
+                items
+                    .par_iter()
+                    .enumerate()
+                    .for_each_with(tx, |tx, (index, it)| {
+                        // The receiver outlives the senders; a send cannot fail.
+                        let _ = tx.send((index, plan_item_with(it, verify)));
+                    });
             });
         });
-        for outcome in rx {
-            sink(outcome);
+        let mut waiting = std::collections::BTreeMap::new();
+        let mut next = 0;
+        for (index, outcome) in rx {
+            waiting.insert(index, outcome);
+            while let Some(outcome) = waiting.remove(&next) {
+                sink(outcome);
+                next += 1;
+            }
         }
     });
     Ok(())

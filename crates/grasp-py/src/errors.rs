@@ -140,15 +140,6 @@ pub fn guard_call<T>(
     firewall(|| function.to_owned(), input, f)
 }
 
-/// [`guard_call`] for a call site that does not name itself (the message then names the
-/// binding's source location). Every binding names itself today; kept for new ones.
-#[track_caller]
-#[allow(dead_code)]
-pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
-    let at = std::panic::Location::caller();
-    firewall(|| format!("<{}:{}>", at.file(), at.line()), String::new, f)
-}
-
 fn firewall<T>(
     function: impl FnOnce() -> String,
     input: impl FnOnce() -> String,
