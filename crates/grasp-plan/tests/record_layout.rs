@@ -1,8 +1,8 @@
 //! The shipped Foxglove layout refers to what the recorder writes.
 
 use grasp_plan::record::{
-    FrameRecord, Metrics, TOPIC_METRICS, TOPIC_ROBOT, TOPIC_SCENE, TOPIC_TF, WORLD_FRAME,
-    WRIST_FRAME,
+    FrameRecord, Metrics, TOPIC_METRICS, TOPIC_PHYSICS_RESULT, TOPIC_PHYSICS_SCENE,
+    TOPIC_PHYSICS_TF, TOPIC_ROBOT, TOPIC_SCENE, TOPIC_TF, WORLD_FRAME, WRIST_FRAME,
 };
 use nalgebra::Isometry3;
 use serde_json::Value;
@@ -55,7 +55,13 @@ fn three_d_panel_follows_world_and_shows_the_recorded_topics() {
     let l = layout();
     let panel = &l["configById"]["3D!grasp"];
     assert_eq!(panel["followTf"], WORLD_FRAME);
-    for topic in [TOPIC_TF, TOPIC_ROBOT, TOPIC_SCENE] {
+    for topic in [
+        TOPIC_TF,
+        TOPIC_ROBOT,
+        TOPIC_SCENE,
+        TOPIC_PHYSICS_TF,
+        TOPIC_PHYSICS_SCENE,
+    ] {
         assert_eq!(panel["topics"][topic]["visible"], true, "{topic}");
     }
     assert!(panel["transforms"][format!("frame:{WRIST_FRAME}")].is_object());
@@ -95,4 +101,8 @@ fn plot_paths_name_metrics_fields_that_exist() {
         assert!(fields.get(field).is_some(), "{path}: no such metrics field");
     }
     assert_eq!(l["configById"]["Table!metrics"]["topicPath"], TOPIC_METRICS);
+    assert_eq!(
+        l["configById"]["Table!physics"]["topicPath"],
+        TOPIC_PHYSICS_RESULT
+    );
 }
