@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
 use crate::report::{PlanReport, PlanStatus};
-use crate::scene::{read_text, PoseSpec, Scene, SceneFile, SceneSource};
+use crate::scene::{PoseSpec, Scene, SceneFile, SceneSource, read_text};
 
 /// A scene file item: a bare path, or a table with an explicit id.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
