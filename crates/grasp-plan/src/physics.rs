@@ -92,10 +92,11 @@ pub struct PhysicsSettings {
     pub max_displacement_m: f64,
     /// Largest allowed rotation relative to the fingertips (degrees, default 10, > 0).
     pub max_rotation_deg: f64,
-    /// Preload depth δ of the finger springs (m, default 0.005, > 0; stiffer springs made the contact solver unstable at the default step): each finger is
-    /// position-controlled toward a target δ beyond the contact along its force direction
-    /// with stiffness `Fᵢ/δ`, so it presses with `Fᵢ` at the planned contact and stiffens
-    /// against loads (an impedance-controlled fingertip).
+    /// Preload depth δ of the finger springs (m, default 0.005, > 0; stiffer springs made
+    /// the contact solver unstable at the default step): each finger is position-controlled
+    /// toward a target δ beyond the contact along its force direction with stiffness
+    /// `Fᵢ/δ`, so it presses with `Fᵢ` at the planned contact and stiffens against loads
+    /// (an impedance-controlled fingertip).
     pub preload_m: f64,
     /// Damping ratio ζ of the finger springs (default 1.0, critical; > 0).
     pub damping_ratio: f64,
