@@ -2,7 +2,8 @@
 //! interrupted or failing write never leaves a half-written file under the final name and
 //! an existing file is replaced only on success. The temporary file is owned by a
 //! [`TempFileGuard`], so it is removed on error *and* when a panic unwinds through the
-//! write.
+//! write. Devices, FIFOs and sockets (`--json /dev/null`) are written in place, never
+//! renamed over ([`OutputFile`]).
 //!
 //! Also home of the test-only fault injection [`inject_panic`] that the CLI and Python
 //! panic-firewall tests use.
@@ -80,6 +81,63 @@ impl Drop for TempFileGuard {
     }
 }
 
+/// An output file being written: a guarded temporary file beside the target, renamed over
+/// it by [`OutputFile::commit`] — or, when the target is a device, FIFO or socket
+/// (`/dev/null`, `/dev/stdout`, a named pipe), the target itself, written in place: a
+/// rename would replace the device node instead of writing to it. A symbolic link is kept
+/// and the file it points to replaced.
+#[derive(Debug)]
+pub struct OutputFile {
+    target: PathBuf,
+    tmp: Option<TempFileGuard>,
+}
+
+impl OutputFile {
+    /// Opens the file that the output for `path` is written to.
+    pub fn create(path: &Path) -> std::io::Result<(Self, std::fs::File)> {
+        let special = std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
+        if special {
+            let file = std::fs::OpenOptions::new().write(true).open(path)?;
+            let out = Self {
+                target: path.to_path_buf(),
+                tmp: None,
+            };
+            return Ok((out, file));
+        }
+        let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+        let target = if is_link {
+            // A dangling link is replaced by the file.
+            std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+        } else {
+            path.to_path_buf()
+        };
+        let tmp = TempFileGuard::new(temp_path_for(&target));
+        let file = std::fs::File::create(tmp.path())?;
+        Ok((
+            Self {
+                target,
+                tmp: Some(tmp),
+            },
+            file,
+        ))
+    }
+
+    /// Finishes the output: syncs the temporary file and renames it over the target (for a
+    /// special file: nothing more to do). Dropping an `OutputFile` without committing it
+    /// removes the temporary file.
+    pub fn commit(self, file: std::fs::File) -> std::io::Result<()> {
+        if self.tmp.is_some() {
+            file.sync_all()?;
+        }
+        drop(file);
+        inject_panic("write");
+        match self.tmp {
+            Some(tmp) => tmp.persist(&self.target),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Writes `path` atomically with the bytes produced by `fill`.
 ///
 /// `fill` writes into the temporary file; if it fails (or panics), the temporary file is
@@ -95,20 +153,14 @@ where
     if path.is_dir() {
         return Err(err("is a directory".into()));
     }
-    let tmp = TempFileGuard::new(temp_path_for(path));
     let result = (|| {
-        let mut file = std::fs::File::create(tmp.path())?;
+        let (out, mut file) = OutputFile::create(path)?;
         fill(&mut file)?;
         file.flush()?;
-        file.sync_all()?;
-        drop(file);
-        inject_panic("write");
-        Ok(())
+        // On error `out` is dropped, which removes the temporary file.
+        out.commit(file)
     })();
-    // On error `tmp` is dropped here, which removes the temporary file.
-    result
-        .and_then(|()| tmp.persist(path))
-        .map_err(|e: std::io::Error| err(e.to_string()))
+    result.map_err(|e: std::io::Error| err(e.to_string()))
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -168,6 +220,48 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&target).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_named_pipe_is_written_in_place_not_replaced() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = scratch("fifo");
+        let fifo = dir.join("pipe");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(fifo).unwrap())
+        };
+        write_atomic(&fifo, b"through the pipe").unwrap();
+        // Checked before joining: had the FIFO been replaced, the reader would wait forever.
+        let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+        assert!(kind.is_fifo(), "the FIFO was replaced by a {kind:?}");
+        assert_eq!(reader.join().unwrap(), b"through the pipe");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_symlink_is_kept_and_its_target_replaced() {
+        let dir = scratch("link");
+        let real = dir.join("real.json");
+        let link = dir.join("link.json");
+        std::fs::write(&real, b"old").unwrap();
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(&real).unwrap(), b"new");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
         std::fs::remove_dir_all(dir).unwrap();
     }
 

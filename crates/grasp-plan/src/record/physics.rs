@@ -207,8 +207,7 @@ pub fn append_simulation(
         reason,
     };
     let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
-    let tmp = crate::io::TempFileGuard::new(crate::io::temp_path_for(path));
-    let file = std::fs::File::create(tmp.path()).map_err(|e| fail(e.to_string()))?;
+    let (out_file, file) = crate::io::OutputFile::create(path).map_err(|e| fail(e.to_string()))?;
     let options = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .compression_level(1)
@@ -321,10 +320,8 @@ pub fn append_simulation(
         .into_inner()
         .into_inner()
         .map_err(|e| fail(e.error().to_string()))?;
-    file.sync_all().map_err(|e| fail(e.to_string()))?;
     let size = file.metadata().map_err(|e| fail(e.to_string()))?.len();
-    drop(file);
-    tmp.persist(path).map_err(|e| fail(e.to_string()))?;
+    out_file.commit(file).map_err(|e| fail(e.to_string()))?;
     Ok(SimulationStats {
         messages: out.messages - copied,
         start_ns: start,

@@ -69,16 +69,13 @@ pub fn write_mcap(path: &Path, input: &RecordInput) -> Result<McapStats, PlanErr
         return Err(write_err("is a directory".into()));
     }
     // The guard removes the temporary file on error and when a panic unwinds.
-    let tmp = crate::io::TempFileGuard::new(crate::io::temp_path_for(path));
-    let file = std::fs::File::create(tmp.path()).map_err(|e| write_err(e.to_string()))?;
+    // (A device such as /dev/null is written in place, see `OutputFile`.)
+    let (out, file) = crate::io::OutputFile::create(path).map_err(|e| write_err(e.to_string()))?;
     let (w, stats) = write_into(BufWriter::new(file), input, &label)?;
     let file = w
         .into_inner()
         .map_err(|e| write_err(e.error().to_string()))?;
-    file.sync_all().map_err(|e| write_err(e.to_string()))?;
-    drop(file);
-    crate::io::inject_panic("write");
-    tmp.persist(path).map_err(|e| write_err(e.to_string()))?;
+    out.commit(file).map_err(|e| write_err(e.to_string()))?;
     Ok(stats)
 }
 
