@@ -21,120 +21,12 @@ fn settings() -> StabilitySettings {
     StabilitySettings::default().without_quality()
 }
 
-/// Point-in-polygon on a face (crossing number in the face plane), tolerance `tol`
-/// for points on the boundary.
-fn inside_face(poly: &Polyhedron, face: usize, p: &Point3<f64>, tol: f64) -> bool {
-    let f = poly.face(face).unwrap();
-    let n = f.normal;
-    let a = grasp_rs::grasp_core::plane::any_perpendicular(&n);
-    let b = n.cross(&a);
-    let pts: Vec<(f64, f64)> = poly
-        .face_points(face)
-        .map(|v| ((v - p).dot(&a), (v - p).dot(&b)))
-        .collect();
-    let k = pts.len();
-    // On the boundary?
-    for j in 0..k {
-        let (p0, p1) = (pts[j], pts[(j + 1) % k]);
-        let (dx, dy) = (p1.0 - p0.0, p1.1 - p0.1);
-        let len2 = dx * dx + dy * dy;
-        let t = (-(p0.0 * dx + p0.1 * dy) / len2).clamp(0.0, 1.0);
-        let (cx, cy) = (p0.0 + t * dx, p0.1 + t * dy);
-        if (cx * cx + cy * cy).sqrt() <= tol {
-            return true;
-        }
-    }
-    let mut inside = false;
-    for j in 0..k {
-        let (p0, p1) = (pts[j], pts[(j + 1) % k]);
-        if (p0.1 > 0.0) != (p1.1 > 0.0) {
-            let x = p0.0 + (0.0 - p0.1) * (p1.0 - p0.0) / (p1.1 - p0.1);
-            if x > 0.0 {
-                inside = !inside;
-            }
-        }
-    }
-    inside
-}
+#[path = "common/stable_grasp_check.rs"]
+mod stable_grasp_check;
 
-/// Re-checks a grasp from the raw geometry; returns the equilibrium forces it solved.
+/// [`stable_grasp_check::recheck`] with the settings these tests plan with.
 fn recheck(poly: &Polyhedron, g: &StableGrasp) -> [f64; 3] {
-    let r = poly.max_radius();
-    let tol = 1e-9 * r;
-    let m = g.plane.normal;
-    assert!((m.norm() - 1.0).abs() < 1e-12);
-    let cone_cos = 1.0 / (1.0 + g.mu * g.mu).sqrt(); // cos(atan μ)
-    for c in &g.contacts {
-        let face = poly.face(c.face).unwrap();
-        assert!(g.faces.contains(&c.face));
-        for p in [c.point, c.segment[0], c.segment[1]] {
-            assert!(
-                (face.normal.dot(&p.coords) - face.offset).abs() <= tol,
-                "off the face plane"
-            );
-            assert!(
-                (m.dot(&p.coords) - g.plane.offset).abs() <= tol,
-                "off the grasp plane"
-            );
-            assert!(
-                inside_face(poly, c.face, &p, tol),
-                "outside face {} polygon",
-                c.face
-            );
-        }
-        // Point inside its segment.
-        let s = c.segment[1] - c.segment[0];
-        let t = (c.point - c.segment[0]).dot(&s) / s.norm_squared();
-        assert!((-1e-9..=1.0 + 1e-9).contains(&t));
-        assert!((s.norm() - c.segment_length).abs() <= tol);
-        assert!(c.segment_length >= g.margin - tol);
-        // Line contact → focus inside the 3-D friction cone of the face.
-        let d = (g.focus - c.point).normalize();
-        assert!(
-            d.dot(&-face.normal) >= cone_cos - 1e-9,
-            "force outside the friction cone of face {}: cos {} < {}",
-            c.face,
-            d.dot(&-face.normal),
-            cone_cos
-        );
-        assert!((d - c.force_direction).norm() < 1e-9);
-        assert!((c.normal - face.normal).norm() < 1e-12);
-    }
-    let p = g.contacts.each_ref().map(|c| c.point);
-    // Focus strictly inside the contact triangle: barycentric coordinates via areas.
-    let area = |a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>| (b - a).cross(&(c - a)).dot(&m);
-    let total = area(&p[0], &p[1], &p[2]);
-    let bary = [
-        area(&g.focus, &p[1], &p[2]) / total,
-        area(&p[0], &g.focus, &p[2]) / total,
-        area(&p[0], &p[1], &g.focus) / total,
-    ];
-    assert!(
-        bary.iter().all(|&b| b > 1e-9),
-        "focus not strictly inside: {bary:?}"
-    );
-    // Positive forces along the lines to the focus summing to zero.
-    let d = p.map(|pi| (g.focus - pi).normalize());
-    let mut alpha = [
-        d[1].cross(&d[2]).dot(&m),
-        d[2].cross(&d[0]).dot(&m),
-        d[0].cross(&d[1]).dot(&m),
-    ];
-    let sum: f64 = alpha.iter().sum();
-    for a in &mut alpha {
-        *a /= sum;
-    }
-    assert!(
-        alpha.iter().all(|&a| a > 0.0),
-        "forces not positive: {alpha:?}"
-    );
-    let resid: Vector3<f64> = (0..3).map(|i| d[i] * alpha[i]).sum();
-    assert!(resid.norm() < 1e-9, "forces do not sum to zero: {resid}");
-    for (a, c) in alpha.iter().zip(&g.contacts) {
-        assert!((a - c.force_magnitude).abs() < 1e-6);
-    }
-    assert!(g.margin > 0.0);
-    alpha
+    stable_grasp_check::recheck(poly, g, &settings())
 }
 
 fn all_triples(n: usize) -> Vec<[usize; 3]> {
