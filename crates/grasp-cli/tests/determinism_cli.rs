@@ -193,6 +193,11 @@ fn batch_records_are_identical_across_job_counts() {
         .collect();
     let expected: Vec<String> = (0..6).map(|k| format!("obj_{k:04}")).collect();
     assert_eq!(ids, expected, "--jobs 1 writes the manifest order");
+    // Planned items, not error lines (errors would be identical too).
+    assert!(
+        serial.iter().all(|l| l.contains("\"report\"")),
+        "{serial:?}"
+    );
     for jobs in [2, 4, 1] {
         assert_eq!(run(jobs), serial, "--jobs {jobs}: the file differs");
     }
