@@ -22,6 +22,7 @@ from grasp_rs._grasp_rs import (
     plan,
     plan_many,
     rank_triples,
+    recheck,
     stable_grasp,
     verify,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "plan",
     "plan_many",
     "rank_triples",
+    "recheck",
     "stable_grasp",
     "verify",
 ]

@@ -18,6 +18,7 @@ __all__ = [
     "Robot",
     "stable_grasp",
     "rank_triples",
+    "recheck",
     "Scene",
     "Plan",
     "plan",
@@ -189,9 +190,14 @@ def plan_many(
     items: Sequence[Scene | _Path], jobs: int | None = None, verify: bool = False
 ) -> list[dict[str, Any]]: ...
 def verify(
-    scene: Scene,
     report: dict[str, Any] | str,
     *,
     friction_scale: float | None = None,
+    accept_changed_files: bool = False,
     **settings: Any,
 ) -> dict[str, Any]: ...
+def recheck(
+    report: dict[str, Any] | str,
+    *,
+    accept_changed_files: bool = False,
+) -> dict[str, Any] | None: ...

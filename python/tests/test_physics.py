@@ -17,7 +17,7 @@ def planned():
 
 def test_verify_a_planned_grasp(planned):
     scene, p = planned
-    v = grasp_rs.verify(scene, p.report)
+    v = grasp_rs.verify(p.report)
     assert v["engine"] == "rapier3d-f64"
     assert v["passed"] is True
     assert len(v["disturbances"]) == 6
@@ -25,43 +25,45 @@ def test_verify_a_planned_grasp(planned):
     assert v["steps"] == 3250
     assert abs(v["simulated_s"] - 6.5) < 1e-9
     assert all(f > 0 for f in v["push_forces_n"])
-    # The JSON text and the stability object alone give the same (deterministic) result.
-    assert grasp_rs.verify(scene, p.to_json()) == v
-    assert grasp_rs.verify(scene, p.report["stability"]) == v
+    # The JSON text gives the same (deterministic) result.
+    assert grasp_rs.verify(p.to_json()) == v
 
 
 def test_too_little_friction_fails(planned):
     scene, p = planned
-    v = grasp_rs.verify(scene, p.report, friction_scale=0.2)
+    v = grasp_rs.verify(p.report, friction_scale=0.2)
     assert v["passed"] is False
     assert abs(v["mu_simulated"] - 0.2 * v["mu_planned"]) < 1e-12
 
 
 def test_settings_keywords(planned):
     scene, p = planned
-    v = grasp_rs.verify(scene, p.report, density=800.0, disturbance_s=0.5)
+    v = grasp_rs.verify(p.report, density=800.0, disturbance_s=0.5)
     assert v["settings"]["density"] == 800.0
     assert v["steps"] == 250 + 6 * 250
     with pytest.raises(grasp_rs.InvalidInputError, match="physics.dt"):
-        grasp_rs.verify(scene, p.report, dt=-1.0)
+        grasp_rs.verify(p.report, dt=-1.0)
     with pytest.raises(grasp_rs.InvalidInputError, match="unknown physics setting"):
-        grasp_rs.verify(scene, p.report, no_such_field=1.0)
+        grasp_rs.verify(p.report, no_such_field=1.0)
 
 
 def test_bad_reports_raise(planned):
-    scene, _ = planned
+    _, p = planned
     with pytest.raises(grasp_rs.InvalidInputError, match="no stable grasp"):
-        grasp_rs.verify(scene, {"stability": None})
+        grasp_rs.verify({"stability": None})
+    with pytest.raises(grasp_rs.InvalidInputError, match="whole report"):
+        grasp_rs.verify(p.report["stability"])
     with pytest.raises(grasp_rs.InvalidInputError, match="not JSON"):
-        grasp_rs.verify(scene, "{not json")
-    with pytest.raises(grasp_rs.InvalidInputError, match="contacts"):
-        grasp_rs.verify(scene, {"stability": {"mu": 0.5}})
+        grasp_rs.verify("{not json")
+    # A bare stability object does not say which scene it was planned in.
+    with pytest.raises(grasp_rs.InvalidInputError, match="schema_version"):
+        grasp_rs.verify({"stability": {"mu": 0.5}})
 
 
 def test_plan_many_with_verify(planned):
     scene, p = planned
     reports = grasp_rs.plan_many([scene, scene], jobs=2, verify=True)
-    single = grasp_rs.verify(scene, p.report)
+    single = grasp_rs.verify(p.report)
     for r in reports:
         assert r["physics"] == single
     assert "physics" not in grasp_rs.plan_many([scene], jobs=1)[0]

@@ -74,7 +74,7 @@ def test_trace_arrays(default_plan: grasp_rs.Plan) -> None:
     assert np.all(np.diff(t["round"]) >= 0)
     # The wrist poses are the FK of the traced joint angles (an independent recomputation).
     robot = grasp_rs.Robot.from_urdf(ASSETS / "robots" / "puma560_salisbury.urdf")
-    pose = report["scene"]["base_pose"]  # {position, quaternion [x, y, z, w] (omitted: identity)}
+    pose = report["scene"]["robot"]["base"]  # {position, quaternion [x, y, z, w] (omitted: identity)}
     base = np.eye(4)
     base[:3, :3] = quat_to_matrix(np.array(pose.get("quaternion", [0.0, 0.0, 0.0, 1.0])))
     base[:3, 3] = pose["position"]

@@ -223,7 +223,7 @@ pub fn check_required_keys(report: &Value) {
     for key in ["position", "quaternion"] {
         assert!(report["wrist_pose"].get(key).is_some());
     }
-    assert_eq!(report["schema_version"], 1);
+    assert_eq!(report["schema_version"], 2);
 }
 
 /// Large generated meshes (scale test and benchmark).

@@ -144,6 +144,6 @@ fn print_summary(scene: &Scene, plan: &Plan) {
         r.candidates.len(),
         r.timings.total_ms,
         scene.robot.dof(),
-        scene.obstacles.len()
+        scene.resolved.obstacles.len()
     );
 }

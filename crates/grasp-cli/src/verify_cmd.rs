@@ -1,5 +1,8 @@
-//! `grasp verify REPORT.json`: the physics check of a planned grasp (issue 9), without
-//! re-planning — the report's stability contacts and the scene it names.
+//! `grasp verify REPORT.json`: re-checks a planned grasp without re-planning, in the scene
+//! rebuilt from the report alone (robot, object, obstacles, settings, each file checked
+//! against the SHA-256 the report records — never the scene file it names): the final
+//! configuration re-verified from scratch (limits, fingertip error, a fresh collision query)
+//! and the physics check of the contacts.
 
 use std::path::PathBuf;
 
@@ -9,13 +12,16 @@ use grasp_plan::physics::{
     PhysicsContact, PhysicsSettings, PhysicsVerification, SimRecording, verify_physics,
     verify_physics_recorded,
 };
+use grasp_plan::scene::ResolveOptions;
+use grasp_plan::verify::{recheck_configuration, scene_of_report};
 
 /// Arguments of `grasp verify`.
 #[derive(Debug, clap::Args)]
 pub struct VerifyArgs {
-    /// A report written by `grasp plan --json`.
+    /// A report written by `grasp plan --json` (or a line of `grasp batch` output).
     pub report: PathBuf,
-    /// Write the report with a `physics` object added here (`-` for standard output).
+    /// Write the report with `recheck` and `physics` objects added here (`-` for standard
+    /// output).
     #[arg(long, value_name = "PATH|-")]
     pub json: Option<String>,
     /// Append the simulation (50 Hz) to this existing MCAP (e.g. the plan's recording).
@@ -24,24 +30,48 @@ pub struct VerifyArgs {
     /// Simulated friction as a multiple of the planned μ (default 1).
     #[arg(long, value_name = "X")]
     pub friction_scale: Option<f64>,
+    /// Re-check against files (URDF, meshes) whose SHA-256 differs from the report's, as
+    /// they are now (default: such a file is an error naming it).
+    #[arg(long)]
+    pub accept_changed_files: bool,
 }
 
 impl VerifyArgs {
     /// Runs the command: fails (non-zero exit) on invalid input, not on a failed check.
     pub fn run(self) -> anyhow::Result<()> {
-        let text = std::fs::read_to_string(&self.report)
-            .with_context(|| format!("reading {}", self.report.display()))?;
-        let mut report: serde_json::Value = serde_json::from_str(&text)
-            .with_context(|| format!("parsing {}", self.report.display()))?;
-        let scene_name = report["scene"]["file"]
-            .as_str()
-            .context("the report has no `scene.file`")?
-            .to_owned();
-        let scene = if scene_name.starts_with("builtin:") {
-            Scene::builtin_default()?
-        } else {
-            Scene::load(&scene_name).with_context(|| format!("loading the scene {scene_name}"))?
+        let name = self.report.display().to_string();
+        let text =
+            std::fs::read_to_string(&self.report).with_context(|| format!("reading {name}"))?;
+        let mut report: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("parsing {name}"))?;
+        // A `grasp batch` record holds the report under `report`.
+        if report.get("report").is_some_and(|r| r.is_object()) {
+            report = report["report"].take();
+        }
+        let options = ResolveOptions {
+            accept_changed_files: self.accept_changed_files,
         };
+        let scene = scene_of_report(&report, Some(&self.report), &options)
+            .with_context(|| format!("rebuilding the scene of {name}"))?;
+        for changed in &scene.changed_files {
+            eprintln!("warning  changed since planning (accepted): {changed}");
+        }
+        if let Some(recheck) =
+            recheck_configuration(&scene, &report).with_context(|| format!("re-checking {name}"))?
+        {
+            eprintln!(
+                "recheck  {}",
+                if recheck.report.passed {
+                    "passed (limits, fingertip error, fresh collision query)".to_owned()
+                } else {
+                    format!("FAILED: {}", recheck.summary)
+                }
+            );
+            let obj = report
+                .as_object_mut()
+                .context("the report is not a JSON object")?;
+            obj.insert("recheck".into(), serde_json::to_value(&recheck.report)?);
+        }
         let mut settings = PhysicsSettings::default();
         if let Some(x) = self.friction_scale {
             settings.friction_scale = x;

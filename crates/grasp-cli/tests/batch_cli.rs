@@ -110,7 +110,7 @@ fn batch_of_200_generated_objects_resumes_to_the_same_results() {
     );
     assert!(feasible > 0, "some generated objects are graspable");
     for v in reference.values() {
-        assert_eq!(v["report"]["schema_version"], 1);
+        assert_eq!(v["report"]["schema_version"], 2);
     }
 
     // Stopped after 100 items, then resumed (single thread: order differs from above).

@@ -66,8 +66,8 @@ pub enum PlanError {
         /// Why it is invalid.
         reason: String,
     },
-    /// An error found while loading a scene file, with the file named (from
-    /// [`crate::Scene::load`], for errors whose text does not name the file already).
+    /// An error found while resolving a scene file (its robot, object, obstacles), with the
+    /// scene file named (from [`crate::Scene::load`]).
     #[error("{file}: {source}")]
     InSceneFile {
         /// The scene file.
@@ -75,6 +75,26 @@ pub enum PlanError {
         /// The error.
         #[source]
         source: Box<PlanError>,
+    },
+    /// A file's SHA-256 differs from the one its scene or report names: it changed since
+    /// planning. Accept it knowingly with `ResolveOptions::accept_changed_files`
+    /// (`--accept-changed-files`, Python `accept_changed_files=True`).
+    #[error(
+        "{path} changed since it was planned on (SHA-256 {found}, recorded {expected}); accept changed files knowingly to re-check against it as it is now"
+    )]
+    FileChanged {
+        /// The file.
+        path: String,
+        /// The recorded SHA-256.
+        expected: String,
+        /// The file's SHA-256 now.
+        found: String,
+    },
+    /// A plan report cannot be read back or does not describe what was planned.
+    #[error("report: {reason}")]
+    InvalidReport {
+        /// Why.
+        reason: String,
     },
     /// Writing an output file failed.
     #[error("cannot write {path}: {reason}")]

@@ -10,6 +10,7 @@ pub mod spring;
 pub use error::PlanError;
 pub mod batch;
 pub mod eliminate;
+pub mod files;
 pub mod io;
 pub mod mcap_log;
 pub mod minimize;

@@ -143,7 +143,7 @@ fn obstacle_geometry(
     scene: &Scene,
 ) -> Result<Vec<(String, ShapeGeometry, Isometry3<f64>)>, PlanError> {
     let mut out = Vec::new();
-    for (i, ob) in scene.obstacles.iter().enumerate() {
+    for (i, ob) in scene.resolved.obstacles.iter().enumerate() {
         let pose = ob.pose.to_isometry(&format!("obstacles[{i}].pose"))?;
         let geometry = if let Some(s) = ob.cuboid {
             ShapeGeometry::Box { size: s }
@@ -266,9 +266,11 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
     let scene_text = match &scene.source {
         crate::scene::SceneSource::File(p) => std::fs::read(p).unwrap_or_default(),
         crate::scene::SceneSource::Builtin => crate::scene::DEFAULT_SCENE_TOML.as_bytes().to_vec(),
-        crate::scene::SceneSource::Text { .. } => toml::to_string(&scene.file)
-            .unwrap_or_default()
-            .into_bytes(),
+        crate::scene::SceneSource::Text { .. } | crate::scene::SceneSource::Report(_) => {
+            toml::to_string(&scene.file)
+                .unwrap_or_default()
+                .into_bytes()
+        }
     };
     let attachments = vec![
         (
@@ -291,7 +293,7 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
             ("status".to_string(), r.status.to_string()),
             ("reason".to_string(), r.reason.clone().unwrap_or_default()),
             ("scene".to_string(), r.scene.file.clone()),
-            ("urdf".to_string(), r.scene.urdf.clone()),
+            ("urdf".to_string(), r.scene.robot.urdf.display().to_string()),
             ("iterations".to_string(), r.iterations.to_string()),
             ("rounds".to_string(), r.rounds.to_string()),
             ("settings".to_string(), settings),

@@ -18,7 +18,7 @@ use crate::report::{
     CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport,
     Timings,
 };
-use crate::scene::{PoseSpec, Scene};
+use crate::scene::Scene;
 use crate::trace::{IterationRecord, RoundRecord, Trace};
 use crate::verify::verify_configuration;
 use crate::wrist::{
@@ -105,10 +105,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
             .map_err(|e| match e {
                 // Names the object file and the limit (`settings.search.max_faces`).
                 e @ grasp_core::Error::TooManyFaces { .. } => PlanError::Object {
-                    source_name: format!(
-                        "{} (settings.search.max_faces)",
-                        scene_report(scene).object
-                    ),
+                    source_name: format!("{} (settings.search.max_faces)", scene.object_name()),
                     source: e,
                 },
                 e => PlanError::Stability(e),
@@ -608,20 +605,7 @@ fn base_report(
 
 /// The resolved scene for the report.
 pub fn scene_report(scene: &Scene) -> SceneReport {
-    let o = &scene.file.object;
-    SceneReport {
-        file: scene.source.display_name(),
-        urdf: scene.urdf_path.display_name(),
-        base_pose: scene.file.robot.base.clone(),
-        object: match (&o.mesh, &o.cuboid) {
-            (Some(m), _) => scene.source.resolve(m).display_name(),
-            (None, Some(b)) => format!("box {b:?}"),
-            (None, None) => String::new(),
-        },
-        object_pose: PoseSpec::from_isometry(&scene.object_pose),
-        mu: o.mu,
-        obstacles: scene.obstacles.clone(),
-    }
+    scene.report()
 }
 
 fn finish(

@@ -1,4 +1,4 @@
-//! The plan report (design §5): JSON, versioned by `schema_version`, described by
+//! The plan report (`docs/design.md` §5): JSON, versioned by `schema_version`, described by
 //! `assets/schema/plan-report.schema.json`. All vectors in the world frame, metres, radians.
 
 use std::fmt;
@@ -6,11 +6,17 @@ use std::fmt;
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 
-use crate::scene::{ObstacleSpec, PoseSpec};
+use crate::error::PlanError;
+use crate::files::FileHash;
+use crate::scene::{ObjectSpec, ObstacleSpec, RobotSpec, SceneFile};
+use crate::settings::PlannerSettings;
 use crate::trace::CollisionRecord;
 
 /// Version of the report layout; bumped on any incompatible change.
-pub const REPORT_SCHEMA_VERSION: u32 = 1;
+///
+/// 2: `scene` records the resolved scene completely (robot, object, obstacles, settings,
+/// file hashes) so re-checks rebuild it from the report alone.
+pub const REPORT_SCHEMA_VERSION: u32 = 2;
 
 /// How a planning run ended.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -53,23 +59,65 @@ impl From<&Isometry3<f64>> for PoseReport {
     }
 }
 
-/// The resolved scene, as planned.
+/// The resolved scene, as planned: complete enough to rebuild it without the scene file
+/// ([`crate::Scene::from_report`]). `robot`, `object`, `obstacles` and `settings` together
+/// are a valid scene file (every path absolute or `builtin:…`, every file's SHA-256 given).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SceneReport {
-    /// The scene file (or `builtin:…`).
+    /// Where the scene was read from (for people; never read again).
     pub file: String,
-    /// The robot URDF (resolved path or `builtin:…`).
-    pub urdf: String,
-    /// Pose of the robot base.
-    pub base_pose: PoseSpec,
-    /// The object mesh path, or `box [x, y, z]` for a primitive.
-    pub object: String,
-    /// Pose of the object frame.
-    pub object_pose: PoseSpec,
-    /// Friction coefficient.
-    pub mu: f64,
-    /// Obstacles with resolved paths and poses.
+    /// The robot: URDF path and SHA-256, base pose, fingertip links, tip radius.
+    pub robot: RobotSpec,
+    /// The collision meshes the URDF loaded, with their SHA-256.
+    pub robot_files: Vec<FileHash>,
+    /// The object: `box` or `mesh` (absolute path, `sha256`, `scale`), pose, μ, face triple.
+    pub object: ObjectSpec,
+    /// Faces of the object as planned (face indices in the report refer to these).
+    pub object_face_count: usize,
+    /// Obstacles with absolute mesh paths and their SHA-256.
     pub obstacles: Vec<ObstacleSpec>,
+    /// Every planner setting of the run.
+    pub settings: PlannerSettings,
+}
+
+impl SceneReport {
+    /// The recorded scene as a scene file.
+    pub fn scene_file(&self) -> SceneFile {
+        SceneFile {
+            robot: self.robot.clone(),
+            object: self.object.clone(),
+            obstacles: self.obstacles.clone(),
+            settings: self.settings.clone(),
+        }
+    }
+
+    /// Reads the `scene` of a report's JSON, refusing reports of other schema versions with
+    /// the reason.
+    pub fn from_report_json(report: &serde_json::Value) -> Result<Self, PlanError> {
+        let invalid = |reason: String| PlanError::InvalidReport { reason };
+        let version = report
+            .get("schema_version")
+            .and_then(serde_json::Value::as_u64)
+            .ok_or_else(|| invalid("no `schema_version`: not a plan report".into()))?;
+        if version < u64::from(REPORT_SCHEMA_VERSION) {
+            return Err(invalid(format!(
+                "schema_version {version} is older than {REPORT_SCHEMA_VERSION}: such reports \
+                 do not record their scene completely (file hashes, tip radius, settings), so \
+                 they cannot be re-checked; plan the scene again"
+            )));
+        }
+        if version > u64::from(REPORT_SCHEMA_VERSION) {
+            return Err(invalid(format!(
+                "schema_version {version} is newer than this grasp-rs reads \
+                 ({REPORT_SCHEMA_VERSION})"
+            )));
+        }
+        let scene = report
+            .get("scene")
+            .ok_or_else(|| invalid("no `scene`".into()))?;
+        serde_json::from_value(scene.clone()).map_err(|e| invalid(format!("`scene`: {e}")))
+    }
 }
 
 /// One candidate that was tried (the search beyond the paper).

@@ -1,8 +1,12 @@
-//! Scene files (design §5): robot, target object, obstacles and planner settings.
+//! Scene files (`docs/design.md` §5): robot, target object, obstacles and planner settings.
 //!
 //! A scene is TOML (or JSON, chosen by the `.json` extension). Relative paths resolve against
 //! the scene file's directory. Unknown keys are errors, so a typo never silently falls back to
 //! a default. All lengths are metres, all angles radians, all poses in the world frame.
+//! A path `builtin:assets/…` names a file compiled into the library. Any referenced file may
+//! be pinned by its SHA-256 (`robot.urdf_sha256`, `object.sha256`, `obstacles[i].sha256`);
+//! reports record every one ([`Scene::report`]), so a report rebuilds exactly its scene
+//! ([`Scene::from_report`]).
 //!
 //! ```toml
 //! [robot]
@@ -12,7 +16,7 @@
 //! tip_radius = 0.010
 //!
 //! [object]
-//! box = [0.06, 0.06, 0.06]          # or: mesh = "part.obj"
+//! box = [0.06, 0.06, 0.06]          # or: mesh = "part.obj", scale = 0.001, sha256 = "…"
 //! pose = { position = [0.0, 0.65, 0.43], rpy = [0.0, 0.0, 0.0] }
 //! mu = 0.5
 //! faces = [0, 1, 4]                 # optional: searched and ranked when absent
@@ -29,6 +33,7 @@
 use std::path::{Path, PathBuf};
 
 use grasp_core::{MeshSettings, Polyhedron};
+use grasp_robot::Geometry;
 use grasp_robot::RobotModel;
 use grasp_robot::World;
 use grasp_robot::ik::arm_hand::{ArmHandKinematics, ArmHandNames};
@@ -36,6 +41,8 @@ use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vect
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
+use crate::files::{FileHash, check_digest_syntax, sha256_file, sha256_hex};
+use crate::report::SceneReport;
 use crate::settings::PlannerSettings;
 
 /// The built-in default scene (the paper's §4.4 example), compiled into the library.
@@ -135,6 +142,10 @@ pub struct RobotSpec {
     /// Radius of the fingertip spheres (m); the sphere centre sits this far off the face.
     #[serde(default = "default_tip_radius")]
     pub tip_radius: f64,
+    /// SHA-256 the URDF must have (64 hex digits); checked on load when given. Reports
+    /// always record it, so a re-check refuses a URDF that changed since planning.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf_sha256: Option<String>,
 }
 
 fn default_fingertip_links() -> [String; 3] {
@@ -167,6 +178,18 @@ pub struct ObjectSpec {
     /// Face triple to grasp (indices as printed by `grasp faces`); searched when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub faces: Option<[usize; 3]>,
+    /// With `mesh`: uniform scale applied to the mesh's vertices (default 1; e.g. 0.001 for
+    /// a mesh in millimetres). Must be finite and > 0.
+    #[serde(default = "default_scale")]
+    pub scale: f64,
+    /// With `mesh`: SHA-256 the mesh file must have (64 hex digits); checked on load when
+    /// given. Reports always record it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
+}
+
+fn default_scale() -> f64 {
+    1.0
 }
 
 /// A cylinder primitive: axis along the local z, centred on its frame.
@@ -200,6 +223,10 @@ pub struct ObstacleSpec {
     /// With `mesh`: collide with its convex hull instead of the triangles (default false).
     #[serde(default)]
     pub convex: bool,
+    /// With `mesh`: SHA-256 the mesh file must have (64 hex digits); checked on load when
+    /// given. Reports always record it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
     /// Pose in the world.
     #[serde(default)]
     pub pose: PoseSpec,
@@ -233,6 +260,9 @@ pub enum SceneSource {
     },
     /// The compiled-in default scene.
     Builtin,
+    /// The scene recorded in a plan report (its paths are absolute or `builtin:…`; relative
+    /// ones resolve against the report's directory).
+    Report(PathBuf),
 }
 
 impl SceneSource {
@@ -242,15 +272,21 @@ impl SceneSource {
             SceneSource::File(p) => p.display().to_string(),
             SceneSource::Text { .. } => "<scene text>".into(),
             SceneSource::Builtin => DEFAULT_SCENE_NAME.into(),
+            SceneSource::Report(p) if p.as_os_str().is_empty() => "<scene of a report>".into(),
+            SceneSource::Report(p) => format!("<scene of report {}>", p.display()),
         }
     }
 
-    /// Resolves a path from the scene file.
+    /// Resolves a path from the scene file. A path `builtin:assets/…` (as reports write the
+    /// compiled-in files) names a compiled-in file from any scene.
     pub fn resolve(&self, path: &Path) -> ResolvedPath {
+        if let Some(name) = path.to_str().and_then(builtin_name) {
+            return ResolvedPath::Builtin(name);
+        }
         match self {
             SceneSource::Builtin => ResolvedPath::Builtin(path.to_string_lossy().into_owned()),
             _ if path.is_absolute() => ResolvedPath::File(path.to_owned()),
-            SceneSource::File(p) => ResolvedPath::File(
+            SceneSource::File(p) | SceneSource::Report(p) => ResolvedPath::File(
                 p.parent()
                     .map(|d| d.join(path))
                     .unwrap_or_else(|| path.to_owned()),
@@ -258,6 +294,16 @@ impl SceneSource {
             SceneSource::Text { base_dir } => ResolvedPath::File(base_dir.join(path)),
         }
     }
+}
+
+/// The compiled-in name (relative to `assets/scenes/`) of a `builtin:assets/…` path; the
+/// inverse of [`ResolvedPath::display_name`].
+fn builtin_name(path: &str) -> Option<String> {
+    let rest = path.strip_prefix("builtin:assets/")?;
+    Some(match rest.strip_prefix("scenes/") {
+        Some(in_scenes) => in_scenes.to_owned(),
+        None => format!("../{rest}"),
+    })
 }
 
 /// A path of a scene after resolution.
@@ -394,6 +440,15 @@ fn toml_field_at(text: &str, line: usize) -> Option<String> {
     })
 }
 
+/// Options of [`Scene::resolve_with`] and [`Scene::from_report`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ResolveOptions {
+    /// A file whose SHA-256 differs from the one the scene (or report) names is an error
+    /// ([`PlanError::FileChanged`]) unless this is set (default false); when set, the file is
+    /// used as it is now and listed in [`Scene::changed_files`].
+    pub accept_changed_files: bool,
+}
+
 /// A scene ready to plan: the robot model loaded, the object in the world frame, the
 /// obstacles as collision bodies, the settings validated.
 #[derive(Debug, Clone)]
@@ -403,6 +458,15 @@ pub struct Scene {
     /// The scene as written (settings may be changed before planning; [`crate::plan()`]
     /// validates them again).
     pub file: SceneFile,
+    /// The scene as resolved: every path absolute (or `builtin:…`), every file's SHA-256
+    /// filled in. With the settings of the run, this is what a report records and what
+    /// [`Scene::from_report`] rebuilds from.
+    pub resolved: SceneFile,
+    /// The collision meshes the URDF loaded, with their SHA-256.
+    pub robot_files: Vec<FileHash>,
+    /// Files whose SHA-256 differed from the one given and that were used anyway
+    /// ([`ResolveOptions::accept_changed_files`]), as `path: expected → found`.
+    pub changed_files: Vec<String>,
     /// The URDF's resolved path.
     pub urdf_path: ResolvedPath,
     /// The URDF text (attached to MCAP logs).
@@ -423,8 +487,59 @@ pub struct Scene {
     pub object_pose: Isometry3<f64>,
     /// Obstacles (and, during planning, the target) as collision bodies.
     pub world: World,
-    /// Resolved obstacle entries (paths made absolute) for reports.
-    pub obstacles: Vec<ObstacleSpec>,
+}
+
+/// Compares a file's SHA-256 with the one the scene names; records accepted differences.
+struct HashCheck<'a> {
+    options: &'a ResolveOptions,
+    changed: Vec<String>,
+}
+
+impl HashCheck<'_> {
+    fn check(
+        &mut self,
+        field: &str,
+        path: &str,
+        expected: Option<&str>,
+        found: &str,
+    ) -> Result<(), PlanError> {
+        let Some(expected) = expected else {
+            return Ok(());
+        };
+        check_digest_syntax(field, expected)?;
+        if expected.eq_ignore_ascii_case(found) {
+            return Ok(());
+        }
+        if self.options.accept_changed_files {
+            self.changed.push(format!("{path}: {expected} → {found}"));
+            Ok(())
+        } else {
+            Err(PlanError::FileChanged {
+                path: path.to_owned(),
+                expected: expected.to_owned(),
+                found: found.to_owned(),
+            })
+        }
+    }
+}
+
+/// The robot part of a resolved scene.
+struct LoadedRobot {
+    urdf_path: ResolvedPath,
+    urdf_text: String,
+    urdf_sha256: String,
+    robot: RobotModel,
+    kinematics: ArmHandKinematics,
+    fingertip_links: [usize; 3],
+    base_pose: Isometry3<f64>,
+}
+
+/// The object part of a resolved scene.
+struct LoadedObject {
+    local: Polyhedron,
+    pose: Isometry3<f64>,
+    /// Absolute mesh path and its SHA-256 (meshes only).
+    mesh: Option<(PathBuf, String)>,
 }
 
 impl Scene {
@@ -432,16 +547,11 @@ impl Scene {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, PlanError> {
         let path = path.as_ref();
         let file = SceneFile::read(path)?;
+        // Errors of reading and parsing name the file; those of resolving get its name.
         Self::resolve(file, SceneSource::File(path.to_owned())).map_err(|e| {
-            // Name the scene file unless the message does already.
-            let name = path.display().to_string();
-            if e.to_string().contains(&name) {
-                e
-            } else {
-                PlanError::InSceneFile {
-                    file: name,
-                    source: Box::new(e),
-                }
+            PlanError::InSceneFile {
+                file: path.display().to_string(),
+                source: Box::new(e),
             }
         })
     }
@@ -466,174 +576,138 @@ impl Scene {
         Self::resolve(SceneFile::builtin_default(), SceneSource::Builtin)
     }
 
-    /// Builds the scene from a parsed file.
+    /// Rebuilds exactly the scene a report was planned on, from the report alone: robot,
+    /// object, obstacles and settings as recorded, every file checked against its recorded
+    /// SHA-256 (including the URDF's collision meshes), and the object's face count against
+    /// the planned one. `report` names the report file (relative paths in a hand-edited
+    /// report resolve against its directory).
+    pub fn from_report(
+        scene: &SceneReport,
+        report: Option<&Path>,
+        options: &ResolveOptions,
+    ) -> Result<Self, PlanError> {
+        let source = SceneSource::Report(report.map(Path::to_owned).unwrap_or_default());
+        let mut rebuilt = Self::resolve_with(scene.scene_file(), source, options)?;
+        let mut check = HashCheck {
+            options,
+            changed: std::mem::take(&mut rebuilt.changed_files),
+        };
+        for recorded in &scene.robot_files {
+            let found = rebuilt.robot_files.iter().find(|f| f.path == recorded.path);
+            let Some(found) = found else {
+                return Err(PlanError::InvalidReport {
+                    reason: format!(
+                        "the robot {} no longer loads the collision mesh {} it was planned with",
+                        rebuilt.urdf_path.display_name(),
+                        recorded.path
+                    ),
+                });
+            };
+            check.check(
+                "scene.robot_files",
+                &recorded.path,
+                Some(&recorded.sha256),
+                &found.sha256,
+            )?;
+        }
+        rebuilt.changed_files = check.changed;
+        if rebuilt.object.face_count() != scene.object_face_count {
+            return Err(PlanError::InvalidReport {
+                reason: format!(
+                    "the object {} rebuilds with {} faces, the report was planned on {} (the \
+                     mesh or grasp-rs's mesh merging changed)",
+                    rebuilt.object_name(),
+                    rebuilt.object.face_count(),
+                    scene.object_face_count
+                ),
+            });
+        }
+        Ok(rebuilt)
+    }
+
+    /// Builds the scene from a parsed file (files checked against any SHA-256 they name).
     pub fn resolve(file: SceneFile, source: SceneSource) -> Result<Self, PlanError> {
+        Self::resolve_with(file, source, &ResolveOptions::default())
+    }
+
+    /// [`Scene::resolve`] with options.
+    pub fn resolve_with(
+        file: SceneFile,
+        source: SceneSource,
+        options: &ResolveOptions,
+    ) -> Result<Self, PlanError> {
         file.settings.validate()?;
-        let invalid = |field: &str, reason: String| PlanError::InvalidScene {
-            field: field.to_owned(),
-            reason,
+        let mut check = HashCheck {
+            options,
+            changed: Vec::new(),
         };
-        // Robot.
-        let urdf_path = source.resolve(&file.robot.urdf);
-        let urdf_name = urdf_path.display_name();
-        let urdf_text = urdf_path.read_to_string()?;
-        let robot_err = |source: grasp_robot::Error| PlanError::Robot {
-            urdf: urdf_name.clone(),
-            source,
-        };
-        let robot = match urdf_path.as_file() {
-            Some(p) => {
-                RobotModel::from_urdf_str_in(&urdf_text, p.parent().unwrap_or(Path::new(".")))
-            }
-            None => RobotModel::from_urdf_str(&urdf_text),
-        }
-        .map_err(robot_err)?;
-        let mut fingertip_links = [0usize; 3];
-        for (slot, name) in fingertip_links.iter_mut().zip(&file.robot.fingertip_links) {
-            *slot = robot.link_index(name).map_err(|_| {
-                invalid(
-                    "robot.fingertip_links",
-                    format!("link `{name}` does not exist in {urdf_name}"),
-                )
-            })?;
-        }
-        let mut names = ArmHandNames::default();
-        for (finger, tip) in names.fingers.iter_mut().zip(&file.robot.fingertip_links) {
-            finger.2 = tip.clone();
-        }
-        let kinematics =
-            ArmHandKinematics::from_model_with_names(&robot, &names).map_err(robot_err)?;
-        let tip_radius = file.robot.tip_radius;
-        if !(tip_radius.is_finite() && tip_radius >= 0.0) {
-            return Err(invalid(
-                "robot.tip_radius",
-                format!("{tip_radius} must be finite and >= 0"),
-            ));
-        }
-        let base_pose = file.robot.base.to_isometry("robot.base")?;
-        // Object.
-        let o = &file.object;
-        if !(o.mu.is_finite() && o.mu > 0.0) {
-            return Err(invalid(
-                "object.mu",
-                format!("{} must be finite and > 0", o.mu),
-            ));
-        }
-        let object_pose = o.pose.to_isometry("object.pose")?;
-        let object_local = match (&o.mesh, &o.cuboid) {
-            (Some(_), Some(_)) | (None, None) => {
-                return Err(invalid(
-                    "object",
-                    "give exactly one of `mesh` and `box`".into(),
-                ));
-            }
-            (Some(mesh), None) => {
-                let path = source.resolve(mesh);
-                let file_path = path.as_file().ok_or_else(|| {
-                    invalid("object.mesh", "built-in scenes use primitives only".into())
-                })?;
-                Polyhedron::from_mesh_file(file_path, &MeshSettings::default()).map_err(|e| {
-                    PlanError::Object {
-                        source_name: path.display_name(),
-                        source: e,
-                    }
-                })?
-            }
-            (None, Some(size)) => {
-                Polyhedron::cuboid(size[0], size[1], size[2]).map_err(|e| PlanError::Object {
-                    source_name: format!("box {size:?}"),
-                    source: e,
-                })?
-            }
-        };
-        if let Some(faces) = o.faces {
-            for f in faces {
-                if f >= object_local.face_count() {
-                    return Err(invalid(
-                        "object.faces",
-                        format!(
-                            "face {f} does not exist (the object has {} faces)",
-                            object_local.face_count()
-                        ),
-                    ));
-                }
-            }
-            if faces[0] == faces[1] || faces[1] == faces[2] || faces[0] == faces[2] {
-                return Err(invalid("object.faces", format!("{faces:?} repeats a face")));
-            }
-        }
-        let object = object_local.transformed(&object_pose);
-        // Obstacles.
+        let robot = load_robot(&file.robot, &source, &mut check)?;
+        let object = load_object(&file.object, &source, &mut check)?;
+        let world_object = object.local.transformed(&object.pose);
         let mut world = World::new();
         let mut obstacles = Vec::with_capacity(file.obstacles.len());
         for (i, ob) in file.obstacles.iter().enumerate() {
-            let field = format!("obstacles[{i}] ({})", ob.name);
-            let pose = ob.pose.to_isometry(&format!("{field}.pose"))?;
-            let mut resolved = ob.clone();
-            let given = [
-                ob.cuboid.is_some(),
-                ob.sphere.is_some(),
-                ob.cylinder.is_some(),
-                ob.mesh.is_some(),
-            ]
-            .iter()
-            .filter(|b| **b)
-            .count();
-            if given != 1 {
-                return Err(invalid(
-                    &field,
-                    "give exactly one of box, sphere, cylinder, mesh".into(),
-                ));
-            }
-            let added = if let Some(s) = ob.cuboid {
-                world.add_box(&ob.name, Vector3::from(s) / 2.0, pose)
-            } else if let Some(r) = ob.sphere {
-                world.add_sphere(&ob.name, r, pose)
-            } else if let Some(c) = ob.cylinder {
-                world.add_cylinder(&ob.name, c.radius, c.height, pose)
-            } else {
-                let mesh = ob.mesh.as_ref().expect("counted above");
-                let path = source.resolve(mesh);
-                let file_path = path.as_file().ok_or_else(|| {
-                    invalid(
-                        &format!("{field}.mesh"),
-                        "built-in scenes use primitives only".into(),
-                    )
-                })?;
-                resolved.mesh = Some(file_path.to_owned());
-                let poly = Polyhedron::from_mesh_file(file_path, &MeshSettings::default())
-                    .map_err(|e| PlanError::Object {
-                        source_name: path.display_name(),
-                        source: e,
-                    })?;
-                if ob.convex {
-                    world.add_convex_hull(&ob.name, poly.vertices(), pose)
-                } else {
-                    let (vertices, triangles) = triangulate(&poly);
-                    world.add_trimesh(&ob.name, &vertices, &triangles, pose)
-                }
-            };
-            added.map_err(|e| invalid(&field, e.to_string()))?;
-            obstacles.push(resolved);
+            obstacles.push(add_obstacle(&mut world, i, ob, &source, &mut check)?);
         }
         world
-            .set_target_convex_hull("object", object.vertices(), Isometry3::identity())
+            .set_target_convex_hull("object", world_object.vertices(), Isometry3::identity())
             .map_err(|e| invalid("object", e.to_string()))?;
+        let robot_files = robot_mesh_hashes(&robot.robot)?;
+        let resolved = SceneFile {
+            robot: RobotSpec {
+                urdf: PathBuf::from(robot.urdf_path.display_name()),
+                urdf_sha256: Some(robot.urdf_sha256),
+                ..file.robot.clone()
+            },
+            object: ObjectSpec {
+                mesh: object.mesh.as_ref().map(|(p, _)| p.clone()),
+                sha256: object.mesh.map(|(_, h)| h),
+                ..file.object.clone()
+            },
+            obstacles,
+            settings: file.settings.clone(),
+        };
         Ok(Scene {
             source,
             file,
-            urdf_path,
-            urdf_text,
-            robot,
-            kinematics,
-            base_pose,
-            fingertip_links,
-            object_local,
-            object,
-            object_pose,
+            resolved,
+            robot_files,
+            changed_files: check.changed,
+            urdf_path: robot.urdf_path,
+            urdf_text: robot.urdf_text,
+            robot: robot.robot,
+            kinematics: robot.kinematics,
+            base_pose: robot.base_pose,
+            fingertip_links: robot.fingertip_links,
+            object_local: object.local,
+            object: world_object,
+            object_pose: object.pose,
             world,
-            obstacles,
         })
+    }
+
+    /// The resolved scene as a report records it, with the settings of the run
+    /// ([`Scene::file`]`.settings`, which may have been changed after loading).
+    pub fn report(&self) -> SceneReport {
+        SceneReport {
+            file: self.source.display_name(),
+            robot: self.resolved.robot.clone(),
+            robot_files: self.robot_files.clone(),
+            object: self.resolved.object.clone(),
+            object_face_count: self.object.face_count(),
+            obstacles: self.resolved.obstacles.clone(),
+            settings: self.file.settings.clone(),
+        }
+    }
+
+    /// The object's name in messages: its mesh path, or `box [x, y, z]`.
+    pub fn object_name(&self) -> String {
+        let o = &self.resolved.object;
+        match (&o.mesh, &o.cuboid) {
+            (Some(m), _) => m.display().to_string(),
+            (None, Some(b)) => format!("box {b:?}"),
+            (None, None) => String::new(),
+        }
     }
 
     /// Fingertip sphere radius (m).
@@ -654,6 +728,245 @@ impl Scene {
     pub fn mu(&self) -> f64 {
         self.file.object.mu
     }
+}
+
+fn invalid(field: &str, reason: String) -> PlanError {
+    PlanError::InvalidScene {
+        field: field.to_owned(),
+        reason,
+    }
+}
+
+/// `[robot]`: the URDF (hash-checked), the model, the fingertip links and the base pose.
+fn load_robot(
+    spec: &RobotSpec,
+    source: &SceneSource,
+    check: &mut HashCheck,
+) -> Result<LoadedRobot, PlanError> {
+    let urdf_path = match source.resolve(&spec.urdf) {
+        ResolvedPath::File(p) => ResolvedPath::File(absolute(p)),
+        builtin => builtin,
+    };
+    let urdf_name = urdf_path.display_name();
+    let urdf_text = urdf_path.read_to_string()?;
+    let urdf_sha256 = sha256_hex(urdf_text.as_bytes());
+    check.check(
+        "robot.urdf_sha256",
+        &urdf_name,
+        spec.urdf_sha256.as_deref(),
+        &urdf_sha256,
+    )?;
+    let robot_err = |source: grasp_robot::Error| PlanError::Robot {
+        urdf: urdf_name.clone(),
+        source,
+    };
+    let robot = match urdf_path.as_file() {
+        Some(p) => RobotModel::from_urdf_str_in(&urdf_text, p.parent().unwrap_or(Path::new("."))),
+        None => RobotModel::from_urdf_str(&urdf_text),
+    }
+    .map_err(robot_err)?;
+    let mut fingertip_links = [0usize; 3];
+    for (slot, name) in fingertip_links.iter_mut().zip(&spec.fingertip_links) {
+        *slot = robot.link_index(name).map_err(|_| {
+            invalid(
+                "robot.fingertip_links",
+                format!("link `{name}` does not exist in {urdf_name}"),
+            )
+        })?;
+    }
+    let mut names = ArmHandNames::default();
+    for (finger, tip) in names.fingers.iter_mut().zip(&spec.fingertip_links) {
+        finger.2 = tip.clone();
+    }
+    let kinematics = ArmHandKinematics::from_model_with_names(&robot, &names).map_err(robot_err)?;
+    let tip_radius = spec.tip_radius;
+    if !(tip_radius.is_finite() && tip_radius >= 0.0) {
+        return Err(invalid(
+            "robot.tip_radius",
+            format!("{tip_radius} must be finite and >= 0"),
+        ));
+    }
+    let base_pose = spec.base.to_isometry("robot.base")?;
+    Ok(LoadedRobot {
+        urdf_path,
+        urdf_text,
+        urdf_sha256,
+        robot,
+        kinematics,
+        fingertip_links,
+        base_pose,
+    })
+}
+
+/// `[object]`: the polyhedron in its own frame (mesh hash-checked and scaled, or a box),
+/// its pose, μ and the face triple checked.
+fn load_object(
+    o: &ObjectSpec,
+    source: &SceneSource,
+    check: &mut HashCheck,
+) -> Result<LoadedObject, PlanError> {
+    if !(o.mu.is_finite() && o.mu > 0.0) {
+        return Err(invalid(
+            "object.mu",
+            format!("{} must be finite and > 0", o.mu),
+        ));
+    }
+    if !(o.scale.is_finite() && o.scale > 0.0) {
+        return Err(invalid(
+            "object.scale",
+            format!("{} must be finite and > 0", o.scale),
+        ));
+    }
+    let pose = o.pose.to_isometry("object.pose")?;
+    let (local, mesh) = match (&o.mesh, &o.cuboid) {
+        (Some(_), Some(_)) | (None, None) => {
+            return Err(invalid(
+                "object",
+                "give exactly one of `mesh` and `box`".into(),
+            ));
+        }
+        (Some(mesh), None) => {
+            let path = source.resolve(mesh);
+            let file_path = absolute(path.as_file().ok_or_else(|| {
+                invalid("object.mesh", "built-in scenes use primitives only".into())
+            })?);
+            let name = file_path.display().to_string();
+            let object_err = |e| PlanError::Object {
+                source_name: name.clone(),
+                source: e,
+            };
+            // Loaded first: a missing or unreadable mesh is the mesh loader's error.
+            let mut poly = Polyhedron::from_mesh_file(&file_path, &MeshSettings::default())
+                .map_err(object_err)?;
+            let sha256 = sha256_file(&file_path)?;
+            check.check("object.sha256", &name, o.sha256.as_deref(), &sha256)?;
+            if o.scale != 1.0 {
+                poly = poly.scaled(o.scale).map_err(object_err)?;
+            }
+            (poly, Some((file_path, sha256)))
+        }
+        (None, Some(size)) => {
+            let poly =
+                Polyhedron::cuboid(size[0], size[1], size[2]).map_err(|e| PlanError::Object {
+                    source_name: format!("box {size:?}"),
+                    source: e,
+                })?;
+            (poly, None)
+        }
+    };
+    if let Some(faces) = o.faces {
+        for f in faces {
+            if f >= local.face_count() {
+                return Err(invalid(
+                    "object.faces",
+                    format!(
+                        "face {f} does not exist (the object has {} faces)",
+                        local.face_count()
+                    ),
+                ));
+            }
+        }
+        if faces[0] == faces[1] || faces[1] == faces[2] || faces[0] == faces[2] {
+            return Err(invalid("object.faces", format!("{faces:?} repeats a face")));
+        }
+    }
+    Ok(LoadedObject { local, pose, mesh })
+}
+
+/// `[[obstacles]]` entry `i`: adds it to `world`; returns the entry as resolved (mesh path
+/// absolute, its SHA-256 filled in).
+fn add_obstacle(
+    world: &mut World,
+    i: usize,
+    ob: &ObstacleSpec,
+    source: &SceneSource,
+    check: &mut HashCheck,
+) -> Result<ObstacleSpec, PlanError> {
+    let field = format!("obstacles[{i}] ({})", ob.name);
+    let pose = ob.pose.to_isometry(&format!("{field}.pose"))?;
+    let mut resolved = ob.clone();
+    let given = [
+        ob.cuboid.is_some(),
+        ob.sphere.is_some(),
+        ob.cylinder.is_some(),
+        ob.mesh.is_some(),
+    ]
+    .iter()
+    .filter(|b| **b)
+    .count();
+    if given != 1 {
+        return Err(invalid(
+            &field,
+            "give exactly one of box, sphere, cylinder, mesh".into(),
+        ));
+    }
+    let added = if let Some(s) = ob.cuboid {
+        world.add_box(&ob.name, Vector3::from(s) / 2.0, pose)
+    } else if let Some(r) = ob.sphere {
+        world.add_sphere(&ob.name, r, pose)
+    } else if let Some(c) = ob.cylinder {
+        world.add_cylinder(&ob.name, c.radius, c.height, pose)
+    } else {
+        let mesh = ob.mesh.as_ref().expect("counted above");
+        let path = source.resolve(mesh);
+        let file_path = absolute(path.as_file().ok_or_else(|| {
+            invalid(
+                &format!("{field}.mesh"),
+                "built-in scenes use primitives only".into(),
+            )
+        })?);
+        let name = file_path.display().to_string();
+        let poly =
+            Polyhedron::from_mesh_file(&file_path, &MeshSettings::default()).map_err(|e| {
+                PlanError::Object {
+                    source_name: name.clone(),
+                    source: e,
+                }
+            })?;
+        let sha256 = sha256_file(&file_path)?;
+        check.check(
+            &format!("{field}.sha256"),
+            &name,
+            ob.sha256.as_deref(),
+            &sha256,
+        )?;
+        resolved.mesh = Some(file_path);
+        resolved.sha256 = Some(sha256);
+        if ob.convex {
+            world.add_convex_hull(&ob.name, poly.vertices(), pose)
+        } else {
+            let (vertices, triangles) = triangulate(&poly);
+            world.add_trimesh(&ob.name, &vertices, &triangles, pose)
+        }
+    };
+    added.map_err(|e| invalid(&field, e.to_string()))?;
+    Ok(resolved)
+}
+
+/// SHA-256 of every collision mesh the robot model loaded (each file once, model order).
+fn robot_mesh_hashes(robot: &RobotModel) -> Result<Vec<FileHash>, PlanError> {
+    let mut files: Vec<FileHash> = Vec::new();
+    for link in robot.links() {
+        for shape in &link.collision {
+            if let Geometry::ConvexHull { path, .. } = &shape.geometry {
+                let path = absolute(path.clone());
+                let name = path.display().to_string();
+                if files.iter().all(|f| f.path != name) {
+                    files.push(FileHash {
+                        sha256: sha256_file(&path)?,
+                        path: name,
+                    });
+                }
+            }
+        }
+    }
+    Ok(files)
+}
+
+/// `path` made absolute against the current directory (not canonicalised: symlinks stay).
+fn absolute(path: impl AsRef<Path>) -> PathBuf {
+    let path = path.as_ref();
+    std::path::absolute(path).unwrap_or_else(|_| path.to_owned())
 }
 
 /// Triangulates the polygon faces of a polyhedron: `(vertices, triangles)`, each triangle

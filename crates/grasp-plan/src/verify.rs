@@ -1,15 +1,20 @@
 //! Independent re-check of a final configuration, from scratch: fresh forward kinematics
 //! on a new workspace, joint limits from the model, fingertip error against the targets,
 //! and a fresh collision query with zero clearance. A report says `feasible` only when
-//! this passes.
+//! this passes. The same check runs on a report read back, in the scene rebuilt from the
+//! report alone ([`scene_of_report`], [`recheck_configuration`]).
 
 use grasp_robot::collision::{CollisionChecker, CollisionSettings, Proximity, TipContact};
 use grasp_robot::{FingertipSet, RobotData, check_joint_limits, forward_kinematics};
-use nalgebra::Point3;
+use std::path::Path;
+
+use nalgebra::{Point3, Vector3};
+use serde::Deserialize;
 
 use crate::eliminate::{TIP_CONTACT_TOLERANCE, collision_record};
-use crate::report::VerificationReport;
-use crate::scene::Scene;
+use crate::error::PlanError;
+use crate::report::{SceneReport, VerificationReport};
+use crate::scene::{ResolveOptions, Scene};
 use crate::trace::CollisionRecord;
 
 /// Slack on joint limits (rad) for round-off.
@@ -92,4 +97,88 @@ pub fn verify_configuration(
         collisions,
         summary: problems.join("; "),
     })
+}
+
+/// The parts of a report's final state a re-check needs (other fields are ignored).
+#[derive(Debug, Deserialize)]
+struct FinalState {
+    q: Vec<f64>,
+    fingertip_links: [String; 3],
+    stability: Option<ReportedGrasp>,
+}
+
+#[derive(Debug, Deserialize)]
+struct ReportedGrasp {
+    contacts: [ReportedContact; 3],
+}
+
+#[derive(Debug, Deserialize)]
+struct ReportedContact {
+    point: [f64; 3],
+    normal: [f64; 3],
+}
+
+/// Rebuilds the scene a report was planned on from the report's JSON alone
+/// ([`SceneReport::from_report_json`], then [`Scene::from_report`]); `path` is the report
+/// file, if any.
+pub fn scene_of_report(
+    report: &serde_json::Value,
+    path: Option<&Path>,
+    options: &ResolveOptions,
+) -> Result<Scene, PlanError> {
+    let recorded = SceneReport::from_report_json(report)?;
+    Scene::from_report(&recorded, path, options)
+}
+
+/// Re-checks a report's final configuration in `scene` (the scene rebuilt from the report,
+/// [`scene_of_report`]) exactly as planning did ([`verify_configuration`]): joint limits,
+/// fingertip error against the contacts pushed out by the tip radius, and a fresh collision
+/// query. `None` when the report has no grasp (status `no_stable_grasp`).
+pub fn recheck_configuration(
+    scene: &Scene,
+    report: &serde_json::Value,
+) -> Result<Option<Verification>, PlanError> {
+    let invalid = |reason: String| PlanError::InvalidReport { reason };
+    let state: FinalState =
+        serde_json::from_value(report.clone()).map_err(|e| invalid(e.to_string()))?;
+    let Some(grasp) = state.stability else {
+        return Ok(None);
+    };
+    let model = &scene.robot;
+    if state.q.len() != model.dof() {
+        return Err(invalid(format!(
+            "`q` has {} joints, the robot {}",
+            state.q.len(),
+            model.dof()
+        )));
+    }
+    // `fingertip_links` is in contact order; the re-check works in finger order.
+    let finger_links = &scene.file.robot.fingertip_links;
+    let mut targets = [Point3::origin(); 3];
+    let mut contacts = [Point3::origin(); 3];
+    for (c, link) in state.fingertip_links.iter().enumerate() {
+        let finger = finger_links.iter().position(|l| l == link).ok_or_else(|| {
+            invalid(format!(
+                "fingertip link `{link}` is not one of the scene's {finger_links:?}"
+            ))
+        })?;
+        let point = Point3::from(grasp.contacts[c].point);
+        targets[finger] = point + Vector3::from(grasp.contacts[c].normal) * scene.tip_radius();
+        contacts[finger] = point;
+    }
+    let tips = FingertipSet::new(
+        model,
+        std::array::from_fn(|f| (finger_links[f].as_str(), Vector3::zeros())),
+    )
+    .map_err(|source| robot_error(scene, source))?;
+    verify_configuration(scene, &tips, &state.q, &targets, &contacts)
+        .map(Some)
+        .map_err(|source| robot_error(scene, source))
+}
+
+fn robot_error(scene: &Scene, source: grasp_robot::Error) -> PlanError {
+    PlanError::Robot {
+        urdf: scene.urdf_path.display_name(),
+        source,
+    }
 }

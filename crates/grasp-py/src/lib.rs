@@ -30,5 +30,6 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(batch::plan_many, m)?)?;
     m.add_function(wrap_pyfunction!(plan::verify, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::recheck, m)?)?;
     Ok(())
 }

@@ -112,7 +112,7 @@ impl Scene {
             "Scene(source={:?}, robot={:?}, obstacles={})",
             self.inner.source.display_name(),
             self.inner.robot.name(),
-            self.inner.obstacles.len()
+            self.inner.resolved.obstacles.len()
         )
     }
 }
@@ -334,35 +334,62 @@ pub(crate) fn physics_settings(
     Ok(s)
 }
 
-/// Checks a planned grasp in a rigid-body simulation (rapier3d-f64; issue 9): the object
-/// of `scene` held by three fingertip balls pressing along the planned force directions,
-/// under gravity and weight-sized pushes along ±x, ±y, ±z. The GIL is released while
-/// simulating.
-///
-/// `report` is a plan report (dict, e.g. `Plan.report`, or its JSON text) or just its
-/// `stability` object. `friction_scale` multiplies the simulated μ; other keywords are
-/// `PhysicsSettings` fields (e.g. `density=800.0`). Returns the verification dict (as in
-/// `grasp plan --verify --json`: `passed`, `settle`, `disturbances`, …). A report without a
-/// stable grasp or invalid input raises `InvalidInputError`.
-#[pyfunction]
-#[pyo3(signature = (scene, report, *, friction_scale=None, **settings))]
-pub fn verify<'py>(
-    py: Python<'py>,
-    scene: &Scene,
-    report: &Bound<'py, PyAny>,
-    friction_scale: Option<f64>,
-    settings: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let s = physics_settings(py, friction_scale, settings)?;
-    let value: serde_json::Value = if let Ok(text) = report.extract::<String>() {
+/// A report given as a dict or its JSON text; a `grasp batch` record's `report`.
+fn report_value(py: Python<'_>, report: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+    let mut value: serde_json::Value = if let Ok(text) = report.extract::<String>() {
         serde_json::from_str(&text)
             .map_err(|e| invalid_input(py, format!("report is not JSON: {e}")))?
     } else {
         py_to_json(report, "report")?
     };
-    let stability = match value.get("stability") {
-        Some(st) => st.clone(),
-        None => value,
+    if value.get("report").is_some_and(|r| r.is_object()) {
+        value = value["report"].take();
+    }
+    Ok(value)
+}
+
+/// The scene a report was planned on, rebuilt from the report alone.
+fn scene_of(
+    py: Python<'_>,
+    value: &serde_json::Value,
+    accept_changed_files: bool,
+) -> PyResult<grasp_plan::Scene> {
+    let options = grasp_plan::scene::ResolveOptions {
+        accept_changed_files,
+    };
+    py.detach(|| grasp_plan::verify::scene_of_report(value, None, &options))
+        .py_err(py)
+}
+
+/// Checks a planned grasp in a rigid-body simulation (rapier3d-f64): the object held by
+/// three fingertip balls pressing along the planned force directions, under gravity and
+/// weight-sized pushes along ±x, ±y, ±z. The GIL is released while simulating.
+///
+/// `report` is a plan report (dict, e.g. `Plan.report`, or its JSON text, or a
+/// `plan_many` record). The scene is rebuilt from the report alone (robot, object,
+/// obstacles, settings as recorded), never from the scene file it names; a referenced file
+/// whose SHA-256 differs from the report's raises `InvalidInputError` naming it unless
+/// `accept_changed_files=True`. `friction_scale` multiplies the simulated μ; other keywords
+/// are `PhysicsSettings` fields (e.g. `density=800.0`). Returns the verification dict (as in
+/// `grasp plan --verify --json`: `passed`, `settle`, `disturbances`, …). A report without a
+/// stable grasp or invalid input raises `InvalidInputError`.
+#[pyfunction]
+#[pyo3(signature = (report, *, friction_scale=None, accept_changed_files=false, **settings))]
+pub fn verify<'py>(
+    py: Python<'py>,
+    report: &Bound<'py, PyAny>,
+    friction_scale: Option<f64>,
+    accept_changed_files: bool,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = physics_settings(py, friction_scale, settings)?;
+    let value = report_value(py, report)?;
+    let Some(stability) = value.get("stability").cloned() else {
+        return Err(invalid_input(
+            py,
+            "report: not a plan report (no `stability`); pass the whole report, which records \
+             its scene",
+        ));
     };
     if stability.is_null() {
         return Err(invalid_input(
@@ -370,18 +397,47 @@ pub fn verify<'py>(
             "the report has no stable grasp to verify",
         ));
     }
-    let name = scene.inner.source.display_name();
     guard_call(
         "verify",
-        || name,
+        || "report".to_owned(),
         || {
+            let scene = scene_of(py, &value, accept_changed_files)?;
             let v = py
-                .detach(|| {
-                    grasp_plan::physics::verify_report_stability(&scene.inner, &stability, &s)
-                })
+                .detach(|| grasp_plan::physics::verify_report_stability(&scene, &stability, &s))
                 .py_err(py)?;
             let j = serde_json::to_value(&v).map_err(|e| invalid_input(py, e.to_string()))?;
             json_to_py(py, &j, false)
+        },
+    )
+}
+
+/// Re-checks a report's final configuration from scratch in the scene rebuilt from the
+/// report alone (as `verify`): joint limits, fingertip error, a fresh collision query.
+/// Returns the `verification` dict (`passed`, `limits_ok`, `fingertip_error`,
+/// `collisions`, …), or `None` for a report without a grasp.
+#[pyfunction]
+#[pyo3(signature = (report, *, accept_changed_files=false))]
+pub fn recheck<'py>(
+    py: Python<'py>,
+    report: &Bound<'py, PyAny>,
+    accept_changed_files: bool,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let value = report_value(py, report)?;
+    guard_call(
+        "recheck",
+        || "report".to_owned(),
+        || {
+            let scene = scene_of(py, &value, accept_changed_files)?;
+            let checked = py
+                .detach(|| grasp_plan::verify::recheck_configuration(&scene, &value))
+                .py_err(py)?;
+            checked
+                .map(|c| {
+                    let j = serde_json::to_value(&c.report)
+                        .map_err(|e| invalid_input(py, e.to_string()))?;
+                    json_to_py(py, &j, false)
+                })
+                .transpose()
         },
     )
 }
