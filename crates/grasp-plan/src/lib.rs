@@ -12,6 +12,7 @@ pub mod batch;
 pub mod eliminate;
 pub mod io;
 pub mod mcap_log;
+pub mod mesh;
 pub mod minimize;
 pub mod objects;
 pub mod physics;

@@ -152,3 +152,147 @@ fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
     assert_eq!(count(&std::fs::read(&path).unwrap()), after);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An L-shaped prism (2 × 2 square minus a 1 × 1 corner, `unit` m, height `h`) whose
+/// non-convex caps start their loops at a vertex that does not see the whole L, so a fan
+/// from the first vertex would leave the polygon.
+fn l_prism(unit: f64, h: f64) -> grasp_core::Polyhedron {
+    let outline = [
+        (2.0, 1.0),
+        (1.0, 1.0),
+        (1.0, 2.0),
+        (0.0, 2.0),
+        (0.0, 0.0),
+        (2.0, 0.0),
+    ];
+    let n = outline.len();
+    let mut vertices = Vec::new();
+    for z in [0.0, h] {
+        for &(x, y) in &outline {
+            vertices.push(nalgebra::Point3::new(x * unit, y * unit, z));
+        }
+    }
+    let bottom: Vec<usize> = (0..n).rev().collect();
+    let top: Vec<usize> = (n..2 * n).collect();
+    let mut faces = vec![bottom, top];
+    for i in 0..n {
+        let j = (i + 1) % n;
+        faces.push(vec![i, j, n + j, n + i]);
+    }
+    grasp_core::Polyhedron::new(vertices, faces).expect("L prism")
+}
+
+/// Whether `p` lies in the closed L polygon of [`l_prism`] (in units).
+fn in_l(p: (f64, f64)) -> bool {
+    let eps = 1e-9;
+    let in_box = |x0: f64, y0: f64, x1: f64, y1: f64| {
+        p.0 >= x0 - eps && p.0 <= x1 + eps && p.1 >= y0 - eps && p.1 <= y1 + eps
+    };
+    in_box(0.0, 0.0, 2.0, 1.0) || in_box(0.0, 0.0, 1.0, 2.0)
+}
+
+#[test]
+fn non_convex_faces_are_triangulated_inside_the_polygon_in_the_physics_scene() {
+    let (unit, h) = (0.02, 0.01);
+    let object = l_prism(unit, h);
+    let caps: Vec<_> = object.faces().iter().filter(|f| !f.convex).collect();
+    assert_eq!(caps.len(), 2, "both caps are non-convex faces");
+    // A fan from the first vertex would be wrong for both caps: some fan triangle turns
+    // clockwise about the face normal (it covers the notch).
+    for cap in &caps {
+        let q = |k: usize| object.vertices()[cap.vertices[k]].coords;
+        let fan_ok = (1..cap.vertices.len() - 1)
+            .all(|k| (q(k) - q(0)).cross(&(q(k + 1) - q(0))).dot(&cap.normal) > 0.0);
+        assert!(!fan_ok, "the test needs a cap a fan gets wrong");
+    }
+
+    // An empty recording to append to.
+    let dir = std::env::temp_dir().join(format!("grasp-physics-l-prism-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("empty.mcap");
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(
+        std::fs::File::create(&path).unwrap(),
+    ))
+    .unwrap();
+    w.finish().unwrap();
+    drop(w);
+    let rec = grasp_plan::physics::SimRecording {
+        tip_radius: 0.005,
+        weight_n: 1.0,
+        samples: Vec::new(),
+    };
+    let v = grasp_plan::physics::PhysicsVerification {
+        engine: grasp_plan::physics::ENGINE.into(),
+        engine_version: grasp_plan::physics::ENGINE_VERSION.into(),
+        passed: false,
+        reason: Some("not simulated".into()),
+        mass_kg: 0.0,
+        mu_planned: 0.5,
+        mu_simulated: 0.5,
+        min_normal_forces_n: Vec::new(),
+        push_forces_n: Vec::new(),
+        settle: None,
+        disturbances: Vec::new(),
+        simulated_s: 0.0,
+        steps: 0,
+        settings: PhysicsSettings::default(),
+    };
+    append_simulation(&path, &object, &rec, &v).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let first = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .find(|m| m.channel.topic == TOPIC_PHYSICS_SCENE)
+        .map(|m| fg::SceneUpdate::decode(&m.data[..]).unwrap())
+        .expect("the scene message");
+    let entity = first
+        .entities
+        .iter()
+        .find(|e| e.id == "physics/object")
+        .expect("object entity");
+    let list = &entity.triangles[0];
+    let p = |i: u32| {
+        let q = &list.points[i as usize];
+        nalgebra::Vector3::new(q.x, q.y, q.z)
+    };
+    let mut total = 0.0;
+    let mut top = 0.0;
+    for t in list.indices.chunks(3) {
+        let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+        let area_vector = (b - a).cross(&(c - a)) / 2.0;
+        total += area_vector.norm();
+        if [a, b, c].iter().all(|v| (v.z - h).abs() < 1e-12) {
+            // Counter-clockwise seen from outside (+z), and inside the L: its corners,
+            // edge midpoints and centroid all are.
+            assert!(area_vector.z > 0.0, "top triangle {t:?} is clockwise");
+            top += area_vector.z;
+            let to_units = |v: nalgebra::Vector3<f64>| (v.x / unit, v.y / unit);
+            for q in [
+                a,
+                b,
+                c,
+                (a + b) / 2.0,
+                (b + c) / 2.0,
+                (c + a) / 2.0,
+                (a + b + c) / 3.0,
+            ] {
+                assert!(
+                    in_l(to_units(q)),
+                    "top triangle {t:?} leaves the L at {q:?}"
+                );
+            }
+        }
+    }
+    let l_area = 3.0 * unit * unit;
+    assert!(
+        (top - l_area).abs() < 1e-12 * l_area.max(1.0),
+        "{top} vs {l_area}"
+    );
+    let surface = 2.0 * l_area + 8.0 * unit * h;
+    assert!(
+        (total - surface).abs() < 1e-9 * surface,
+        "{total} vs {surface}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,4 +1,4 @@
-//! The physics check's simulation (issue 9) appended to a recording, for watching a
+//! The physics check's simulation appended to a recording, for watching a
 //! failure in Foxglove.
 //!
 //! | topic | schema | when |
@@ -24,6 +24,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use super::convert;
 use super::input::WORLD_FRAME;
 use crate::error::PlanError;
+use crate::mesh::triangulate_face;
 use crate::physics::{PhaseResult, PhysicsVerification, SimRecording};
 
 /// Object and fingertip transforms of the simulation.
@@ -101,19 +102,40 @@ fn encode<T: Encode>(m: &T, buf: &mut Vec<u8>) -> Result<(), String> {
     m.encode(buf).map_err(|e| e.to_string())
 }
 
-fn scene_once(object: &Polyhedron, rec: &SimRecording, ns: u64) -> fg::SceneUpdate {
-    let stamp = Some(convert::timestamp(ns));
+/// The object's faces as a triangle list: each face's own copy of its vertices (flat
+/// shading per face) and its triangles from [`crate::mesh::triangulate_face`] (a fan for a
+/// convex face, ear clipping for a non-convex one), indices into the returned points.
+fn object_triangles(object: &Polyhedron) -> (Vec<fg::Point3>, Vec<u32>) {
     let mut points = Vec::new();
     let mut indices = Vec::new();
-    for (i, _) in object.faces().iter().enumerate() {
+    let mut face_triangles = Vec::new();
+    for face in object.faces() {
         let base = points.len() as u32;
-        let face: Vec<_> = object.face_points(i).collect();
-        points.extend(face.iter().map(convert::point3));
-        // Faces are convex polygons: a fan.
-        for k in 1..face.len().saturating_sub(1) {
-            indices.extend([base, base + k as u32, base + k as u32 + 1]);
+        points.extend(
+            face.vertices
+                .iter()
+                .map(|&v| convert::point3(&object.vertices()[v])),
+        );
+        face_triangles.clear();
+        triangulate_face(object.vertices(), face, &mut face_triangles);
+        // Polyhedron vertex index → index of this face's copy (a face loop is simple, so
+        // each vertex occurs once in it).
+        let local = |v: u32| {
+            face.vertices
+                .iter()
+                .position(|&w| w as u32 == v)
+                .map_or(base, |k| base + k as u32)
+        };
+        for t in &face_triangles {
+            indices.extend(t.map(local));
         }
     }
+    (points, indices)
+}
+
+fn scene_once(object: &Polyhedron, rec: &SimRecording, ns: u64) -> fg::SceneUpdate {
+    let stamp = Some(convert::timestamp(ns));
+    let (points, indices) = object_triangles(object);
     let object_entity = fg::SceneEntity {
         timestamp: stamp,
         frame_id: PHYSICS_OBJECT_FRAME.into(),
