@@ -22,7 +22,7 @@ use crate::scene::{PoseSpec, Scene};
 use crate::trace::{IterationRecord, RoundRecord, Trace};
 use crate::verify::verify_configuration;
 use crate::wrist::{
-    DefaultWrist, FINGER_NAMES, IdealGraspWeights, approach_side, default_wrist,
+    DefaultWrist, FINGER_NAMES, IdealGraspWeights, WristReach, approach_side, default_wrist,
     finger_assignments, tip_targets,
 };
 
@@ -227,17 +227,20 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
             for wrist in &wrists {
                 let assignment = wrist.assignment;
                 let fingers = finger_names(assignment);
-                if wrist.solutions.is_empty() {
+                let unreachable = match wrist.reach {
+                    WristReach::Reachable => None,
+                    WristReach::FingerOutOfReach => {
+                        Some("a finger cannot reach its contact from any palm pose found")
+                    }
+                    WristReach::ArmOutOfReach => Some("the arm cannot reach the default palm pose"),
+                };
+                if let Some(why) = unreachable {
                     tried.push(CandidateReport {
                         faces: grasp.faces,
                         plane: gi,
                         fingers,
                         arm_branch: None,
-                        outcome: if wrist.cost >= 100.0 {
-                            "a finger cannot reach its contact from any palm pose found".into()
-                        } else {
-                            "the arm cannot reach the default palm pose".into()
-                        },
+                        outcome: why.into(),
                         iterations: 0,
                     });
                     continue;

@@ -1,4 +1,4 @@
-//! The default wrist configuration — the "ideal grasp" of §4.1 (design §4.1).
+//! The default wrist configuration — the "ideal grasp" of §4.1 (see `docs/design.md` §4.1).
 //!
 //! Fingers are assigned to contacts with the thumb where it opposes the other two best.
 //! Fingertip sphere centres are the contact points pushed out by the tip radius along the
@@ -19,8 +19,9 @@
 //! the last term; "keep the hand profile small" is the posture term — no abduction splay
 //! (θ₁ → 0) and a moderately curled finger rather than a stretched one — and the approach
 //! term keeps the distal links pointing into their faces. A finger that cannot reach adds
-//! `100 + 1000 · (how far out of reach or limits)`, so the search slides back into the
-//! workspace. Nelder–Mead from (0, 0, h₀, 0) solves it (4 variables, ~300 evaluations).
+//! `100 + 1000 · (how far out of reach or limits)` ([`UNREACHABLE_FINGER_COST`]), so the
+//! search slides back into the workspace; an optimum at or above that cost is reported as
+//! [`WristReach::FingerOutOfReach`]. Nelder–Mead from (0, 0, h₀, 0) solves it (4 variables, ~300 evaluations).
 
 use grasp_core::StableGrasp;
 use grasp_robot::ik::arm_hand::{ArmHandIkSolution, ArmHandKinematics};
@@ -31,6 +32,28 @@ use crate::minimize::nelder_mead;
 
 /// Finger names, finger order.
 pub const FINGER_NAMES: [&str; 3] = ["finger1", "finger2", "thumb"];
+
+/// Base penalty of the ideal-grasp objective for a finger that cannot reach its target
+/// (out of reach or joint limits; module docs). Every reachable placement costs less, so an
+/// optimum at or above it means some finger cannot reach from any palm pose found.
+pub const UNREACHABLE_FINGER_COST: f64 = 100.0;
+
+/// Penalty per unit (m or rad) a finger is out of reach or out of its joint limits, on top
+/// of [`UNREACHABLE_FINGER_COST`].
+const OUT_OF_REACH_SLOPE: f64 = 1000.0;
+
+/// Whether a default wrist placement can be used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WristReach {
+    /// Every finger reaches its target and the arm reaches the palm pose
+    /// ([`DefaultWrist::solutions`] is not empty).
+    Reachable,
+    /// Some finger cannot reach its contact from any palm pose found (the objective's
+    /// optimum is at least [`UNREACHABLE_FINGER_COST`]); the arm IK was not tried.
+    FingerOutOfReach,
+    /// The fingers reach, but no whole-robot IK solution in limits reaches the palm pose.
+    ArmOutOfReach,
+}
 
 /// Weights of the ideal-grasp objective (documented in the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,6 +135,8 @@ pub struct DefaultWrist {
     pub tips_by_finger: [Point3<f64>; 3],
     /// Objective value E at the optimum.
     pub cost: f64,
+    /// Whether the placement can be used (and if not, what cannot reach).
+    pub reach: WristReach,
     /// Whole-robot IK solutions in limits, nearest the reference first (empty = the arm
     /// cannot reach the palm pose).
     pub solutions: Vec<ArmHandIkSolution>,
@@ -180,7 +205,7 @@ impl Placement<'_> {
                     let max = geom.a1 + geom.a2 + geom.a3;
                     (*reach_f - max).abs().max(1e-3)
                 };
-                total += 100.0 + 1000.0 * out_of_reach;
+                total += UNREACHABLE_FINGER_COST + OUT_OF_REACH_SLOPE * out_of_reach;
             }
         }
         let mean = reach.iter().sum::<f64>() / 3.0;
@@ -257,10 +282,19 @@ pub fn default_wrist(
         1500,
     );
     let palm = problem.palm(&best.x);
-    let solutions = if best.value < 100.0 {
-        kin.solve(base_pose, &palm, &tips, q_ref)?
+    let (solutions, reach) = if best.value < UNREACHABLE_FINGER_COST {
+        let solutions = kin.solve(base_pose, &palm, &tips, q_ref)?;
+        let reach = if solutions.is_empty() {
+            WristReach::ArmOutOfReach
+        } else {
+            WristReach::Reachable
+        };
+        (solutions, reach)
+    } else if best.value >= UNREACHABLE_FINGER_COST {
+        (Vec::new(), WristReach::FingerOutOfReach)
     } else {
-        Vec::new()
+        // A NaN optimum: nothing is solved, reported as before as the arm not reaching.
+        (Vec::new(), WristReach::ArmOutOfReach)
     };
     Ok(DefaultWrist {
         assignment,
@@ -268,6 +302,7 @@ pub fn default_wrist(
         palm,
         tips_by_finger: tips,
         cost: best.value,
+        reach,
         solutions,
     })
 }
