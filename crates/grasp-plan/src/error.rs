@@ -37,6 +37,15 @@ pub enum PlanError {
         /// Why it is invalid.
         reason: String,
     },
+    /// An input of the physics check is out of range or inconsistent (its contacts, μ,
+    /// fingertip radius or object; its settings are [`PlanError::InvalidSettings`]).
+    #[error("physics input `{field}`: {reason}")]
+    InvalidPhysics {
+        /// The offending input, e.g. `contacts[1]` or `robot.tip_radius`.
+        field: String,
+        /// Why it is invalid.
+        reason: String,
+    },
     /// The object could not be built.
     #[error("object {source_name}: {source}")]
     Object {
