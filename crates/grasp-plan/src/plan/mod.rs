@@ -1,0 +1,225 @@
+//! The whole pipeline (see `docs/design.md` §1): stable grasp (§3) → default wrist (§4.1) →
+//! collision elimination (§4.2) → grasp adjustment (§4.3), with the search beyond the paper
+//! over ranked triples × plane orientations × finger assignments × palm sides × arm
+//! branches.
+//!
+//! The stages, one file each: this module (the stable grasps to try, and [`plan`]),
+//! `search` (the candidate search and each candidate's rounds), `adjust` (grasp adjustment,
+//! §4.3) and `outcome` (the report).
+
+mod adjust;
+mod outcome;
+mod search;
+
+use std::time::Instant;
+
+use grasp_core::{
+    FocusMethod, StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
+    grasp_for_orientation, rank_triples,
+};
+use nalgebra::{Isometry3, Point3};
+
+use self::outcome::Clock;
+pub use self::outcome::scene_report;
+use self::search::SearchContext;
+use crate::error::PlanError;
+use crate::report::PlanReport;
+use crate::scene::Scene;
+use crate::settings::PlannerSettings;
+use crate::trace::Trace;
+use crate::wrist::{FINGER_NAMES, tip_targets};
+
+/// Arm branches tried per default wrist.
+pub const BRANCHES_PER_WRIST: usize = 4;
+
+/// Reference configuration for ordering IK branches: the Puma's nominal pose
+/// qn = [0, π/4, −π, 0, π/4, 0] with the hand open.
+pub fn reference_q(n: usize) -> Vec<f64> {
+    use std::f64::consts::{FRAC_PI_4, PI};
+    let mut q = vec![0.0; n];
+    let arm = [0.0, FRAC_PI_4, -PI, 0.0, FRAC_PI_4, 0.0];
+    q[..6.min(n)].copy_from_slice(&arm[..6.min(n)]);
+    q
+}
+
+/// A planning run: the report, the trace of the reported candidate and its grasps.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The report (also the CLI's JSON).
+    pub report: PlanReport,
+    /// Every iteration of the reported candidate, all rounds.
+    pub trace: Trace,
+    /// The grasp of each round of the reported candidate (round order).
+    pub grasps: Vec<StableGrasp>,
+    /// Palm pose of each round's default wrist (round order).
+    pub default_palms: Vec<Isometry3<f64>>,
+}
+
+/// Plans a grasp for the scene.
+///
+/// `Err` only for wrong input (invalid settings); every planning outcome — feasible,
+/// infeasible, no stable grasp — is a status in the report.
+pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
+    let start = Instant::now();
+    let settings = &scene.file.settings;
+    settings.validate()?;
+    let stab = stability_settings(settings);
+    // §3: the stable grasps to try, in order.
+    let triples = candidate_triples(scene, &stab)?;
+    let found = stable_grasps(scene, &triples, &stab)?;
+    let clock = Clock {
+        start,
+        stability_ms: ms(start),
+    };
+    if found.grasps.is_empty() {
+        return outcome::no_grasp_plan(scene, &stab, found, clock);
+    }
+    // §4: walk the candidates.
+    let mut ctx = SearchContext::new(scene, &stab)?;
+    let result = ctx.search(&found.grasps)?;
+    outcome::search_plan(scene, &ctx.tips, &found.grasps, result, clock)
+}
+
+/// The stability stage's settings from the planner's.
+fn stability_settings(settings: &PlannerSettings) -> StabilitySettings {
+    StabilitySettings {
+        method: if settings.stability.method == "regions" {
+            FocusMethod::Regions
+        } else {
+            FocusMethod::Lp
+        },
+        max_rank_faces: settings.search.max_faces,
+        ..StabilitySettings::default()
+    }
+}
+
+/// The face triples to try: the scene's `object.faces`, else the ranked triples (§3).
+fn candidate_triples(
+    scene: &Scene,
+    stab: &StabilitySettings,
+) -> Result<Vec<[usize; 3]>, PlanError> {
+    let settings = &scene.file.settings;
+    Ok(match scene.file.object.faces {
+        Some(f) => vec![f],
+        None => rank_triples(&scene.object, scene.mu(), stab, settings.search.max_triples)
+            .map_err(|e| match e {
+                // Names the object file and the limit (`settings.search.max_faces`).
+                e @ grasp_core::Error::TooManyFaces { .. } => PlanError::Object {
+                    source_name: format!(
+                        "{} (settings.search.max_faces)",
+                        scene_report(scene).object
+                    ),
+                    source: e,
+                },
+                e => PlanError::Stability(e),
+            })?
+            .iter()
+            .map(|g| g.faces)
+            .collect(),
+    })
+}
+
+/// The stable grasps of the stability stage, and why there are none if so.
+struct StableGrasps {
+    /// Stable grasps no obstacle blocks, in the order to try.
+    grasps: Vec<StableGrasp>,
+    /// The first reason a plane orientation had no stable grasp.
+    no_grasp_reason: Option<String>,
+    /// The first reason a stable grasp was blocked by an obstacle ([`blocked_tip`]).
+    blocked: Option<String>,
+}
+
+/// The stable grasp of each triple and candidate plane orientation (at most
+/// `settings.search.max_planes` per triple), without those an obstacle blocks.
+fn stable_grasps(
+    scene: &Scene,
+    triples: &[[usize; 3]],
+    stab: &StabilitySettings,
+) -> Result<StableGrasps, PlanError> {
+    let mu = scene.mu();
+    let mut found = StableGrasps {
+        grasps: Vec::new(),
+        no_grasp_reason: None,
+        blocked: None,
+    };
+    for &faces in triples {
+        let candidates =
+            candidate_orientations(&scene.object, faces, mu, stab).map_err(PlanError::Stability)?;
+        for c in candidates
+            .iter()
+            .take(scene.file.settings.search.max_planes)
+        {
+            match grasp_for_orientation(&scene.object, faces, mu, &c.normal, stab)
+                .map_err(PlanError::Stability)?
+            {
+                StabilityOutcome::Stable(g) => match blocked_tip(scene, &g) {
+                    None => found.grasps.push(*g),
+                    Some(why) => {
+                        found.blocked.get_or_insert(why);
+                    }
+                },
+                StabilityOutcome::NoStableGrasp { reason, .. } => {
+                    found
+                        .no_grasp_reason
+                        .get_or_insert_with(|| reason.to_string());
+                }
+            }
+        }
+    }
+    Ok(found)
+}
+
+/// Why a grasp cannot be used whatever the robot does: a fingertip sphere on its contact
+/// would overlap an obstacle (e.g. the table under the object's bottom face).
+fn blocked_tip(scene: &Scene, grasp: &StableGrasp) -> Option<String> {
+    let clearance = scene.file.settings.feasibility.clearance;
+    for (c, target) in tip_targets(grasp, scene.tip_radius()).iter().enumerate() {
+        if let Some((i, gap)) = scene.world.sphere_clearance(target, scene.tip_radius())
+            && gap < clearance
+        {
+            return Some(format!(
+                "the fingertip on face {} would be inside obstacle `{}` ({:.1} mm clearance)",
+                grasp.contacts[c].face,
+                scene.world.obstacles()[i].name,
+                gap * 1e3
+            ));
+        }
+    }
+    None
+}
+
+/// Milliseconds since `start`.
+fn ms(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+/// A robot-model error, naming the scene's URDF.
+fn robot_error(scene: &Scene, source: grasp_robot::Error) -> PlanError {
+    PlanError::Robot {
+        urdf: scene.urdf_path.display_name(),
+        source,
+    }
+}
+
+/// The finger name on each contact.
+fn finger_names(assignment: [usize; 3]) -> [String; 3] {
+    std::array::from_fn(|c| FINGER_NAMES[assignment[c]].to_owned())
+}
+
+/// Reorders contact-order values into finger order.
+fn by_finger<T: Copy>(assignment: [usize; 3], values: [T; 3]) -> [T; 3] {
+    let mut out = values;
+    for (c, &f) in assignment.iter().enumerate() {
+        out[f] = values[c];
+    }
+    out
+}
+
+/// Fingertip targets in finger order for a grasp and assignment (for re-checks).
+pub fn targets_by_finger(
+    grasp: &StableGrasp,
+    assignment: [usize; 3],
+    tip_radius: f64,
+) -> [Point3<f64>; 3] {
+    by_finger(assignment, tip_targets(grasp, tip_radius))
+}

@@ -1,0 +1,339 @@
+//! Building the plan's report from what the stages found: no stable grasp, no reachable
+//! candidate, or the reported attempt with its verification.
+
+use std::time::Instant;
+
+use grasp_core::{StabilityOutcome, StabilitySettings, StableGrasp, stable_grasp};
+use grasp_robot::{FingertipSet, RobotData};
+use nalgebra::Isometry3;
+
+use super::search::{Attempt, SearchOutcome};
+use super::{Plan, StableGrasps, by_finger, finger_names, ms, robot_error};
+use crate::error::PlanError;
+use crate::report::{
+    CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport,
+    Timings,
+};
+use crate::scene::{PoseSpec, Scene};
+use crate::trace::Trace;
+use crate::verify::{Verification, verify_configuration};
+use crate::wrist::{FINGER_NAMES, tip_targets};
+
+/// When the run started and how long the stability stage took (for [`Timings`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Clock {
+    /// Start of `plan()`.
+    pub start: Instant,
+    /// Duration of the stability stage (ms).
+    pub stability_ms: f64,
+}
+
+/// The plan when no stable grasp is usable: infeasible when every stable grasp is blocked
+/// by an obstacle (the scene, not the object, is the problem), else no stable grasp — with
+/// the stability stage's reason for the requested faces, or for the object.
+pub(super) fn no_grasp_plan(
+    scene: &Scene,
+    stab: &StabilitySettings,
+    found: StableGrasps,
+    clock: Clock,
+) -> Result<Plan, PlanError> {
+    let mu = scene.mu();
+    let StableGrasps {
+        no_grasp_reason,
+        blocked,
+        ..
+    } = found;
+    // Stable grasps whose fingertips would sit inside an obstacle make the scene
+    // infeasible, not the object ungraspable.
+    let (status, reason) = if let Some(why) = blocked {
+        (
+            PlanStatus::Infeasible,
+            format!("every stable grasp is blocked by an obstacle: {why}"),
+        )
+    } else if let Some(faces) = scene.file.object.faces {
+        let outcome = stable_grasp(&scene.object, faces, mu, stab).map_err(PlanError::Stability)?;
+        let reason = match outcome {
+            StabilityOutcome::NoStableGrasp { reason, .. } => {
+                format!("faces {faces:?}: {reason}")
+            }
+            StabilityOutcome::Stable(_) => no_grasp_reason.unwrap_or_default(),
+        };
+        (PlanStatus::NoStableGrasp, reason)
+    } else {
+        (
+            PlanStatus::NoStableGrasp,
+            format!(
+                "no face triple of the object ({} faces) admits a stable grasp",
+                scene.object.face_count()
+            ),
+        )
+    };
+    let report = base_report(scene, status, Some(reason), clock.start, clock.stability_ms);
+    Ok(Plan {
+        report,
+        trace: Trace::default(),
+        grasps: Vec::new(),
+        default_palms: Vec::new(),
+    })
+}
+
+/// The plan when no candidate ran (every default wrist unreachable): infeasible, with the
+/// first grasp and every candidate tried.
+pub(super) fn unreachable_plan(
+    scene: &Scene,
+    grasps: &[StableGrasp],
+    tried: Vec<CandidateReport>,
+    clock: Clock,
+    feasibility_ms: f64,
+) -> Plan {
+    let Clock {
+        start,
+        stability_ms,
+    } = clock;
+    let reason = format!(
+        "no default wrist configuration is reachable: {} candidates tried ({})",
+        tried.len(),
+        tried.first().map(|c| c.outcome.as_str()).unwrap_or("none")
+    );
+    let mut report = base_report(
+        scene,
+        PlanStatus::Infeasible,
+        Some(reason),
+        start,
+        stability_ms,
+    );
+    report.stability = grasps[0].to_json_value();
+    report.candidates = tried;
+    report.timings.feasibility_ms = feasibility_ms;
+    Plan {
+        report,
+        trace: Trace::default(),
+        grasps: vec![grasps[0].clone()],
+        default_palms: Vec::new(),
+    }
+}
+
+/// The plan of the search's outcome: [`unreachable_plan`] when no candidate ran, else the
+/// best attempt verified and reported ([`finish`]).
+pub(super) fn search_plan(
+    scene: &Scene,
+    tips: &FingertipSet,
+    grasps: &[StableGrasp],
+    found: SearchOutcome,
+    clock: Clock,
+) -> Result<Plan, PlanError> {
+    let feasibility_ms = ms(clock.start) - clock.stability_ms;
+    let SearchOutcome { tried, best } = found;
+    let Some(attempt) = best else {
+        return Ok(unreachable_plan(
+            scene,
+            grasps,
+            tried,
+            clock,
+            feasibility_ms,
+        ));
+    };
+    finish(scene, tips, attempt, tried, clock, feasibility_ms)
+}
+
+/// The report of a plan without a configuration: zero joints, identity poses, a failed
+/// verification.
+fn base_report(
+    scene: &Scene,
+    status: PlanStatus,
+    reason: Option<String>,
+    start: Instant,
+    stability_ms: f64,
+) -> PlanReport {
+    let n = scene.robot.dof();
+    let q = vec![0.0; n];
+    PlanReport {
+        schema_version: REPORT_SCHEMA_VERSION,
+        status,
+        reason,
+        stability: serde_json::Value::Null,
+        joint_names: scene
+            .robot
+            .dof_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        q,
+        fingertip_links: scene.file.robot.fingertip_links.clone(),
+        fingers: FINGER_NAMES.map(String::from),
+        wrist_pose: PoseReport::from(&Isometry3::identity()),
+        palm_pose: PoseReport::from(&Isometry3::identity()),
+        iterations: 0,
+        rounds: 0,
+        collisions: Vec::new(),
+        max_penetration: 0.0,
+        fingertip_error: 0.0,
+        verification: crate::report::VerificationReport {
+            limits_ok: false,
+            limit_violations: Vec::new(),
+            fingertip_error: f64::NAN,
+            tip_tolerance: scene.file.settings.feasibility.tip_tolerance,
+            collisions: 0,
+            passed: false,
+        },
+        candidates: Vec::new(),
+        scene: scene_report(scene),
+        timings: Timings {
+            load_ms: 0.0,
+            stability_ms,
+            feasibility_ms: 0.0,
+            total_ms: ms(start),
+        },
+    }
+}
+
+/// The resolved scene for the report.
+pub fn scene_report(scene: &Scene) -> SceneReport {
+    let o = &scene.file.object;
+    SceneReport {
+        file: scene.source.display_name(),
+        urdf: scene.urdf_path.display_name(),
+        base_pose: scene.file.robot.base.clone(),
+        object: match (&o.mesh, &o.cuboid) {
+            (Some(m), _) => scene.source.resolve(m).display_name(),
+            (None, Some(b)) => format!("box {b:?}"),
+            (None, None) => String::new(),
+        },
+        object_pose: PoseSpec::from_isometry(&scene.object_pose),
+        mu: o.mu,
+        obstacles: scene.obstacles.clone(),
+    }
+}
+
+/// The wrist (`puma_link6`) and palm poses of configuration `q`.
+fn wrist_and_palm(
+    scene: &Scene,
+    q: &[f64],
+) -> Result<(Isometry3<f64>, Isometry3<f64>), grasp_robot::Error> {
+    let model = &scene.robot;
+    let mut data = RobotData::new(model);
+    data.set_base_pose(scene.base_pose);
+    grasp_robot::forward_kinematics(model, &mut data, q)?;
+    let wrist = *data.link_pose(model.link_index("puma_link6")?);
+    let palm = *data.link_pose(model.link_index("palm")?);
+    Ok((wrist, palm))
+}
+
+/// Status and reason of the reported attempt: feasible only if its final configuration
+/// also passed verification; else why not (failed verification, or what still collides).
+fn final_status(
+    attempt: &Attempt,
+    verification: &Verification,
+    tried: usize,
+) -> (PlanStatus, Option<String>) {
+    let feasible = attempt.feasible() && verification.report.passed;
+    if feasible {
+        (PlanStatus::Feasible, None)
+    } else if attempt.feasible() {
+        (
+            PlanStatus::Infeasible,
+            Some(format!(
+                "the final configuration failed verification: {}",
+                verification.summary
+            )),
+        )
+    } else {
+        let blocked: Vec<String> = verification
+            .collisions
+            .iter()
+            .map(|c| format!("{} vs {}", c.link, describe_other(&c.other)))
+            .collect();
+        (
+            PlanStatus::Infeasible,
+            Some(format!(
+                "no candidate became feasible ({tried} tried); the best still collides: {}",
+                if blocked.is_empty() {
+                    "none at zero clearance".into()
+                } else {
+                    blocked.join(", ")
+                }
+            )),
+        )
+    }
+}
+
+/// The plan of the reported attempt: its chosen round's configuration verified
+/// ([`verify_configuration`]), its poses, status and every candidate tried.
+fn finish(
+    scene: &Scene,
+    tips: &FingertipSet,
+    attempt: Attempt,
+    tried: Vec<CandidateReport>,
+    clock: Clock,
+    feasibility_ms: f64,
+) -> Result<Plan, PlanError> {
+    let Clock {
+        start,
+        stability_ms,
+    } = clock;
+    let model = &scene.robot;
+    let chosen = attempt.chosen;
+    let grasp = &attempt.grasps[chosen];
+    let q = attempt.finals[chosen].q.clone();
+    let targets = by_finger(attempt.assignment, tip_targets(grasp, scene.tip_radius()));
+    let contacts = by_finger(
+        attempt.assignment,
+        std::array::from_fn(|c| grasp.contacts[c].point),
+    );
+    let verification = verify_configuration(scene, tips, &q, &targets, &contacts)
+        .map_err(|e| robot_error(scene, e))?;
+    let (wrist, palm) = wrist_and_palm(scene, &q).map_err(|e| robot_error(scene, e))?;
+    let (status, reason) = final_status(&attempt, &verification, tried.len());
+    let assignment = attempt.assignment;
+    let fingertip_links =
+        std::array::from_fn(|c| scene.file.robot.fingertip_links[assignment[c]].clone());
+    let max_penetration = verification
+        .collisions
+        .iter()
+        .map(|c| c.depth.max(0.0))
+        .fold(0.0, f64::max);
+    let report = PlanReport {
+        schema_version: REPORT_SCHEMA_VERSION,
+        status,
+        reason,
+        stability: grasp.to_json_value(),
+        joint_names: model.dof_names().iter().map(|s| s.to_string()).collect(),
+        q: q.clone(),
+        fingertip_links,
+        fingers: finger_names(assignment),
+        wrist_pose: PoseReport::from(&wrist),
+        palm_pose: PoseReport::from(&palm),
+        iterations: attempt.rounds.iter().map(|r| r.iterations).sum(),
+        rounds: attempt.rounds.len(),
+        fingertip_error: verification.report.fingertip_error,
+        max_penetration,
+        collisions: verification.collisions.clone(),
+        verification: verification.report,
+        candidates: tried,
+        scene: scene_report(scene),
+        timings: Timings {
+            load_ms: 0.0,
+            stability_ms,
+            feasibility_ms,
+            total_ms: ms(start),
+        },
+    };
+    Ok(Plan {
+        report,
+        trace: Trace {
+            iterations: attempt.trace,
+            rounds: attempt.rounds,
+        },
+        grasps: attempt.grasps,
+        default_palms: attempt.palms,
+    })
+}
+
+/// What a link collides with, for the reason text.
+fn describe_other(o: &crate::trace::Contact) -> String {
+    match o {
+        crate::trace::Contact::Obstacle(n) => n.clone(),
+        crate::trace::Contact::Target => "the object".into(),
+        crate::trace::Contact::Link(l) => l.clone(),
+    }
+}

@@ -1,0 +1,357 @@
+//! The candidate search beyond the paper (§4): for each stable grasp, both palm sides, the
+//! finger assignments (the cheaper ideal grasp of each thumb choice first) and the distinct
+//! arm branches of each default wrist, collision elimination (§4.2) and grasp adjustment
+//! (§4.3) until a candidate is feasible or `settings.search.max_candidates` ran.
+
+use grasp_core::{StabilitySettings, StableGrasp};
+use grasp_robot::ik::arm_hand::ArmHandIkSolution;
+use grasp_robot::{FingertipSet, RobotData};
+use nalgebra::{Isometry3, Vector3};
+
+use super::adjust::adjust;
+use super::{BRANCHES_PER_WRIST, by_finger, finger_names, reference_q, robot_error};
+use crate::eliminate::{EliminationProblem, LoopResult, LoopStop, eliminate};
+use crate::error::PlanError;
+use crate::report::CandidateReport;
+use crate::scene::Scene;
+use crate::trace::{IterationRecord, RoundRecord};
+use crate::wrist::{
+    DefaultWrist, IdealGraspWeights, WristReach, approach_side, default_wrist, finger_assignments,
+    tip_targets,
+};
+
+/// One candidate's whole run (rounds 0…).
+pub(super) struct Attempt {
+    /// Every round's record.
+    pub rounds: Vec<RoundRecord>,
+    /// The grasp of each round.
+    pub grasps: Vec<StableGrasp>,
+    /// The default palm pose of each round.
+    pub palms: Vec<Isometry3<f64>>,
+    /// Every iteration, all rounds.
+    pub trace: Vec<IterationRecord>,
+    /// Index of the round whose final state is reported.
+    pub chosen: usize,
+    /// The final state of each round.
+    pub finals: Vec<LoopResult>,
+    /// Finger on each contact.
+    pub assignment: [usize; 3],
+}
+
+impl Attempt {
+    /// The reported round ended collision-free.
+    pub fn feasible(&self) -> bool {
+        self.finals[self.chosen].stop == LoopStop::Feasible
+    }
+    /// Iterations over all rounds.
+    pub fn iterations(&self) -> usize {
+        self.trace.len()
+    }
+    /// How far the reported round is from feasible (sum of its collision depths plus 1 mm
+    /// each): the search keeps the least bad attempt.
+    fn badness(&self) -> f64 {
+        self.finals[self.chosen]
+            .last_collisions
+            .iter()
+            .map(|c| c.depth.max(0.0) + 1e-3)
+            .sum()
+    }
+}
+
+/// What the search found: every candidate tried, and the feasible (or least bad) attempt.
+pub(super) struct SearchOutcome {
+    /// Every candidate tried, in order.
+    pub tried: Vec<CandidateReport>,
+    /// The first feasible attempt, else the least bad one; `None` if no candidate ran.
+    pub best: Option<Attempt>,
+}
+
+/// Whether the search goes on after a candidate.
+enum Next {
+    Continue,
+    Stop,
+}
+
+/// What every candidate of a scene shares: the robot's fingertip set, obstacle names,
+/// wrist link, the robot state it computes in, the ideal-grasp weights, the stability
+/// settings and the reference configuration ordering IK branches.
+pub(super) struct SearchContext<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// The fingertip links, finger order.
+    pub tips: FingertipSet,
+    /// Obstacle names, index = obstacle index in the scene's world.
+    obstacle_names: Vec<String>,
+    /// Index of the wrist link (`puma_link6`).
+    wrist_link: usize,
+    /// Robot state the candidates compute in.
+    pub data: RobotData,
+    /// Weights of the ideal-grasp objective.
+    pub weights: IdealGraspWeights,
+    /// Settings of the stability stage (for re-planned grasp planes).
+    pub stab: &'a StabilitySettings,
+    /// Reference configuration for ordering IK branches ([`reference_q`]).
+    q_ref: Vec<f64>,
+}
+
+impl<'a> SearchContext<'a> {
+    /// The context of `scene`'s search.
+    pub fn new(scene: &'a Scene, stab: &'a StabilitySettings) -> Result<Self, PlanError> {
+        let model = &scene.robot;
+        let tips = FingertipSet::new(
+            model,
+            std::array::from_fn(|f| {
+                (
+                    scene.file.robot.fingertip_links[f].as_str(),
+                    Vector3::zeros(),
+                )
+            }),
+        )
+        .map_err(|e| robot_error(scene, e))?;
+        let obstacle_names: Vec<String> = scene.obstacle_names();
+        let wrist_link = model
+            .link_index("puma_link6")
+            .map_err(|e| robot_error(scene, e))?;
+        let mut data = RobotData::new(model);
+        data.set_base_pose(scene.base_pose);
+        Ok(SearchContext {
+            scene,
+            tips,
+            obstacle_names,
+            wrist_link,
+            data,
+            weights: IdealGraspWeights::default(),
+            stab,
+            q_ref: reference_q(model.dof()),
+        })
+    }
+
+    /// Walks the candidates of `grasps` (in order) until one is feasible or
+    /// `settings.search.max_candidates` ran.
+    pub fn search(&mut self, grasps: &[StableGrasp]) -> Result<SearchOutcome, PlanError> {
+        let mut found = SearchOutcome {
+            tried: Vec::new(),
+            best: None,
+        };
+        let mut runs = 0usize;
+        for (gi, grasp) in grasps.iter().enumerate() {
+            let preferred = approach_side(&self.scene.base_pose, grasp);
+            for side in [preferred, -preferred] {
+                for wrist in &self.default_wrists(grasp, side)? {
+                    if let Next::Stop = self.try_wrist(&mut found, &mut runs, gi, grasp, wrist)? {
+                        return Ok(found);
+                    }
+                }
+            }
+        }
+        Ok(found)
+    }
+
+    /// The default wrist of every finger assignment for `grasp` with the palm on `side`:
+    /// both finger orders of each thumb choice, the cheaper ideal grasp first.
+    fn default_wrists(
+        &self,
+        grasp: &StableGrasp,
+        side: f64,
+    ) -> Result<Vec<DefaultWrist>, PlanError> {
+        let scene = self.scene;
+        let mut wrists = Vec::with_capacity(6);
+        for assignment in finger_assignments(grasp) {
+            wrists.push(
+                default_wrist(
+                    &scene.kinematics,
+                    &scene.base_pose,
+                    grasp,
+                    scene.tip_radius(),
+                    assignment,
+                    side,
+                    &self.weights,
+                    &self.q_ref,
+                )
+                .map_err(|e| robot_error(scene, e))?,
+            );
+        }
+        for pair in wrists.chunks_mut(2) {
+            pair.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        }
+        Ok(wrists)
+    }
+
+    /// The candidates of one default wrist (plane `gi` of `grasp`): an unreachable wrist is
+    /// recorded as tried; otherwise each distinct arm branch runs, while `runs` is below
+    /// the limit. `Stop` when the limit is reached or a candidate is feasible.
+    fn try_wrist(
+        &mut self,
+        found: &mut SearchOutcome,
+        runs: &mut usize,
+        gi: usize,
+        grasp: &StableGrasp,
+        wrist: &DefaultWrist,
+    ) -> Result<Next, PlanError> {
+        let assignment = wrist.assignment;
+        let fingers = finger_names(assignment);
+        let unreachable = match wrist.reach {
+            WristReach::Reachable => None,
+            WristReach::FingerOutOfReach => {
+                Some("a finger cannot reach its contact from any palm pose found")
+            }
+            WristReach::ArmOutOfReach => Some("the arm cannot reach the default palm pose"),
+        };
+        if let Some(why) = unreachable {
+            found.tried.push(CandidateReport {
+                faces: grasp.faces,
+                plane: gi,
+                fingers,
+                arm_branch: None,
+                outcome: why.into(),
+                iterations: 0,
+            });
+            return Ok(Next::Continue);
+        }
+        for (branch, solution) in distinct_arm_branches(&wrist.solutions)
+            .into_iter()
+            .enumerate()
+        {
+            if *runs >= self.scene.file.settings.search.max_candidates {
+                return Ok(Next::Stop);
+            }
+            *runs += 1;
+            let attempt = self.run_candidate(grasp, wrist, solution)?;
+            found.tried.push(CandidateReport {
+                faces: grasp.faces,
+                plane: gi,
+                fingers: fingers.clone(),
+                arm_branch: Some(branch),
+                outcome: if attempt.feasible() {
+                    "feasible".into()
+                } else {
+                    attempt.finals[attempt.chosen].stop.describe().into()
+                },
+                iterations: attempt.iterations(),
+            });
+            let better = match &found.best {
+                None => true,
+                Some(b) => attempt.badness() < b.badness(),
+            };
+            let feasible = attempt.feasible();
+            if better || feasible {
+                found.best = Some(attempt);
+            }
+            if feasible {
+                return Ok(Next::Stop);
+            }
+        }
+        Ok(Next::Continue)
+    }
+
+    /// Round 0 from `solution`, then grasp adjustment rounds (§4.3).
+    fn run_candidate(
+        &mut self,
+        grasp: &StableGrasp,
+        wrist: &DefaultWrist,
+        solution: &ArmHandIkSolution,
+    ) -> Result<Attempt, PlanError> {
+        let scene = self.scene;
+        let settings = &scene.file.settings;
+        let mut attempt = Attempt {
+            rounds: Vec::new(),
+            grasps: Vec::new(),
+            palms: Vec::new(),
+            trace: Vec::new(),
+            chosen: 0,
+            finals: Vec::new(),
+            assignment: wrist.assignment,
+        };
+        let mut grasp = grasp.clone();
+        let mut palm = wrist.palm;
+        let mut q0 = solution.q.clone();
+        for round in 0..=settings.adjustment.rounds {
+            let result =
+                self.eliminate_round(&grasp, wrist.assignment, &q0, round, &mut attempt)?;
+            attempt.grasps.push(grasp.clone());
+            attempt.palms.push(palm);
+            let feasible = result.stop == LoopStop::Feasible;
+            let q_end = result.q.clone();
+            attempt.finals.push(result);
+            if feasible || !attempt.feasible() {
+                attempt.chosen = round;
+            }
+            // Adjust only from a feasible round: the paper moves the plane toward the hand's
+            // collision-free orientation (§4.3), not toward a stuck one.
+            if round == settings.adjustment.rounds || !feasible {
+                break;
+            }
+            // §4.3: re-plan the grasp plane to match the hand, if it moved.
+            let Some((new_grasp, new_wrist)) =
+                adjust(self, &grasp, &palm, wrist, &q_end).map_err(|e| robot_error(scene, e))?
+            else {
+                break;
+            };
+            let Some(next) = new_wrist.solutions.first() else {
+                break;
+            };
+            grasp = new_grasp;
+            palm = new_wrist.palm;
+            q0 = next.q.clone();
+        }
+        Ok(attempt)
+    }
+
+    /// Collision elimination (§4.2) of one round from `q0` toward `grasp`'s fingertip
+    /// targets; its iterations go to the attempt's trace and its record to its rounds.
+    fn eliminate_round(
+        &mut self,
+        grasp: &StableGrasp,
+        assignment: [usize; 3],
+        q0: &[f64],
+        round: usize,
+        attempt: &mut Attempt,
+    ) -> Result<LoopResult, PlanError> {
+        let scene = self.scene;
+        let targets = by_finger(assignment, tip_targets(grasp, scene.tip_radius()));
+        let contacts = by_finger(assignment, std::array::from_fn(|c| grasp.contacts[c].point));
+        let problem = EliminationProblem {
+            model: &scene.robot,
+            world: &scene.world,
+            obstacle_names: &self.obstacle_names,
+            tips: &self.tips,
+            targets,
+            contact_points: contacts,
+            settings: &scene.file.settings.feasibility,
+            allowed_pairs: &[],
+            wrist_link: self.wrist_link,
+            finger_dofs: scene.kinematics.finger_dofs,
+        };
+        let result = eliminate(&problem, &mut self.data, q0, round, &mut attempt.trace)
+            .map_err(|e| robot_error(scene, e))?;
+        attempt.rounds.push(RoundRecord {
+            round,
+            plane_normal: grasp.plane.normal,
+            tip_targets: targets,
+            iterations: result.iterations,
+            feasible: result.stop == LoopStop::Feasible,
+            stop: result.stop.describe().into(),
+        });
+        Ok(result)
+    }
+}
+
+/// The nearest solution of each distinct arm branch, at most [`BRANCHES_PER_WRIST`].
+fn distinct_arm_branches(solutions: &[ArmHandIkSolution]) -> Vec<&ArmHandIkSolution> {
+    let mut out: Vec<&ArmHandIkSolution> = Vec::new();
+    for s in solutions {
+        let same = |o: &&ArmHandIkSolution| {
+            o.q[..6]
+                .iter()
+                .zip(&s.q[..6])
+                .all(|(a, b)| (a - b).abs() < 1e-6)
+        };
+        if !out.iter().any(same) {
+            out.push(s);
+            if out.len() == BRANCHES_PER_WRIST {
+                break;
+            }
+        }
+    }
+    out
+}
