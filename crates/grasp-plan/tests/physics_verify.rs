@@ -224,3 +224,36 @@ fn sweep_generated_objects() {
         1e3 * verify_s / stable.max(1) as f64
     );
 }
+
+/// Bad inputs of the check (not its settings) are `PlanError::InvalidPhysics`, naming the
+/// input; bad settings stay `InvalidSettings`.
+#[test]
+fn bad_physics_inputs_are_typed_invalid_physics_errors() {
+    use grasp_plan::PlanError;
+    let poly = Polyhedron::cuboid(0.08, 0.06, 0.1).expect("cuboid");
+    let c = best_grasp(&poly, MU);
+    let s = PhysicsSettings::default();
+    let field_of = |e: PlanError| match e {
+        PlanError::InvalidPhysics { field, .. } => field,
+        other => panic!("expected InvalidPhysics, got {other:?}"),
+    };
+    let e = verify_physics(&poly, &c[..2], MU, TIP_RADIUS, &s).unwrap_err();
+    assert_eq!(field_of(e), "contacts");
+    let e = verify_physics(&poly, &c, f64::NAN, TIP_RADIUS, &s).unwrap_err();
+    assert_eq!(field_of(e), "mu");
+    let e = verify_physics(&poly, &c, MU, 0.0, &s).unwrap_err();
+    assert_eq!(field_of(e), "robot.tip_radius");
+    let mut bad = c;
+    bad[1].normal = Vector3::zeros();
+    let e = verify_physics(&poly, &bad, MU, TIP_RADIUS, &s).unwrap_err();
+    assert!(
+        e.to_string().starts_with("physics input `contacts[1]`"),
+        "{e}"
+    );
+    let s = PhysicsSettings {
+        gravity: -1.0,
+        ..PhysicsSettings::default()
+    };
+    let e = verify_physics(&poly, &c, MU, TIP_RADIUS, &s).unwrap_err();
+    assert!(matches!(e, PlanError::InvalidSettings { .. }), "{e:?}");
+}
