@@ -135,7 +135,7 @@ impl PhysicsVerification {
     }
 }
 
-/// Simulates the grasp and reports whether it holds (module docs: model and protocol).
+/// Simulates the grasp and reports whether it holds (model and protocol: the [`crate::physics`] docs).
 ///
 /// `object` is the polyhedron in the world frame (gravity along −z), `contacts` the three
 /// planned contacts, `mu` the friction coefficient they were planned with, `tip_radius` the
@@ -239,7 +239,7 @@ pub fn verify_physics_observed(
     let mu_sim = settings.friction_scale * mu;
     let mut out = PhysicsVerification::not_simulated(settings, mass, mu, mu_sim);
 
-    // Grip sizing (module docs): k = s · maxᵢ fₙ,ᵢ / (mᵢ cos θᵢ).
+    // Grip sizing (`crate::physics` docs, `sizing.rs`): k = s · maxᵢ fₙ,ᵢ / (mᵢ cos θᵢ).
     let weight = mass * settings.gravity * settings.disturbance_scale;
     let fn_max = match min_normal_forces(object, contacts, mu, &gravity, mass, weight, settings) {
         Ok(f) => f,

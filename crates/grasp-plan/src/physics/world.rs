@@ -93,7 +93,7 @@ fn configured_world(gravity: &Vector3<f64>, settings: &PhysicsSettings) -> Physi
 }
 
 impl SimWorld {
-    /// Builds the world of the module docs: the object (convex hull of its vertices,
+    /// Builds the world of the [`crate::physics`] docs: the object (convex hull of its vertices,
     /// density ρ, friction μ_sim), a fixed anchor, and per contact a ball on a prismatic
     /// joint along its force direction with the preload spring-damper.
     pub(super) fn build(
