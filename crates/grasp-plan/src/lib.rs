@@ -13,6 +13,7 @@ pub mod eliminate;
 pub mod files;
 pub mod io;
 pub mod mcap_log;
+pub mod mesh;
 pub mod minimize;
 pub mod objects;
 pub mod physics;
