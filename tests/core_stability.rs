@@ -218,7 +218,7 @@ fn no_stable_grasp_when_normals_share_a_half_space() {
         }
         _ => panic!("expected no stable grasp"),
     }
-    let v = out.to_json_value();
+    let v = serde_json::to_value(&out).unwrap();
     assert_eq!(v["status"], "no_stable_grasp");
     assert!(v["reason"].as_str().unwrap().len() > 5);
     // A fixed plane too steep to a face: μ' = 0 is a result too.
@@ -246,7 +246,7 @@ fn no_stable_grasp_when_normals_share_a_half_space() {
 fn json_contract_keys() {
     let poly = Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap();
     let g = stable_grasp(&poly, [0, 1, 2], 0.5, &StabilitySettings::default()).unwrap();
-    let v = g.to_json_value();
+    let v = serde_json::to_value(&g).unwrap();
     for k in [
         "schema_version",
         "status",
@@ -287,8 +287,8 @@ fn json_contract_keys() {
     }
     assert!(v["quality"]["epsilon_l1"].as_f64().unwrap() > 0.0);
     assert!(v["quality"]["min_grip_force"].as_f64().unwrap() > 0.0);
-    // serde's Serialize gives the same value.
-    assert_eq!(serde_json::to_value(&g).unwrap(), v);
+    // The grasp alone serialises as the outcome does.
+    assert_eq!(serde_json::to_value(g.grasp().unwrap()).unwrap(), v);
 }
 
 #[test]

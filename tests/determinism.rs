@@ -78,7 +78,10 @@ fn rank_triples_is_identical_across_runs_and_thread_counts() {
             let outputs: Vec<(String, String)> = runs()
                 .map(|(n, r)| {
                     let ranked = on_pool(n, || rank_triples(&poly, mu, &settings, 8)).unwrap();
-                    let json: Vec<Value> = ranked.iter().map(|g| g.to_json_value()).collect();
+                    let json: Vec<Value> = ranked
+                        .iter()
+                        .map(|g| serde_json::to_value(g).unwrap())
+                        .collect();
                     (
                         format!("{n} threads, run {r}"),
                         serde_json::to_string(&json).unwrap(),
@@ -105,7 +108,7 @@ fn stable_grasp_is_identical_across_runs_and_thread_counts() {
                     let out = on_pool(t, || stable_grasp(&poly, faces, 0.5, &settings)).unwrap();
                     (
                         format!("{t} threads, run {r}"),
-                        out.to_json_value().to_string(),
+                        serde_json::to_value(&out).unwrap().to_string(),
                     )
                 })
                 .collect();

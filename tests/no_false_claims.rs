@@ -272,7 +272,7 @@ fn every_stable_grasp_holds_in_3d() {
                 let settings = if t % 4 == 3 { &regions } else { &lp };
                 tried += 1;
                 let out = stable_grasp(poly, faces, mu, settings).unwrap();
-                let json = out.to_json_value();
+                let json = serde_json::to_value(&out).unwrap();
                 if out.grasp().is_some() {
                     checked += 1;
                     for v in check_stable(poly, &json, faces, mu) {
@@ -286,7 +286,7 @@ fn every_stable_grasp_holds_in_3d() {
             let mu = 0.6;
             for g in rank_triples(poly, mu, &StabilitySettings::default(), 4).unwrap() {
                 ranked += 1;
-                for v in check_stable(poly, &g.to_json_value(), g.faces, mu) {
+                for v in check_stable(poly, &serde_json::to_value(&g).unwrap(), g.faces, mu) {
                     violations.push(format!("{name} ranked {:?} μ = {mu}: {v}", g.faces));
                 }
             }
@@ -431,7 +431,7 @@ fn recheck_rejects_tampered_claims() {
     let poly = Polyhedron::cuboid(0.05, 0.07, 0.06).unwrap();
     let faces = [0, 1, 4];
     let out = stable_grasp(&poly, faces, 0.5, &StabilitySettings::default()).unwrap();
-    let good = out.to_json_value();
+    let good = serde_json::to_value(&out).unwrap();
     assert!(check_stable(&poly, &good, faces, 0.5).is_empty());
     let tamper = |f: &dyn Fn(&mut Value)| {
         let mut v = good.clone();

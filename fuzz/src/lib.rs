@@ -306,5 +306,5 @@ pub fn check_stability(input: &StabilityInput) {
         }
     }
     // The JSON contract serialises without panicking.
-    let _ = outcome.to_json_value().to_string();
+    let _ = serde_json::to_string(&outcome).expect("an outcome always serialises");
 }

@@ -45,15 +45,6 @@ impl FacesArgs {
     }
 }
 
-/// Focus-point method on the command line.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum MethodArg {
-    /// Single LP (Clarabel).
-    Lp,
-    /// The paper's 64-region enumeration.
-    Regions,
-}
-
 /// Arguments of `grasp stability`.
 #[derive(Debug, clap::Args)]
 pub struct StabilityArgs {
@@ -73,9 +64,9 @@ pub struct StabilityArgs {
     /// Friction coefficient μ.
     #[arg(long)]
     pub mu: f64,
-    /// Focus-point method.
-    #[arg(long, value_enum, default_value = "lp")]
-    pub method: MethodArg,
+    /// Focus-point method: `lp` (single LP) or `regions` (the paper's 64 regions).
+    #[arg(long, default_value_t = FocusMethod::Lp)]
+    pub method: FocusMethod,
     /// Write the JSON report to PATH (`-` for stdout).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -93,11 +84,7 @@ impl StabilityArgs {
             (None, None) => bail!("give --mesh PATH or --box X,Y,Z"),
         };
         let f = parse_list::<usize>(&self.faces, 3, "--faces")?;
-        let method = match self.method {
-            MethodArg::Lp => FocusMethod::Lp,
-            MethodArg::Regions => FocusMethod::Regions,
-        };
-        let settings = StabilitySettings::default().with_method(method);
+        let settings = StabilitySettings::default().with_method(self.method);
         let out = grasp_core::stable_grasp(&poly, [f[0], f[1], f[2]], self.mu, &settings)?;
         let to_stdout = self.json.as_deref() == Some(Path::new("-"));
         if !to_stdout {
@@ -109,7 +96,7 @@ impl StabilityArgs {
             }
         }
         if let Some(path) = &self.json {
-            write_json(path, &out.to_json_value())?;
+            write_json(path, &serde_json::to_value(&out)?)?;
         }
         Ok(())
     }
@@ -126,9 +113,9 @@ pub struct RankArgs {
     /// How many triples to list.
     #[arg(long, default_value_t = 10)]
     pub top: usize,
-    /// Focus-point method.
-    #[arg(long, value_enum, default_value = "lp")]
-    pub method: MethodArg,
+    /// Focus-point method: `lp` (single LP) or `regions` (the paper's 64 regions).
+    #[arg(long, default_value_t = FocusMethod::Lp)]
+    pub method: FocusMethod,
     /// Write the ranked grasps as a JSON list to PATH (`-` for stdout).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -138,11 +125,7 @@ impl RankArgs {
     /// Ranks all face triples by margin (then ε) and lists the best.
     pub fn run(self) -> anyhow::Result<()> {
         let poly = load_mesh(&self.mesh)?;
-        let method = match self.method {
-            MethodArg::Lp => FocusMethod::Lp,
-            MethodArg::Regions => FocusMethod::Regions,
-        };
-        let settings = StabilitySettings::default().with_method(method);
+        let settings = StabilitySettings::default().with_method(self.method);
         let n = poly.face_count() as u64;
         let total = n * n.saturating_sub(1) * n.saturating_sub(2) / 6;
         let to_stdout = self.json.as_deref() == Some(Path::new("-"));
@@ -163,7 +146,7 @@ impl RankArgs {
                 b.set_position(done);
             }
         };
-        let ranked = grasp_core::grasp::rank_triples_with_progress(
+        let ranked = grasp_core::stability::rank_triples_with_progress(
             &poly, self.mu, &settings, self.top, &progress,
         )?;
         if let Some(b) = &bar {
@@ -194,9 +177,7 @@ impl RankArgs {
             }
         }
         if let Some(path) = &self.json {
-            let list: Vec<serde_json::Value> =
-                ranked.iter().map(StableGrasp::to_json_value).collect();
-            write_json(path, &serde_json::Value::Array(list))?;
+            write_json(path, &serde_json::to_value(&ranked)?)?;
         }
         Ok(())
     }

@@ -71,10 +71,11 @@ impl PlanArgs {
                 stats.bytes as f64 / 1e3
             );
         }
-        if self.verify && !plan.report.stability.is_null() {
+        if self.verify
+            && let Some(grasp) = &plan.report.stability
+        {
             let settings = grasp_plan::physics::PhysicsSettings::default();
-            let (v, rec) =
-                crate::verify_cmd::physics_recorded(&scene, &plan.report.stability, &settings)?;
+            let (v, rec) = crate::verify_cmd::physics_recorded(&scene, grasp, &settings)?;
             eprintln!("physics  {}", v.summary());
             if !self.no_mcap {
                 let stats =
@@ -117,13 +118,11 @@ fn print_summary(scene: &Scene, plan: &Plan) {
         );
     }
     for (c, finger) in r.fingers.iter().enumerate() {
-        if let Some(contact) = r.stability["contacts"].get(c) {
-            let p: Vec<f64> = (0..3)
-                .map(|k| contact["point"][k].as_f64().unwrap_or(f64::NAN))
-                .collect();
+        if let Some(contact) = r.stability.as_ref().map(|g| &g.contacts[c]) {
+            let p = contact.point;
             eprintln!(
                 "contact  {finger:<8} face {:>2} at ({:+.4}, {:+.4}, {:+.4})",
-                contact["face"], p[0], p[1], p[2]
+                contact.face, p.x, p.y, p.z
             );
         }
     }

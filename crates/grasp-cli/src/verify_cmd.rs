@@ -4,11 +4,13 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
+use grasp_core::StableGrasp;
 use grasp_plan::Scene;
 use grasp_plan::physics::{
     PhysicsContact, PhysicsSettings, PhysicsVerification, SimRecording, verify_physics,
     verify_physics_recorded,
 };
+use serde::Deserialize;
 
 /// Arguments of `grasp verify`.
 #[derive(Debug, clap::Args)]
@@ -46,9 +48,10 @@ impl VerifyArgs {
         if let Some(x) = self.friction_scale {
             settings.friction_scale = x;
         }
+        let grasp = stability_of(&report)?;
         let v = match &self.mcap {
             Some(path) => {
-                let (v, rec) = physics_recorded(&scene, &report["stability"], &settings)?;
+                let (v, rec) = physics_recorded(&scene, &grasp, &settings)?;
                 let stats = grasp_plan::record::append_simulation(path, &scene.object, &rec, &v)?;
                 eprintln!(
                     "appended the simulation to {} ({} messages on /physics/*)",
@@ -57,7 +60,7 @@ impl VerifyArgs {
                 );
                 v
             }
-            None => physics_of(&scene, &report["stability"], &settings)?,
+            None => physics_of(&scene, &grasp, &settings)?,
         };
         eprintln!(
             "physics  {} ({} {})",
@@ -70,22 +73,27 @@ impl VerifyArgs {
     }
 }
 
-/// The physics check of the report's `stability` object in `scene`.
-pub fn physics_of(
-    scene: &Scene,
-    stability: &serde_json::Value,
-    settings: &PhysicsSettings,
-) -> anyhow::Result<PhysicsVerification> {
+/// The report's `stability` object as a grasp: an error when it is `null` (no stable
+/// grasp) or not a stable grasp of the JSON contract.
+pub fn stability_of(report: &serde_json::Value) -> anyhow::Result<StableGrasp> {
+    let stability = &report["stability"];
     anyhow::ensure!(
         !stability.is_null(),
         "the report has no stable grasp to verify"
     );
-    let (contacts, mu): (Vec<PhysicsContact>, f64) =
-        PhysicsContact::from_stability_json(stability)?;
+    StableGrasp::deserialize(stability).context("the report's `stability` is not a stable grasp")
+}
+
+/// The physics check of the report's stable grasp in `scene`.
+pub fn physics_of(
+    scene: &Scene,
+    grasp: &StableGrasp,
+    settings: &PhysicsSettings,
+) -> anyhow::Result<PhysicsVerification> {
     Ok(verify_physics(
         &scene.object,
-        &contacts,
-        mu,
+        &PhysicsContact::from_grasp(grasp),
+        grasp.mu,
         scene.tip_radius(),
         settings,
     )?)
@@ -94,18 +102,13 @@ pub fn physics_of(
 /// [`physics_of`] that also records the simulation at [`SIM_RATE_HZ`] for the MCAP.
 pub fn physics_recorded(
     scene: &Scene,
-    stability: &serde_json::Value,
+    grasp: &StableGrasp,
     settings: &PhysicsSettings,
 ) -> anyhow::Result<(PhysicsVerification, SimRecording)> {
-    anyhow::ensure!(
-        !stability.is_null(),
-        "the report has no stable grasp to verify"
-    );
-    let (contacts, mu) = PhysicsContact::from_stability_json(stability)?;
     Ok(verify_physics_recorded(
         &scene.object,
-        &contacts,
-        mu,
+        &PhysicsContact::from_grasp(grasp),
+        grasp.mu,
         scene.tip_radius(),
         settings,
         SIM_RATE_HZ,

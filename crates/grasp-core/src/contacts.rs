@@ -1,4 +1,4 @@
-//! Contact segments, contact points and equilibrium (§3.3–3.4, design §2.8).
+//! Contact segments, contact points and equilibrium (§3.3–3.4; see `docs/design.md` §2.8).
 //!
 //! Three forces along lines through the focus **f** can be in non-marginal equilibrium
 //! (positive magnitudes summing to zero) exactly when **f** is strictly inside the triangle
@@ -56,8 +56,8 @@ pub fn equilibrium_forces(points: &[Point2<f64>; 3], f: &Point2<f64>) -> Option<
     a.iter().all(|&x| x > 0.0).then_some(a)
 }
 
-/// Repair of design §2.8: contact points inside the segments that put **f** strictly
-/// inside their triangle with the largest margin, by a small LP.
+/// Repair of `docs/design.md` §2.8: contact points inside the segments that put **f**
+/// strictly inside their triangle with the largest margin, by a small LP.
 ///
 /// The force of contact i, pointing from its point toward **f**, must lie in the cone
 /// spanned by the unit rays **r**ᵢ⁻ = (**f** − **lo**ᵢ)/|·| and **r**ᵢ⁺ = (**f** − **hi**ᵢ)/|·| (any

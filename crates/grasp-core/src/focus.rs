@@ -1,4 +1,4 @@
-//! The focus point (§3.2, design §2.7).
+//! The focus point (§3.2; see `docs/design.md` §2.7).
 //!
 //! Edge i (a chord **a**ᵢ → **b**ᵢ of length lᵢ with effective friction μ'ᵢ) has a local
 //! frame: x from **a**ᵢ along the chord, y along the in-plane inward direction. The friction
@@ -31,8 +31,10 @@
 
 use crate::lp::Problem;
 use nalgebra::{Matrix3, Point2, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 
-/// A contact edge in plane coordinates (design §2.6).
+/// A contact edge in plane coordinates (see `docs/design.md` §2.6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactEdge2 {
     /// Chord start **a** (local x = 0).
@@ -94,14 +96,53 @@ pub fn min_segment(edges: &[ContactEdge2; 3], f: &Point2<f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Which focus-point method to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which focus-point method to use. Written `"lp"` or `"regions"` (serde, [`FromStr`],
+/// [`Display`](std::fmt::Display)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FocusMethod {
     /// The single LP (default).
     #[default]
     Lp,
     /// The paper's 64-region enumeration.
     Regions,
+}
+
+impl FocusMethod {
+    /// Every method, in the order of the allowed names.
+    pub const ALL: [FocusMethod; 2] = [FocusMethod::Lp, FocusMethod::Regions];
+
+    /// `"lp"` or `"regions"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Lp => "lp",
+            Self::Regions => "regions",
+        }
+    }
+}
+
+impl std::fmt::Display for FocusMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A focus-method name other than `"lp"` or `"regions"`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("must be \"lp\" or \"regions\", got {got:?}")]
+pub struct ParseFocusMethodError {
+    /// The name given.
+    pub got: String,
+}
+
+impl FromStr for FocusMethod {
+    type Err = ParseFocusMethodError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| ParseFocusMethodError { got: s.to_owned() })
+    }
 }
 
 /// Settings of the focus-point solvers.
@@ -274,8 +315,9 @@ fn pieces(e: &ContactEdge2) -> ([Aff; 4], Aff) {
     )
 }
 
-/// Single LP (design §2.7): maximise t over (f, t) with t ≤ each concave piece and yᵢ ≥ 0.
-/// (The design's form with uᵢ, wᵢ is the same LP with the min/max split into variables.)
+/// Single LP (see `docs/design.md` §2.7): maximise t over (f, t) with t ≤ each concave
+/// piece and yᵢ ≥ 0. (The design's form with uᵢ, wᵢ is the same LP with the min/max split
+/// into variables.)
 pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
     let sc = scale(edges);
     let p = single_lp(&sc);

@@ -5,31 +5,29 @@
 //! No robot knowledge lives here: polyhedra, effective friction, the grasp plane, the focus
 //! point, contact segments and points, and grasp quality.
 //!
-//! Pipeline (design §2): [`Polyhedron`] → [`plane`] (orientation §3.1.1, offset §3.1.2,
-//! contact edges) → [`focus`] (§3.2) → [`contacts`] (§3.3–3.4) → [`quality`] (beyond the
-//! paper). The entry points are in [`grasp`]: [`stable_grasp`], [`grasp_for_orientation`],
-//! [`candidate_orientations`] and [`rank_triples`].
+//! Pipeline (see `docs/design.md` §2): [`Polyhedron`] → [`plane`] (orientation §3.1.1,
+//! offset §3.1.2, contact edges) → [`focus`] (§3.2) → [`contacts`] (§3.3–3.4) →
+//! [`quality`] (beyond the paper). The entry points are in [`stability`] (one file per
+//! stage): [`stable_grasp`], [`grasp_for_orientation`], [`candidate_orientations`] and
+//! [`rank_triples`].
 
 pub mod contacts;
 pub mod error;
 pub mod focus;
 pub mod friction;
-pub mod grasp;
 mod hull3;
 mod lp;
 pub mod plane;
 pub mod polyhedron;
 pub mod quality;
+pub mod stability;
 
 pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
-pub use grasp::{
+pub use plane::{RankCase, admissible};
+pub use polyhedron::{Face, MeshSettings, Polyhedron};
+pub use stability::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
     grasp_for_orientation, rank_triples, stable_grasp,
 };
-pub use plane::{RankCase, admissible};
-pub use polyhedron::{Face, MeshSettings, Polyhedron};
-
-/// The one scalar type of grasp-rs.
-pub type Real = f64;

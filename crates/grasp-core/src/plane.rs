@@ -1,5 +1,5 @@
-//! The grasp plane: orientation (§3.1.1, design §2.3–2.4), offset (§3.1.2, design §2.5)
-//! and contact edges (design §2.6).
+//! The grasp plane: orientation (§3.1.1; see `docs/design.md` §2.3–2.4), offset (§3.1.2;
+//! see `docs/design.md` §2.5) and contact edges (see `docs/design.md` §2.6).
 //!
 //! Notation: **m** the plane's unit normal, **n**ᵢ the outward unit normals of the three
 //! faces, μ the friction coefficient, k = sin(atan μ) the value of |**m**·**n**ᵢ| at which
@@ -11,10 +11,12 @@
 use crate::friction::{critical_sine, effective_friction};
 use crate::polyhedron::Polyhedron;
 use nalgebra::{Point2, Point3, Vector3};
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Serialize};
 
 /// Rank of the three face normals (§3.1.1): all parallel, coplanar, or independent.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// Serialised as the number 1, 2 or 3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(into = "u8", try_from = "u8")]
 pub enum RankCase {
     /// All three normals parallel (± sign): a one-parameter family of natural planes.
     One,
@@ -35,9 +37,21 @@ impl RankCase {
     }
 }
 
-impl Serialize for RankCase {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_u8(self.as_u8())
+impl From<RankCase> for u8 {
+    fn from(r: RankCase) -> u8 {
+        r.as_u8()
+    }
+}
+
+impl TryFrom<u8> for RankCase {
+    type Error = String;
+    fn try_from(n: u8) -> Result<Self, String> {
+        match n {
+            1 => Ok(Self::One),
+            2 => Ok(Self::Two),
+            3 => Ok(Self::Three),
+            _ => Err(format!("rank must be 1, 2 or 3, got {n}")),
+        }
     }
 }
 
@@ -56,7 +70,7 @@ pub fn classify_rank(normals: &[Vector3<f64>; 3], tol: f64) -> RankCase {
     }
 }
 
-/// The natural orientation of a face triple (§3.1.1, design §2.3).
+/// The natural orientation of a face triple (§3.1.1; see `docs/design.md` §2.3).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NaturalOrientation {
     /// The rank case.
@@ -140,8 +154,9 @@ pub fn natural_orientation(
     })
 }
 
-/// The plane maximising the smallest effective friction (going beyond the paper, design
-/// §2.3): the unit **m** minimising maxᵢ |**m**·**n**ᵢ|, with that minimum (a sine).
+/// The plane maximising the smallest effective friction (going beyond the paper; see
+/// `docs/design.md` §2.3): the unit **m** minimising maxᵢ |**m**·**n**ᵢ|, with that
+/// minimum (a sine).
 ///
 /// The minimum of this max-of-|linear| function on the sphere is attained where either all
 /// three terms are equal (the four equal-μ' planes), or two are equal and the third is
@@ -198,9 +213,9 @@ pub fn admissible(m: &Vector3<f64>, normals: &[Vector3<f64>; 3], mu: f64) -> boo
     normals.iter().all(|n| effective_friction(m, n, mu) > 0.0)
 }
 
-/// Leeway of orientation **m** about the in-plane axis **α** (§3.1.1, design §2.4), as
-/// the rotation range `(φ₋, φ₊)` (both ≥ 0) before some μ'ᵢ reaches 0 rotating by −φ or
-/// +φ; 2π when no face ever reaches it, 0 when **m** is already inadmissible.
+/// Leeway of orientation **m** about the in-plane axis **α** (§3.1.1; see `docs/design.md`
+/// §2.4), as the rotation range `(φ₋, φ₊)` (both ≥ 0) before some μ'ᵢ reaches 0 rotating by
+/// −φ or +φ; 2π when no face ever reaches it, 0 when **m** is already inadmissible.
 ///
 /// **m**(φ) = **m** cos φ + (**α** × **m**) sin φ, so **m**(φ)·**n**ᵢ = Aᵢ cos φ + Bᵢ sin φ =
 /// Rᵢ cos(φ − φᵢ); μ'ᵢ = 0 at |Rᵢ cos(φ − φᵢ)| = k, k = sin(atan μ) (closed form).
@@ -312,9 +327,9 @@ impl PlaneFrame {
     }
 }
 
-/// In-plane edge frame of a face (design §2.6): **u** = the projection of −**n** on the
-/// plane, normalised (inward), **t** = **m** × **u** (chord direction). `None` when the
-/// face is parallel to the plane.
+/// In-plane edge frame of a face (see `docs/design.md` §2.6): **u** = the projection of
+/// −**n** on the plane, normalised (inward), **t** = **m** × **u** (chord direction).
+/// `None` when the face is parallel to the plane.
 pub fn edge_frame(m: &Vector3<f64>, n: &Vector3<f64>) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let u = -n + m * m.dot(n);
     let len = u.norm();
@@ -325,8 +340,9 @@ pub fn edge_frame(m: &Vector3<f64>, n: &Vector3<f64>) -> Option<(Vector3<f64>, V
     Some((m.cross(&u), u))
 }
 
-/// Offset interval (§3.1.2, design §2.5): the offsets d for which **m**·x = d cuts all the
-/// given faces, ∩ᵢ [min **m**·v, max **m**·v] over each face's vertices; `None` when empty.
+/// Offset interval (§3.1.2; see `docs/design.md` §2.5): the offsets d for which **m**·x = d
+/// cuts all the given faces, ∩ᵢ [min **m**·v, max **m**·v] over each face's vertices;
+/// `None` when empty.
 pub fn offset_interval(poly: &Polyhedron, faces: &[usize], m: &Vector3<f64>) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     for &f in faces {
@@ -342,9 +358,9 @@ pub fn offset_interval(poly: &Polyhedron, faces: &[usize], m: &Vector3<f64>) -> 
     (lo < hi).then_some((lo, hi))
 }
 
-/// The chords of face `face` cut by the plane **m**·x = d (design §2.6), each `[a, b]`
-/// ordered along **t** of [`edge_frame`] and sorted by it; several on a non-convex face.
-/// Chords shorter than `min_length` are dropped.
+/// The chords of face `face` cut by the plane **m**·x = d (see `docs/design.md` §2.6), each
+/// `[a, b]` ordered along **t** of [`edge_frame`] and sorted by it; several on a non-convex
+/// face. Chords shorter than `min_length` are dropped.
 pub fn face_chords(
     poly: &Polyhedron,
     face: usize,

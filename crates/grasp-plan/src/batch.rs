@@ -397,10 +397,10 @@ pub fn plan_item_with(
         let load_ms = t.elapsed().as_secs_f64() * 1e3;
         let mut report = crate::plan::plan(&scene)?.report;
         report.timings.load_ms = load_ms;
-        let physics = match verify {
-            Some(settings) if !report.stability.is_null() => Some(
-                crate::physics::verify_report_stability(&scene, &report.stability, settings)?,
-            ),
+        let physics = match (verify, &report.stability) {
+            (Some(settings), Some(grasp)) => Some(crate::physics::verify_report_stability(
+                &scene, grasp, settings,
+            )?),
             _ => None,
         };
         Ok((report, physics))

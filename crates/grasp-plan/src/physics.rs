@@ -44,7 +44,7 @@
 //! This module is the only place that talks to rapier: nalgebra ↔ glam conversion is here.
 
 use grasp_core::Polyhedron;
-use grasp_core::grasp::StableGrasp;
+use grasp_core::StableGrasp;
 use grasp_core::quality::{
     GripForceStatus, QualityContact, QualitySettings, gravity_wrench, min_grip_force,
 };
@@ -228,65 +228,6 @@ impl PhysicsContact {
             force_direction: c.force_direction,
             force_magnitude: c.force_magnitude,
         })
-    }
-
-    /// The contacts and μ of a `stability` JSON object (`StableGrasp::to_json_value`, as in a
-    /// plan report).
-    pub fn from_stability_json(
-        v: &serde_json::Value,
-    ) -> Result<(Vec<PhysicsContact>, f64), PlanError> {
-        let bad = |field: String, reason: &str| PlanError::InvalidScene {
-            field,
-            reason: reason.to_owned(),
-        };
-        let mu = v
-            .get("mu")
-            .and_then(serde_json::Value::as_f64)
-            .ok_or_else(|| bad("stability.mu".into(), "missing or not a number"))?;
-        let list = v
-            .get("contacts")
-            .and_then(serde_json::Value::as_array)
-            .ok_or_else(|| bad("stability.contacts".into(), "missing or not an array"))?;
-        let vec3 = |c: &serde_json::Value, i: usize, key: &str| -> Result<[f64; 3], PlanError> {
-            let field = format!("stability.contacts[{i}].{key}");
-            let a = c
-                .get(key)
-                .and_then(serde_json::Value::as_array)
-                .filter(|a| a.len() == 3)
-                .ok_or_else(|| bad(field.clone(), "missing or not a 3-vector"))?;
-            let mut out = [0.0; 3];
-            for (o, x) in out.iter_mut().zip(a) {
-                *o = x
-                    .as_f64()
-                    .ok_or_else(|| bad(field.clone(), "not a number"))?;
-            }
-            Ok(out)
-        };
-        let contacts = list
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let p = vec3(c, i, "point")?;
-                let n = vec3(c, i, "normal")?;
-                let d = vec3(c, i, "force_direction")?;
-                let m = c
-                    .get("force_magnitude")
-                    .and_then(serde_json::Value::as_f64)
-                    .ok_or_else(|| {
-                        bad(
-                            format!("stability.contacts[{i}].force_magnitude"),
-                            "missing or not a number",
-                        )
-                    })?;
-                Ok(PhysicsContact {
-                    point: Point3::from(p),
-                    normal: Vector3::from(n),
-                    force_direction: Vector3::from(d),
-                    force_magnitude: m,
-                })
-            })
-            .collect::<Result<Vec<_>, PlanError>>()?;
-        Ok((contacts, mu))
     }
 }
 
@@ -908,14 +849,20 @@ pub fn verify_physics_recorded(
     ))
 }
 
-/// The physics check of a plan report's `stability` object (its contacts and μ) in
+/// The physics check of a plan report's `stability` grasp (its contacts and μ) in
 /// `scene` (object, fingertip radius): what `grasp verify`, `grasp plan --verify` and the
 /// batch runner call.
 pub fn verify_report_stability(
     scene: &crate::Scene,
-    stability: &serde_json::Value,
+    stability: &StableGrasp,
     settings: &PhysicsSettings,
 ) -> Result<PhysicsVerification, PlanError> {
-    let (contacts, mu) = PhysicsContact::from_stability_json(stability)?;
-    verify_physics(&scene.object, &contacts, mu, scene.tip_radius(), settings)
+    let contacts = PhysicsContact::from_grasp(stability);
+    verify_physics(
+        &scene.object,
+        &contacts,
+        stability.mu,
+        scene.tip_radius(),
+        settings,
+    )
 }

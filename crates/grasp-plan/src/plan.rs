@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use grasp_core::{
-    FocusMethod, StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
+    StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
     grasp_for_orientation, rank_triples, stable_grasp,
 };
 use grasp_robot::ik::arm_hand::ArmHandIkSolution;
@@ -90,11 +90,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     settings.validate()?;
     let mu = scene.mu();
     let stab = StabilitySettings {
-        method: if settings.stability.method == "regions" {
-            FocusMethod::Regions
-        } else {
-            FocusMethod::Lp
-        },
+        method: settings.stability.method,
         max_rank_faces: settings.search.max_faces,
         ..StabilitySettings::default()
     };
@@ -304,7 +300,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
             start,
             stability_ms,
         );
-        report.stability = grasps[0].to_json_value();
+        report.stability = Some(grasps[0].clone());
         report.candidates = tried;
         report.timings.feasibility_ms = feasibility_ms;
         return Ok(Plan {
@@ -570,7 +566,7 @@ fn base_report(
         schema_version: REPORT_SCHEMA_VERSION,
         status,
         reason,
-        stability: serde_json::Value::Null,
+        stability: None,
         joint_names: scene
             .robot
             .dof_names()
@@ -699,7 +695,7 @@ fn finish(
         schema_version: REPORT_SCHEMA_VERSION,
         status,
         reason,
-        stability: grasp.to_json_value(),
+        stability: Some(grasp.clone()),
         joint_names: model.dof_names().iter().map(|s| s.to_string()).collect(),
         q: q.clone(),
         fingertip_links,

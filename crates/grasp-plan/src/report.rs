@@ -3,6 +3,7 @@
 
 use std::fmt;
 
+use grasp_core::StableGrasp;
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 
@@ -119,8 +120,9 @@ pub struct Timings {
     pub total_ms: f64,
 }
 
-/// The report of one planning run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The report of one planning run (serde: written by `grasp plan --json`, read back by
+/// `grasp verify`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanReport {
     /// [`REPORT_SCHEMA_VERSION`].
     pub schema_version: u32,
@@ -130,7 +132,7 @@ pub struct PlanReport {
     pub reason: Option<String>,
     /// The grasp (same object as `grasp stability --json`, world frame); `null` when no
     /// stable grasp exists.
-    pub stability: serde_json::Value,
+    pub stability: Option<StableGrasp>,
     /// Joint names, model order.
     pub joint_names: Vec<String>,
     /// Final joint angles (rad).

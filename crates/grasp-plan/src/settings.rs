@@ -1,6 +1,7 @@
 //! Planner settings: plain structs, every default documented, validated once at the entry
 //! point ([`PlannerSettings::validate`]).
 
+use grasp_core::FocusMethod;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
@@ -121,19 +122,12 @@ impl Default for SearchSettings {
 }
 
 /// Stability options of a scene file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StabilityOptions {
-    /// Focus-point method: `"lp"` (single LP, default) or `"regions"` (the paper's 64 regions).
-    pub method: String,
-}
-
-impl Default for StabilityOptions {
-    fn default() -> Self {
-        Self {
-            method: "lp".into(),
-        }
-    }
+    /// Focus-point method: `"lp"` (single LP, default) or `"regions"` (the paper's 64
+    /// regions); any other name is a parse error naming the allowed ones.
+    pub method: FocusMethod,
 }
 
 fn check(ok: bool, field: &str, reason: &str) -> Result<(), PlanError> {
@@ -205,11 +199,6 @@ impl PlannerSettings {
             "must be > 0",
         )?;
         check(s.max_faces >= 3, "settings.search.max_faces", "must be ≥ 3")?;
-        check(
-            matches!(self.stability.method.as_str(), "lp" | "regions"),
-            "settings.stability.method",
-            "must be \"lp\" or \"regions\"",
-        )?;
         Ok(())
     }
 }

@@ -2,10 +2,10 @@
 //! paper's Figure 8 plots (wrist position against iteration).
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What a colliding pair touches besides the robot link.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind", content = "name")]
 pub enum Contact {
     /// A named obstacle of the scene.
@@ -17,7 +17,7 @@ pub enum Contact {
 }
 
 /// One colliding pair at one iteration, world frame.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CollisionRecord {
     /// The robot link pushed.
     pub link: String,

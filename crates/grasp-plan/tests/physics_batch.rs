@@ -22,7 +22,8 @@ fn batch_records_carry_the_physics_check_when_asked() {
             panic!("{:?}", w.record.result)
         };
         let v = w.record.physics.as_ref().expect("physics in the record");
-        let single = verify_report_stability(&scene, &report.stability, &s).unwrap();
+        let single =
+            verify_report_stability(&scene, report.stability.as_ref().unwrap(), &s).unwrap();
         assert_eq!(v, &single, "deterministic, same as one call");
         assert!(v.passed, "{}", v.summary());
         let line: serde_json::Value = serde_json::from_str(&w.record.to_json_line()).unwrap();

@@ -44,7 +44,8 @@ fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
         .max()
         .unwrap();
 
-    let (contacts, mu) = PhysicsContact::from_stability_json(&p.report.stability).unwrap();
+    let grasp = p.report.stability.as_ref().expect("a stable grasp");
+    let (contacts, mu) = (PhysicsContact::from_grasp(grasp), grasp.mu);
     let s = PhysicsSettings::default();
     let (v, rec) =
         verify_physics_recorded(&scene.object, &contacts, mu, scene.tip_radius(), &s, 50.0)

@@ -1,7 +1,7 @@
 //! Physics check of planned grasps (issue 9): stable grasps hold in rapier; the same grasps
 //! fail with too little simulated friction; pushes outside the friction cones fail.
 
-use grasp_core::{Polyhedron, StabilitySettings, rank_triples};
+use grasp_core::{Polyhedron, StabilitySettings, StableGrasp, rank_triples};
 use grasp_plan::objects::{ObjectKind, generate_objects};
 use grasp_plan::physics::{PhysicsContact, PhysicsSettings, PhysicsVerification, verify_physics};
 use nalgebra::{Point3, Vector3};
@@ -153,7 +153,9 @@ fn contacts_outside_their_friction_cones_fail() {
 fn contacts_and_mu_round_trip_through_the_stability_json() {
     let poly = Polyhedron::cuboid(0.08, 0.06, 0.1).expect("cuboid");
     let g = rank_triples(&poly, MU, &StabilitySettings::default(), 1).expect("rank");
-    let (c, mu) = PhysicsContact::from_stability_json(&g[0].to_json_value()).expect("json");
+    let json = serde_json::to_value(&g[0]).expect("json");
+    let back: StableGrasp = serde_json::from_value(json).expect("a stable grasp");
+    let (c, mu) = (PhysicsContact::from_grasp(&back), back.mu);
     assert_eq!(mu, MU);
     assert_eq!(c.as_slice(), PhysicsContact::from_grasp(&g[0]).as_slice());
 }

@@ -10,6 +10,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use serde::Deserialize;
 
 use crate::convert::{json_to_py, py_to_json};
 use crate::errors::{IntoPyResult, guard_call, invalid_input};
@@ -225,7 +226,9 @@ impl Plan {
     /// `stable_grasp`), or None when there is none.
     #[getter]
     fn grasp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.plan.report.stability, true)
+        let v = serde_json::to_value(&self.plan.report.stability)
+            .map_err(|e| invalid_input(py, e.to_string()))?;
+        json_to_py(py, &v, true)
     }
 
     /// The per-iteration trace of the reported candidate (all rounds), N iterations:
@@ -370,6 +373,12 @@ pub fn verify<'py>(
             "the report has no stable grasp to verify",
         ));
     }
+    let stability = grasp_core::StableGrasp::deserialize(&stability).map_err(|e| {
+        invalid_input(
+            py,
+            format!("the report's `stability` is not a stable grasp: {e}"),
+        )
+    })?;
     let name = scene.inner.source.display_name();
     guard_call(
         "verify",

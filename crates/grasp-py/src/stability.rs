@@ -1,4 +1,4 @@
-//! `stable_grasp` and `rank_triples` (grasp_core::grasp), with the GIL released.
+//! `stable_grasp` and `rank_triples` (grasp_core::stability), with the GIL released.
 
 use grasp_core::{FocusMethod, StabilityOutcome, StabilitySettings, StableGrasp};
 use pyo3::exceptions::PyValueError;
@@ -10,22 +10,16 @@ use crate::errors::{IntoPyResult, NoGraspError, guard_call};
 use crate::poly::Polyhedron;
 
 fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
-    let m = match method {
-        "lp" => FocusMethod::Lp,
-        "regions" => FocusMethod::Regions,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "method must be \"lp\" or \"regions\", got {other:?}"
-            )));
-        }
-    };
+    let m: FocusMethod = method
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("method {e}")))?;
     let mut s = StabilitySettings::default().with_method(m);
     s.compute_quality = quality;
     Ok(s)
 }
 
 /// The stable grasp of §3 for one face triple, as the dict of the Rust JSON contract
-/// (`StabilityOutcome::to_json_value`, the CLI's `grasp stability --json`): float vectors
+/// (`StabilityOutcome`'s serde form, the CLI's `grasp stability --json`): float vectors
 /// are float64 ndarrays, integers (faces) stay ints.
 ///
 /// A triple with no stable grasp returns `{"status": "no_stable_grasp", "reason", …}`, or
@@ -55,7 +49,8 @@ pub fn stable_grasp<'py>(
             "faces {faces:?}: no stable grasp: {reason}"
         )));
     }
-    Ok(json_to_py(py, &out.to_json_value(), true)?.cast_into::<PyDict>()?)
+    let value = serde_json::to_value(&out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(json_to_py(py, &value, true)?.cast_into::<PyDict>()?)
 }
 
 /// All unordered face triples ranked by stability margin (then ε, then face indices); the
@@ -79,7 +74,8 @@ pub fn rank_triples<'py>(
     })?;
     let list = PyList::empty(py);
     for g in &ranked {
-        list.append(json_to_py(py, &g.to_json_value(), true)?)?;
+        let value = serde_json::to_value(g).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        list.append(json_to_py(py, &value, true)?)?;
     }
     Ok(list)
 }

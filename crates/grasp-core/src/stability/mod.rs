@@ -1,0 +1,36 @@
+//! The stability planner of §3, one file per stage:
+//!
+//! * [`settings`] — [`StabilitySettings`], validated by every entry point;
+//! * `orientation` — the candidate plane orientations of a triple (§3.1.1,
+//!   see `docs/design.md` §2.4) and a margin bound per orientation;
+//! * `offset` — the plane offset (§3.1.2, see `docs/design.md` §2.5): the offset LP, the
+//!   regions method's breakpoint search, the 1-D search for non-convex faces and the
+//!   common tie-break;
+//! * `triple` — one face triple end to end: offset, focus (§3.2), contacts (§3.3–3.4)
+//!   and quality;
+//! * `rank` — the ranking of all triples of an object;
+//! * [`outcome`] — the typed results ([`StableGrasp`], [`StabilityOutcome`]) and their
+//!   JSON contract (serde).
+//!
+//! Entry points: one face triple ([`stable_grasp`]), one fixed plane orientation
+//! ([`grasp_for_orientation`]), the candidate orientations ([`candidate_orientations`])
+//! and the ranking of all triples of an object ([`rank_triples`]).
+//!
+//! "No stable grasp" (μ' = 0 on a face, the plane misses a face, margin ≤ 0, no
+//! equilibrium) is a [`StabilityOutcome::NoStableGrasp`] result; `Err` is for wrong input.
+
+mod offset;
+mod orientation;
+pub mod outcome;
+mod rank;
+pub mod settings;
+mod triple;
+
+pub use orientation::candidate_orientations;
+pub use outcome::{
+    CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
+    SCHEMA_VERSION, StabilityOutcome, StableGrasp,
+};
+pub use rank::{rank_triples, rank_triples_with_progress, triple_filter};
+pub use settings::StabilitySettings;
+pub use triple::{grasp_for_orientation, grasp_quality, stable_grasp};

@@ -1,0 +1,512 @@
+//! The plane offset (§3.1.2, see `docs/design.md` §2.5) and the focus there, for one
+//! orientation: the offset LP for convex faces ([`offset_lp`], with the LP's columns in
+//! [`col`]), the regions method's breakpoint search ([`regions_offset`]), the sampled
+//! search for non-convex faces ([`offset_search`]) and the common second stage that breaks
+//! ties toward the middle ([`offset_tie_break`]).
+
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::outcome::NoGraspReason;
+use super::settings::StabilitySettings;
+use super::triple::Triple;
+use crate::focus::{
+    ContactEdge2, FocusMethod, FocusResult, FocusStatus, focus_point, regions_optimum,
+};
+use crate::lp::Problem;
+use crate::plane::{PlaneFrame, edge_frame, face_chords};
+use nalgebra::{Point2, Vector2, Vector3};
+
+/// Columns (variables) of the offset LP of [`offset_lp`], in scaled coordinates
+/// x' = (x − p0)/S: the focus f = (F1, F2), the offset d, the margin t, and per face i the
+/// upper and lower segment ends Uᵢ, Wᵢ; the tie-break of [`offset_tie_break`] adds two.
+pub(super) mod col {
+    /// Focus, first in-plane coordinate.
+    pub const F1: usize = 0;
+    /// Focus, second in-plane coordinate.
+    pub const F2: usize = 1;
+    /// Plane offset d.
+    pub const D: usize = 2;
+    /// Margin t (maximised).
+    pub const T: usize = 3;
+    /// Uᵢ: upper end of the segment of face `i` (0, 1, 2).
+    pub const fn u(i: usize) -> usize {
+        4 + i
+    }
+    /// Wᵢ: lower end of the segment of face `i` (0, 1, 2).
+    pub const fn w(i: usize) -> usize {
+        7 + i
+    }
+    /// Number of columns of the offset LP.
+    pub const COUNT: usize = 10;
+    /// Tie-break: e ≥ |d − d_mid|.
+    pub const OFFSET_DEVIATION: usize = 10;
+    /// Tie-break: r ≥ ‖f‖.
+    pub const FOCUS_NORM: usize = 11;
+    /// Number of columns of the tie-break SOCP.
+    pub const TIE_BREAK_COUNT: usize = 12;
+}
+
+/// The focus at one offset d and the contact edges it was found for.
+pub(super) struct AtOffset {
+    /// The focus result (status, focus, margin).
+    pub(super) focus: FocusResult,
+    /// The contact edges of the three faces (plane coordinates).
+    pub(super) edges: [ContactEdge2; 3],
+}
+
+/// The offset d and the focus there, for orientation `frame.normal` with effective
+/// frictions `mu_eff` and offset interval `interval`: on convex faces the offset LP
+/// ([`offset_lp`]) or the regions method's breakpoint search ([`regions_offset`]), which
+/// optimise d exactly; otherwise the sampled search [`offset_search`] and the best chord
+/// combination there ([`focus_at`]).
+pub(super) fn offset_and_focus(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> Result<(f64, AtOffset), NoGraspReason> {
+    let all_convex = tr.faces.iter().all(|&f| tr.poly.faces()[f].convex);
+    if !all_convex {
+        let d = offset_search(tr, frame, mu_eff, interval, s);
+        let at = focus_at(tr, frame, mu_eff, d, s).ok_or(NoGraspReason::PlaneMissesFaces)?;
+        return Ok((d, at));
+    }
+    let (d, t, f) = match s.method {
+        FocusMethod::Lp => offset_lp(tr, frame, mu_eff, interval, s),
+        FocusMethod::Regions => regions_offset(tr, frame, mu_eff, interval, s),
+    }
+    .ok_or(NoGraspReason::SolverFailed)?;
+    if !(t > s.min_margin * tr.scale) {
+        return Err(NoGraspReason::NonPositiveMargin { margin: t.max(0.0) });
+    }
+    // Convex faces: one chord each.
+    let ch = chords_at(tr, frame, mu_eff, d).ok_or(NoGraspReason::PlaneMissesFaces)?;
+    let edges = [ch[0][0], ch[1][0], ch[2][0]];
+    let margin = crate::focus::min_segment(&edges, &f);
+    let status = if margin > 0.0 {
+        FocusStatus::Optimal
+    } else {
+        FocusStatus::NoPositiveMargin
+    };
+    let focus = FocusResult {
+        status,
+        focus: f,
+        margin,
+        optimum: t,
+    };
+    Ok((d, AtOffset { focus, edges }))
+}
+
+/// The contact edges (plane coordinates) of the three faces at offset d: one list of
+/// chords per face (several on non-convex faces); `None` when a face is missed.
+fn chords_at(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    d: f64,
+) -> Option<[Vec<ContactEdge2>; 3]> {
+    let m = frame.normal;
+    let mut chords: [Vec<ContactEdge2>; 3] = Default::default();
+    for i in 0..3 {
+        let (_, u) = edge_frame(&m, &tr.normals[i])?;
+        let hint = Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u));
+        chords[i] = face_chords(tr.poly, tr.faces[i], &m, d, 1e-12 * tr.scale)
+            .into_iter()
+            .map(|[a, b]| {
+                ContactEdge2::new(frame.to_plane(&a), frame.to_plane(&b), hint, mu_eff[i])
+            })
+            .collect();
+        if chords[i].is_empty() {
+            return None;
+        }
+    }
+    Some(chords)
+}
+
+/// The best focus at offset d over all chord combinations of the three faces (several
+/// on non-convex faces); `None` when a face is missed.
+fn focus_at(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    d: f64,
+    s: &StabilitySettings,
+) -> Option<AtOffset> {
+    let chords = chords_at(tr, frame, mu_eff, d)?;
+    let mut best: Option<AtOffset> = None;
+    for e0 in &chords[0] {
+        for e1 in &chords[1] {
+            for e2 in &chords[2] {
+                let edges = [*e0, *e1, *e2];
+                let r = focus_point(&edges, s.method, &s.focus);
+                let key = |r: &FocusResult| {
+                    if r.status == FocusStatus::SolverFailed {
+                        f64::NEG_INFINITY
+                    } else {
+                        r.margin
+                    }
+                };
+                if best
+                    .as_ref()
+                    .is_none_or(|b| key(&r) > key(&b.focus) * (1.0 + 1e-12) + 1e-300)
+                {
+                    best = Some(AtOffset { focus: r, edges });
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Offset LP (§3.1.2; the "neater" variant of `docs/design.md` §2.5) for three convex
+/// faces: the offset d is a further variable. In absolute chord coordinates
+/// X = **t**ᵢ·p, the face slice at height d is [loᵢ(d), hiᵢ(d)] with hiᵢ concave and loᵢ
+/// convex piecewise-linear (pieces: the polygon edges, in face coordinates
+/// (η, τ) = (**m**·v, **t**ᵢ·v)), so
+///   max t  s.t.  t ≤ Uᵢ − Wᵢ,  Uᵢ ≤ hiᵢ(d),  Uᵢ ≤ Xᵢ + μ'yᵢ,  Wᵢ ≥ loᵢ(d),  Wᵢ ≥ Xᵢ − μ'yᵢ,
+///                yᵢ ≥ 0,  d ∈ [d_lo, d_hi]
+/// is one LP in (f, d, t, U, W) (columns [`col`]); yᵢ(f, d) = **u**ᵢ·f + (hᵢ − d cᵢ)/ρᵢ
+/// with cᵢ = **m**·**n**ᵢ, ρᵢ = √(1 − cᵢ²). A second stage ([`offset_tie_break`]) picks,
+/// among optimal offsets, the one nearest the middle of the interval. Returns
+/// (d, t*, focus) in world units.
+fn offset_lp(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> Option<(f64, f64, Point2<f64>)> {
+    let sc = tr.scale;
+    let h0 = frame.normal.dot(&tr.p0.coords);
+    let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
+    let base = offset_lp_base(tr, frame, mu_eff, interval)?;
+    let mut p1 = base.clone();
+    p1.set_cost(col::T, -1.0);
+    let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
+    let (d, f) = offset_tie_break(
+        base,
+        z[col::T],
+        (z[col::D], Vector2::new(z[col::F1], z[col::F2])),
+        (dlo, dhi),
+        s,
+    );
+    let f0 = frame.to_plane(&tr.p0);
+    Some((h0 + sc * d.clamp(dlo, dhi), z[col::T] * sc, f0 + f * sc))
+}
+
+/// The constraints of the offset LP of [`offset_lp`] (no cost), in coordinates scaled
+/// by the triple's reference point and scale; `None` when a face is parallel to the plane.
+pub(super) fn offset_lp_base(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+) -> Option<Problem> {
+    let sc = tr.scale;
+    let h0 = frame.normal.dot(&tr.p0.coords);
+    // Scaled coordinates x' = (x − p0)/S: d' = (d − m·p0)/S.
+    let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
+    let mut base = Problem::new(col::COUNT);
+    for (i, &mu) in mu_eff.iter().enumerate() {
+        add_face_rows(&mut base, tr, frame, i, mu)?;
+    }
+    base.le(vec![(col::D, 1.0)], dhi);
+    base.le(vec![(col::D, -1.0)], -dlo);
+    for k in [col::F1, col::F2] {
+        base.le(vec![(k, 1.0)], FOCUS_BOX);
+        base.le(vec![(k, -1.0)], FOCUS_BOX);
+    }
+    Some(base)
+}
+
+/// Bound on each scaled focus coordinate |fₖ| of the offset LP (the faces lie within 1).
+const FOCUS_BOX: f64 = 4.0;
+
+/// The rows of face `i` in the offset LP: t ≤ Uᵢ − Wᵢ, the friction-cone bounds
+/// Uᵢ ≤ Xᵢ + μ'yᵢ and Wᵢ ≥ Xᵢ − μ'yᵢ, yᵢ ≥ 0, and the slice bounds
+/// ([`add_slice_rows`]); `None` when the face is parallel to the plane.
+fn add_face_rows(
+    base: &mut Problem,
+    tr: &Triple,
+    frame: &PlaneFrame,
+    i: usize,
+    mu: f64,
+) -> Option<()> {
+    let m = frame.normal;
+    let n = tr.normals[i];
+    let face = &tr.poly.faces()[tr.faces[i]];
+    let (t, u) = edge_frame(&m, &n)?;
+    let c = m.dot(&n);
+    let rho = (1.0 - c * c).sqrt();
+    let h = n.dot(&(face.centroid - tr.p0)) / tr.scale;
+    let (t2, u2) = (
+        Vector2::new(frame.e1.dot(&t), frame.e2.dot(&t)),
+        Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u)),
+    );
+    let (ui, wi) = (col::u(i), col::w(i));
+    base.le(vec![(col::T, 1.0), (ui, -1.0), (wi, 1.0)], 0.0);
+    // Uᵢ − t₂·f − μ'u₂·f + μ'(c/ρ) d ≤ μ'h/ρ
+    base.le(
+        vec![
+            (ui, 1.0),
+            (col::F1, -t2.x - mu * u2.x),
+            (col::F2, -t2.y - mu * u2.y),
+            (col::D, mu * c / rho),
+        ],
+        mu * h / rho,
+    );
+    // t₂·f − μ'u₂·f + μ'(c/ρ) d − Wᵢ ≤ μ'h/ρ
+    base.le(
+        vec![
+            (wi, -1.0),
+            (col::F1, t2.x - mu * u2.x),
+            (col::F2, t2.y - mu * u2.y),
+            (col::D, mu * c / rho),
+        ],
+        mu * h / rho,
+    );
+    // −u₂·f + (c/ρ) d ≤ h/ρ   (yᵢ ≥ 0)
+    base.le(
+        vec![(col::F1, -u2.x), (col::F2, -u2.y), (col::D, c / rho)],
+        h / rho,
+    );
+    add_slice_rows(base, tr, &m, &t, i);
+    Some(())
+}
+
+/// The slice bounds Wᵢ ≥ loᵢ(d), Uᵢ ≤ hiᵢ(d) of face `i` (chord direction **t**): one row
+/// per polygon edge not parallel to the plane, the edge's line τ = α + βη in face
+/// coordinates (η, τ) = (**m**·v, **t**·v); the polygon's signed area gives its
+/// orientation, hence which edges bound from below.
+fn add_slice_rows(base: &mut Problem, tr: &Triple, m: &Vector3<f64>, t: &Vector3<f64>, i: usize) {
+    let (ui, wi) = (col::u(i), col::w(i));
+    let pts: Vec<(f64, f64)> = tr
+        .poly
+        .face_points(tr.faces[i])
+        .map(|p| {
+            let q = (p - tr.p0) / tr.scale;
+            (m.dot(&q), t.dot(&q))
+        })
+        .collect();
+    let k = pts.len();
+    let area: f64 = (0..k)
+        .map(|j| pts[j].0 * pts[(j + 1) % k].1 - pts[(j + 1) % k].0 * pts[j].1)
+        .sum();
+    for j in 0..k {
+        let (a, b) = (pts[j], pts[(j + 1) % k]);
+        let de = b.0 - a.0;
+        if de.abs() <= 1e-9 {
+            continue; // parallel to the plane: bounded by its neighbours and the d range
+        }
+        let beta = (b.1 - a.1) / de;
+        let alpha = a.1 - beta * a.0;
+        // Counter-clockwise in (η, τ): edges with η increasing bound from below.
+        if (de > 0.0) == (area > 0.0) {
+            base.le(vec![(wi, -1.0), (col::D, beta)], -alpha); // Wᵢ ≥ α + βd
+        } else {
+            base.le(vec![(ui, 1.0), (col::D, -beta)], alpha); // Uᵢ ≤ α + βd
+        }
+    }
+}
+
+/// Stage 2 of the offset problem, common to both focus methods (as the focus tie-break
+/// of [`crate::focus`] is): given the first-stage optimum `t_star` (scaled) and one
+/// optimal (d, f), pick among (f, d) with t ≥ t* − tol, in one SOCP, the minimiser of
+/// [`TIE_OFFSET_WEIGHT`]·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the faces' mean
+/// centroid p0 (the scaled origin). Euclidean and offset terms are frame-independent, so
+/// the answer moves rigidly with the object; the weight makes the offset tie ("ties go to
+/// the middle", see `docs/design.md` §2.5) dominate. Falls back to the given (d, f) when
+/// t* ≤ tol or the SOCP fails.
+fn offset_tie_break(
+    base: Problem,
+    t_star: f64,
+    first: (f64, Vector2<f64>),
+    (dlo, dhi): (f64, f64),
+    s: &StabilitySettings,
+) -> (f64, Vector2<f64>) {
+    if !(t_star > s.focus.tie_tolerance) {
+        return first;
+    }
+    let mid = 0.5 * (dlo + dhi);
+    let (e, r) = (col::OFFSET_DEVIATION, col::FOCUS_NORM);
+    let mut p2 = base;
+    p2.grow(col::TIE_BREAK_COUNT);
+    p2.le(vec![(col::T, -1.0)], -(t_star - s.focus.tie_tolerance));
+    // e ≥ |d − d_mid|
+    p2.le(vec![(col::D, 1.0), (e, -1.0)], mid);
+    p2.le(vec![(col::D, -1.0), (e, -1.0)], -mid);
+    // r ≥ ‖f‖
+    p2.soc([
+        (vec![(r, -1.0)], 0.0),
+        (vec![(col::F1, -1.0)], 0.0),
+        (vec![(col::F2, -1.0)], 0.0),
+    ]);
+    p2.set_cost(e, TIE_OFFSET_WEIGHT);
+    p2.set_cost(r, 1.0);
+    match p2.solve(s.focus.solver_tolerance.max(1e-10), s.focus.max_iter) {
+        Some(z2) => (z2[col::D], Vector2::new(z2[col::F1], z2[col::F2])),
+        None => first,
+    }
+}
+
+/// Weight of |d − d_mid| against ‖f − f₀‖ in the cost of [`offset_tie_break`].
+const TIE_OFFSET_WEIGHT: f64 = 10.0;
+
+/// The offset for [`FocusMethod::Regions`] on convex faces: the margin
+/// v(d) = max_f minᵢ sᵢ(f, d) is maximised over d with the paper's 64-region method
+/// ([`crate::focus::focus_point_regions`]) evaluating v at each d.
+///
+/// Between breakpoints (the heights **m**·v of the three faces' vertices) every chord end
+/// moves linearly in d, so each region LP is a parametric LP whose right-hand side is
+/// affine in d, and v is concave piecewise-linear there. Across breakpoints it stays
+/// concave for convex faces: the slice [loᵢ(d), hiᵢ(d)] has hiᵢ concave and loᵢ convex
+/// (see [`offset_lp`]), so s̃ᵢ(f, d) is jointly concave in (f, d) and so is its max over f.
+/// Hence: evaluate v at the breakpoints, and golden-section search the (at most two)
+/// breakpoint intervals next to the best one down to a width of 1e-10 × the object's
+/// scale — the true maximum, to round-off. The offset tie-break is then the common
+/// second stage ([`offset_tie_break`]), so both methods pick the same (f, d) among ties.
+/// Returns (d, t*, f) in world units like [`offset_lp`].
+fn regions_offset(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> Option<(f64, f64, Point2<f64>)> {
+    let (lo, hi) = interval;
+    let m = frame.normal;
+    // v(d) by the regions' first stage (convex faces: one chord each); −∞ off the faces.
+    let mut value = |d: f64| -> (f64, Point2<f64>) {
+        chords_at(tr, frame, mu_eff, d)
+            .and_then(|c| regions_optimum(&[c[0][0], c[1][0], c[2][0]]))
+            .map_or((f64::NEG_INFINITY, frame.to_plane(&tr.p0)), |(t, f)| {
+                (t.max(0.0), f)
+            })
+    };
+    let mut bps: Vec<f64> = tr
+        .faces
+        .iter()
+        .flat_map(|&f| tr.poly.face_points(f).map(move |p| m.dot(&p.coords)))
+        .filter(|&h| h > lo && h < hi)
+        .chain([lo, hi])
+        .collect();
+    bps.sort_by(f64::total_cmp);
+    bps.dedup_by(|a, b| (*a - *b).abs() <= 1e-14 * tr.scale);
+    let vals: Vec<(f64, Point2<f64>)> = bps.iter().map(|&d| value(d)).collect();
+    let kb = (0..bps.len()).max_by(|&a, &b| vals[a].0.total_cmp(&vals[b].0))?;
+    let mut best = (vals[kb].0, bps[kb], vals[kb].1);
+    // The maximum of a concave v lies in an interval adjacent to the best breakpoint.
+    for (a, b) in [(kb.wrapping_sub(1), kb), (kb, kb + 1)] {
+        if a >= bps.len() || b >= bps.len() {
+            continue;
+        }
+        // Width 1e-10 × scale, or round-off of d for an object far from the origin.
+        let tol = (1e-10 * tr.scale).max(1e-15 * lo.abs().max(hi.abs()));
+        let probes = golden_section_max(&mut value, |v| v.0, bps[a], bps[b], tol, 200);
+        for (x, v) in probes {
+            if v.0 > best.0 {
+                best = (v.0, x, v.1);
+            }
+        }
+    }
+    let (t, d, f) = best;
+    if !t.is_finite() {
+        return None;
+    }
+    // Scaled coordinates of the common stage 2.
+    let sc = tr.scale;
+    let h0 = m.dot(&tr.p0.coords);
+    let f0 = frame.to_plane(&tr.p0);
+    let base = offset_lp_base(tr, frame, mu_eff, interval)?;
+    let (ds, fs) = offset_tie_break(
+        base,
+        t / sc,
+        ((d - h0) / sc, (f - f0) / sc),
+        ((lo - h0) / sc, (hi - h0) / sc),
+        s,
+    );
+    Some((
+        h0 + sc * ds.clamp((lo - h0) / sc, (hi - h0) / sc),
+        t,
+        f0 + fs * sc,
+    ))
+}
+
+/// 1-D offset search: samples plus golden-section refinement of the best bracket; ties
+/// go to the sample nearest the middle of the interval.
+fn offset_search(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+) -> f64 {
+    let (lo, hi) = interval;
+    let n = s.offset_samples;
+    let mut value =
+        |d: f64| focus_at(tr, frame, mu_eff, d, s).map_or(f64::NEG_INFINITY, |a| a.focus.margin);
+    // Interior samples plus the middle of the interval (where ties go).
+    let mut ds: Vec<f64> = (0..n)
+        .map(|k| lo + (k as f64 + 0.5) / n as f64 * (hi - lo))
+        .collect();
+    ds.push(0.5 * (lo + hi));
+    ds.sort_by(f64::total_cmp);
+    let n = ds.len();
+    let vs: Vec<f64> = ds.iter().map(|&d| value(d)).collect();
+    let vmax = vs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mid = 0.5 * (lo + hi);
+    let tol = s.focus.tie_tolerance * tr.scale;
+    let kbest = (0..n)
+        .filter(|&k| vs[k] >= vmax - tol)
+        .min_by(|&a, &b| (ds[a] - mid).abs().total_cmp(&(ds[b] - mid).abs()))
+        .unwrap_or(n / 2);
+    let (a, b) = (
+        if kbest == 0 { lo } else { ds[kbest - 1] },
+        if kbest + 1 == n { hi } else { ds[kbest + 1] },
+    );
+    let [(x1, f1), (x2, f2)] = golden_section_max(&mut value, |v| *v, a, b, 0.0, 30);
+    let (dr, vr) = if f1 >= f2 { (x1, f1) } else { (x2, f2) };
+    if vr > vs[kbest] + tol { dr } else { ds[kbest] }
+}
+
+/// Golden-section search for the maximum of a unimodal `value` on [a, b]: at most
+/// `max_iter` shrink steps, stopping once the bracket is no wider than `tol`. Returns the
+/// two final probes `(x, value(x))`; `key` reads the number to maximise from a value.
+fn golden_section_max<T, F, K>(
+    value: &mut F,
+    key: K,
+    mut a: f64,
+    mut b: f64,
+    tol: f64,
+    max_iter: usize,
+) -> [(f64, T); 2]
+where
+    F: FnMut(f64) -> T,
+    K: Fn(&T) -> f64,
+    T: Copy,
+{
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+    let (mut v1, mut v2) = (value(x1), value(x2));
+    for _ in 0..max_iter {
+        if b - a <= tol {
+            break;
+        }
+        if key(&v1) >= key(&v2) {
+            b = x2;
+            x2 = x1;
+            v2 = v1;
+            x1 = b - g * (b - a);
+            v1 = value(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            v1 = v2;
+            x2 = a + g * (b - a);
+            v2 = value(x2);
+        }
+    }
+    [(x1, v1), (x2, v2)]
+}

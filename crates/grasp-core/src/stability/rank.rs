@@ -1,0 +1,314 @@
+//! Ranking all face triples of an object: the necessary-condition filter
+//! ([`triple_filter`]), a bounded screening pass in parallel, then the kept triples
+//! re-planned in full ([`rank_triples`]).
+
+use super::orientation::{candidates, orientation_bound};
+use super::outcome::{NoGraspReason, StableGrasp};
+use super::settings::StabilitySettings;
+use super::triple::{Triple, check_mu, grasp_quality, plan_triple};
+use crate::Error;
+use crate::friction::critical_sine;
+use crate::plane::max_min_orientation;
+use crate::polyhedron::Polyhedron;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Cheap necessary conditions for a triple to have a stable grasp (used by
+/// [`rank_triples`]); `Some(reason)` when it certainly has none:
+/// 1. some plane orientation has all μ'ᵢ > 0, i.e. minₘ maxᵢ |**m**·**n**ᵢ| < sin(atan μ)
+///    ([`max_min_orientation`] computes that minimum exactly) — every candidate must be
+///    admissible;
+/// 2. the 3-D friction cones Cᵢ (axis −**n**ᵢ, half-angle atan μ) are not all inside one
+///    open half-space: by Gordan's alternative, positive forces fᵢ ∈ Cᵢ with Σ fᵢ = 0 exist
+///    unless some **v** has **v**·(−**n**ᵢ) > sin(atan μ) for all i. We test **v** among the
+///    normalised sums of the −**n**ᵢ (all, pairs, singles) — each hit is a certificate.
+pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReason> {
+    let k = critical_sine(mu);
+    if max_min_orientation(normals).1 >= k {
+        return Some(NoGraspReason::NoAdmissibleOrientation);
+    }
+    let cands = [
+        normals[0] + normals[1] + normals[2],
+        normals[0] + normals[1],
+        normals[0] + normals[2],
+        normals[1] + normals[2],
+    ];
+    for c in cands {
+        let len = c.norm();
+        if len > 1e-12 {
+            let v = -c / len;
+            if normals.iter().all(|n| v.dot(&-n) > k + 1e-12) {
+                return Some(NoGraspReason::ConesInHalfSpace);
+            }
+        }
+    }
+    None
+}
+
+/// Ranks the unordered face triples of an object: the [`triple_filter`] first, then a
+/// screening plan of the survivors with the natural and max–min orientations only, a
+/// bounded top-K by margin (plus ties with the K-th) — survivors are planned in parallel
+/// (rayon) in order of decreasing margin bound (the offset LP's optimum by an exact dual
+/// simplex) and the search stops once no bound reaches the K-th margin — then the kept
+/// triples re-planned with every candidate orientation of `settings` and their quality;
+/// order: margin (ties within `margin_tie_tolerance`), then ε, then face indices —
+/// deterministic. Finger
+/// assignments are the same geometry, so triples, not permutations, are ranked.
+///
+/// Scale: time is cubic in the face count (C(n, 3) filter tests), so objects with more
+/// than `settings.max_rank_faces` faces are refused with [`Error::TooManyFaces`]. Memory
+/// does not grow with the number of triples: they are enumerated in blocks of about 2¹⁶
+/// and only a block's survivors and the top-K (plus ties with the K-th) are held.
+pub fn rank_triples(
+    poly: &Polyhedron,
+    mu: f64,
+    settings: &StabilitySettings,
+    top_k: usize,
+) -> Result<Vec<StableGrasp>, Error> {
+    rank_triples_with_progress(poly, mu, settings, top_k, &|_, _| {})
+}
+
+/// [`rank_triples`] with a progress callback `(done, total)` over triples (called from
+/// worker threads, every 256 triples and at the end).
+pub fn rank_triples_with_progress(
+    poly: &Polyhedron,
+    mu: f64,
+    settings: &StabilitySettings,
+    top_k: usize,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Vec<StableGrasp>, Error> {
+    settings.validate()?;
+    check_mu(mu)?;
+    let nf = poly.face_count();
+    if nf > settings.max_rank_faces {
+        return Err(Error::TooManyFaces {
+            faces: nf,
+            limit: settings.max_rank_faces,
+        });
+    }
+    let total: u64 = (0..nf).map(|i| pairs_after(nf, i)).sum();
+    if top_k == 0 || total == 0 {
+        progress(total, total);
+        return Ok(Vec::new());
+    }
+    let run = Ranking {
+        poly,
+        mu,
+        // Screening pass: natural (+ max–min) orientations only; the kept grasps are then
+        // re-planned with every candidate of `settings` (leeway samples) and re-sorted.
+        screening: StabilitySettings {
+            compute_quality: false,
+            leeway_fractions: Vec::new(),
+            ..settings.clone()
+        },
+        quant: MarginQuantizer {
+            unit: settings.margin_tie_tolerance * poly.max_radius(),
+        },
+        floor: settings.min_margin * poly.max_radius(),
+        done: AtomicU64::new(0),
+        total,
+        progress,
+    };
+    let mut keep = TopK::new(top_k);
+    // Triples (i < j < k) are enumerated, never stored: memory is bounded by one block
+    // of consecutive first faces i with about `RANK_BLOCK` triples.
+    let mut i0 = 0;
+    while i0 < nf {
+        let mut i1 = i0 + 1;
+        let mut count = pairs_after(nf, i0);
+        while i1 < nf && count + pairs_after(nf, i1) <= RANK_BLOCK {
+            count += pairs_after(nf, i1);
+            i1 += 1;
+        }
+        let bounded = run.screen_block(i0..i1, keep.full().then(|| keep.kth()));
+        run.plan_block(&bounded, &mut keep);
+        i0 = i1;
+    }
+    progress(total, total);
+    Ok(run.finish(keep, settings, top_k))
+}
+
+/// Number of triples (i, j, k), i < j < k < `nf`, with first face `i`.
+fn pairs_after(nf: usize, i: usize) -> u64 {
+    let r = (nf - 1 - i) as u64;
+    r * r.saturating_sub(1) / 2
+}
+
+/// Margins in units of `margin_tie_tolerance` × max radius: equal quanta are ties.
+struct MarginQuantizer {
+    unit: f64,
+}
+
+impl MarginQuantizer {
+    fn of(&self, m: f64) -> i64 {
+        if self.unit > 0.0 {
+            (m / self.unit).round() as i64
+        } else {
+            (m * 1e300) as i64
+        }
+    }
+}
+
+/// One run of [`rank_triples_with_progress`]: the object, the screening settings and the
+/// progress count.
+struct Ranking<'a> {
+    poly: &'a Polyhedron,
+    mu: f64,
+    /// The settings of the screening pass (no quality, no leeway samples).
+    screening: StabilitySettings,
+    quant: MarginQuantizer,
+    /// A grasp needs margin > `floor`.
+    floor: f64,
+    done: AtomicU64,
+    total: u64,
+    progress: &'a (dyn Fn(u64, u64) + Sync),
+}
+
+impl Ranking<'_> {
+    /// Phase 1 (parallel, cheap) for the triples with first face in `first`: the filter and
+    /// an upper bound on each survivor's screening margin (max over its screening
+    /// orientations of [`orientation_bound`]); survivors whose bound cannot reach the
+    /// quantised K-th margin `kth` are dropped. Sorted by decreasing bound, then faces.
+    fn screen_block(&self, first: Range<usize>, kth: Option<i64>) -> Vec<(f64, [usize; 3])> {
+        let nf = self.poly.face_count();
+        let (poly, mu, plain) = (self.poly, self.mu, &self.screening);
+        let mut bounded: Vec<(f64, [usize; 3])> = first
+            .into_par_iter()
+            .flat_map_iter(|i| (i + 1..nf).flat_map(move |j| (j + 1..nf).map(move |k| [i, j, k])))
+            .filter_map(|faces| {
+                let c = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+                if c.is_multiple_of(256) {
+                    (self.progress)(c, self.total);
+                }
+                let normals = faces.map(|f| poly.faces()[f].normal);
+                if triple_filter(&normals, mu).is_some() {
+                    return None;
+                }
+                let tr = Triple::new(poly, faces, mu).ok()?;
+                let b = candidates(&tr, plain)
+                    .iter()
+                    .map(|c| orientation_bound(&tr, &c.normal, plain))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                // A grasp needs margin > floor; the margin is ≤ the bound.
+                (b > self.floor && kth.is_none_or(|k| self.quant.of(b) >= k)).then_some((b, faces))
+            })
+            .collect();
+        bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        bounded
+    }
+
+    /// Phase 2: plans the screened triples in order of decreasing bound, a chunk at a time
+    /// in parallel, and stops once the bound of the next triple is below the K-th best
+    /// margin. A skipped triple has quant(margin) ≤ quant(bound) < K-th, so the bounded
+    /// top-K (plus ties) holds the same grasps as planning every triple — in any block
+    /// order.
+    fn plan_block(&self, bounded: &[(f64, [usize; 3])], keep: &mut TopK) {
+        let chunk = (4 * rayon::current_num_threads()).max(8);
+        for part in bounded.chunks(chunk) {
+            let kth = keep.full().then(|| keep.kth());
+            if kth.is_some_and(|k| self.quant.of(part[0].0) < k) {
+                break;
+            }
+            let found: Vec<StableGrasp> = part
+                .par_iter()
+                .filter(|(b, _)| kth.is_none_or(|k| self.quant.of(*b) >= k))
+                .filter_map(|&(_, faces)| {
+                    let tr = Triple::new(self.poly, faces, self.mu).ok()?;
+                    plan_triple(&tr, &self.screening).into_grasp()
+                })
+                .collect();
+            for g in found {
+                keep.insert((self.quant.of(g.margin), g));
+            }
+        }
+    }
+
+    /// The kept grasps re-planned with every candidate orientation of `settings` (kept
+    /// when not worse), with their quality, sorted by quantised margin, then ε, then
+    /// faces, and cut to `top_k`.
+    fn finish(&self, keep: TopK, settings: &StabilitySettings, top_k: usize) -> Vec<StableGrasp> {
+        let full = StabilitySettings {
+            compute_quality: false,
+            ..settings.clone()
+        };
+        let mut kept: Vec<(i64, f64, StableGrasp)> = keep
+            .items
+            .into_iter()
+            .map(|(_, g)| {
+                let mut g = match Triple::new(self.poly, g.faces, self.mu) {
+                    Ok(tr) => plan_triple(&tr, &full)
+                        .into_grasp()
+                        .filter(|h| h.margin >= g.margin)
+                        .unwrap_or(g),
+                    Err(_) => g,
+                };
+                let q = self.quant.of(g.margin);
+                let eps = if settings.compute_quality {
+                    let qv = grasp_quality(self.poly, &g, settings);
+                    let e = qv.epsilon_l1;
+                    g.quality = Some(qv);
+                    e
+                } else {
+                    0.0
+                };
+                let eps = if eps.is_finite() {
+                    eps
+                } else {
+                    f64::NEG_INFINITY
+                };
+                (q, eps, g)
+            })
+            .collect();
+        kept.sort_by(|a, b| {
+            b.0.cmp(&a.0)
+                .then(b.1.total_cmp(&a.1))
+                .then(a.2.faces.cmp(&b.2.faces))
+        });
+        kept.truncate(top_k);
+        kept.into_iter().map(|(_, _, g)| g).collect()
+    }
+}
+
+/// Triples per block of [`rank_triples`]: the survivors of one block (≤ 32 bytes each)
+/// are the only per-triple memory.
+const RANK_BLOCK: u64 = 1 << 16;
+
+/// The best `k` by quantised margin, plus everything tied with the k-th (ε decides later).
+struct TopK {
+    k: usize,
+    items: Vec<(i64, StableGrasp)>,
+}
+
+impl TopK {
+    fn new(k: usize) -> Self {
+        Self {
+            k,
+            items: Vec::new(),
+        }
+    }
+    fn insert(&mut self, x: (i64, StableGrasp)) {
+        if self.items.len() >= self.k {
+            let kth = self.kth();
+            if x.0 < kth {
+                return;
+            }
+        }
+        self.items.push(x);
+        if self.items.len() > self.k {
+            let kth = self.kth();
+            self.items.retain(|(q, _)| *q >= kth);
+        }
+    }
+    /// Holds at least k grasps (the k-th is defined).
+    fn full(&self) -> bool {
+        self.items.len() >= self.k
+    }
+    /// The k-th largest quantised margin.
+    fn kth(&self) -> i64 {
+        let mut qs: Vec<i64> = self.items.iter().map(|(q, _)| *q).collect();
+        qs.sort_unstable_by(|a, b| b.cmp(a));
+        qs[self.k.min(qs.len()) - 1]
+    }
+}

@@ -1,0 +1,339 @@
+//! One face triple end to end (§3): the validated [`Triple`], the best of its candidate
+//! orientations ([`stable_grasp`]) or one given orientation ([`grasp_for_orientation`]),
+//! each planned by [`plan_orientation`]: offset and focus (§3.1.2, §3.2), contact points
+//! (§3.3–3.4), then the quality figures.
+
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::offset::{AtOffset, offset_and_focus};
+use super::orientation::{candidates, orientation_bound};
+use super::outcome::{
+    Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource, StabilityOutcome,
+    StableGrasp,
+};
+use super::settings::StabilitySettings;
+use crate::Error;
+use crate::contacts::{contact_segments, equilibrium_forces, repair_contacts};
+use crate::focus::FocusStatus;
+use crate::friction::effective_friction;
+use crate::plane::{PlaneFrame, classify_rank, leeway, offset_interval};
+use crate::polyhedron::Polyhedron;
+use crate::quality::{QualityContact, epsilon_l1, gravity_wrench, min_grip_force};
+use nalgebra::{Point2, Point3, Vector3};
+
+/// The validated geometry of one triple.
+pub(super) struct Triple<'a> {
+    /// The object.
+    pub(super) poly: &'a Polyhedron,
+    /// Face indices, distinct and in range.
+    pub(super) faces: [usize; 3],
+    /// Outward unit normals **n**ᵢ of the faces.
+    pub(super) normals: [Vector3<f64>; 3],
+    /// Friction coefficient μ (finite, > 0).
+    pub(super) mu: f64,
+    /// Reference point of the three faces (mean centroid; origin of the scaled LPs).
+    pub(super) p0: Point3<f64>,
+    /// Scale of the three faces about `p0` (for scaled LPs and tolerances).
+    pub(super) scale: f64,
+}
+
+/// μ must be finite and positive.
+pub(super) fn check_mu(mu: f64) -> Result<(), Error> {
+    if !mu.is_finite() {
+        return Err(Error::NotFinite { what: "mu".into() });
+    }
+    if mu <= 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "mu".into(),
+            reason: format!("{mu} is not positive"),
+        });
+    }
+    Ok(())
+}
+
+impl<'a> Triple<'a> {
+    /// Checks μ and the face indices (in range, distinct).
+    pub(super) fn new(poly: &'a Polyhedron, faces: [usize; 3], mu: f64) -> Result<Self, Error> {
+        check_mu(mu)?;
+        for (k, &f) in faces.iter().enumerate() {
+            if f >= poly.face_count() {
+                return Err(Error::InvalidFace {
+                    face: f,
+                    reason: format!("the object has {} faces", poly.face_count()),
+                });
+            }
+            if faces[..k].contains(&f) {
+                return Err(Error::InvalidFace {
+                    face: f,
+                    reason: "repeated in the triple".into(),
+                });
+            }
+        }
+        let normals = faces.map(|f| poly.faces()[f].normal);
+        let p0 = Point3::from(
+            faces
+                .iter()
+                .map(|&f| poly.faces()[f].centroid.coords)
+                .sum::<Vector3<f64>>()
+                / 3.0,
+        );
+        let scale = faces
+            .iter()
+            .flat_map(|&f| poly.face_points(f))
+            .map(|p| (p - p0).norm())
+            .fold(0.0, f64::max);
+        Ok(Self {
+            poly,
+            faces,
+            normals,
+            mu,
+            p0,
+            scale,
+        })
+    }
+}
+
+/// The stable grasp of §3 for one face triple: every candidate orientation
+/// ([`super::candidate_orientations`]) is planned ([`grasp_for_orientation`]) and the one with
+/// the largest margin kept (ties: the earlier candidate, i.e. the natural orientation).
+///
+/// `Err` only for wrong input (face index out of range or repeated, μ ≤ 0 or not finite,
+/// invalid settings).
+pub fn stable_grasp(
+    poly: &Polyhedron,
+    faces: [usize; 3],
+    mu: f64,
+    settings: &StabilitySettings,
+) -> Result<StabilityOutcome, Error> {
+    settings.validate()?;
+    let tr = Triple::new(poly, faces, mu)?;
+    let mut out = plan_triple(&tr, settings);
+    if let StabilityOutcome::Stable(g) = &mut out
+        && settings.compute_quality
+    {
+        g.quality = Some(grasp_quality(poly, g, settings));
+    }
+    Ok(out)
+}
+
+/// [`stable_grasp`] after validation, without quality: the best candidate orientation.
+pub(super) fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcome {
+    let fail = |reason| StabilityOutcome::NoStableGrasp {
+        faces: tr.faces,
+        mu: tr.mu,
+        reason,
+    };
+    let cands = candidates(tr, s);
+    if cands.is_empty() {
+        return fail(NoGraspReason::NoAdmissibleOrientation);
+    }
+    let mut best: Option<StableGrasp> = None;
+    let mut worst_reason: Option<NoGraspReason> = None;
+    for c in &cands {
+        // Skip an orientation whose margin bound cannot beat the best so far (its margin
+        // is ≤ the bound, so it would not be `better` below): same result, fewer solves.
+        if let Some(b) = &best
+            && orientation_bound(tr, &c.normal, s) <= b.margin * (1.0 + 1e-9)
+        {
+            continue;
+        }
+        match plan_orientation(tr, &c.normal, c.source, s) {
+            Ok(g) => {
+                let better = best
+                    .as_ref()
+                    .is_none_or(|b| g.margin > b.margin * (1.0 + 1e-9));
+                if better {
+                    best = Some(g);
+                }
+            }
+            Err(r) => {
+                if worst_reason.as_ref().is_none_or(|w| r.stage() > w.stage()) {
+                    worst_reason = Some(r);
+                }
+            }
+        }
+    }
+    match best {
+        Some(g) => StabilityOutcome::Stable(Box::new(g)),
+        None => fail(worst_reason.unwrap_or(NoGraspReason::NoAdmissibleOrientation)),
+    }
+}
+
+/// The grasp for a fixed plane orientation **m** (normalised here): offset, focus and
+/// contacts. The feasibility stage (§4.3 of the paper) calls this to re-plan for a plane matching the
+/// hand; check [`crate::plane::admissible`] first or read the reason.
+pub fn grasp_for_orientation(
+    poly: &Polyhedron,
+    faces: [usize; 3],
+    mu: f64,
+    m: &Vector3<f64>,
+    settings: &StabilitySettings,
+) -> Result<StabilityOutcome, Error> {
+    settings.validate()?;
+    if !m.iter().all(|x| x.is_finite()) {
+        return Err(Error::NotFinite {
+            what: "plane normal".into(),
+        });
+    }
+    let len = m.norm();
+    if !(len > 1e-12) {
+        return Err(Error::InvalidParameter {
+            name: "plane normal".into(),
+            reason: "zero vector".into(),
+        });
+    }
+    let tr = Triple::new(poly, faces, mu)?;
+    let m = m / len;
+    let mut out = match plan_orientation(&tr, &m, OrientationSource::Given, settings) {
+        Ok(g) => StabilityOutcome::Stable(Box::new(g)),
+        Err(reason) => StabilityOutcome::NoStableGrasp { faces, mu, reason },
+    };
+    if let StabilityOutcome::Stable(g) = &mut out
+        && settings.compute_quality
+    {
+        g.quality = Some(grasp_quality(poly, g, settings));
+    }
+    Ok(out)
+}
+
+/// The grasp of one plane orientation **m** (unit): μ'ᵢ (eq. 1), the offset and focus
+/// ([`offset_and_focus`]), the contact points (§3.3–3.4) and the grasp in world
+/// coordinates; no quality.
+pub(super) fn plan_orientation(
+    tr: &Triple,
+    m: &Vector3<f64>,
+    source: OrientationSource,
+    s: &StabilitySettings,
+) -> Result<StableGrasp, NoGraspReason> {
+    let mu_eff = effective_mus(tr, m)?;
+    let interval = offset_interval(tr.poly, &tr.faces, m).ok_or(NoGraspReason::PlaneMissesFaces)?;
+    let frame = PlaneFrame::new(m);
+    let (d, at) = offset_and_focus(tr, &frame, &mu_eff, interval, s)?;
+    check_focus(tr, &at, s)?;
+    let (segments, points, forces) = contact_points(&at, s)?;
+    let f = at.focus.focus;
+    let focus3 = frame.to_world(&f, d);
+    let contacts: [Contact; 3] = std::array::from_fn(|i| {
+        let point = frame.to_world(&points[i], d);
+        let segment = segments[i].map(|q| frame.to_world(&q, d));
+        Contact {
+            face: tr.faces[i],
+            point,
+            normal: tr.normals[i],
+            segment,
+            segment_length: (segment[1] - segment[0]).norm(),
+            effective_mu: mu_eff[i],
+            force_direction: (focus3 - point).normalize(),
+            force_magnitude: forces[i],
+        }
+    });
+    Ok(StableGrasp {
+        faces: tr.faces,
+        mu: tr.mu,
+        method: s.method,
+        plane: GraspPlane {
+            normal: *m,
+            offset: d,
+            offset_interval: [interval.0, interval.1],
+            rank: classify_rank(&tr.normals, s.rank_tolerance),
+            frame,
+            leeway: leeway(m, &tr.normals, tr.mu),
+            source,
+        },
+        effective_mu: mu_eff,
+        focus: focus3,
+        margin: at.focus.margin,
+        contacts,
+        quality: None,
+    })
+}
+
+/// μ'ᵢ of eq. (1) for the three faces in the plane of normal **m**;
+/// [`NoGraspReason::ZeroEffectiveFriction`] names the first face where it is 0.
+pub(super) fn effective_mus(tr: &Triple, m: &Vector3<f64>) -> Result<[f64; 3], NoGraspReason> {
+    let mut mu_eff = [0.0; 3];
+    for (i, mu) in mu_eff.iter_mut().enumerate() {
+        *mu = effective_friction(m, &tr.normals[i], tr.mu);
+        if !(*mu > 0.0) {
+            return Err(NoGraspReason::ZeroEffectiveFriction { face: tr.faces[i] });
+        }
+    }
+    Ok(mu_eff)
+}
+
+/// The focus must be optimal with a margin above `min_margin` × the object's max radius.
+fn check_focus(tr: &Triple, at: &AtOffset, s: &StabilitySettings) -> Result<(), NoGraspReason> {
+    match at.focus.status {
+        FocusStatus::SolverFailed => return Err(NoGraspReason::SolverFailed),
+        FocusStatus::NoPositiveMargin => {
+            return Err(NoGraspReason::NonPositiveMargin {
+                margin: at.focus.margin,
+            });
+        }
+        FocusStatus::Optimal => {}
+    }
+    let margin = at.focus.margin;
+    if !(margin > s.min_margin * tr.poly.max_radius()) {
+        return Err(NoGraspReason::NonPositiveMargin { margin });
+    }
+    Ok(())
+}
+
+/// Contact segment ends, contact points and normalised equilibrium forces (plane
+/// coordinates, §3.3–3.4): the segment centres when every force is at least
+/// `min_force_fraction`, else the points of the repair LP.
+#[allow(clippy::type_complexity)]
+fn contact_points(
+    at: &AtOffset,
+    s: &StabilitySettings,
+) -> Result<([[Point2<f64>; 2]; 3], [Point2<f64>; 3], [f64; 3]), NoGraspReason> {
+    let f = at.focus.focus;
+    let segs =
+        contact_segments(&at.edges, &f).ok_or(NoGraspReason::NonPositiveMargin { margin: 0.0 })?;
+    let centres: [Point2<f64>; 3] = segs.map(|[a, b]| Point2::from((a.coords + b.coords) / 2.0));
+    match equilibrium_forces(&centres, &f) {
+        Some(a) if a.iter().all(|&x| x >= s.min_force_fraction) => Ok((segs, centres, a)),
+        _ => {
+            let (pts, _) = repair_contacts(
+                &at.edges,
+                &segs,
+                &f,
+                1e-6,
+                s.focus.solver_tolerance.max(1e-10),
+            )
+            .ok_or(NoGraspReason::NoEquilibrium)?;
+            let a = equilibrium_forces(&pts, &f).ok_or(NoGraspReason::NoEquilibrium)?;
+            Ok((segs, pts, a))
+        }
+    }
+}
+
+/// Quality figures of a grasp (beyond the paper; see `docs/design.md` §2.9): force
+/// closure and ε (torque scaled by the object's max radius about its centroid), and the
+/// minimum grip force against gravity (mass and gravity from the settings) at the
+/// centroid.
+pub fn grasp_quality(poly: &Polyhedron, g: &StableGrasp, s: &StabilitySettings) -> GraspQuality {
+    let qc: Vec<QualityContact> = g
+        .contacts
+        .iter()
+        .map(|c| QualityContact {
+            point: c.point,
+            normal: c.normal,
+        })
+        .collect();
+    let centroid = poly.centroid();
+    let eps = epsilon_l1(&qc, g.mu, &centroid, poly.max_radius(), &s.quality);
+    let grip = min_grip_force(
+        &qc,
+        g.mu,
+        &gravity_wrench(s.mass, &s.gravity),
+        &centroid,
+        &s.quality,
+    );
+    GraspQuality {
+        force_closure: eps.force_closure,
+        epsilon_l1: eps.epsilon,
+        min_grip_force: grip.total_normal_force,
+    }
+}
