@@ -86,30 +86,34 @@ pub fn repair_contacts(
             *rk = v / len;
         }
     }
-    // z = [β₀, γ₀, β₁, γ₁, β₂, γ₂, τ]
-    let mut p = Problem::new(7);
-    p.set_cost(6, -1.0);
+    // Columns: [β₀, γ₀, β₁, γ₁, β₂, γ₂, τ].
+    let beta = |i: usize| 2 * i;
+    let gamma = |i: usize| 2 * i + 1;
+    const WEIGHTS: usize = 6;
+    const TAU: usize = WEIGHTS;
+    let mut p = Problem::new(WEIGHTS + 1);
+    p.set_cost(TAU, -1.0);
     for k in 0..2 {
         let row = rays
             .iter()
             .enumerate()
-            .flat_map(|(i, r)| [(2 * i, r[0][k]), (2 * i + 1, r[1][k])])
+            .flat_map(|(i, r)| [(beta(i), r[0][k]), (gamma(i), r[1][k])])
             .collect();
         p.eq(row, 0.0);
     }
-    p.eq((0..6).map(|j| (j, 1.0)).collect(), 1.0);
-    for j in 0..6 {
+    p.eq((0..WEIGHTS).map(|j| (j, 1.0)).collect(), 1.0);
+    for j in 0..WEIGHTS {
         // τ − z_j ≤ 0
-        p.le(vec![(6, 1.0), (j, -1.0)], 0.0);
+        p.le(vec![(TAU, 1.0), (j, -1.0)], 0.0);
     }
     let z = p.solve(tol, 100)?;
-    let tau = z[6];
+    let tau = z[TAU];
     if !(tau > min_tau) {
         return None;
     }
     let mut pts = [Point2::origin(); 3];
     for i in 0..3 {
-        let q = rays[i][0] * z[2 * i] + rays[i][1] * z[2 * i + 1];
+        let q = rays[i][0] * z[beta(i)] + rays[i][1] * z[gamma(i)];
         let e = &edges[i];
         // p = f − s q on the edge line: (f − s q − a)·inward = 0.
         let y = (f - e.a).dot(&e.inward);

@@ -324,28 +324,52 @@ pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResu
     let Some(z) = p.solve(s.solver_tolerance, s.max_iter) else {
         return failed(&sc);
     };
-    finish(edges, &sc, Point2::new(z[0], z[1]), z[2], s)
+    finish(
+        edges,
+        &sc,
+        Point2::new(z[col::F1], z[col::F2]),
+        z[col::T],
+        s,
+    )
 }
 
-/// The single LP on the scaled edges: z = [f₁, f₂, t], minimise −t.
+/// Columns of the two focus problems on scaled edges: the focus f = (F1, F2) and one
+/// scalar, the margin t of [`single_lp`] or the radius r ≥ ‖f‖ of [`tie_break`].
+mod col {
+    /// Focus, first in-plane coordinate.
+    pub const F1: usize = 0;
+    /// Focus, second in-plane coordinate.
+    pub const F2: usize = 1;
+    /// [`super::single_lp`]: the margin t (maximised).
+    pub const T: usize = 2;
+    /// [`super::tie_break`]: the radius r ≥ ‖f‖ (minimised).
+    pub const R: usize = 2;
+    /// Number of columns of either problem.
+    pub const COUNT: usize = 3;
+}
+
+/// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t.
 fn single_lp(sc: &Scaled) -> Problem {
-    let mut p = Problem::new(3);
-    p.set_cost(2, -1.0);
+    let mut p = Problem::new(col::COUNT);
+    p.set_cost(col::T, -1.0);
     for e in &sc.edges {
         let (pc, y) = pieces(e);
         for a in pc {
             // t − g·f ≤ g0
-            p.le(vec![(0, -a.g.x), (1, -a.g.y), (2, 1.0)], a.g0);
+            p.le(
+                vec![(col::F1, -a.g.x), (col::F2, -a.g.y), (col::T, 1.0)],
+                a.g0,
+            );
         }
         // −y ≤ 0  ⇔  −g·f ≤ g0
-        p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
+        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
     }
     add_box(&mut p);
     p
 }
 
 fn add_box(p: &mut Problem) {
-    for k in 0..2 {
+    for k in [col::F1, col::F2] {
         p.le(vec![(k, 1.0)], BOX);
         p.le(vec![(k, -1.0)], BOX);
     }
@@ -396,9 +420,9 @@ fn finish(
 /// Nearest focus to the origin (the scaled centroid of the chord midpoints) with every
 /// concave piece ≥ `t_lo` and yᵢ ≥ 0: minimise r s.t. ‖f‖ ≤ r (SOCP).
 fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<Point2<f64>> {
-    // z = [f₁, f₂, r]
-    let mut p = Problem::new(3);
-    p.set_cost(2, 1.0);
+    // Columns [`col`]: (f, r).
+    let mut p = Problem::new(col::COUNT);
+    p.set_cost(col::R, 1.0);
     for e in edges {
         let (pc, y) = pieces(e);
         for a in pc {
@@ -406,19 +430,19 @@ fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<
                 continue; // t ≤ l holds for t_lo < t*
             }
             // g·f + g0 ≥ t_lo  ⇔  −g·f ≤ g0 − t_lo
-            p.le(vec![(0, -a.g.x), (1, -a.g.y)], a.g0 - t_lo);
+            p.le(vec![(col::F1, -a.g.x), (col::F2, -a.g.y)], a.g0 - t_lo);
         }
-        p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
+        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
     }
     add_box(&mut p);
     // (r, f₁, f₂) ∈ SOC: slack = b − A z with A = −I, b = 0.
     p.soc([
-        (vec![(2, -1.0)], 0.0),
-        (vec![(0, -1.0)], 0.0),
-        (vec![(1, -1.0)], 0.0),
+        (vec![(col::R, -1.0)], 0.0),
+        (vec![(col::F1, -1.0)], 0.0),
+        (vec![(col::F2, -1.0)], 0.0),
     ]);
     let z = p.solve(s.solver_tolerance.max(1e-10), s.max_iter)?;
-    Some(Point2::new(z[0], z[1]))
+    Some(Point2::new(z[col::F1], z[col::F2]))
 }
 
 /// Region of Figure 3 on one edge.
@@ -648,14 +672,14 @@ mod tests {
             let regions = focus_point_regions(&e, &s).optimum / scale(&e).s;
             // Clarabel's t is feasible, so ≤ the bound; all three agree to tolerance.
             assert!(
-                z[2] <= bound + 1e-9,
+                z[col::T] <= bound + 1e-9,
                 "case {case}: lp {} > bound {bound}",
-                z[2]
+                z[col::T]
             );
             assert!(
-                (z[2] - bound).abs() <= 1e-8,
+                (z[col::T] - bound).abs() <= 1e-8,
                 "case {case}: {} vs {bound}",
-                z[2]
+                z[col::T]
             );
             if regions > 0.0 {
                 assert!(
