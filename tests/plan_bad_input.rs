@@ -52,6 +52,25 @@ fn wrong_type_is_named() {
 }
 
 #[test]
+fn unknown_focus_method_names_the_line_and_the_allowed_values() {
+    let text = format!(
+        "{ROBOT}{}\n[settings.stability]\nmethod = \"simplex\"\n",
+        good_object()
+    );
+    let err = scene(&text).unwrap_err();
+    assert!(matches!(err, PlanError::SceneParse { .. }), "{err:?}");
+    let message = err.to_string();
+    for needle in ["method", "simplex", "lp", "regions", "line"] {
+        assert!(message.contains(needle), "{needle}: {message}");
+    }
+    let ok = scene(&text.replace("simplex", "regions")).unwrap();
+    assert_eq!(
+        ok.file.settings.stability.method,
+        grasp_rs::grasp_core::FocusMethod::Regions
+    );
+}
+
+#[test]
 fn missing_mesh_names_the_file() {
     let err = scene(&format!(
         "{ROBOT}[object]\nmesh = \"no/such/part.obj\"\nmu = 0.5\n"
