@@ -121,7 +121,7 @@ fn print_summary(scene: &Scene, plan: &Plan) {
         if let Some(contact) = r.stability.as_ref().map(|g| &g.contacts[c]) {
             let p = contact.point;
             eprintln!(
-                "contact  {finger:<8} face {:>2} at ({:+.4}, {:+.4}, {:+.4})",
+                "contact  {finger:<8} face {} at ({:+.4}, {:+.4}, {:+.4})",
                 contact.face, p.x, p.y, p.z
             );
         }

@@ -33,7 +33,7 @@ pub enum OrientationSource {
         /// Rotation φ (rad).
         angle: f64,
     },
-    /// Given by the caller ([`grasp_for_orientation`]).
+    /// Given by the caller ([`super::grasp_for_orientation`]).
     Given,
 }
 

@@ -54,8 +54,8 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
 /// simplex) and the search stops once no bound reaches the K-th margin — then the kept
 /// triples re-planned with every candidate orientation of `settings` and their quality;
 /// order: margin (ties within `margin_tie_tolerance`), then ε, then face indices —
-/// deterministic. Finger
-/// assignments are the same geometry, so triples, not permutations, are ranked.
+/// deterministic. Finger assignments are the same geometry, so triples, not
+/// permutations, are ranked.
 ///
 /// Scale: time is cubic in the face count (C(n, 3) filter tests), so objects with more
 /// than `settings.max_rank_faces` faces are refused with [`Error::TooManyFaces`]. Memory
@@ -72,6 +72,10 @@ pub fn rank_triples(
 
 /// [`rank_triples`] with a progress callback `(done, total)` over triples (called from
 /// worker threads, every 256 triples and at the end).
+///
+/// The steps: validation, then per block of first faces the parallel screening
+/// (filter and margin bound) and the bounded planning of the survivors, then the kept
+/// grasps re-planned with every candidate orientation and sorted.
 pub fn rank_triples_with_progress(
     poly: &Polyhedron,
     mu: f64,
@@ -130,6 +134,9 @@ pub fn rank_triples_with_progress(
     Ok(run.finish(keep, settings, top_k))
 }
 
+/// The progress callback is called every this many triples.
+const PROGRESS_EVERY: u64 = 256;
+
 /// Number of triples (i, j, k), i < j < k < `nf`, with first face `i`.
 fn pairs_after(nf: usize, i: usize) -> u64 {
     let r = (nf - 1 - i) as u64;
@@ -179,7 +186,7 @@ impl Ranking<'_> {
             .flat_map_iter(|i| (i + 1..nf).flat_map(move |j| (j + 1..nf).map(move |k| [i, j, k])))
             .filter_map(|faces| {
                 let c = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-                if c.is_multiple_of(256) {
+                if c.is_multiple_of(PROGRESS_EVERY) {
                     (self.progress)(c, self.total);
                 }
                 let normals = faces.map(|f| poly.faces()[f].normal);

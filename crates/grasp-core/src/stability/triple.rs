@@ -95,8 +95,9 @@ impl<'a> Triple<'a> {
 }
 
 /// The stable grasp of §3 for one face triple: every candidate orientation
-/// ([`super::candidate_orientations`]) is planned ([`grasp_for_orientation`]) and the one with
-/// the largest margin kept (ties: the earlier candidate, i.e. the natural orientation).
+/// ([`super::candidate_orientations`]) is planned ([`grasp_for_orientation`]) and the one
+/// with the largest margin kept (ties: the earlier candidate, i.e. the natural
+/// orientation).
 ///
 /// `Err` only for wrong input (face index out of range or repeated, μ ≤ 0 or not finite,
 /// invalid settings).
@@ -117,6 +118,10 @@ pub fn stable_grasp(
     Ok(out)
 }
 
+/// A later candidate orientation replaces the best so far only when its margin exceeds
+/// the best margin times this (ties keep the earlier, i.e. natural, orientation).
+const CLEARLY_BETTER: f64 = 1.0 + 1e-9;
+
 /// [`stable_grasp`] after validation, without quality: the best candidate orientation.
 pub(super) fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcome {
     let fail = |reason| StabilityOutcome::NoStableGrasp {
@@ -134,7 +139,7 @@ pub(super) fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcom
         // Skip an orientation whose margin bound cannot beat the best so far (its margin
         // is ≤ the bound, so it would not be `better` below): same result, fewer solves.
         if let Some(b) = &best
-            && orientation_bound(tr, &c.normal, s) <= b.margin * (1.0 + 1e-9)
+            && orientation_bound(tr, &c.normal, s) <= b.margin * CLEARLY_BETTER
         {
             continue;
         }
@@ -142,7 +147,7 @@ pub(super) fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcom
             Ok(g) => {
                 let better = best
                     .as_ref()
-                    .is_none_or(|b| g.margin > b.margin * (1.0 + 1e-9));
+                    .is_none_or(|b| g.margin > b.margin * CLEARLY_BETTER);
                 if better {
                     best = Some(g);
                 }
@@ -161,8 +166,8 @@ pub(super) fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcom
 }
 
 /// The grasp for a fixed plane orientation **m** (normalised here): offset, focus and
-/// contacts. The feasibility stage (§4.3 of the paper) calls this to re-plan for a plane matching the
-/// hand; check [`crate::plane::admissible`] first or read the reason.
+/// contacts. The feasibility stage (§4.3 of the paper) calls this to re-plan for a plane
+/// matching the hand; check [`crate::plane::admissible`] first or read the reason.
 pub fn grasp_for_orientation(
     poly: &Polyhedron,
     faces: [usize; 3],
