@@ -7,13 +7,14 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
+use grasp_core::StableGrasp;
 use grasp_plan::Scene;
 use grasp_plan::physics::{
     PhysicsContact, PhysicsSettings, PhysicsVerification, SimRecording, verify_physics,
     verify_physics_recorded,
 };
 use grasp_plan::scene::ResolveOptions;
-use grasp_plan::verify::{recheck_configuration, scene_of_report};
+use grasp_plan::verify::{read_report, recheck_configuration, scene_of_report};
 
 /// Arguments of `grasp verify`.
 #[derive(Debug, clap::Args)]
@@ -53,11 +54,12 @@ impl VerifyArgs {
         };
         let scene = scene_of_report(&report, Some(&self.report), &options)
             .with_context(|| format!("rebuilding the scene of {name}"))?;
+        let planned = read_report(&report).with_context(|| format!("reading {name}"))?;
         for changed in &scene.changed_files {
             eprintln!("warning  changed since planning (accepted): {changed}");
         }
-        if let Some(recheck) =
-            recheck_configuration(&scene, &report).with_context(|| format!("re-checking {name}"))?
+        if let Some(recheck) = recheck_configuration(&scene, &planned)
+            .with_context(|| format!("re-checking {name}"))?
         {
             eprintln!(
                 "recheck  {}",
@@ -76,9 +78,12 @@ impl VerifyArgs {
         if let Some(x) = self.friction_scale {
             settings.friction_scale = x;
         }
+        let grasp = planned
+            .stability
+            .context("the report has no stable grasp to verify")?;
         let v = match &self.mcap {
             Some(path) => {
-                let (v, rec) = physics_recorded(&scene, &report["stability"], &settings)?;
+                let (v, rec) = physics_recorded(&scene, &grasp, &settings)?;
                 let stats = grasp_plan::record::append_simulation(path, &scene.object, &rec, &v)?;
                 eprintln!(
                     "appended the simulation to {} ({} messages on /physics/*)",
@@ -87,7 +92,7 @@ impl VerifyArgs {
                 );
                 v
             }
-            None => physics_of(&scene, &report["stability"], &settings)?,
+            None => physics_of(&scene, &grasp, &settings)?,
         };
         eprintln!(
             "physics  {} ({} {})",
@@ -100,22 +105,16 @@ impl VerifyArgs {
     }
 }
 
-/// The physics check of the report's `stability` object in `scene`.
+/// The physics check of the report's stable grasp in `scene`.
 pub fn physics_of(
     scene: &Scene,
-    stability: &serde_json::Value,
+    grasp: &StableGrasp,
     settings: &PhysicsSettings,
 ) -> anyhow::Result<PhysicsVerification> {
-    anyhow::ensure!(
-        !stability.is_null(),
-        "the report has no stable grasp to verify"
-    );
-    let (contacts, mu): (Vec<PhysicsContact>, f64) =
-        PhysicsContact::from_stability_json(stability)?;
     Ok(verify_physics(
         &scene.object,
-        &contacts,
-        mu,
+        &PhysicsContact::from_grasp(grasp),
+        grasp.mu,
         scene.tip_radius(),
         settings,
     )?)
@@ -124,18 +123,13 @@ pub fn physics_of(
 /// [`physics_of`] that also records the simulation at [`SIM_RATE_HZ`] for the MCAP.
 pub fn physics_recorded(
     scene: &Scene,
-    stability: &serde_json::Value,
+    grasp: &StableGrasp,
     settings: &PhysicsSettings,
 ) -> anyhow::Result<(PhysicsVerification, SimRecording)> {
-    anyhow::ensure!(
-        !stability.is_null(),
-        "the report has no stable grasp to verify"
-    );
-    let (contacts, mu) = PhysicsContact::from_stability_json(stability)?;
     Ok(verify_physics_recorded(
         &scene.object,
-        &contacts,
-        mu,
+        &PhysicsContact::from_grasp(grasp),
+        grasp.mu,
         scene.tip_radius(),
         settings,
         SIM_RATE_HZ,

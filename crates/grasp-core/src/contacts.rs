@@ -1,4 +1,4 @@
-//! Contact segments, contact points and equilibrium (§3.3–3.4, design §2.8).
+//! Contact segments, contact points and equilibrium (§3.3–3.4; see `docs/design.md` §2.8).
 //!
 //! Three forces along lines through the focus **f** can be in non-marginal equilibrium
 //! (positive magnitudes summing to zero) exactly when **f** is strictly inside the triangle
@@ -56,8 +56,8 @@ pub fn equilibrium_forces(points: &[Point2<f64>; 3], f: &Point2<f64>) -> Option<
     a.iter().all(|&x| x > 0.0).then_some(a)
 }
 
-/// Repair of design §2.8: contact points inside the segments that put **f** strictly
-/// inside their triangle with the largest margin, by a small LP.
+/// Repair of `docs/design.md` §2.8: contact points inside the segments that put **f**
+/// strictly inside their triangle with the largest margin, by a small LP.
 ///
 /// The force of contact i, pointing from its point toward **f**, must lie in the cone
 /// spanned by the unit rays **r**ᵢ⁻ = (**f** − **lo**ᵢ)/|·| and **r**ᵢ⁺ = (**f** − **hi**ᵢ)/|·| (any
@@ -86,30 +86,34 @@ pub fn repair_contacts(
             *rk = v / len;
         }
     }
-    // z = [β₀, γ₀, β₁, γ₁, β₂, γ₂, τ]
-    let mut p = Problem::new(7);
-    p.set_cost(6, -1.0);
+    // Columns: [β₀, γ₀, β₁, γ₁, β₂, γ₂, τ].
+    let beta = |i: usize| 2 * i;
+    let gamma = |i: usize| 2 * i + 1;
+    const WEIGHTS: usize = 6;
+    const TAU: usize = WEIGHTS;
+    let mut p = Problem::new(WEIGHTS + 1);
+    p.set_cost(TAU, -1.0);
     for k in 0..2 {
         let row = rays
             .iter()
             .enumerate()
-            .flat_map(|(i, r)| [(2 * i, r[0][k]), (2 * i + 1, r[1][k])])
+            .flat_map(|(i, r)| [(beta(i), r[0][k]), (gamma(i), r[1][k])])
             .collect();
         p.eq(row, 0.0);
     }
-    p.eq((0..6).map(|j| (j, 1.0)).collect(), 1.0);
-    for j in 0..6 {
+    p.eq((0..WEIGHTS).map(|j| (j, 1.0)).collect(), 1.0);
+    for j in 0..WEIGHTS {
         // τ − z_j ≤ 0
-        p.le(vec![(6, 1.0), (j, -1.0)], 0.0);
+        p.le(vec![(TAU, 1.0), (j, -1.0)], 0.0);
     }
     let z = p.solve(tol, 100)?;
-    let tau = z[6];
+    let tau = z[TAU];
     if !(tau > min_tau) {
         return None;
     }
     let mut pts = [Point2::origin(); 3];
     for i in 0..3 {
-        let q = rays[i][0] * z[2 * i] + rays[i][1] * z[2 * i + 1];
+        let q = rays[i][0] * z[beta(i)] + rays[i][1] * z[gamma(i)];
         let e = &edges[i];
         // p = f − s q on the edge line: (f − s q − a)·inward = 0.
         let y = (f - e.a).dot(&e.inward);

@@ -1,4 +1,4 @@
-//! The focus point (§3.2, design §2.7).
+//! The focus point (§3.2; see `docs/design.md` §2.7).
 //!
 //! Edge i (a chord **a**ᵢ → **b**ᵢ of length lᵢ with effective friction μ'ᵢ) has a local
 //! frame: x from **a**ᵢ along the chord, y along the in-plane inward direction. The friction
@@ -31,8 +31,10 @@
 
 use crate::lp::Problem;
 use nalgebra::{Matrix3, Point2, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 
-/// A contact edge in plane coordinates (design §2.6).
+/// A contact edge in plane coordinates (see `docs/design.md` §2.6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactEdge2 {
     /// Chord start **a** (local x = 0).
@@ -94,14 +96,53 @@ pub fn min_segment(edges: &[ContactEdge2; 3], f: &Point2<f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Which focus-point method to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which focus-point method to use. Written `"lp"` or `"regions"` (serde, [`FromStr`],
+/// [`Display`](std::fmt::Display)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FocusMethod {
     /// The single LP (default).
     #[default]
     Lp,
     /// The paper's 64-region enumeration.
     Regions,
+}
+
+impl FocusMethod {
+    /// Every method, in the order of the allowed names.
+    pub const ALL: [FocusMethod; 2] = [FocusMethod::Lp, FocusMethod::Regions];
+
+    /// `"lp"` or `"regions"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Lp => "lp",
+            Self::Regions => "regions",
+        }
+    }
+}
+
+impl std::fmt::Display for FocusMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A focus-method name other than `"lp"` or `"regions"`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("must be \"lp\" or \"regions\", got {got:?}")]
+pub struct ParseFocusMethodError {
+    /// The name given.
+    pub got: String,
+}
+
+impl FromStr for FocusMethod {
+    type Err = ParseFocusMethodError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| ParseFocusMethodError { got: s.to_owned() })
+    }
 }
 
 /// Settings of the focus-point solvers.
@@ -274,36 +315,61 @@ fn pieces(e: &ContactEdge2) -> ([Aff; 4], Aff) {
     )
 }
 
-/// Single LP (design §2.7): maximise t over (f, t) with t ≤ each concave piece and yᵢ ≥ 0.
-/// (The design's form with uᵢ, wᵢ is the same LP with the min/max split into variables.)
+/// Single LP (see `docs/design.md` §2.7): maximise t over (f, t) with t ≤ each concave
+/// piece and yᵢ ≥ 0. (The design's form with uᵢ, wᵢ is the same LP with the min/max split
+/// into variables.)
 pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
     let sc = scale(edges);
     let p = single_lp(&sc);
     let Some(z) = p.solve(s.solver_tolerance, s.max_iter) else {
         return failed(&sc);
     };
-    finish(edges, &sc, Point2::new(z[0], z[1]), z[2], s)
+    finish(
+        edges,
+        &sc,
+        Point2::new(z[col::F1], z[col::F2]),
+        z[col::T],
+        s,
+    )
 }
 
-/// The single LP on the scaled edges: z = [f₁, f₂, t], minimise −t.
+/// Columns of the two focus problems on scaled edges: the focus f = (F1, F2) and one
+/// scalar, the margin t of [`single_lp`] or the radius r ≥ ‖f‖ of [`tie_break`].
+mod col {
+    /// Focus, first in-plane coordinate.
+    pub const F1: usize = 0;
+    /// Focus, second in-plane coordinate.
+    pub const F2: usize = 1;
+    /// [`super::single_lp`]: the margin t (maximised).
+    pub const T: usize = 2;
+    /// [`super::tie_break`]: the radius r ≥ ‖f‖ (minimised).
+    pub const R: usize = 2;
+    /// Number of columns of either problem.
+    pub const COUNT: usize = 3;
+}
+
+/// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t.
 fn single_lp(sc: &Scaled) -> Problem {
-    let mut p = Problem::new(3);
-    p.set_cost(2, -1.0);
+    let mut p = Problem::new(col::COUNT);
+    p.set_cost(col::T, -1.0);
     for e in &sc.edges {
         let (pc, y) = pieces(e);
         for a in pc {
             // t − g·f ≤ g0
-            p.le(vec![(0, -a.g.x), (1, -a.g.y), (2, 1.0)], a.g0);
+            p.le(
+                vec![(col::F1, -a.g.x), (col::F2, -a.g.y), (col::T, 1.0)],
+                a.g0,
+            );
         }
         // −y ≤ 0  ⇔  −g·f ≤ g0
-        p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
+        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
     }
     add_box(&mut p);
     p
 }
 
 fn add_box(p: &mut Problem) {
-    for k in 0..2 {
+    for k in [col::F1, col::F2] {
         p.le(vec![(k, 1.0)], BOX);
         p.le(vec![(k, -1.0)], BOX);
     }
@@ -354,9 +420,9 @@ fn finish(
 /// Nearest focus to the origin (the scaled centroid of the chord midpoints) with every
 /// concave piece ≥ `t_lo` and yᵢ ≥ 0: minimise r s.t. ‖f‖ ≤ r (SOCP).
 fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<Point2<f64>> {
-    // z = [f₁, f₂, r]
-    let mut p = Problem::new(3);
-    p.set_cost(2, 1.0);
+    // Columns [`col`]: (f, r).
+    let mut p = Problem::new(col::COUNT);
+    p.set_cost(col::R, 1.0);
     for e in edges {
         let (pc, y) = pieces(e);
         for a in pc {
@@ -364,19 +430,19 @@ fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<
                 continue; // t ≤ l holds for t_lo < t*
             }
             // g·f + g0 ≥ t_lo  ⇔  −g·f ≤ g0 − t_lo
-            p.le(vec![(0, -a.g.x), (1, -a.g.y)], a.g0 - t_lo);
+            p.le(vec![(col::F1, -a.g.x), (col::F2, -a.g.y)], a.g0 - t_lo);
         }
-        p.le(vec![(0, -y.g.x), (1, -y.g.y)], y.g0);
+        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
     }
     add_box(&mut p);
     // (r, f₁, f₂) ∈ SOC: slack = b − A z with A = −I, b = 0.
     p.soc([
-        (vec![(2, -1.0)], 0.0),
-        (vec![(0, -1.0)], 0.0),
-        (vec![(1, -1.0)], 0.0),
+        (vec![(col::R, -1.0)], 0.0),
+        (vec![(col::F1, -1.0)], 0.0),
+        (vec![(col::F2, -1.0)], 0.0),
     ]);
     let z = p.solve(s.solver_tolerance.max(1e-10), s.max_iter)?;
-    Some(Point2::new(z[0], z[1]))
+    Some(Point2::new(z[col::F1], z[col::F2]))
 }
 
 /// Region of Figure 3 on one edge.
@@ -606,14 +672,14 @@ mod tests {
             let regions = focus_point_regions(&e, &s).optimum / scale(&e).s;
             // Clarabel's t is feasible, so ≤ the bound; all three agree to tolerance.
             assert!(
-                z[2] <= bound + 1e-9,
+                z[col::T] <= bound + 1e-9,
                 "case {case}: lp {} > bound {bound}",
-                z[2]
+                z[col::T]
             );
             assert!(
-                (z[2] - bound).abs() <= 1e-8,
+                (z[col::T] - bound).abs() <= 1e-8,
                 "case {case}: {} vs {bound}",
-                z[2]
+                z[col::T]
             );
             if regions > 0.0 {
                 assert!(

@@ -13,7 +13,7 @@ use serde::Deserialize;
 
 use crate::eliminate::{TIP_CONTACT_TOLERANCE, collision_record};
 use crate::error::PlanError;
-use crate::report::{SceneReport, VerificationReport};
+use crate::report::{PlanReport, SceneReport, VerificationReport};
 use crate::scene::{ResolveOptions, Scene};
 use crate::trace::CollisionRecord;
 
@@ -99,25 +99,6 @@ pub fn verify_configuration(
     })
 }
 
-/// The parts of a report's final state a re-check needs (other fields are ignored).
-#[derive(Debug, Deserialize)]
-struct FinalState {
-    q: Vec<f64>,
-    fingertip_links: [String; 3],
-    stability: Option<ReportedGrasp>,
-}
-
-#[derive(Debug, Deserialize)]
-struct ReportedGrasp {
-    contacts: [ReportedContact; 3],
-}
-
-#[derive(Debug, Deserialize)]
-struct ReportedContact {
-    point: [f64; 3],
-    normal: [f64; 3],
-}
-
 /// Rebuilds the scene a report was planned on from the report's JSON alone
 /// ([`SceneReport::from_report_json`], then [`Scene::from_report`]); `path` is the report
 /// file, if any.
@@ -130,25 +111,31 @@ pub fn scene_of_report(
     Scene::from_report(&recorded, path, options)
 }
 
+/// Reads a plan report's JSON (of this schema version) as a [`PlanReport`].
+pub fn read_report(report: &serde_json::Value) -> Result<PlanReport, PlanError> {
+    SceneReport::from_report_json(report)?;
+    PlanReport::deserialize(report).map_err(|e| PlanError::InvalidReport {
+        reason: e.to_string(),
+    })
+}
+
 /// Re-checks a report's final configuration in `scene` (the scene rebuilt from the report,
 /// [`scene_of_report`]) exactly as planning did ([`verify_configuration`]): joint limits,
 /// fingertip error against the contacts pushed out by the tip radius, and a fresh collision
 /// query. `None` when the report has no grasp (status `no_stable_grasp`).
 pub fn recheck_configuration(
     scene: &Scene,
-    report: &serde_json::Value,
+    report: &PlanReport,
 ) -> Result<Option<Verification>, PlanError> {
     let invalid = |reason: String| PlanError::InvalidReport { reason };
-    let state: FinalState =
-        serde_json::from_value(report.clone()).map_err(|e| invalid(e.to_string()))?;
-    let Some(grasp) = state.stability else {
+    let Some(grasp) = &report.stability else {
         return Ok(None);
     };
     let model = &scene.robot;
-    if state.q.len() != model.dof() {
+    if report.q.len() != model.dof() {
         return Err(invalid(format!(
             "`q` has {} joints, the robot {}",
-            state.q.len(),
+            report.q.len(),
             model.dof()
         )));
     }
@@ -156,22 +143,22 @@ pub fn recheck_configuration(
     let finger_links = &scene.file.robot.fingertip_links;
     let mut targets = [Point3::origin(); 3];
     let mut contacts = [Point3::origin(); 3];
-    for (c, link) in state.fingertip_links.iter().enumerate() {
+    for (c, link) in report.fingertip_links.iter().enumerate() {
         let finger = finger_links.iter().position(|l| l == link).ok_or_else(|| {
             invalid(format!(
                 "fingertip link `{link}` is not one of the scene's {finger_links:?}"
             ))
         })?;
-        let point = Point3::from(grasp.contacts[c].point);
-        targets[finger] = point + Vector3::from(grasp.contacts[c].normal) * scene.tip_radius();
-        contacts[finger] = point;
+        let contact = &grasp.contacts[c];
+        targets[finger] = contact.point + contact.normal * scene.tip_radius();
+        contacts[finger] = contact.point;
     }
     let tips = FingertipSet::new(
         model,
         std::array::from_fn(|f| (finger_links[f].as_str(), Vector3::zeros())),
     )
     .map_err(|source| robot_error(scene, source))?;
-    verify_configuration(scene, &tips, &state.q, &targets, &contacts)
+    verify_configuration(scene, &tips, &report.q, &targets, &contacts)
         .map(Some)
         .map_err(|source| robot_error(scene, source))
 }

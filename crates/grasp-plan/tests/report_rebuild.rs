@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use grasp_plan::scene::{ResolveOptions, SceneSource};
-use grasp_plan::verify::{recheck_configuration, scene_of_report};
+use grasp_plan::verify::{read_report, recheck_configuration, scene_of_report};
 use grasp_plan::{PlanError, Scene, SceneFile, plan};
 
 fn repo(path: &str) -> PathBuf {
@@ -63,9 +63,10 @@ fn builtin_and_file_scenes_rebuild_from_their_reports() {
         // The recorded scene is a scene file: planning it again gives the same grasp.
         let again = plan(&rebuilt).unwrap();
         assert_eq!(again.report.stability, p.report.stability);
+        assert_eq!(read_report(&json).unwrap().stability, p.report.stability);
         assert_eq!(again.report.q, p.report.q);
         // The re-check of the final configuration matches the plan's own.
-        let recheck = recheck_configuration(&rebuilt, &json).unwrap().unwrap();
+        let recheck = recheck_configuration(&rebuilt, &p.report).unwrap().unwrap();
         assert_eq!(recheck.report, p.report.verification);
     }
 }

@@ -2,12 +2,11 @@
 //! the ones rapier's solver reports between the object and the fingertips
 //! ([`SimContact`]).
 
-use grasp_core::grasp::StableGrasp;
+use grasp_core::StableGrasp;
 use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
 
 use super::world::from_rapier;
-use crate::PlanError;
 
 /// One planned contact as the physics check needs it (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,65 +30,6 @@ impl PhysicsContact {
             force_direction: c.force_direction,
             force_magnitude: c.force_magnitude,
         })
-    }
-
-    /// The contacts and μ of a `stability` JSON object (`StableGrasp::to_json_value`, as in a
-    /// plan report).
-    pub fn from_stability_json(
-        v: &serde_json::Value,
-    ) -> Result<(Vec<PhysicsContact>, f64), PlanError> {
-        let bad = |field: String, reason: &str| PlanError::InvalidScene {
-            field,
-            reason: reason.to_owned(),
-        };
-        let mu = v
-            .get("mu")
-            .and_then(serde_json::Value::as_f64)
-            .ok_or_else(|| bad("stability.mu".into(), "missing or not a number"))?;
-        let list = v
-            .get("contacts")
-            .and_then(serde_json::Value::as_array)
-            .ok_or_else(|| bad("stability.contacts".into(), "missing or not an array"))?;
-        let vec3 = |c: &serde_json::Value, i: usize, key: &str| -> Result<[f64; 3], PlanError> {
-            let field = format!("stability.contacts[{i}].{key}");
-            let a = c
-                .get(key)
-                .and_then(serde_json::Value::as_array)
-                .filter(|a| a.len() == 3)
-                .ok_or_else(|| bad(field.clone(), "missing or not a 3-vector"))?;
-            let mut out = [0.0; 3];
-            for (o, x) in out.iter_mut().zip(a) {
-                *o = x
-                    .as_f64()
-                    .ok_or_else(|| bad(field.clone(), "not a number"))?;
-            }
-            Ok(out)
-        };
-        let contacts = list
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let p = vec3(c, i, "point")?;
-                let n = vec3(c, i, "normal")?;
-                let d = vec3(c, i, "force_direction")?;
-                let m = c
-                    .get("force_magnitude")
-                    .and_then(serde_json::Value::as_f64)
-                    .ok_or_else(|| {
-                        bad(
-                            format!("stability.contacts[{i}].force_magnitude"),
-                            "missing or not a number",
-                        )
-                    })?;
-                Ok(PhysicsContact {
-                    point: Point3::from(p),
-                    normal: Vector3::from(n),
-                    force_direction: Vector3::from(d),
-                    force_magnitude: m,
-                })
-            })
-            .collect::<Result<Vec<_>, PlanError>>()?;
-        Ok((contacts, mu))
     }
 }
 

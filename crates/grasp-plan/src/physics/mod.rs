@@ -63,6 +63,7 @@ pub use run::{
 pub use settings::PhysicsSettings;
 
 use crate::PlanError;
+use grasp_core::StableGrasp;
 
 /// The simulation engine named in reports.
 pub const ENGINE: &str = "rapier3d-f64";
@@ -79,14 +80,20 @@ pub const DISTURBANCES: [[f64; 3]; 6] = [
     [0.0, 0.0, -1.0],
 ];
 
-/// The physics check of a plan report's `stability` object (its contacts and μ) in
+/// The physics check of a plan report's `stability` grasp (its contacts and μ) in
 /// `scene` (object, fingertip radius): what `grasp verify`, `grasp plan --verify` and the
 /// batch runner call.
 pub fn verify_report_stability(
     scene: &crate::Scene,
-    stability: &serde_json::Value,
+    stability: &StableGrasp,
     settings: &PhysicsSettings,
 ) -> Result<PhysicsVerification, PlanError> {
-    let (contacts, mu) = PhysicsContact::from_stability_json(stability)?;
-    verify_physics(&scene.object, &contacts, mu, scene.tip_radius(), settings)
+    let contacts = PhysicsContact::from_grasp(stability);
+    verify_physics(
+        &scene.object,
+        &contacts,
+        stability.mu,
+        scene.tip_radius(),
+        settings,
+    )
 }

@@ -14,7 +14,7 @@ mod search;
 use std::time::Instant;
 
 use grasp_core::{
-    FocusMethod, StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
+    StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
     grasp_for_orientation, rank_triples,
 };
 use nalgebra::{Isometry3, Point3};
@@ -83,11 +83,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
 /// The stability stage's settings from the planner's.
 fn stability_settings(settings: &PlannerSettings) -> StabilitySettings {
     StabilitySettings {
-        method: if settings.stability.method == "regions" {
-            FocusMethod::Regions
-        } else {
-            FocusMethod::Lp
-        },
+        method: settings.stability.method,
         max_rank_faces: settings.search.max_faces,
         ..StabilitySettings::default()
     }

@@ -102,7 +102,7 @@ pub(super) fn unreachable_plan(
         start,
         stability_ms,
     );
-    report.stability = grasps[0].to_json_value();
+    report.stability = Some(grasps[0].clone());
     report.candidates = tried;
     report.timings.feasibility_ms = feasibility_ms;
     Plan {
@@ -151,7 +151,7 @@ fn base_report(
         schema_version: REPORT_SCHEMA_VERSION,
         status,
         reason,
-        stability: serde_json::Value::Null,
+        stability: None,
         joint_names: scene
             .robot
             .dof_names()
@@ -283,7 +283,7 @@ fn finish(
         schema_version: REPORT_SCHEMA_VERSION,
         status,
         reason,
-        stability: grasp.to_json_value(),
+        stability: Some(grasp.clone()),
         joint_names: model.dof_names().iter().map(|s| s.to_string()).collect(),
         q: q.clone(),
         fingertip_links,
