@@ -1,4 +1,4 @@
-//! Time of one physics verification (issue 9): the best grasp of a generated box, prism and
+//! Time of one physics verification (the rapier physics check): the best grasp of a generated box, prism and
 //! convex polyhedron, simulated for 6.5 s (settle + six disturbances) at the default settings.
 
 // `criterion_group!` generates undocumented `pub fn`s.

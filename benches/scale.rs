@@ -1,4 +1,4 @@
-//! Scale (issue 7, README "Scale limits"): loading + merging 10⁴ / 10⁵ / 10⁶-triangle
+//! Scale (README "Scale limits"): loading + merging 10⁴ / 10⁵ / 10⁶-triangle
 //! meshes, and the triple ranking on increasing face counts. The meshes are generated here
 //! (`tests/common/meshes.rs`); memory is measured by `tests/scale_limits.rs`, not here.
 

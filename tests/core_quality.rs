@@ -1,4 +1,4 @@
-//! Grasp quality (design §2.9) through the public API: force closure / Ferrari–Canny ε and
+//! Grasp quality (`docs/design.md` §2.9) through the public API: force closure / Ferrari–Canny ε and
 //! the minimum grip force SOCP, checked against analytic answers and re-verified from the
 //! returned forces. (Hull-vs-brute-force agreement is in grasp-core's unit tests.)
 

@@ -1,4 +1,4 @@
-//! End-to-end tests of the stability planner (issue 2 "Show" list): every returned grasp
+//! End-to-end tests of the stability planner (the checks of `docs/design.md` §6): every returned grasp
 //! is re-checked from the raw 3-D geometry, not from the planner's 2-D numbers.
 
 use grasp_rs::grasp_core::plane::{classify_rank, max_min_orientation, natural_orientation};
@@ -107,7 +107,7 @@ fn every_ranked_grasp_rechecked_on_a_hull() {
 }
 
 /// Regression: box with opposite faces gave a marginal equilibrium (centres put the focus
-/// on the line between the opposite contacts; design §2.8).
+/// on the line between the opposite contacts; `docs/design.md` §2.8).
 #[test]
 fn box_two_opposite_and_one_adjacent_face_is_non_marginal() {
     let poly = Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap();

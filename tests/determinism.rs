@@ -1,4 +1,4 @@
-//! Determinism (issue 7): the same input gives byte-identical JSON — timings excluded —
+//! Determinism: the same input gives byte-identical JSON — timings excluded —
 //! across repeated runs and across rayon pools of 1, 2 and 4 threads, for the triple
 //! ranking, single-triple stability, `plan()` and the batch runner (`plan_all`, which
 //! `grasp_rs.plan_many` uses). The CLI side is in `crates/grasp-cli/tests/determinism_cli.rs`.

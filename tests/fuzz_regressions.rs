@@ -1,4 +1,4 @@
-//! Regression tests of the fuzzing work (issue 7, `fuzz/`): the in-memory mesh loaders the
+//! Regression tests of the fuzzing work (`fuzz/`): the in-memory mesh loaders the
 //! fuzz targets call behave exactly as the file loaders, and the seed corpus' bad inputs
 //! give typed errors. Every crash a fuzz run finds gets a test here (input inline).
 

@@ -1,4 +1,4 @@
-//! No false claims (issue 7): sweeps generated polyhedra × face triples × μ and generated
+//! No false claims: sweeps generated polyhedra × face triples × μ and generated
 //! scenes, and re-checks **every** `stable` and `feasible` result independently of the
 //! planner — from the raw geometry, the claimed JSON and a freshly loaded scene. Zero
 //! violations are allowed; the counts of checked results are printed (`--nocapture`).

@@ -1,4 +1,4 @@
-//! Scale limits (issue 7, README "Scale limits"): 10⁶-triangle meshes load and merge in
+//! Scale limits (README "Scale limits"): 10⁶-triangle meshes load and merge in
 //! linear time and bounded memory, the triple ranking's memory does not grow with the
 //! number of triples, and objects with more faces than the ranking limit get a typed error
 //! naming the limit. The meshes are generated here (never committed). Memory is the peak

@@ -1,4 +1,4 @@
-//! Checks shared by the fuzz targets (issue 7).
+//! Checks shared by the fuzz targets (cargo-fuzz, README "Fuzzing").
 //!
 //! Each `check_*` function feeds one input to the library. An `Err` is a fine answer; a
 //! panic, a non-finite number in a result, or a result that violates its documented

@@ -211,7 +211,7 @@ pub fn recheck_feasible(scene: &Scene, report: &Value) {
     );
 }
 
-/// Checks every key the contract names is present (a light JSON-Schema check of the
+/// Checks every key the report's contract names is present (a light JSON-Schema check of the
 /// schema file's top-level `required`).
 pub fn check_required_keys(report: &Value) {
     let schema: Value =

@@ -1,4 +1,4 @@
-//! Determinism of the CLI's JSON (issue 7): byte-identical output across repeated runs and
+//! Determinism of the CLI's JSON: byte-identical output across repeated runs and
 //! `RAYON_NUM_THREADS` = 1, 2, 4 for `grasp stability`, `grasp rank`, `grasp plan` (timings
 //! excluded) and `grasp batch` (the JSON Lines file, line by line in manifest order, for
 //! `--jobs` 1, 2, 4).

@@ -1,4 +1,4 @@
-//! The 10⁶-triangle bad-input class (issue 7): meshes generated at test time into a temp
+//! The 10⁶-triangle bad-input class (README "Scale limits"): meshes generated at test time into a temp
 //! dir (a 50 MB file is never committed). A finely tessellated box succeeds (6 merged
 //! faces); a 10⁶-face ellipsoid is refused by the ranking with a non-zero exit and one line
 //! naming the limit (and, through `grasp plan`, the file). Peak memory of the child is

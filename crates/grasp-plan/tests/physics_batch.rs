@@ -1,4 +1,4 @@
-//! The batch runner with the physics check (issue 9): each record carries the same
+//! The batch runner with the physics check: each record carries the same
 //! verification as a single `verify_report_stability` call, and none without the option.
 
 use std::sync::Arc;

@@ -1,4 +1,4 @@
-//! The physics simulation appended to the plan's MCAP (issue 9), read back with the `mcap`
+//! The physics simulation appended to the plan's MCAP, read back with the `mcap`
 //! crate and decoded with the `foxglove` schemas: the original messages are kept, the
 //! simulated poses and contact forces are the recorded ones, one result per phase.
 

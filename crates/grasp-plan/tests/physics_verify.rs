@@ -1,4 +1,4 @@
-//! Physics check of planned grasps (issue 9): stable grasps hold in rapier; the same grasps
+//! Physics check of planned grasps (rapier3d-f64): stable grasps hold in rapier; the same grasps
 //! fail with too little simulated friction; pushes outside the friction cones fail.
 
 use grasp_core::{Polyhedron, StabilitySettings, rank_triples};
@@ -180,7 +180,7 @@ fn invalid_settings_and_input_are_errors() {
     assert!(e.to_string().contains("tip_radius"), "{e}");
 }
 
-/// The sweep of the issue: the best analytically stable grasp of each of `N` generated
+/// The full sweep: the best analytically stable grasp of each of `N` generated
 /// objects, verified in simulation. Run once with
 /// `cargo test --release -p grasp-plan --test physics_verify -- --ignored --nocapture`.
 #[test]

@@ -142,7 +142,7 @@ pub struct Plan {
     plan: grasp_plan::Plan,
 }
 
-/// Plans a grasp for `scene` (design §1: stable grasp → default wrist → collision
+/// Plans a grasp for `scene` (`docs/design.md` §1: stable grasp → default wrist → collision
 /// elimination → grasp adjustment). The GIL is released while planning.
 ///
 /// `faces=(i, j, k)` fixes the face triple (like `grasp plan --faces`); every other keyword
@@ -334,7 +334,7 @@ pub(crate) fn physics_settings(
     Ok(s)
 }
 
-/// Checks a planned grasp in a rigid-body simulation (rapier3d-f64; issue 9): the object
+/// Checks a planned grasp in a rigid-body simulation (rapier3d-f64): the object
 /// of `scene` held by three fingertip balls pressing along the planned force directions,
 /// under gravity and weight-sized pushes along ±x, ±y, ±z. The GIL is released while
 /// simulating.

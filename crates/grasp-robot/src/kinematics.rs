@@ -1,4 +1,4 @@
-//! Forward kinematics and geometric Jacobians (design §3).
+//! Forward kinematics and geometric Jacobians (`docs/design.md` §3).
 //!
 //! All algorithms take `(&RobotModel, &mut RobotData, …)`, check sizes on entry and
 //! allocate nothing: the buffers live in [`RobotData`].

@@ -1,4 +1,4 @@
-//! Robot model for grasp-rs (design §3): a Puma 560 arm with a Salisbury hand — or any
+//! Robot model for grasp-rs (`docs/design.md` §3): a Puma 560 arm with a Salisbury hand — or any
 //! URDF tree of revolute, continuous, prismatic and fixed joints.
 //!
 //! * [`RobotModel`] — immutable: joint tree, axes, origins, limits, collision shapes, read
@@ -13,7 +13,7 @@
 //!
 //! The shipped robots are in `assets/robots/` of the repository (`puma560.urdf`,
 //! `salisbury_hand.urdf`, `puma560_salisbury.urdf`); the hand's dimensions are proposed
-//! values (robot-parameters.md).
+//! values (`docs/design.md` Appendix A).
 //!
 //! ```
 //! use grasp_robot::{RobotModel, RobotData, FingertipSet, Matrix9xX, forward_kinematics, fingertip_jacobian};

@@ -1,4 +1,4 @@
-//! The immutable kinematic and collision model, built from URDF (design §3).
+//! The immutable kinematic and collision model, built from URDF (`docs/design.md` §3).
 //!
 //! # Ordering
 //! * **Links** are numbered depth-first from the root link (index 0), visiting the child

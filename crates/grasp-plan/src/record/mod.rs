@@ -1,4 +1,4 @@
-//! MCAP recordings of planning runs, for replay in Foxglove (design §5).
+//! MCAP recordings of planning runs, for replay in Foxglove (`docs/design.md` §5).
 //!
 //! The recorder takes a self-contained [`RecordInput`] — link shapes, per-iteration link
 //! poses, joint values, the object, obstacles, grasp rounds, collisions — and writes it with

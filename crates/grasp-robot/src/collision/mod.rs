@@ -1,4 +1,4 @@
-//! Collision and proximity queries with parry3d-f64 (design §3).
+//! Collision and proximity queries with parry3d-f64 (`docs/design.md` §3).
 //!
 //! * The robot's shapes are its links' URDF `<collision>` elements (box, cylinder, sphere,
 //!   capsule, mesh → convex hull), built with the model.

@@ -1,5 +1,5 @@
 //! Inverse kinematics of the whole arm + hand: a palm pose and three fingertip targets →
-//! all 15-joint solutions inside the limits (design §4.1: "finger IK for each tip and Puma
+//! all 15-joint solutions inside the limits (`docs/design.md` §4.1: "finger IK for each tip and Puma
 //! IK for the palm pose").
 //!
 //! Chain of frames (all fixed in the shipped `puma560_salisbury.urdf`):

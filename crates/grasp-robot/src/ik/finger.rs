@@ -1,4 +1,4 @@
-//! Closed-form inverse kinematics of one 3-joint finger (design §3; robot-parameters.md).
+//! Closed-form inverse kinematics of one 3-joint finger (`docs/design.md` §3 and Appendix A.2).
 //!
 //! Finger DH in its base frame (joint 1 about the base z axis):
 //! `(θ₁, d 0, a a₁, α +π/2), (θ₂, 0, a₂, 0), (θ₃, 0, a₃, 0)`. Fingertip centre:
@@ -15,7 +15,7 @@ use crate::error::Error;
 use crate::model::{JointKind, RobotModel};
 
 /// Geometry of one finger. Defaults: the **proposed** Salisbury-hand values of
-/// robot-parameters.md (a₁ 0.010 m, a₂ 0.050 m, a₃ 0.035 m; θ₁ −90…90°, θ₂ −45…100°,
+/// `docs/design.md` Appendix A.2 (a₁ 0.010 m, a₂ 0.050 m, a₃ 0.035 m; θ₁ −90…90°, θ₂ −45…100°,
 /// θ₃ 0…135°).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FingerGeometry {
@@ -196,8 +196,8 @@ impl FingerGeometry {
 /// θ₂ = atan2(z, u) − atan2(a₃ sin θ₃, a₂ + a₃ cos θ₃)
 /// ```
 ///
-/// (robot-parameters.md writes atan2(z, ρ); with a₁ ≠ 0 the planar distance from the
-/// flexion axis is ρ − a₁.) Up to 4 solutions, **not** filtered by limits (see
+/// (u = ρ − a₁, not ρ: with a₁ ≠ 0 the first flexion axis sits a₁ out from the abduction
+/// axis.) Up to 4 solutions, **not** filtered by limits (see
 /// [`finger_ik_in_limits`]); none when out of reach. When x = y = 0, θ₁ is arbitrary and
 /// 0 (and π) is returned. A `p` with a non-finite coordinate gives no solution.
 pub fn finger_ik(geom: &FingerGeometry, p: &Point3<f64>) -> SolutionList<FingerIkSolution, 4> {

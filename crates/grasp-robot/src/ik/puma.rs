@@ -1,4 +1,4 @@
-//! Closed-form inverse kinematics of the Puma 560 for the wrist-centre pose T₀₆ (design §3).
+//! Closed-form inverse kinematics of the Puma 560 for the wrist-centre pose T₀₆ (`docs/design.md` §3).
 //!
 //! Standard DH (roboticstoolbox `rtb.models.DH.Puma560`), Aᵢ = Rz(qᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ),
 //! α = (π/2, 0, −π/2, π/2, −π/2, 0). Following Paul & Zhang, "Computationally efficient
@@ -28,7 +28,7 @@ use super::{SolutionList, nearest_in_limits, wrap_angle};
 use crate::error::Error;
 
 /// Puma 560 DH lengths (m) and joint limits (rad). Defaults: roboticstoolbox-python 1.5.0
-/// `rtb.models.DH.Puma560` (robot-parameters.md), the numbers of `puma560.urdf`.
+/// `rtb.models.DH.Puma560` (`docs/design.md` Appendix A.1), the numbers of `puma560.urdf`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PumaGeometry {
     /// Shoulder height d₁. Default 0.67183.
