@@ -1,4 +1,4 @@
-"""Physics check of planned grasps from Python (issue 9): grasp_rs.verify and
+"""Physics check (rapier) of planned grasps from Python: grasp_rs.verify and
 plan_many(verify=True) agree with each other and with the CLI's JSON keys; the check can
 fail (too little simulated friction); bad input raises InvalidInputError."""
 
