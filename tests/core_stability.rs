@@ -21,12 +21,9 @@ fn settings() -> StabilitySettings {
     StabilitySettings::default().without_quality()
 }
 
-#[path = "common/stable_grasp_check.rs"]
-mod stable_grasp_check;
-
-/// [`stable_grasp_check::recheck`] with the settings these tests plan with.
+/// [`grasp_testkit::stability::recheck`] with the settings these tests plan with.
 fn recheck(poly: &Polyhedron, g: &StableGrasp) -> [f64; 3] {
-    stable_grasp_check::recheck(poly, g, &settings())
+    grasp_testkit::stability::recheck(poly, g, &settings())
 }
 
 fn all_triples(n: usize) -> Vec<[usize; 3]> {

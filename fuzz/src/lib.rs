@@ -18,9 +18,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
 
-#[path = "../../tests/common/stable_grasp_check.rs"]
-mod stable_grasp_check;
-use stable_grasp_check::{finite3, recheck};
+use grasp_testkit::stability::{finite3, recheck};
 
 fn bbox_diagonal(poly: &Polyhedron) -> f64 {
     let mut lo = Vector3::repeat(f64::INFINITY);

@@ -1,6 +1,7 @@
-//! The independent 3-D re-check of a stable grasp, shared by `tests/core_stability.rs` and
-//! the `stability` fuzz target (`fuzz/src/lib.rs` includes this file by path), so both
-//! check exactly the same invariants. It uses only `grasp_core` and `nalgebra`.
+//! The independent 3-D re-check of a stable grasp, shared by grasp-core's stability tests
+//! and the `stability` fuzz target, so both check exactly the same invariants. It uses only
+//! `grasp_core` and `nalgebra`, and reads nothing of the planner's own 2-D numbers beyond
+//! what it re-derives (`docs/design.md` §2.7–§2.8).
 
 use grasp_core::{Polyhedron, StabilitySettings, StableGrasp};
 use nalgebra::{Point3, Vector3};
@@ -46,8 +47,7 @@ pub fn inside_face(poly: &Polyhedron, face: usize, p: &Point3<f64>, tol: f64) ->
 }
 
 /// Re-checks a stable grasp from the raw geometry and returns the equilibrium forces it
-/// solved: every
-/// number finite; contacts on their faces' planes and polygons and in the grasp plane;
+/// solved: every number finite; contacts on their faces' planes and polygons and in the grasp plane;
 /// each contact inside its segment, the segments no shorter than the margin; the line to
 /// the focus inside the 3-D friction cone of each face; the focus strictly inside the
 /// contact triangle; positive forces along those lines summing to zero and matching the

@@ -1,0 +1,24 @@
+//! Test scaffolding shared by grasp-rs's tests, benches and fuzz targets (dev-only, never
+//! published).
+//!
+//! * [`ScratchDir`] — a fresh temporary directory, removed on drop (also when the test
+//!   panics);
+//! * asset paths — [`repo_root`], [`asset`], [`mesh`], [`test_scene`], [`fixture`],
+//!   [`bad_input`];
+//! * [`strip_timings`] — nulls a report's wall-clock fields, the only run-dependent values;
+//! * [`Cli`] — runs a built binary (the `grasp` CLI) and reads its output;
+//! * [`stability`] — the independent 3-D re-check of a stable grasp.
+//!
+//! Everything here is for tests: failures are `assert!`s and panics naming what went wrong,
+//! not typed errors.
+
+mod cli;
+mod json;
+mod paths;
+mod scratch;
+pub mod stability;
+
+pub use cli::{Cli, OutputText};
+pub use json::{TIMING_FIELDS, strip_timings};
+pub use paths::{asset, bad_input, fixture, mesh, repo_root, test_scene};
+pub use scratch::ScratchDir;
