@@ -7,15 +7,9 @@ use grasp_rs::grasp_core::{
     StabilitySettings, StableGrasp, candidate_orientations, grasp_for_orientation, rank_triples,
     stable_grasp,
 };
+use grasp_testkit::{ScratchDir, mesh};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use std::path::PathBuf;
-
-fn mesh(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/meshes")
-        .join(name)
-}
 
 fn settings() -> StabilitySettings {
     StabilitySettings::default().without_quality()
@@ -415,8 +409,7 @@ fn bad_input_classes_give_their_error_variant() {
         Polyhedron::from_mesh_file(mesh("box.ply"), &s),
         Err(Error::UnsupportedFormat { .. })
     ));
-    let dir = std::env::temp_dir().join(format!("grasp_core_test_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("core-mesh-errors");
     let junk = dir.join("junk.stl");
     std::fs::write(&junk, b"solid x\n facet nonsense\n").unwrap();
     let err = Polyhedron::from_mesh_file(&junk, &s).unwrap_err();
@@ -428,7 +421,7 @@ fn bad_input_classes_give_their_error_variant() {
         Polyhedron::from_mesh_file(&junk_obj, &s),
         Err(Error::OpenMesh { .. })
     ));
-    std::fs::remove_dir_all(&dir).ok();
+    drop(dir);
     // Hull of coplanar points.
     let flat: Vec<Point3<f64>> = (0..6)
         .map(|k| Point3::new(k as f64, (k * k) as f64, 0.0))
