@@ -2,8 +2,8 @@
 //! the minimum grip force SOCP, checked against analytic answers and re-verified from the
 //! returned forces. (Hull-vs-brute-force agreement is in grasp-core's unit tests.)
 
-use grasp_rs::grasp_core::Error;
-use grasp_rs::grasp_core::quality::{
+use grasp_core::Error;
+use grasp_core::quality::{
     EpsilonStatus, GripForceObjective, GripForceStatus, QualityContact, QualitySettings,
     epsilon_l1, gravity_wrench, min_grip_force, tangent_basis, validate_contacts,
 };
@@ -167,7 +167,7 @@ fn epsilon_is_invariant_under_scaling_and_translation() {
 fn epsilon_invalid_inputs_are_reported() {
     let s = QualitySettings::default();
     let c = Point3::origin();
-    let invalid = |r: grasp_rs::grasp_core::quality::EpsilonResult| {
+    let invalid = |r: grasp_core::quality::EpsilonResult| {
         assert!(
             matches!(r.status, EpsilonStatus::InvalidInput { .. }),
             "{r:?}"
@@ -458,7 +458,7 @@ fn grip_force_invalid_inputs_are_reported() {
     let s = QualitySettings::default();
     let c = Point3::origin();
     let w = gravity_wrench(1.0, &Vector3::new(0.0, 0.0, -G));
-    let invalid = |r: grasp_rs::grasp_core::quality::GripForceResult| {
+    let invalid = |r: grasp_core::quality::GripForceResult| {
         assert!(
             matches!(r.status, GripForceStatus::InvalidInput { .. }),
             "{r:?}"

@@ -1,8 +1,8 @@
 //! End-to-end tests of the stability planner (the checks of `docs/design.md` §6): every returned grasp
 //! is re-checked from the raw 3-D geometry, not from the planner's 2-D numbers.
 
-use grasp_rs::grasp_core::plane::{classify_rank, max_min_orientation, natural_orientation};
-use grasp_rs::grasp_core::{
+use grasp_core::plane::{classify_rank, max_min_orientation, natural_orientation};
+use grasp_core::{
     Error, FocusMethod, MeshSettings, NoGraspReason, Polyhedron, RankCase, StabilityOutcome,
     StabilitySettings, StableGrasp, candidate_orientations, grasp_for_orientation, rank_triples,
     stable_grasp,
