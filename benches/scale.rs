@@ -1,20 +1,16 @@
 //! Scale (README "Scale limits"): loading + merging 10⁴ / 10⁵ / 10⁶-triangle
 //! meshes, and the triple ranking on increasing face counts. The meshes are generated here
-//! (`tests/common/meshes.rs`); memory is measured by `tests/scale_limits.rs`, not here.
+//! (`grasp_testkit::meshes`); memory is measured by `tests/scale_limits.rs`, not here.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use grasp_rs::grasp_core::{MeshSettings, Polyhedron, StabilitySettings, rank_triples};
-
-#[path = "../tests/common/meshes.rs"]
-mod meshes;
-
-use meshes::{box_grid_for, noisy_ellipsoid, tessellated_box, write_binary_stl};
+use grasp_testkit::ScratchDir;
+use grasp_testkit::meshes::{box_grid_for, noisy_ellipsoid, tessellated_box, write_binary_stl};
 
 fn load_and_merge(c: &mut Criterion) {
-    let dir = std::env::temp_dir().join(format!("grasp-bench-scale-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("bench-scale");
     let settings = MeshSettings::default();
     let mut g = c.benchmark_group("load_merge");
     g.sample_size(10);
@@ -49,7 +45,6 @@ fn load_and_merge(c: &mut Criterion) {
         );
     }
     g.finish();
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn ranking(c: &mut Criterion) {

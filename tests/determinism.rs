@@ -3,13 +3,13 @@
 //! ranking, single-triple stability, `plan()` and the batch runner (`plan_all`, which
 //! `grasp_rs.plan_many` uses). The CLI side is in `crates/grasp-cli/tests/determinism_cli.rs`.
 
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use grasp_rs::grasp_core::{Polyhedron, StabilitySettings, rank_triples, stable_grasp};
 use grasp_rs::grasp_plan::batch::{BatchItem, load_manifest, plan_all};
 use grasp_rs::grasp_plan::objects::{generate_objects, write_object_set};
 use grasp_rs::grasp_plan::{Scene, plan};
+use grasp_testkit::{ScratchDir, strip_timings, table_template_toml, test_scene};
 use serde_json::Value;
 
 const THREADS: [usize; 3] = [1, 2, 4];
@@ -21,25 +21,6 @@ fn on_pool<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
         .build()
         .expect("a rayon pool")
         .install(f)
-}
-
-/// The report's wall-clock times are the only run-dependent values: `timings` must hold
-/// exactly the documented four fields, which are replaced by `null` (nothing else is touched).
-fn strip_timings(report: &mut Value) {
-    let t = report
-        .get_mut("timings")
-        .expect("a report has timings")
-        .as_object_mut()
-        .expect("timings is an object");
-    let mut keys: Vec<&str> = t.keys().map(String::as_str).collect();
-    keys.sort_unstable();
-    assert_eq!(
-        keys,
-        ["feasibility_ms", "load_ms", "stability_ms", "total_ms"]
-    );
-    for v in t.values_mut() {
-        *v = Value::Null;
-    }
 }
 
 /// Asserts every output equals the first one, naming the run that differs.
@@ -117,7 +98,7 @@ fn stable_grasp_is_identical_across_runs_and_thread_counts() {
 fn plan_json(scene: &Scene) -> String {
     let report = plan(scene).expect("plans").report;
     let mut v = serde_json::to_value(&report).unwrap();
-    strip_timings(&mut v);
+    assert_eq!(strip_timings(&mut v), 1, "a report has timings");
     serde_json::to_string_pretty(&v).unwrap()
 }
 
@@ -127,7 +108,7 @@ fn plan_report_is_identical_across_runs_and_thread_counts() {
         ("builtin default", Scene::builtin_default().unwrap()),
         (
             "rotated_box.toml",
-            Scene::load(scene_file("rotated_box.toml")).unwrap(),
+            Scene::load(test_scene("rotated_box.toml")).unwrap(),
         ),
     ];
     for (name, scene) in &scenes {
@@ -144,12 +125,6 @@ fn plan_report_is_identical_across_runs_and_thread_counts() {
     }
 }
 
-fn scene_file(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/scenes")
-        .join(name)
-}
-
 /// Batch records as JSON lines in `plan_all`'s (input) order, timings stripped.
 fn batch_lines(items: &[BatchItem], jobs: usize) -> String {
     plan_all(items, Some(jobs))
@@ -157,9 +132,8 @@ fn batch_lines(items: &[BatchItem], jobs: usize) -> String {
         .iter()
         .map(|o| {
             let mut v = serde_json::to_value(&o.record).unwrap();
-            if v.get("report").is_some() {
-                strip_timings(&mut v["report"]);
-            }
+            let reports = usize::from(v.get("report").is_some());
+            assert_eq!(strip_timings(&mut v), reports, "a report has timings");
             v.to_string() + "\n"
         })
         .collect()
@@ -167,30 +141,15 @@ fn batch_lines(items: &[BatchItem], jobs: usize) -> String {
 
 #[test]
 fn batch_records_are_identical_in_order_and_content_across_thread_counts() {
-    let dir = std::env::temp_dir().join(format!("grasp-determinism-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/puma560_salisbury.urdf");
+    let dir = ScratchDir::new("determinism");
     let template = dir.join("template.toml");
-    std::fs::write(
-        &template,
-        format!(
-            "[robot]\nurdf = {:?}\n\
-             [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.451] }}\nmu = 0.5\n\
-             [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
-             pose = {{ position = [0.30, 0.65, 0.225] }}\n\
-             [settings.search]\nmax_candidates = 4\nmax_triples = 2\nmax_planes = 2\n\
-             [settings.feasibility]\nmax_iterations = 100\n",
-            urdf.display()
-        ),
-    )
-    .unwrap();
+    std::fs::write(&template, table_template_toml()).unwrap();
     let objects = generate_objects(8, 11).unwrap();
     let manifest = write_object_set(&dir, &objects).unwrap();
     let mut items = load_manifest(&manifest, Some(&template)).unwrap();
     // Scene items too (one of them fails to load: an error line, also deterministic).
     for name in ["rotated_box.toml", "out_of_reach.toml"] {
-        items.push(BatchItem::scene_file(name, scene_file(name)));
+        items.push(BatchItem::scene_file(name, test_scene(name)));
     }
     items.push(BatchItem::scene(
         "default",
@@ -209,7 +168,6 @@ fn batch_records_are_identical_in_order_and_content_across_thread_counts() {
     );
     assert!(first.contains("\"feasible\""));
     assert_all_equal("plan_all", &outputs);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Regression: the open-mesh error named whichever edge a hash map yielded first, so the

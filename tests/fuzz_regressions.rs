@@ -3,11 +3,8 @@
 //! give typed errors. Every crash a fuzz run finds gets a test here (input inline).
 
 use grasp_rs::grasp_core::{Error, MeshSettings, Polyhedron};
+use grasp_testkit::repo_root as root;
 use std::path::{Path, PathBuf};
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn corpus(target: &str, name: &str) -> PathBuf {
     root().join("fuzz/corpus").join(target).join(name)

@@ -5,6 +5,7 @@
 
 mod common;
 
+use grasp_testkit::ScratchDir;
 use std::path::{Path, PathBuf};
 
 use grasp_rs::grasp_core::{
@@ -309,13 +310,6 @@ fn every_stable_grasp_holds_in_3d() {
     );
 }
 
-fn tmpdir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasp-no-false-claims-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 /// A scene file: the generated object `mesh` at `at` (x, y, z) turned by `rpy`; on a
 /// table (`obstacles` ≥ 1) with walls beside it (`obstacles` = 2, 3), or free (0).
 fn write_scene(
@@ -327,7 +321,7 @@ fn write_scene(
     mu: f64,
     obstacles: usize,
 ) -> PathBuf {
-    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots/puma560_salisbury.urdf");
+    let urdf = grasp_testkit::asset("robots/puma560_salisbury.urdf");
     let mut text = format!(
         "[robot]\nurdf = {:?}\n\
          [object]\nmesh = {:?}\npose = {{ position = {at:?}, rpy = {rpy:?} }}\nmu = {mu}\n\
@@ -356,7 +350,7 @@ fn write_scene(
 
 #[test]
 fn every_feasible_plan_holds_from_scratch() {
-    let dir = tmpdir();
+    let dir = ScratchDir::new("no-false-claims");
     let objects = generate_objects(24, 3).unwrap();
     let mut rng = StdRng::seed_from_u64(9);
     let mut statuses = std::collections::BTreeMap::<String, usize>::new();
@@ -422,7 +416,6 @@ fn every_feasible_plan_holds_from_scratch() {
         checked >= 20,
         "too few feasible plans to mean anything: {statuses:?}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The re-check can fail: tampered claims of a real stable grasp are each caught.

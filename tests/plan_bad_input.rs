@@ -8,8 +8,8 @@ const ROBOT: &str = r#"
 urdf = "assets/robots/puma560_salisbury.urdf"
 "#;
 
-fn root() -> &'static str {
-    env!("CARGO_MANIFEST_DIR")
+fn root() -> &'static std::path::Path {
+    grasp_testkit::repo_root()
 }
 
 fn scene(text: &str) -> Result<Scene, PlanError> {
@@ -161,15 +161,13 @@ fn bad_setting_is_named() {
 
 #[test]
 fn scene_file_errors_name_the_file() {
-    let dir = std::env::temp_dir().join(format!("grasp-bad-scene-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = grasp_testkit::ScratchDir::new("bad-scene");
     let path = dir.join("broken.toml");
     std::fs::write(&path, "[robot\n").unwrap();
     let err = Scene::load(&path).unwrap_err();
     assert!(err.to_string().contains("broken.toml"), "{err}");
     let err = Scene::load(dir.join("absent.toml")).unwrap_err();
     assert!(err.to_string().contains("absent.toml"), "{err}");
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 /// JSON scenes are accepted and checked the same way.

@@ -6,7 +6,8 @@ mod common;
 use grasp_rs::grasp_plan::{PlanStatus, Scene, plan};
 
 fn run(name: &str) -> (Scene, grasp_rs::grasp_plan::Plan, serde_json::Value) {
-    let scene = Scene::load(common::scene_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let scene =
+        Scene::load(grasp_testkit::test_scene(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
     let p = plan(&scene).unwrap();
     let json = serde_json::to_value(&p.report).unwrap();
     common::check_required_keys(&json);

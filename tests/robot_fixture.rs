@@ -3,12 +3,11 @@
 //! configurations, to 1e-10.
 
 use grasp_rs::grasp_robot::{RobotData, RobotModel, forward_kinematics, point_jacobian};
+use grasp_testkit::{asset, fixture};
 use nalgebra::{Matrix4, Matrix6xX, Point3};
+use std::path::Path;
 
-const FIXTURE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/tests/fixtures/puma560_rtb_fk_jacobian.json"
-);
+const FIXTURE: &str = "puma560_rtb_fk_jacobian.json";
 
 struct Case {
     q: Vec<f64>,
@@ -17,7 +16,7 @@ struct Case {
 }
 
 fn cases() -> Vec<Case> {
-    let text = std::fs::read_to_string(FIXTURE).expect("fixture");
+    let text = std::fs::read_to_string(fixture(FIXTURE)).expect("fixture");
     let v: serde_json::Value = serde_json::from_str(&text).expect("json");
     let rows = |m: &serde_json::Value| -> Vec<Vec<f64>> {
         m.as_array()
@@ -53,7 +52,7 @@ fn cases() -> Vec<Case> {
 }
 
 fn check(urdf: &str) {
-    let path = format!("{}/assets/robots/{urdf}", env!("CARGO_MANIFEST_DIR"));
+    let path = asset(Path::new("robots").join(urdf));
     let model = RobotModel::from_urdf_file(&path).unwrap();
     let wrist = model.link_index("puma_link6").unwrap();
     let mut data = RobotData::new(&model);
@@ -102,9 +101,9 @@ fn combined_urdf_arm_matches_roboticstoolbox_fk_and_jacob0() {
 
 #[test]
 fn fixture_limits_are_the_urdf_limits() {
-    let text = std::fs::read_to_string(FIXTURE).unwrap();
+    let text = std::fs::read_to_string(fixture(FIXTURE)).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let path = format!("{}/assets/robots/puma560.urdf", env!("CARGO_MANIFEST_DIR"));
+    let path = asset("robots/puma560.urdf");
     let model = RobotModel::from_urdf_file(&path).unwrap();
     for (k, row) in v["dh"].as_array().unwrap().iter().enumerate() {
         let lim = row["qlim_rad"].as_array().unwrap();

@@ -4,16 +4,15 @@
 //! naming the limit. The meshes are generated here (never committed). Memory is the peak
 //! RSS (`VmHWM`, reset through `/proc/self/clear_refs`); nothing is timed.
 
-mod common;
-
-use common::meshes::{
-    box_grid_for, noisy_ellipsoid, peak_rss_kb, reset_peak_rss, rss_kb, tessellated_box,
-};
 use grasp_rs::grasp_core::{
     Error, MeshSettings, Polyhedron, StabilitySettings, rank_triples, stable_grasp,
 };
 use grasp_rs::grasp_plan::objects::to_obj;
 use grasp_rs::grasp_plan::{PlanError, Scene, plan};
+use grasp_testkit::ScratchDir;
+use grasp_testkit::meshes::{
+    box_grid_for, noisy_ellipsoid, peak_rss_kb, reset_peak_rss, rss_kb, tessellated_box,
+};
 
 /// The documented memory bound of loading and merging (README "Scale limits"): the peak
 /// RSS grows by at most this many bytes per input triangle.
@@ -171,16 +170,13 @@ fn ranking_memory_does_not_grow_with_the_number_of_triples() {
 
 #[test]
 fn plan_names_the_object_file_and_the_face_limit() {
-    let dir = std::env::temp_dir().join(format!("grasp-scale-limits-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("scale-limits");
     let (v, t) = noisy_ellipsoid(16, 11, [0.025, 0.02, 0.03]);
     let poly = Polyhedron::from_triangles(v, &t, &MeshSettings::default()).unwrap();
     assert!(poly.face_count() > 256);
     let mesh = dir.join("many_faces.obj");
     std::fs::write(&mesh, to_obj(&poly, "many faces")).unwrap();
-    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/robots/puma560_salisbury.urdf");
+    let urdf = grasp_testkit::asset("robots/puma560_salisbury.urdf");
     let scene_text = |extra: &str| {
         format!(
             "[robot]\nurdf = {:?}\n[object]\nmesh = {:?}\n\
@@ -213,5 +209,4 @@ fn plan_names_the_object_file_and_the_face_limit() {
         err.to_string().contains("settings.search.max_faces"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -13,11 +13,6 @@ use grasp_rs::grasp_robot::{RobotData, RobotModel, forward_kinematics};
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde_json::Value;
 
-/// Scene files of the tests.
-pub fn scene_path(name: &str) -> String {
-    format!("{}/tests/scenes/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
 pub fn vec3(v: &Value) -> Vector3<f64> {
     Vector3::new(
         v[0].as_f64().unwrap(),
@@ -225,6 +220,3 @@ pub fn check_required_keys(report: &Value) {
     }
     assert_eq!(report["schema_version"], 1);
 }
-
-/// Large generated meshes (scale test and benchmark).
-pub mod meshes;

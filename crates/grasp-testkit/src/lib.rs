@@ -5,20 +5,25 @@
 //!   panics);
 //! * asset paths — [`repo_root`], [`asset`], [`mesh`], [`test_scene`], [`fixture`],
 //!   [`bad_input`];
+//! * [`table_template_toml`] — a cheap batch template on a table;
 //! * [`strip_timings`] — nulls a report's wall-clock fields, the only run-dependent values;
 //! * [`Cli`] — runs a built binary (the `grasp` CLI) and reads its output;
-//! * [`stability`] — the independent 3-D re-check of a stable grasp.
+//! * [`stability`] — the independent 3-D re-check of a stable grasp;
+//! * [`meshes`] — large generated meshes and the process's resident memory.
 //!
 //! Everything here is for tests: failures are `assert!`s and panics naming what went wrong,
 //! not typed errors.
 
 mod cli;
 mod json;
+pub mod meshes;
 mod paths;
+mod scenes;
 mod scratch;
 pub mod stability;
 
 pub use cli::{Cli, OutputText};
 pub use json::{TIMING_FIELDS, strip_timings};
 pub use paths::{asset, bad_input, fixture, mesh, repo_root, test_scene};
+pub use scenes::table_template_toml;
 pub use scratch::ScratchDir;

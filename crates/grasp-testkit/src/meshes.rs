@@ -1,7 +1,5 @@
-//! Large generated meshes for the scale test and benchmark (`benches/scale.rs` includes
-//! this file by path): never committed, built in memory or written to a temp dir.
-
-#![allow(dead_code)]
+//! Large generated meshes for the scale test and benchmark: never committed, built in
+//! memory or written to a temp dir; and the process's resident memory, for bounding it.
 
 use nalgebra::Point3;
 use std::collections::HashMap;
