@@ -5,64 +5,29 @@
 //! (`GRASP_RS_INJECT_PANIC`) is one "internal error" line with exit code 70 and no file
 //! left behind, even when it happens in the middle of writing.
 
-use std::ffi::OsString;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
+
+use grasp_testkit::{Cli, ScratchDir, asset, bad_input as corpus};
 
 const INJECT: &str = "GRASP_RS_INJECT_PANIC";
 
-fn corpus(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/bad_inputs")
-        .join(name)
-}
-
-/// A fresh, empty scratch directory, removed on drop.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("grasp-badcli-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-
-    fn join(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-
-    fn entries(&self) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 /// Runs `grasp` in `cwd` (so that a default output such as `grasp.mcap` would land there).
 fn run(cwd: &Path, args: &[String], inject: Option<&str>) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_grasp"));
-    cmd.args(args.iter().map(OsString::from)).current_dir(cwd);
+    let cli = Cli::new(env!("CARGO_BIN_EXE_grasp"))
+        .args(args)
+        .current_dir(cwd);
     match inject {
-        Some(stage) => cmd.env(INJECT, stage),
-        None => cmd.env_remove(INJECT),
-    };
-    cmd.output().expect("run grasp")
+        Some(stage) => cli.env(INJECT, stage),
+        None => cli.env_remove(INJECT),
+    }
+    .run()
 }
 
 /// Asserts a clean failure: exit 1, one `error:` line containing every needle, no panic
 /// text, nothing written into `out`. Returns the line.
-fn assert_fails(out_dir: &Scratch, args: &[String], needles: &[&str]) -> String {
-    let out = run(&out_dir.0, args, None);
+fn assert_fails(out_dir: &ScratchDir, args: &[String], needles: &[&str]) -> String {
+    let out = run(out_dir, args, None);
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
     assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
@@ -88,8 +53,8 @@ fn s(v: &[&str]) -> Vec<String> {
 }
 
 /// The mesh commands that read `mesh`, with JSON output paths in `out`.
-fn mesh_commands(mesh: &str, out: &Scratch) -> Vec<Vec<String>> {
-    let json = out.join("out.json");
+fn mesh_commands(mesh: &str, out: &ScratchDir) -> Vec<Vec<String>> {
+    let json = out.arg("out.json");
     vec![
         s(&["faces", mesh]),
         s(&[
@@ -108,7 +73,7 @@ fn mesh_commands(mesh: &str, out: &Scratch) -> Vec<Vec<String>> {
 }
 
 fn check_mesh(name: &str, problem: &[&str]) {
-    let out = Scratch::new(name);
+    let out = ScratchDir::new(name);
     let path = corpus(name).display().to_string();
     for args in mesh_commands(&path, &out) {
         let mut needles = vec![path.as_str()];
@@ -155,9 +120,9 @@ fn one_flipped_face() {
 /// re-oriented, not rejected. Every merged face gets its outward normal.
 #[test]
 fn flipped_faces_are_fixed_with_outward_normals() {
-    let out = Scratch::new("flipped");
+    let out = ScratchDir::new("flipped");
     let path = corpus("flipped_faces.obj").display().to_string();
-    let r = run(&out.0, &s(&["faces", &path]), None);
+    let r = run(&out, &s(&["faces", &path]), None);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let text = String::from_utf8(r.stdout).unwrap();
     assert!(text.contains("6 faces, volume 1.600000e-4"), "{text}");
@@ -179,9 +144,9 @@ fn flipped_faces_are_fixed_with_outward_normals() {
     }
     assert_eq!(rows, 6, "{text}");
     // A ranking with an output file succeeds and leaves exactly that file.
-    let json = out.join("ranked.json");
+    let json = out.arg("ranked.json");
     let r = run(
-        &out.0,
+        &out,
         &s(&["rank", &path, "--mu", "0.5", "--json", &json]),
         None,
     );
@@ -190,7 +155,7 @@ fn flipped_faces_are_fixed_with_outward_normals() {
 }
 
 fn check_urdf(name: &str, problem: &[&str]) {
-    let out = Scratch::new(name);
+    let out = ScratchDir::new(name);
     let path = corpus(name).display().to_string();
     let mut needles = vec![path.as_str()];
     needles.extend_from_slice(problem);
@@ -229,19 +194,19 @@ fn urdf_missing_mesh() {
     );
 }
 
-fn plan_args(scene: &str, out: &Scratch) -> Vec<String> {
+fn plan_args(scene: &str, out: &ScratchDir) -> Vec<String> {
     s(&[
         "plan",
         scene,
         "--json",
-        &out.join("report.json"),
+        &out.arg("report.json"),
         "--mcap",
-        &out.join("plan.mcap"),
+        &out.arg("plan.mcap"),
     ])
 }
 
 fn check_scene(name: &str, problem: &[&str]) {
-    let out = Scratch::new(name);
+    let out = ScratchDir::new(name);
     let path = corpus(name).display().to_string();
     let mut needles = vec![path.as_str()];
     needles.extend_from_slice(problem);
@@ -301,14 +266,14 @@ fn scene_bad_fingertip() {
 /// input error: exit 0, and the outputs asked for are written (under their final names only).
 #[test]
 fn scene_unreachable_is_an_infeasible_status() {
-    let out = Scratch::new("unreachable");
+    let out = ScratchDir::new("unreachable");
     let path = corpus("scene_unreachable.toml").display().to_string();
-    let r = run(&out.0, &plan_args(&path, &out), None);
+    let r = run(&out, &plan_args(&path, &out), None);
     let err = String::from_utf8(r.stderr).unwrap();
     assert!(r.status.success(), "{err}");
     assert!(err.contains("status   infeasible"), "{err}");
     let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.arg("report.json")).unwrap()).unwrap();
     assert_eq!(report["status"], "infeasible");
     assert!(
         report["reason"].as_str().unwrap().contains("reach"),
@@ -320,7 +285,7 @@ fn scene_unreachable_is_an_infeasible_status() {
 /// A directory where a file is expected, for each kind of input.
 #[test]
 fn directory_instead_of_a_file() {
-    let out = Scratch::new("directory");
+    let out = ScratchDir::new("directory");
     let dir = corpus("directory.obj").display().to_string();
     for args in mesh_commands(&dir, &out) {
         assert_fails(&out, &args, &[&dir, "Is a directory"]);
@@ -328,11 +293,11 @@ fn directory_instead_of_a_file() {
     assert_fails(&out, &s(&["robot", &dir]), &[&dir, "Is a directory"]);
     assert_fails(&out, &plan_args(&dir, &out), &[&dir, "is a directory"]);
     // And a directory where an output file is expected: nothing is written.
-    let target = Scratch::new("directory-out");
-    std::fs::create_dir(target.0.join("report.json")).unwrap();
+    let target = ScratchDir::new("directory-out");
+    std::fs::create_dir(target.join("report.json")).unwrap();
     let r = run(
-        &target.0,
-        &s(&["plan", "--no-mcap", "--json", &target.join("report.json")]),
+        &target,
+        &s(&["plan", "--no-mcap", "--json", &target.arg("report.json")]),
         None,
     );
     let err = String::from_utf8(r.stderr).unwrap();
@@ -343,7 +308,7 @@ fn directory_instead_of_a_file() {
         "{err}"
     );
     assert_eq!(target.entries(), ["report.json"]);
-    assert!(target.0.join("report.json").is_dir());
+    assert!(target.join("report.json").is_dir());
 }
 
 fn euid_is_root() -> bool {
@@ -365,10 +330,10 @@ fn euid_is_root() -> bool {
 #[cfg(target_os = "linux")]
 #[test]
 fn unreadable_file() {
-    let out = Scratch::new("unreadable");
-    let inputs = Scratch::new("unreadable-in");
+    let out = ScratchDir::new("unreadable");
+    let inputs = ScratchDir::new("unreadable-in");
     // Read error (EIO), for every loader.
-    let mem_obj = inputs.0.join("mem.obj");
+    let mem_obj = inputs.join("mem.obj");
     std::os::unix::fs::symlink("/proc/self/mem", &mem_obj).unwrap();
     let mem_obj = mem_obj.display().to_string();
     for args in mesh_commands(&mem_obj, &out) {
@@ -399,7 +364,7 @@ fn unreadable_file() {
     // Permission denied: only meaningful when not running as root.
     if !euid_is_root() {
         use std::os::unix::fs::PermissionsExt;
-        let locked = inputs.0.join("locked.obj");
+        let locked = inputs.join("locked.obj");
         std::fs::copy(corpus("flipped_faces.obj"), &locked).unwrap();
         std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o000)).unwrap();
         let locked = locked.display().to_string();
@@ -412,10 +377,10 @@ fn unreadable_file() {
 /// An internal error before any work: one line naming the command and the input, exit 70.
 #[test]
 fn injected_panic_at_start_is_one_internal_error_line() {
-    let out = Scratch::new("panic-start");
+    let out = ScratchDir::new("panic-start");
     let mesh = corpus("flipped_faces.obj").display().to_string();
     for args in mesh_commands(&mesh, &out) {
-        let r = run(&out.0, &args, Some("start"));
+        let r = run(&out, &args, Some("start"));
         let err = String::from_utf8(r.stderr).unwrap();
         assert_eq!(r.status.code(), Some(70), "{args:?}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
@@ -442,11 +407,11 @@ fn injected_panic_at_start_is_one_internal_error_line() {
 /// name is kept untouched.
 #[test]
 fn injected_panic_while_writing_leaves_no_file() {
-    let out = Scratch::new("panic-write");
+    let out = ScratchDir::new("panic-write");
     let mesh = corpus("flipped_faces.obj").display().to_string();
-    let json = out.join("ranked.json");
+    let json = out.arg("ranked.json");
     let r = run(
-        &out.0,
+        &out,
         &s(&["rank", &mesh, "--mu", "0.5", "--json", &json]),
         Some("write"),
     );
@@ -461,13 +426,10 @@ fn injected_panic_while_writing_leaves_no_file() {
     assert!(out.entries().is_empty(), "{:?}", out.entries());
 
     // `plan` writes the MCAP log first, then the JSON report; with an old report present.
-    let report = out.join("report.json");
+    let report = out.arg("report.json");
     std::fs::write(&report, "old\n").unwrap();
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/scenes/paper_example.toml")
-        .display()
-        .to_string();
-    let r = run(&out.0, &plan_args(&scene, &out), Some("write"));
+    let scene = asset("scenes/paper_example.toml").display().to_string();
+    let r = run(&out, &plan_args(&scene, &out), Some("write"));
     let err = String::from_utf8(r.stderr).unwrap();
     assert_eq!(r.status.code(), Some(70), "{err}");
     let last = err.trim_end().lines().last().unwrap();

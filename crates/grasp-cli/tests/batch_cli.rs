@@ -3,49 +3,28 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use grasp_testkit::{Cli, ScratchDir, strip_timings, table_template_toml};
 
 use serde_json::Value;
 
 fn grasp(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_grasp"))
-        .args(args)
-        .output()
-        .expect("runs grasp");
-    assert!(
-        out.status.success(),
-        "grasp {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    Cli::new(env!("CARGO_BIN_EXE_grasp")).args(args).run_ok()
 }
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasp-batch-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmpdir(tag: &str) -> ScratchDir {
+    ScratchDir::new(&format!("batch-cli-{tag}"))
 }
 
 /// A table scene with the object frame on the table top; cheap search settings.
 fn write_template(dir: &Path) -> PathBuf {
-    let urdf = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/robots/puma560_salisbury.urdf");
-    let text = format!(
-        "[robot]\nurdf = {:?}\n\
-         [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.451] }}\nmu = 0.5\n\
-         [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
-         pose = {{ position = [0.30, 0.65, 0.225] }}\n\
-         [settings.search]\nmax_candidates = 4\nmax_triples = 2\nmax_planes = 2\n\
-         [settings.feasibility]\nmax_iterations = 100\n",
-        urdf.display().to_string()
-    );
     let p = dir.join("template.toml");
-    std::fs::write(&p, text).unwrap();
+    std::fs::write(&p, table_template_toml()).unwrap();
     p
 }
 
-/// Every line parsed, keyed by item id, timings removed; panics on a line that does not
+/// Every line parsed, keyed by item id, timings nulled; panics on a line that does not
 /// parse or a duplicate id.
 fn records(path: &Path) -> BTreeMap<String, Value> {
     let text = std::fs::read_to_string(path).unwrap();
@@ -53,12 +32,8 @@ fn records(path: &Path) -> BTreeMap<String, Value> {
     let mut map = BTreeMap::new();
     for line in text.lines() {
         let mut v: Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"));
-        if let Some(r) = v.get_mut("report") {
-            r.as_object_mut()
-                .unwrap()
-                .remove("timings")
-                .expect("timings");
-        }
+        let reports = usize::from(v.get("report").is_some());
+        assert_eq!(strip_timings(&mut v), reports, "a report has timings");
         let id = v["item"].as_str().unwrap().to_owned();
         assert!(map.insert(id.clone(), v).is_none(), "duplicate {id}");
     }
@@ -158,7 +133,6 @@ fn batch_of_200_generated_objects_resumes_to_the_same_results() {
     let out = grasp(&["batch", m, "--template", t, "--out", p, "--resume"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("items 0 (skipped 200"));
     assert_eq!(records(&part), reference);
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -235,16 +209,14 @@ fn bad_items_become_error_lines_and_the_batch_goes_on() {
     );
 
     // A manifest error stops before planning, with a cause.
-    let out = Command::new(env!("CARGO_BIN_EXE_grasp"))
+    let out = Cli::new(env!("CARGO_BIN_EXE_grasp"))
         .args([
             "batch",
             d.join("m/objects.toml").to_str().unwrap(),
             "--out",
             d.join("x.jsonl").to_str().unwrap(),
         ])
-        .output()
-        .unwrap();
+        .run();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("template"));
-    let _ = std::fs::remove_dir_all(&d);
 }

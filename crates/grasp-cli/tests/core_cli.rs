@@ -1,21 +1,14 @@
 //! CLI tests of `grasp faces`, `grasp stability` and `grasp rank`.
 
-use std::path::PathBuf;
-use std::process::Command;
+use grasp_testkit::{Cli, ScratchDir, mesh};
 
-fn grasp() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_grasp"))
-}
-
-fn mesh(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/meshes")
-        .join(name)
+fn grasp() -> Cli {
+    Cli::new(env!("CARGO_BIN_EXE_grasp"))
 }
 
 #[test]
 fn faces_lists_six_merged_faces_of_the_box_obj() {
-    let out = grasp().arg("faces").arg(mesh("box.obj")).output().unwrap();
+    let out = grasp().arg("faces").arg(mesh("box.obj")).run();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("6 faces"), "{text}");
@@ -25,8 +18,7 @@ fn faces_lists_six_merged_faces_of_the_box_obj() {
 
 #[test]
 fn stability_box_writes_the_json_contract_atomically() {
-    let dir = std::env::temp_dir().join(format!("grasp_cli_core_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("cli-core");
     let path = dir.join("grasp.json");
     let out = grasp()
         .args([
@@ -40,8 +32,7 @@ fn stability_box_writes_the_json_contract_atomically() {
             "--json",
         ])
         .arg(&path)
-        .output()
-        .unwrap();
+        .run();
     assert!(
         out.status.success(),
         "{}",
@@ -62,7 +53,6 @@ fn stability_box_writes_the_json_contract_atomically() {
     // No temp file left behind.
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert_eq!(left.len(), 1);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -74,8 +64,7 @@ fn stability_json_to_stdout_and_regions_method_agree() {
             .args([
                 "--faces", "2,3,4", "--mu", "0.4", "--method", method, "--json", "-",
             ])
-            .output()
-            .unwrap();
+            .run();
         assert!(out.status.success());
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
     };
@@ -98,8 +87,7 @@ fn no_stable_grasp_is_a_result_not_an_error() {
             "--json",
             "-",
         ])
-        .output()
-        .unwrap();
+        .run();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["status"], "no_stable_grasp");
@@ -111,8 +99,7 @@ fn rank_lists_best_triples_as_json() {
         .arg("rank")
         .arg(mesh("box.stl"))
         .args(["--mu", "0.5", "--top", "4", "--json", "-"])
-        .output()
-        .unwrap();
+        .run();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let list = v.as_array().unwrap();
@@ -159,7 +146,7 @@ fn bad_input_exits_non_zero_with_one_line() {
         ],
     ];
     for args in cases {
-        let out = grasp().args(&args).output().unwrap();
+        let out = grasp().args(&args).run();
         assert!(!out.status.success(), "{args:?} succeeded");
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");

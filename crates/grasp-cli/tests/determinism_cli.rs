@@ -4,38 +4,20 @@
 //! `--jobs` 1, 2, 4).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+use grasp_testkit::{Cli, OutputText, ScratchDir, strip_timings, table_template_toml, test_scene};
 use serde_json::Value;
 
 fn grasp(threads: usize, args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_grasp"))
+    Cli::new(env!("CARGO_BIN_EXE_grasp"))
         .args(args)
         .env("RAYON_NUM_THREADS", threads.to_string())
-        .output()
-        .expect("runs grasp");
-    assert!(
-        out.status.success(),
-        "grasp {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+        .run_ok()
+        .stdout_text()
 }
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasp-det-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Replaces exactly the four documented wall-clock fields of a plan report by null.
-fn strip_timings(report: &mut Value) {
-    let t = report["timings"].as_object_mut().expect("timings");
-    assert_eq!(t.len(), 4);
-    for key in ["load_ms", "stability_ms", "feasibility_ms", "total_ms"] {
-        *t.get_mut(key).expect(key) = Value::Null;
-    }
+fn tmpdir(tag: &str) -> ScratchDir {
+    ScratchDir::new(&format!("det-cli-{tag}"))
 }
 
 /// Runs `args` with 1, 2, 4 threads and 1 thread again; all outputs must equal.
@@ -112,15 +94,14 @@ fn stability_and_rank_json_are_identical_across_thread_counts() {
         );
         assert!(faces.contains("\"status\""));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn plan_json_is_identical_across_thread_counts_timings_excluded() {
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenes/rotated_box.toml");
+    let scene = test_scene("rotated_box.toml");
     let norm = |s: String| {
         let mut v: Value = serde_json::from_str(&s).unwrap();
-        strip_timings(&mut v);
+        assert_eq!(strip_timings(&mut v), 1, "a report has timings");
         serde_json::to_string_pretty(&v).unwrap()
     };
     let a = same_everywhere(&["plan", "--no-mcap", "--json", "-"], norm);
@@ -136,22 +117,8 @@ fn plan_json_is_identical_across_thread_counts_timings_excluded() {
 fn batch_records_are_identical_across_job_counts() {
     let dir = tmpdir("batch");
     let manifest = objects(&dir);
-    let urdf =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/robots/puma560_salisbury.urdf");
     let template = dir.join("template.toml");
-    std::fs::write(
-        &template,
-        format!(
-            "[robot]\nurdf = {:?}\n\
-             [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.451] }}\nmu = 0.5\n\
-             [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
-             pose = {{ position = [0.30, 0.65, 0.225] }}\n\
-             [settings.search]\nmax_candidates = 4\nmax_triples = 2\nmax_planes = 2\n\
-             [settings.feasibility]\nmax_iterations = 100\n",
-            urdf.display()
-        ),
-    )
-    .unwrap();
+    std::fs::write(&template, table_template_toml()).unwrap();
     let run = |jobs: usize| -> Vec<String> {
         let out = dir.join(format!("out_{jobs}.jsonl"));
         let _ = std::fs::remove_file(&out);
@@ -174,9 +141,8 @@ fn batch_records_are_identical_across_job_counts() {
             .lines()
             .map(|l| {
                 let mut v: Value = serde_json::from_str(l).unwrap();
-                if v.get("report").is_some() {
-                    strip_timings(&mut v["report"]);
-                }
+                let reports = usize::from(v.get("report").is_some());
+                assert_eq!(strip_timings(&mut v), reports, "a report has timings");
                 v.to_string()
             })
             .collect()
@@ -201,5 +167,4 @@ fn batch_records_are_identical_across_job_counts() {
     for jobs in [2, 4, 1] {
         assert_eq!(run(jobs), serial, "--jobs {jobs}: the file differs");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

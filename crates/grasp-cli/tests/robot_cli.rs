@@ -1,25 +1,25 @@
 //! `grasp robot`: listing, fingertip positions that agree with the library's FK, and a
 //! non-zero exit with a one-line cause on bad input.
 
-use std::process::Command;
+use std::sync::LazyLock;
 
 use grasp_robot::{FingertipSet, RobotData, RobotModel, forward_kinematics};
+use grasp_testkit::{Cli, asset};
 
-const URDF: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../assets/robots/puma560_salisbury.urdf"
-);
+/// The shipped 15-joint robot, as a command-line argument.
+fn urdf() -> &'static str {
+    static PATH: LazyLock<String> =
+        LazyLock::new(|| asset("robots/puma560_salisbury.urdf").display().to_string());
+    &PATH
+}
 
 fn grasp(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_grasp"))
-        .args(args)
-        .output()
-        .expect("run grasp")
+    Cli::new(env!("CARGO_BIN_EXE_grasp")).args(args).run()
 }
 
 #[test]
 fn lists_joints_links_and_limits() {
-    let out = grasp(&["robot", URDF]);
+    let out = grasp(&["robot", urdf()]);
     assert!(
         out.status.success(),
         "{}",
@@ -46,14 +46,14 @@ fn fingertip_positions_match_forward_kinematics_in_degrees_too() {
         10.0, 30.0, -40.0, 15.0, 50.0, -20.0, 5.0, 10.0, 20.0, -5.0, 15.0, 25.0, 0.0, 20.0, 30.0,
     ];
     let arg = q_deg.map(|v: f64| v.to_string()).join(",");
-    let out = grasp(&["robot", URDF, "--deg", "--q", &arg]);
+    let out = grasp(&["robot", urdf(), "--deg", "--q", &arg]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8(out.stdout).unwrap();
-    let model = RobotModel::from_urdf_file(URDF).unwrap();
+    let model = RobotModel::from_urdf_file(urdf()).unwrap();
     let mut data = RobotData::new(&model);
     forward_kinematics(&model, &mut data, &q_deg.map(f64::to_radians)).unwrap();
     let tips = FingertipSet::salisbury(&model).unwrap();
@@ -99,15 +99,15 @@ fn assert_fails(args: &[&str], needle: &str) {
 #[test]
 fn bad_input_exits_non_zero_with_one_line() {
     assert_fails(&["robot", "/nonexistent/robot.urdf"], "robot.urdf");
-    assert_fails(&["robot", URDF, "--q", "0,0,0"], "3 values");
+    assert_fails(&["robot", urdf(), "--q", "0,0,0"], "3 values");
     assert_fails(
-        &["robot", URDF, "--q", "0,0,x,0,0,0,0,0,0,0,0,0,0,0,0"],
+        &["robot", urdf(), "--q", "0,0,x,0,0,0,0,0,0,0,0,0,0,0,0"],
         "`x`",
     );
     assert_fails(
         &[
             "robot",
-            URDF,
+            urdf(),
             "--q",
             "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
             "--tips",
@@ -118,7 +118,7 @@ fn bad_input_exits_non_zero_with_one_line() {
     assert_fails(
         &[
             "robot",
-            URDF,
+            urdf(),
             "--q",
             "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
             "--tips",
@@ -131,7 +131,7 @@ fn bad_input_exits_non_zero_with_one_line() {
 #[test]
 fn out_of_limit_q_is_reported_not_an_error() {
     let q = "0,-1.2,0,0,0,0,0,0,0,0,0,0,0,0,0";
-    let out = grasp(&["robot", URDF, "--q", q]);
+    let out = grasp(&["robot", urdf(), "--q", q]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
