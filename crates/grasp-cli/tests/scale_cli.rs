@@ -1,12 +1,13 @@
-//! The 10⁶-triangle bad-input class (README "Scale limits"): meshes generated at test time into a temp
-//! dir (a 50 MB file is never committed). A finely tessellated box succeeds (6 merged
-//! faces); a 10⁶-face ellipsoid is refused by the ranking with a non-zero exit and one line
-//! naming the limit (and, through `grasp plan`, the file). Peak memory of the child is
-//! sampled from `/proc/<pid>/status`; nothing is timed.
+//! The 10⁶-triangle bad-input class (README "Scale limits"): meshes generated at test time
+//! into a temp dir (a 50 MB file is never committed). A finely tessellated box succeeds (6
+//! merged faces); a 10⁶-face ellipsoid is refused by the ranking with a non-zero exit and
+//! one line naming the limit (and, through `grasp plan`, the file). Peak memory of the
+//! child is sampled from `/proc/<pid>/status`; nothing is timed.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
+
+use grasp_testkit::meshes::{noisy_ellipsoid, tessellated_box, write_binary_stl};
+use grasp_testkit::{Cli, ScratchDir, asset};
 
 /// The README's bound for loading and merging, per input triangle, plus a fixed base.
 const BYTES_PER_TRIANGLE: u64 = 1000;
@@ -21,8 +22,9 @@ struct Run {
 
 /// Runs `grasp args…`, sampling the child's peak RSS (VmHWM) until it exits.
 fn grasp(args: &[&str]) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_grasp"))
+    let mut child = Cli::new(env!("CARGO_BIN_EXE_grasp"))
         .args(args)
+        .into_command()
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -63,93 +65,6 @@ fn grasp(args: &[&str]) -> Run {
     }
 }
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasp-scale-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Writes a binary STL (zero normals).
-fn write_stl(path: &Path, verts: &[[f64; 3]], tris: &[[usize; 3]]) {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    w.write_all(&[0u8; 80]).unwrap();
-    w.write_all(&(tris.len() as u32).to_le_bytes()).unwrap();
-    for t in tris {
-        w.write_all(&[0u8; 12]).unwrap();
-        for &v in t {
-            for c in verts[v] {
-                w.write_all(&(c as f32).to_le_bytes()).unwrap();
-            }
-        }
-        w.write_all(&[0u8; 2]).unwrap();
-    }
-    w.flush().unwrap();
-}
-
-/// A box surface with an n×n grid per side (12n² triangles), corner at the origin.
-fn box_mesh(n: usize, size: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
-    let mut index = std::collections::HashMap::new();
-    let mut verts = Vec::new();
-    let mut tris = Vec::new();
-    for axis in 0..3 {
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        for side in [0, n] {
-            for i in 0..n {
-                for j in 0..n {
-                    let q = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(a, b)| {
-                        let mut g = [0; 3];
-                        g[axis] = side;
-                        g[u] = a;
-                        g[v] = b;
-                        *index.entry(g).or_insert_with(|| {
-                            verts.push([0, 1, 2].map(|k| size[k] * g[k] as f64 / n as f64));
-                            verts.len() - 1
-                        })
-                    });
-                    if side == n {
-                        tris.extend([[q[0], q[1], q[2]], [q[0], q[2], q[3]]]);
-                    } else {
-                        tris.extend([[q[0], q[2], q[1]], [q[0], q[3], q[2]]]);
-                    }
-                }
-            }
-        }
-    }
-    (verts, tris)
-}
-
-/// A UV ellipsoid, 2·s·(m − 1) triangles, radii jittered so that no two are coplanar.
-fn ellipsoid_mesh(s: usize, m: usize, radii: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
-    let mut verts = vec![[0.0, 0.0, radii[2]], [0.0, 0.0, -radii[2]]];
-    for i in 1..m {
-        let phi = std::f64::consts::PI * i as f64 / m as f64;
-        for j in 0..s {
-            let th = std::f64::consts::TAU * j as f64 / s as f64;
-            let h = (i as u64 * 1_000_003 + j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-            let r = 1.0 + 1e-3 * ((h >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
-            verts.push([
-                r * radii[0] * phi.sin() * th.cos(),
-                r * radii[1] * phi.sin() * th.sin(),
-                r * radii[2] * phi.cos(),
-            ]);
-        }
-    }
-    let at = |i: usize, j: usize| 2 + (i - 1) * s + j % s;
-    let mut tris = Vec::new();
-    for j in 0..s {
-        tris.push([0, at(1, j), at(1, j + 1)]);
-        tris.push([1, at(m - 1, j + 1), at(m - 1, j)]);
-    }
-    for i in 1..m - 1 {
-        for j in 0..s {
-            tris.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            tris.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    (verts, tris)
-}
-
 fn assert_memory(run: &Run, triangles: usize, what: &str) {
     let bound_kb = (BASE_BYTES + BYTES_PER_TRIANGLE * triangles as u64) / 1024;
     eprintln!(
@@ -166,11 +81,11 @@ fn assert_memory(run: &Run, triangles: usize, what: &str) {
 
 #[test]
 fn million_triangle_box_succeeds_with_six_faces() {
-    let dir = tmpdir("box");
-    let (v, t) = box_mesh(289, [0.05, 0.07, 0.06]);
+    let dir = ScratchDir::new("scale-cli-box");
+    let (v, t) = tessellated_box(289, [0.05, 0.07, 0.06]);
     assert!(t.len() >= 1_000_000);
     let stl = dir.join("fine_box.stl");
-    write_stl(&stl, &v, &t);
+    write_binary_stl(&stl, &v, &t).unwrap();
     let stl_s = stl.to_str().unwrap();
     let run = grasp(&["faces", stl_s]);
     assert_eq!(run.code, Some(0), "{}", run.stderr);
@@ -190,20 +105,18 @@ fn million_triangle_box_succeeds_with_six_faces() {
     let run = grasp(&["rank", stl_s, "--mu", "0.5", "--top", "3"]);
     assert_eq!(run.code, Some(0), "{}", run.stderr);
     assert_memory(&run, t.len(), "grasp rank (10⁶-triangle box)");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
-    let dir = tmpdir("ellipsoid");
-    let (v, t) = ellipsoid_mesh(1000, 501, [0.04, 0.03, 0.05]);
+    let dir = ScratchDir::new("scale-cli-ellipsoid");
+    let (v, t) = noisy_ellipsoid(1000, 501, [0.04, 0.03, 0.05]);
     assert_eq!(t.len(), 1_000_000);
     let stl = dir.join("fine_ellipsoid.stl");
-    write_stl(&stl, &v, &t);
+    write_binary_stl(&stl, &v, &t).unwrap();
     let stl_s = stl.to_str().unwrap();
     // `grasp plan` on a scene with this object: the file and the limit are named.
-    let urdf =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/robots/puma560_salisbury.urdf");
+    let urdf = asset("robots/puma560_salisbury.urdf");
     let scene = dir.join("scene.toml");
     std::fs::write(
         &scene,
@@ -247,5 +160,4 @@ fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
         "{}",
         lines[0]
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
