@@ -1,5 +1,6 @@
-//! Time of one physics verification (the rapier physics check): the best grasp of a generated box, prism and
-//! convex polyhedron, simulated for 6.5 s (settle + six disturbances) at the default settings.
+//! Time of one physics verification (the rapier physics check): the best grasp of a
+//! generated box, prism and convex polyhedron, simulated for 6.5 s (settle + six
+//! disturbances) at the default settings.
 
 // `criterion_group!` generates undocumented `pub fn`s.
 #![allow(missing_docs)]

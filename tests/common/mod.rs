@@ -206,8 +206,8 @@ pub fn recheck_feasible(scene: &Scene, report: &Value) {
     );
 }
 
-/// Checks every key the report's contract names is present (a light JSON-Schema check of the
-/// schema file's top-level `required`).
+/// Checks every key the report's contract names is present (a light JSON-Schema check of
+/// the schema file's top-level `required`).
 pub fn check_required_keys(report: &Value) {
     let schema: Value =
         serde_json::from_str(include_str!("../../assets/schema/plan-report.schema.json")).unwrap();

@@ -1,6 +1,7 @@
-//! Grasp quality (`docs/design.md` §2.9) through the public API: force closure / Ferrari–Canny ε and
-//! the minimum grip force SOCP, checked against analytic answers and re-verified from the
-//! returned forces. (Hull-vs-brute-force agreement is in grasp-core's unit tests.)
+//! Grasp quality (`docs/design.md` §2.9) through the public API: force closure /
+//! Ferrari–Canny ε and the minimum grip force SOCP, checked against analytic answers and
+//! re-verified from the returned forces. (Hull-vs-brute-force agreement is in grasp-core's
+//! unit tests.)
 
 use grasp_core::Error;
 use grasp_core::quality::{

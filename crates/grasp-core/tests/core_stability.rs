@@ -1,5 +1,6 @@
-//! End-to-end tests of the stability planner (the checks of `docs/design.md` §6): every returned grasp
-//! is re-checked from the raw 3-D geometry, not from the planner's 2-D numbers.
+//! End-to-end tests of the stability planner (the checks of `docs/design.md` §6): every
+//! returned grasp is re-checked from the raw 3-D geometry, not from the planner's 2-D
+//! numbers.
 
 use grasp_core::plane::{classify_rank, max_min_orientation, natural_orientation};
 use grasp_core::{

@@ -1,6 +1,7 @@
-//! Diagnosis of the physics sweep (`physics_verify`'s ignored sweep): per failing object, which phase fails first,
-//! and what rapier's contacts look like then (normal vs planned face normal, contact point vs
-//! planned point in the object frame, penetration, force balance). Run with
+//! Diagnosis of the physics sweep (`physics_verify`'s ignored sweep): per failing object,
+//! which phase fails first, and what rapier's contacts look like then (normal vs planned
+//! face normal, contact point vs planned point in the object frame, penetration, force
+//! balance). Run with
 //! `cargo test --release -p grasp-plan --test physics_diagnose -- --ignored --nocapture`.
 
 use grasp_core::{Polyhedron, StabilitySettings, rank_triples};

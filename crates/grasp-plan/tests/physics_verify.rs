@@ -1,5 +1,5 @@
-//! Physics check of planned grasps (rapier3d-f64): stable grasps hold in rapier; the same grasps
-//! fail with too little simulated friction; pushes outside the friction cones fail.
+//! Physics check of planned grasps (rapier3d-f64): stable grasps hold in rapier; the same
+//! grasps fail with too little simulated friction; pushes outside the friction cones fail.
 
 use grasp_core::{Polyhedron, StabilitySettings, rank_triples};
 use grasp_plan::objects::{ObjectKind, generate_objects};

@@ -1,5 +1,5 @@
-//! Robot model for grasp-rs (`docs/design.md` §3): a Puma 560 arm with a Salisbury hand — or any
-//! URDF tree of revolute, continuous, prismatic and fixed joints.
+//! Robot model for grasp-rs (`docs/design.md` §3): a Puma 560 arm with a Salisbury hand —
+//! or any URDF tree of revolute, continuous, prismatic and fixed joints.
 //!
 //! * [`RobotModel`] — immutable: joint tree, axes, origins, limits, collision shapes, read
 //!   from URDF (urdf-rs). [`RobotData`] — per-thread workspace (link poses, joint axes,

@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 ///
 /// The name holds a tag, the process id and a per-process counter, so tests running in
 /// parallel (threads of one test binary, or several binaries) never share one. It derefs
-/// to [`Path`]: `dir.join("a.json")`, `dir.display()` and `&dir` as a `&Path` argument work.
+/// to [`Path`]: `dir.join("a.json")`, `dir.display()` and `&dir` as a `&Path` argument
+/// work.
 #[derive(Debug)]
 pub struct ScratchDir {
     path: PathBuf,

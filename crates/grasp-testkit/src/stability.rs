@@ -47,11 +47,11 @@ pub fn inside_face(poly: &Polyhedron, face: usize, p: &Point3<f64>, tol: f64) ->
 }
 
 /// Re-checks a stable grasp from the raw geometry and returns the equilibrium forces it
-/// solved: every number finite; contacts on their faces' planes and polygons and in the grasp plane;
-/// each contact inside its segment, the segments no shorter than the margin; the line to
-/// the focus inside the 3-D friction cone of each face; the focus strictly inside the
-/// contact triangle; positive forces along those lines summing to zero and matching the
-/// reported magnitudes; margin > `min_margin` × max radius.
+/// solved: every number finite; contacts on their faces' planes and polygons and in the
+/// grasp plane; each contact inside its segment, the segments no shorter than the margin;
+/// the line to the focus inside the 3-D friction cone of each face; the focus strictly
+/// inside the contact triangle; positive forces along those lines summing to zero and
+/// matching the reported magnitudes; margin > `min_margin` × max radius.
 pub fn recheck(poly: &Polyhedron, g: &StableGrasp, s: &StabilitySettings) -> [f64; 3] {
     let r = poly.max_radius();
     let tol = 1e-9 * r;

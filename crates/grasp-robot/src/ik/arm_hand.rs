@@ -1,6 +1,6 @@
 //! Inverse kinematics of the whole arm + hand: a palm pose and three fingertip targets →
-//! all 15-joint solutions inside the limits (`docs/design.md` §4.1: "finger IK for each tip and Puma
-//! IK for the palm pose").
+//! all 15-joint solutions inside the limits (`docs/design.md` §4.1: "finger IK for each tip
+//! and Puma IK for the palm pose").
 //!
 //! Chain of frames (all fixed in the shipped `puma560_salisbury.urdf`):
 //! `world ← base` (the base pose) `← {6}` (wrist centre, arm IK) `← flange` (0.056 m along

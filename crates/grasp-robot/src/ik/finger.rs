@@ -1,4 +1,5 @@
-//! Closed-form inverse kinematics of one 3-joint finger (`docs/design.md` §3 and Appendix A.2).
+//! Closed-form inverse kinematics of one 3-joint finger (`docs/design.md` §3 and Appendix
+//! A.2).
 //!
 //! Finger DH in its base frame (joint 1 about the base z axis):
 //! `(θ₁, d 0, a a₁, α +π/2), (θ₂, 0, a₂, 0), (θ₃, 0, a₃, 0)`. Fingertip centre:
@@ -15,8 +16,8 @@ use crate::error::Error;
 use crate::model::{JointKind, RobotModel};
 
 /// Geometry of one finger. Defaults: the **proposed** Salisbury-hand values of
-/// `docs/design.md` Appendix A.2 (a₁ 0.010 m, a₂ 0.050 m, a₃ 0.035 m; θ₁ −90…90°, θ₂ −45…100°,
-/// θ₃ 0…135°).
+/// `docs/design.md` Appendix A.2 (a₁ 0.010 m, a₂ 0.050 m, a₃ 0.035 m; θ₁ −90…90°, θ₂
+/// −45…100°, θ₃ 0…135°).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FingerGeometry {
     /// Abduction axis → first flexion axis (m). Default 0.010.

@@ -1,4 +1,5 @@
-//! Closed-form inverse kinematics of the Puma 560 for the wrist-centre pose T₀₆ (`docs/design.md` §3).
+//! Closed-form inverse kinematics of the Puma 560 for the wrist-centre pose T₀₆
+//! (`docs/design.md` §3).
 //!
 //! Standard DH (roboticstoolbox `rtb.models.DH.Puma560`), Aᵢ = Rz(qᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ),
 //! α = (π/2, 0, −π/2, π/2, −π/2, 0). Following Paul & Zhang, "Computationally efficient
