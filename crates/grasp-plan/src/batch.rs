@@ -673,29 +673,24 @@ impl std::fmt::Display for BatchSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    const URDF: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../assets/robots/puma560_salisbury.urdf"
-    );
+    use grasp_testkit::{ScratchDir, asset};
 
     fn template_text() -> String {
+        let urdf = asset("robots/puma560_salisbury.urdf");
         format!(
-            "[robot]\nurdf = \"{URDF}\"\n\
+            "[robot]\nurdf = \"{}\"\n\
              [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.451] }}\n\
              mu = 0.5\nfaces = [2, 3, 4]\n\
              [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
              pose = {{ position = [0.30, 0.65, 0.225] }}\n\
              [settings.search]\nmax_candidates = 4\n\
-             [settings.feasibility]\nmax_iterations = 100\n"
+             [settings.feasibility]\nmax_iterations = 100\n",
+            urdf.display()
         )
     }
 
-    fn tmpdir(tag: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("grasp-batch-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
+    fn tmpdir(tag: &str) -> ScratchDir {
+        ScratchDir::new(&format!("batch-{tag}"))
     }
 
     #[test]
@@ -735,7 +730,6 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("scenez"), "{e}");
-        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]
@@ -784,7 +778,6 @@ mod tests {
             assert_eq!(strip(&alone.record), strip(&o.record));
         }
         assert!(plan_all(&items, Some(0)).is_err());
-        let _ = std::fs::remove_dir_all(&d);
     }
 
     fn strip(r: &BatchRecord) -> serde_json::Value {
@@ -824,7 +817,6 @@ mod tests {
         let (_, done) = ResultsWriter::open(&p, false).unwrap();
         assert!(done.is_empty());
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "");
-        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]

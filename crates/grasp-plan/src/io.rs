@@ -171,11 +171,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlanError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use grasp_testkit::ScratchDir;
 
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("grasp-io-{}-{name}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    fn scratch(name: &str) -> ScratchDir {
+        ScratchDir::new(&format!("io-{name}"))
     }
 
     #[test]
@@ -192,7 +191,6 @@ mod tests {
         assert!(!temp_path_for(&target).exists());
         write_atomic(&target, b"new").unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"new");
-        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
@@ -203,7 +201,6 @@ mod tests {
         assert!(r.is_err());
         assert!(!target.exists());
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
-        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
@@ -220,7 +217,6 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&target).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
@@ -243,7 +239,6 @@ mod tests {
         assert!(kind.is_fifo(), "the FIFO was replaced by a {kind:?}");
         assert_eq!(reader.join().unwrap(), b"through the pipe");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
@@ -262,7 +257,6 @@ mod tests {
         );
         assert_eq!(std::fs::read(&real).unwrap(), b"new");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
-        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
@@ -276,6 +270,5 @@ mod tests {
         std::fs::write(dropped.path(), b"x").unwrap();
         drop(dropped);
         assert!(!dir.join("b.tmp").exists());
-        std::fs::remove_dir_all(dir).unwrap();
     }
 }

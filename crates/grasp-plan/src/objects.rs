@@ -216,7 +216,7 @@ mod tests {
 
     #[test]
     fn obj_round_trip_keeps_faces() {
-        let dir = std::env::temp_dir().join(format!("grasp-objects-{}", std::process::id()));
+        let dir = grasp_testkit::ScratchDir::new("objects");
         let objs = generate_objects(6, 3).unwrap();
         let manifest = write_object_set(&dir, &objs).unwrap();
         assert!(manifest.exists());
@@ -234,6 +234,5 @@ mod tests {
                 o.name
             );
         }
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

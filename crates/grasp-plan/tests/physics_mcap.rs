@@ -31,9 +31,7 @@ fn count(bytes: &[u8]) -> std::collections::BTreeMap<String, (usize, String)> {
 fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
     let scene = Scene::builtin_default().unwrap();
     let p = plan(&scene).unwrap();
-    let dir = std::env::temp_dir().join(format!("grasp-physics-mcap-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = grasp_testkit::ScratchDir::new("physics-mcap");
     let path = dir.join("grasp.mcap");
     write_plan_mcap(&path, &scene, &p).unwrap();
     let before = std::fs::read(&path).unwrap();
@@ -150,5 +148,5 @@ fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
     let again = append_simulation(&path, &scene.object, &rec, &v).unwrap();
     assert_eq!(again.start_ns, stats.start_ns);
     assert_eq!(count(&std::fs::read(&path).unwrap()), after);
-    std::fs::remove_dir_all(&dir).ok();
+    drop(dir);
 }

@@ -10,11 +10,8 @@ use grasp_plan::{Scene, plan};
 use grasp_robot::{RobotData, forward_kinematics};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("grasp-plan-mcap-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn scratch(name: &str) -> grasp_testkit::ScratchDir {
+    grasp_testkit::ScratchDir::new(&format!("plan-mcap-{name}"))
 }
 
 fn messages<'a>(bytes: &'a [u8], topic: &'a str) -> impl Iterator<Item = mcap::Message<'a>> + 'a {
@@ -110,7 +107,7 @@ fn default_plan_log_matches_the_trace_and_the_kinematics() {
         .collect();
     assert!(names.contains(&"puma560_salisbury.urdf"), "{names:?}");
     assert!(names.contains(&"paper_example.toml"), "{names:?}");
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 /// A failing write (the target's directory does not exist) leaves nothing behind, and an
@@ -139,5 +136,5 @@ fn failing_log_write_leaves_no_file_and_keeps_the_old_one() {
         .filter(|n| n.contains(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }

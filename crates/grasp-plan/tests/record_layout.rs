@@ -8,10 +8,7 @@ use nalgebra::Isometry3;
 use serde_json::Value;
 
 fn layout() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../assets/foxglove/grasp-rs-layout.json"
-    );
+    let path = grasp_testkit::asset("foxglove/grasp-rs-layout.json");
     let text = std::fs::read_to_string(path).expect("layout file");
     serde_json::from_str(&text).expect("layout is JSON")
 }

@@ -1,6 +1,6 @@
 //! The MCAP recorder, read back with the `mcap` crate and decoded with the foxglove types.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use foxglove::Decode;
 use foxglove::messages as fg;
@@ -10,6 +10,7 @@ use grasp_plan::record::{
     ShapeVisual, T0_NS, TOPIC_JOINT_STATES, TOPIC_METRICS, TOPIC_ROBOT, TOPIC_SCENE, TOPIC_TF,
     WORLD_FRAME, WRIST_FRAME, entity_id, frame_log_time, read_summary, write_mcap,
 };
+use grasp_testkit::ScratchDir;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 const FRAMES: usize = 20;
@@ -246,14 +247,11 @@ fn fixture() -> Fixture {
     }
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("grasp-record-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn scratch(name: &str) -> ScratchDir {
+    ScratchDir::new(&format!("record-{name}"))
 }
 
-fn written(name: &str) -> (PathBuf, Vec<u8>) {
+fn written(name: &str) -> (ScratchDir, Vec<u8>) {
     let dir = scratch(name);
     let path = dir.join("run.mcap");
     write_mcap(&path, &fixture().input()).unwrap();
@@ -338,7 +336,7 @@ fn channels_and_schemas_are_the_foxglove_ones() {
             .iter()
             .all(|c| c.compression == "zstd")
     );
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -354,7 +352,7 @@ fn one_tf_joint_state_and_metrics_message_per_frame_at_fixed_steps() {
     assert_eq!(frame_log_time(0, STEP), T0_NS);
     assert_eq!(frame_log_time(20, STEP), T0_NS + 1_000_000_000);
     assert_eq!(messages(&bytes, TOPIC_ROBOT).len(), 1);
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -375,7 +373,7 @@ fn transforms_equal_the_input_poses() {
         assert_eq!(wrist.child_frame_id, WRIST_FRAME);
         assert_pose_eq(wrist, &wrist_pose(i));
     }
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -389,7 +387,7 @@ fn joint_states_decode_to_q() {
         let q: Vec<f64> = msg.joints.iter().map(|j| j.position.unwrap()).collect();
         assert_eq!(q, f.frames[i].q);
     }
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -417,7 +415,7 @@ fn metrics_equal_the_input_frames() {
         assert!((num("fingertip_error") - frame.fingertip_error).abs() < 1e-15);
         assert!((num("torque_norm") - frame.torque_norm).abs() < 1e-12);
     }
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -479,7 +477,7 @@ fn robot_links_are_frame_locked_entities_with_their_shapes() {
     let mesh = &e[4].triangles[0];
     assert_eq!(mesh.points.len(), 4);
     assert_eq!(mesh.indices, [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3]);
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -589,7 +587,7 @@ fn scene_has_object_obstacles_grasp_rounds_and_collision_arrows() {
     assert!((rot * Vector3::x() + Vector3::x()).norm() < 1e-12);
     assert_eq!(e.metadata[0].key, "depth[0]");
     assert_eq!(e.metadata[0].value.parse::<f64>().unwrap(), 0.004);
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -638,7 +636,7 @@ fn attachments_metadata_and_final_metrics_read_back() {
     let m = s.final_metrics.unwrap();
     assert_eq!((m.iteration, m.round, m.iteration_in_round), (19, 1, 7));
     assert!((m.wrist_x - wrist_pose(19).translation.x).abs() < 1e-12);
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -654,7 +652,7 @@ fn stats_match_the_file() {
         let data: usize = messages(&bytes, &c.topic).iter().map(|m| m.1.len()).sum();
         assert_eq!(c.message_bytes, data as u64, "{}", c.topic);
     }
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -662,8 +660,8 @@ fn identical_input_gives_identical_bytes() {
     let (dir_a, a) = written("det-a");
     let (dir_b, b) = written("det-b");
     assert_eq!(a, b);
-    std::fs::remove_dir_all(dir_a).unwrap();
-    std::fs::remove_dir_all(dir_b).unwrap();
+    drop(dir_a);
+    drop(dir_b);
 }
 
 #[test]
@@ -688,7 +686,7 @@ fn a_write_failing_mid_way_keeps_the_old_file_and_leaves_no_temp() {
     std::fs::remove_file(&path).unwrap();
     assert!(write_mcap(&path, &f.input()).is_err());
     assert!(dir_entries(&dir).is_empty());
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -699,7 +697,7 @@ fn a_successful_write_replaces_the_existing_file() {
     write_mcap(&path, &fixture().input()).unwrap();
     assert!(read_summary(&path).unwrap().final_metrics.is_some());
     assert_eq!(dir_entries(&dir), ["run.mcap"]);
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -712,7 +710,7 @@ fn a_missing_parent_directory_is_a_write_error() {
     assert!(dir_entries(&dir).is_empty());
     let err = write_mcap(&dir, &fixture().input()).unwrap_err();
     assert!(matches!(err, PlanError::Write { ref reason, .. } if reason.contains("directory")));
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 /// Writes `f` to a fresh directory; expects a typed error naming `field`, and no file.
@@ -725,7 +723,7 @@ fn assert_rejected(name: &str, f: &Fixture, field: &str) {
         other => panic!("expected InvalidRecord naming {field}, got {other:?}"),
     }
     assert!(dir_entries(&dir).is_empty(), "{name}: left files behind");
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -828,7 +826,7 @@ fn bad_input_frames_and_step() {
         matches!(err, PlanError::InvalidRecord { ref field, .. } if field.contains("step_seconds"))
     );
     assert!(dir_entries(&dir).is_empty());
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -849,7 +847,7 @@ fn bad_style_is_an_invalid_setting() {
     assert!(
         matches!(err, PlanError::InvalidSettings { ref field, .. } if field == "record.style.plane_color")
     );
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 #[test]
@@ -865,5 +863,5 @@ fn read_summary_rejects_missing_truncated_and_foreign_files() {
         read_summary(&dir.join("absent.mcap")),
         Err(PlanError::Io { .. })
     ));
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
