@@ -9,6 +9,7 @@ use grasp_robot::{
     Error, JointKind, LimitDistance, RobotModel, check_joint_limits, clamp_to_limits,
     joint_limit_distances,
 };
+use grasp_testkit::ScratchDir;
 
 fn robot(body: &str) -> String {
     format!(r#"<robot name="t">{body}</robot>"#)
@@ -162,7 +163,7 @@ fn missing_mesh_file() {
     let u = robot(
         r#"<link name="a"><collision><geometry><mesh filename="meshes/absent.stl"/></geometry></collision></link>"#,
     );
-    let dir = std::env::temp_dir();
+    let dir = ScratchDir::new("robot-absent-mesh");
     assert!(
         matches!(RobotModel::from_urdf_str_in(&u, &dir), Err(Error::MeshNotFound { link, path }) if link == "a" && path.ends_with("absent.stl"))
     );
@@ -176,8 +177,7 @@ fn missing_mesh_file() {
 #[test]
 fn mesh_collision_becomes_its_convex_hull() {
     // A tetrahedron OBJ written to a temporary directory.
-    let dir = std::env::temp_dir().join(format!("grasp_robot_mesh_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("robot-mesh");
     std::fs::write(
         dir.join("tet.obj"),
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
@@ -194,7 +194,6 @@ fn mesh_collision_becomes_its_convex_hull() {
         }
         g => panic!("{g:?}"),
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

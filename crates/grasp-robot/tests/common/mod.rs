@@ -5,8 +5,11 @@ use grasp_robot::RobotModel;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+/// A shipped robot description under `assets/robots/`.
 pub fn asset(name: &str) -> String {
-    format!("{}/../../assets/robots/{name}", env!("CARGO_MANIFEST_DIR"))
+    grasp_testkit::asset(format!("robots/{name}"))
+        .display()
+        .to_string()
 }
 
 pub fn combined() -> RobotModel {
