@@ -5,7 +5,6 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -13,32 +12,20 @@ use grasp_rs::grasp_plan::batch::{
     BatchItem, BatchSummary, ObjectItemSpec, SceneTemplate, plan_all,
 };
 use grasp_rs::grasp_plan::objects::{generate_objects, write_object_set};
+use grasp_testkit::{ScratchDir, table_template_toml};
 
 const COUNT: usize = 24;
 
-fn items() -> Vec<BatchItem> {
-    let dir = std::env::temp_dir().join(format!("grasp-bench-batch-{}", std::process::id()));
+/// The object set written into a scratch directory (kept alive by the caller while the
+/// items are planned) and one batch item per object.
+fn items() -> (ScratchDir, Vec<BatchItem>) {
+    let dir = ScratchDir::new("bench-batch");
     let objects = generate_objects(COUNT, 5).unwrap();
     write_object_set(&dir, &objects).unwrap();
-    let urdf =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/robots/puma560_salisbury.urdf");
     let tpl = dir.join("template.toml");
-    std::fs::write(
-        &tpl,
-        format!(
-            "[robot]\nurdf = {:?}\n\
-             [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.451] }}\n\
-             mu = 0.5\n\
-             [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
-             pose = {{ position = [0.30, 0.65, 0.225] }}\n\
-             [settings.search]\nmax_candidates = 4\nmax_triples = 2\nmax_planes = 2\n\
-             [settings.feasibility]\nmax_iterations = 100\n",
-            urdf.display().to_string()
-        ),
-    )
-    .unwrap();
+    std::fs::write(&tpl, table_template_toml()).unwrap();
     let tpl = Arc::new(SceneTemplate::load(&tpl).unwrap());
-    objects
+    let items = objects
         .iter()
         .map(|o| {
             BatchItem::object(
@@ -52,11 +39,12 @@ fn items() -> Vec<BatchItem> {
                 },
             )
         })
-        .collect()
+        .collect();
+    (dir, items)
 }
 
 fn bench_batch(c: &mut Criterion) {
-    let items = items();
+    let (_dir, items) = items();
     let mut summary = BatchSummary::default();
     let start = std::time::Instant::now();
     for o in plan_all(&items, Some(1)).unwrap() {

@@ -176,8 +176,7 @@ fn input(d: &Data) -> RecordInput<'_> {
 
 fn record(c: &mut Criterion) {
     let d = data();
-    let dir = std::env::temp_dir().join(format!("grasp-bench-record-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = grasp_testkit::ScratchDir::new("bench-record");
     let path = dir.join("bench.mcap");
     let stats = write_mcap(&path, &input(&d)).unwrap();
     println!(
@@ -206,7 +205,7 @@ fn record(c: &mut Criterion) {
     c.bench_function("record/write_default_plan_mcap", |b| {
         b.iter(|| grasp_plan::mcap_log::write_plan_mcap(&default_path, &scene, &plan).unwrap())
     });
-    std::fs::remove_dir_all(dir).unwrap();
+    drop(dir);
 }
 
 criterion_group!(benches, record);

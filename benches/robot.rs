@@ -18,11 +18,8 @@ use grasp_rs::grasp_robot::{
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 fn model() -> RobotModel {
-    RobotModel::from_urdf_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/assets/robots/puma560_salisbury.urdf"
-    ))
-    .expect("shipped URDF")
+    RobotModel::from_urdf_file(grasp_testkit::asset("robots/puma560_salisbury.urdf"))
+        .expect("shipped URDF")
 }
 
 /// Arm reaching forward and down, hand open: the palm over the table, next to the block.
