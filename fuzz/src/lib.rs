@@ -16,7 +16,7 @@ use grasp_robot::{CollisionChecker, CollisionSettings, RobotData, RobotModel, Wo
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::PathBuf;
 
 use grasp_testkit::stability::{finite3, recheck};
 
@@ -84,8 +84,8 @@ pub fn check_polyhedron(poly: &Polyhedron) {
 
 /// The only directory URDF meshes may come from: the repository's `assets/meshes`. A URDF
 /// naming any other mesh file is skipped (it could name `/dev/zero` or a huge file).
-fn mesh_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/meshes"))
+fn mesh_dir() -> PathBuf {
+    grasp_testkit::asset("meshes")
 }
 
 const ALLOWED_MESHES: [&str; 4] = ["box.obj", "box.stl", "prism.obj", "lshape.obj"];
