@@ -21,21 +21,12 @@ mod stability_benches {
         MeshSettings, Polyhedron, StabilitySettings, grasp_for_orientation, rank_triples,
         stable_grasp,
     };
-    use nalgebra::{Point2, Point3, Vector2, Vector3};
+    use nalgebra::{Point2, Vector2, Vector3};
     use std::hint::black_box;
 
     /// A convex polyhedron with 50 triangular faces: hull of 27 Fibonacci-sphere points.
     pub fn sphere50() -> Polyhedron {
-        let n = 27;
-        let ga = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-        let pts: Vec<Point3<f64>> = (0..n)
-            .map(|i| {
-                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-                let r = (1.0 - z * z).sqrt();
-                let a = ga * i as f64;
-                Point3::new(0.05 * r * a.cos(), 0.05 * r * a.sin(), 0.05 * z)
-            })
-            .collect();
+        let pts = grasp_testkit::meshes::fibonacci_points(27, [0.05; 3]);
         Polyhedron::convex_hull(&pts, &MeshSettings::default()).expect("hull")
     }
 

@@ -64,15 +64,7 @@ fn every_grasp_rechecked_on_box_prism_and_l_shape() {
 fn every_ranked_grasp_rechecked_on_a_hull() {
     // Hull of a squashed Fibonacci sphere: 30 triangles, convex.
     let n = 17;
-    let ga = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let pts: Vec<Point3<f64>> = (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let a = ga * i as f64;
-            Point3::new(0.06 * r * a.cos(), 0.04 * r * a.sin(), 0.03 * z)
-        })
-        .collect();
+    let pts = grasp_testkit::meshes::fibonacci_points(n, [0.06, 0.04, 0.03]);
     let poly = Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap();
     assert_eq!(poly.face_count(), 2 * n - 4);
     let ranked = rank_triples(&poly, 0.6, &StabilitySettings::default(), 15).unwrap();

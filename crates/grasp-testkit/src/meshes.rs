@@ -47,6 +47,20 @@ pub fn tessellated_box(n: usize, size: [f64; 3]) -> (Vec<Point3<f64>>, Vec<[usiz
     (verts, tris)
 }
 
+/// `n` points of a Fibonacci sphere scaled to the semi-axes `radii`: evenly spread, in
+/// general position, so that their hull is a convex polyhedron with 2n − 4 triangles.
+pub fn fibonacci_points(n: usize, radii: [f64; 3]) -> Vec<Point3<f64>> {
+    let ga = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let a = ga * i as f64;
+            Point3::new(radii[0] * r * a.cos(), radii[1] * r * a.sin(), radii[2] * z)
+        })
+        .collect()
+}
+
 /// A UV ellipsoid with `s` longitudes and `m` latitude bands, radii jittered so that no two
 /// triangles are coplanar: 2·s·(m − 1) triangles.
 pub fn noisy_ellipsoid(s: usize, m: usize, radii: [f64; 3]) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
