@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the three robot URDFs of grasp-rs from the numbers of robot-parameters.md.
+"""Writes the three robot URDFs of grasp-rs from the numbers of docs/design.md, Appendix A.
 
     python3 assets/robots/generate_urdf.py      # rewrites assets/robots/*.urdf
 
@@ -38,7 +38,7 @@ PUMA_SHAPES = {
     5: [("sphere", (0.045,), (0, 0, 0))],
 }
 
-# Salisbury hand: PROPOSED dimensions (robot-parameters.md; no published values found).
+# Salisbury hand: PROPOSED dimensions (docs/design.md Appendix A.2; no published values found).
 A1, A2, A3 = 0.010, 0.050, 0.035
 TIP_R = 0.010
 LINK_R = 0.010
@@ -174,7 +174,7 @@ def hand_body():
 
 PUMA_HEADER = """\
   Puma 560 arm, standard Denavit-Hartenberg model.
-  Source of every number: robot-parameters.md of grasp-rs, which takes the DH table and the
+  Source of every number: docs/design.md (Appendix A.1) of grasp-rs, which takes the DH table and the
   joint limits from roboticstoolbox-python 1.5.0, rtb.models.DH.Puma560 (no joint offsets,
   base = identity):
       joint  d        a       alpha   limits (deg)
@@ -190,7 +190,7 @@ PUMA_HEADER = """\
   frame of puma_link6 IS the DH frame {6} (the wrist centre), the frame of roboticstoolbox's
   fkine. puma_flange: the tool flange, 0.056 m along z6 from the wrist centre (published
   values 0.0533-0.0563 m; 0.056 chosen).
-  Collision/visual primitives: robot-parameters.md (fitted to the toolbox's Puma meshes),
+  Collision/visual primitives: docs/design.md Appendix A.1 (fitted to the toolbox's Puma meshes),
   given there in the DH frame {i} of each link (cylinder axis = local z) and placed here
   with Tz(d_i) Tx(a_i) Rx(alpha_i) of that link's row. Link 6 has no shape of its own.
   Effort/velocity values are placeholders (not used by grasp-rs).
@@ -199,7 +199,7 @@ PUMA_HEADER = """\
 HAND_HEADER = """\
   Salisbury (Stanford/JPL) hand. Topology certain (three identical 3-joint fingers; the two
   distal axes parallel, the base joint at 90 deg to them; two side fingers and an opposing
-  thumb). ALL DIMENSIONS BELOW ARE PROPOSED (robot-parameters.md of grasp-rs; no published
+  thumb). ALL DIMENSIONS BELOW ARE PROPOSED (docs/design.md Appendix A.2 of grasp-rs; no published
   link lengths, ranges or palm layout were found):
       a1 (abduction axis -> first flexion axis)   0.010 m   PROPOSED
       a2 (proximal link)                          0.050 m   PROPOSED

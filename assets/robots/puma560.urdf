@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   Puma 560 arm, standard Denavit-Hartenberg model.
-  Source of every number: robot-parameters.md of grasp-rs, which takes the DH table and the
+  Source of every number: docs/design.md (Appendix A.1) of grasp-rs, which takes the DH table and the
   joint limits from roboticstoolbox-python 1.5.0, rtb.models.DH.Puma560 (no joint offsets,
   base = identity):
       joint  d        a       alpha   limits (deg)
@@ -17,7 +17,7 @@
   frame of puma_link6 IS the DH frame {6} (the wrist centre), the frame of roboticstoolbox's
   fkine. puma_flange: the tool flange, 0.056 m along z6 from the wrist centre (published
   values 0.0533-0.0563 m; 0.056 chosen).
-  Collision/visual primitives: robot-parameters.md (fitted to the toolbox's Puma meshes),
+  Collision/visual primitives: docs/design.md Appendix A.1 (fitted to the toolbox's Puma meshes),
   given there in the DH frame {i} of each link (cylinder axis = local z) and placed here
   with Tz(d_i) Tx(a_i) Rx(alpha_i) of that link's row. Link 6 has no shape of its own.
   Effort/velocity values are placeholders (not used by grasp-rs).

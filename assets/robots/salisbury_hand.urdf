@@ -2,7 +2,7 @@
 <!--
   Salisbury (Stanford/JPL) hand. Topology certain (three identical 3-joint fingers; the two
   distal axes parallel, the base joint at 90 deg to them; two side fingers and an opposing
-  thumb). ALL DIMENSIONS BELOW ARE PROPOSED (robot-parameters.md of grasp-rs; no published
+  thumb). ALL DIMENSIONS BELOW ARE PROPOSED (docs/design.md Appendix A.2 of grasp-rs; no published
   link lengths, ranges or palm layout were found):
       a1 (abduction axis -> first flexion axis)   0.010 m   PROPOSED
       a2 (proximal link)                          0.050 m   PROPOSED
