@@ -1,4 +1,4 @@
-//! Checks shared by the fuzz targets (issue 7).
+//! Checks shared by the fuzz targets (cargo-fuzz, README "Fuzzing").
 //!
 //! Each `check_*` function feeds one input to the library. An `Err` is a fine answer; a
 //! panic, a non-finite number in a result, or a result that violates its documented
@@ -16,11 +16,9 @@ use grasp_robot::{CollisionChecker, CollisionSettings, RobotData, RobotModel, Wo
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::PathBuf;
 
-#[path = "../../tests/common/stable_grasp_check.rs"]
-mod stable_grasp_check;
-use stable_grasp_check::{finite3, recheck};
+use grasp_testkit::stability::{finite3, recheck};
 
 fn bbox_diagonal(poly: &Polyhedron) -> f64 {
     let mut lo = Vector3::repeat(f64::INFINITY);
@@ -86,8 +84,8 @@ pub fn check_polyhedron(poly: &Polyhedron) {
 
 /// The only directory URDF meshes may come from: the repository's `assets/meshes`. A URDF
 /// naming any other mesh file is skipped (it could name `/dev/zero` or a huge file).
-fn mesh_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/meshes"))
+fn mesh_dir() -> PathBuf {
+    grasp_testkit::asset("meshes")
 }
 
 const ALLOWED_MESHES: [&str; 4] = ["box.obj", "box.stl", "prism.obj", "lshape.obj"];

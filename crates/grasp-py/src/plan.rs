@@ -143,7 +143,7 @@ pub struct Plan {
     plan: grasp_plan::Plan,
 }
 
-/// Plans a grasp for `scene` (design §1: stable grasp → default wrist → collision
+/// Plans a grasp for `scene` (`docs/design.md` §1: stable grasp → default wrist → collision
 /// elimination → grasp adjustment). The GIL is released while planning.
 ///
 /// `faces=(i, j, k)` fixes the face triple (like `grasp plan --faces`); every other keyword

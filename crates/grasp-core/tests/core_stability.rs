@@ -1,32 +1,24 @@
-//! End-to-end tests of the stability planner (issue 2 "Show" list): every returned grasp
-//! is re-checked from the raw 3-D geometry, not from the planner's 2-D numbers.
+//! End-to-end tests of the stability planner (the checks of `docs/design.md` §6): every
+//! returned grasp is re-checked from the raw 3-D geometry, not from the planner's 2-D
+//! numbers.
 
-use grasp_rs::grasp_core::plane::{classify_rank, max_min_orientation, natural_orientation};
-use grasp_rs::grasp_core::{
+use grasp_core::plane::{classify_rank, max_min_orientation, natural_orientation};
+use grasp_core::{
     Error, FocusMethod, MeshSettings, NoGraspReason, Polyhedron, RankCase, StabilityOutcome,
     StabilitySettings, StableGrasp, candidate_orientations, grasp_for_orientation, rank_triples,
     stable_grasp,
 };
+use grasp_testkit::{ScratchDir, mesh};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use std::path::PathBuf;
-
-fn mesh(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/meshes")
-        .join(name)
-}
 
 fn settings() -> StabilitySettings {
     StabilitySettings::default().without_quality()
 }
 
-#[path = "common/stable_grasp_check.rs"]
-mod stable_grasp_check;
-
-/// [`stable_grasp_check::recheck`] with the settings these tests plan with.
+/// [`grasp_testkit::stability::recheck`] with the settings these tests plan with.
 fn recheck(poly: &Polyhedron, g: &StableGrasp) -> [f64; 3] {
-    stable_grasp_check::recheck(poly, g, &settings())
+    grasp_testkit::stability::recheck(poly, g, &settings())
 }
 
 fn all_triples(n: usize) -> Vec<[usize; 3]> {
@@ -72,15 +64,7 @@ fn every_grasp_rechecked_on_box_prism_and_l_shape() {
 fn every_ranked_grasp_rechecked_on_a_hull() {
     // Hull of a squashed Fibonacci sphere: 30 triangles, convex.
     let n = 17;
-    let ga = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let pts: Vec<Point3<f64>> = (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let a = ga * i as f64;
-            Point3::new(0.06 * r * a.cos(), 0.04 * r * a.sin(), 0.03 * z)
-        })
-        .collect();
+    let pts = grasp_testkit::meshes::fibonacci_points(n, [0.06, 0.04, 0.03]);
     let poly = Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap();
     assert_eq!(poly.face_count(), 2 * n - 4);
     let ranked = rank_triples(&poly, 0.6, &StabilitySettings::default(), 15).unwrap();
@@ -107,7 +91,7 @@ fn every_ranked_grasp_rechecked_on_a_hull() {
 }
 
 /// Regression: box with opposite faces gave a marginal equilibrium (centres put the focus
-/// on the line between the opposite contacts; design §2.8).
+/// on the line between the opposite contacts; `docs/design.md` §2.8).
 #[test]
 fn box_two_opposite_and_one_adjacent_face_is_non_marginal() {
     let poly = Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap();
@@ -418,8 +402,7 @@ fn bad_input_classes_give_their_error_variant() {
         Polyhedron::from_mesh_file(mesh("box.ply"), &s),
         Err(Error::UnsupportedFormat { .. })
     ));
-    let dir = std::env::temp_dir().join(format!("grasp_core_test_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = ScratchDir::new("core-mesh-errors");
     let junk = dir.join("junk.stl");
     std::fs::write(&junk, b"solid x\n facet nonsense\n").unwrap();
     let err = Polyhedron::from_mesh_file(&junk, &s).unwrap_err();
@@ -431,7 +414,7 @@ fn bad_input_classes_give_their_error_variant() {
         Polyhedron::from_mesh_file(&junk_obj, &s),
         Err(Error::OpenMesh { .. })
     ));
-    std::fs::remove_dir_all(&dir).ok();
+    drop(dir);
     // Hull of coplanar points.
     let flat: Vec<Point3<f64>> = (0..6)
         .map(|k| Point3::new(k as f64, (k * k) as f64, 0.0))
