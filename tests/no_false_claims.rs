@@ -1,6 +1,6 @@
 //! No false claims: sweeps generated polyhedra × face triples × μ and generated
 //! scenes, and re-checks **every** `stable` and `feasible` result independently of the
-//! planner — from the raw geometry, the claimed JSON and a freshly loaded scene. Zero
+//! planner — from the raw geometry, the claimed JSON and the scene rebuilt from the report. Zero
 //! violations are allowed; the counts of checked results are printed (`--nocapture`).
 
 mod common;
@@ -384,9 +384,10 @@ fn every_feasible_plan_holds_from_scratch() {
             }
             checked += 1;
             let json = serde_json::to_value(&p.report).unwrap();
-            // A freshly loaded scene (new robot model, world and checker) for the re-check.
-            let fresh = Scene::load(&path).unwrap();
-            common::recheck_feasible(&fresh, &json);
+            // The scene rebuilt from the report alone (new robot model, world and checker)
+            // for the re-check; the scene file is gone, so nothing can come from it.
+            std::fs::remove_file(&path).unwrap();
+            let fresh = common::recheck_feasible(&json);
             let s = &json["stability"];
             let faces: Vec<usize> = s["faces"]
                 .as_array()

@@ -75,7 +75,7 @@ fn wrist_rises_first_then_moves_away_from_the_block() {
 /// The end state is feasible and passes the independent re-check.
 #[test]
 fn default_plan_is_feasible_and_rechecks() {
-    let (scene, plan) = default_plan();
+    let (_, plan) = default_plan();
     assert_eq!(
         plan.report.status,
         PlanStatus::Feasible,
@@ -84,7 +84,7 @@ fn default_plan_is_feasible_and_rechecks() {
     );
     let json: serde_json::Value = serde_json::from_str(&plan.report.to_json_pretty()).unwrap();
     common::check_required_keys(&json);
-    common::recheck_feasible(&scene, &json);
+    common::recheck_feasible(&json);
     assert!(json["reason"].is_null());
     assert_eq!(json["collisions"].as_array().unwrap().len(), 0);
 }

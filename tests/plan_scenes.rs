@@ -16,14 +16,14 @@ fn run(name: &str) -> (Scene, grasp_rs::grasp_plan::Plan, serde_json::Value) {
 
 /// Plans a scene that must be feasible and re-checks the report independently.
 fn run_feasible(name: &str) -> serde_json::Value {
-    let (scene, p, json) = run(name);
+    let (_, p, json) = run(name);
     assert_eq!(
         p.report.status,
         PlanStatus::Feasible,
         "{name}: {:?}",
         p.report.reason
     );
-    common::recheck_feasible(&scene, &json);
+    common::recheck_feasible(&json);
     json
 }
 

@@ -1,11 +1,13 @@
 //! Independent re-checks of plan reports, shared by the end-to-end tests.
 //!
-//! Everything here works from the report JSON and a fresh robot model built from the URDF
-//! text — never from the planner's own flags.
+//! Everything here works from the report JSON, the scene rebuilt from the report alone and a
+//! fresh robot model built from the URDF text — never from the planner's own flags.
 
 #![allow(dead_code)]
 
 use grasp_rs::grasp_plan::Scene;
+use grasp_rs::grasp_plan::scene::ResolveOptions;
+use grasp_rs::grasp_plan::verify::scene_of_report;
 use grasp_rs::grasp_robot::collision::{
     CollisionChecker, CollisionSettings, Proximity, TipContact,
 };
@@ -130,12 +132,20 @@ fn inside_polygon(scene: &Scene, face: usize, p: &Point3<f64>) -> bool {
     winding.abs() > std::f64::consts::PI
 }
 
-/// Re-checks a `feasible` report from scratch: joints inside the limits of a fresh model,
-/// fingertip sphere centres on their contacts (pushed out by the tip radius), and no
-/// overlap in a fresh collision query.
-pub fn recheck_feasible(scene: &Scene, report: &Value) {
+/// The scene a report was planned on, rebuilt from the report alone (never from the
+/// planner's scene object or the scene file it names).
+pub fn rebuilt_scene(report: &Value) -> Scene {
+    scene_of_report(report, None, &ResolveOptions::default())
+        .unwrap_or_else(|e| panic!("the report does not rebuild its scene: {e}"))
+}
+
+/// Re-checks a `feasible` report from scratch in the scene rebuilt from the report: joints
+/// inside the limits of a fresh model, fingertip sphere centres on their contacts (pushed
+/// out by the tip radius), and no overlap in a fresh collision query. Returns that scene.
+pub fn recheck_feasible(report: &Value) -> Scene {
     assert_eq!(report["status"], "feasible", "{}", report["reason"]);
-    recheck_stability(scene, &report["stability"]);
+    let scene = rebuilt_scene(report);
+    recheck_stability(&scene, &report["stability"]);
     let model = RobotModel::from_urdf_str(&scene.urdf_text).expect("URDF parses");
     let names: Vec<String> = report["joint_names"]
         .as_array()
@@ -204,6 +214,7 @@ pub fn recheck_feasible(scene: &Scene, report: &Value) {
         overlapping.is_empty(),
         "collisions in a feasible report: {overlapping:?}"
     );
+    scene
 }
 
 /// Checks every key the report's contract names is present (a light JSON-Schema check of

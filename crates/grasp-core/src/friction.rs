@@ -1,4 +1,4 @@
-//! Effective coefficient of friction of a contact edge (§3.1.1, eq. 1; design §2.2).
+//! Effective coefficient of friction of a contact edge (§3.1.1, eq. 1; `docs/design.md` §2.2).
 
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -1,6 +1,6 @@
 //! A small d-dimensional convex hull (quickhull over simplicial facets).
 //!
-//! No pure-Rust crate computes hulls above 3-D (design §2.9), and the Ferrari–Canny ε needs
+//! No pure-Rust crate computes hulls above 3-D (`docs/design.md` §2.9), and the Ferrari–Canny ε needs
 //! the hull of a 6-D wrench set. This is the quickhull of C. B. Barber, D. P. Dobkin and
 //! H. Huhdanpaa, *The Quickhull Algorithm for Convex Hulls*, ACM TOMS 22(4), 1996
 //! (doi:10.1145/235815.235821), without facet merging: every facet is a simplex of `D`

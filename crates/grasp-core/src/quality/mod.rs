@@ -1,4 +1,4 @@
-//! Grasp quality beyond the paper (design §2.9): a force-closure certificate with the
+//! Grasp quality beyond the paper (`docs/design.md` §2.9): a force-closure certificate with the
 //! Ferrari–Canny ε, and the minimum grip force with exact friction cones.
 //!
 //! Conventions shared by both measures:
