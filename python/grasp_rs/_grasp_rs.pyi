@@ -123,6 +123,183 @@ class Robot:
         offsets: _ArrayLike | None = None,
     ) -> _F64: ...
 
+# ---- Typed report parts (TypedDicts; only in the stubs). Two forms: `stable_grasp`,
+# `rank_triples` and `Plan.grasp` give float vectors as float64 ndarrays; `Plan.report`,
+# `plan_many`, `verify` and `recheck` give plain JSON values (lists), as `json.loads` would.
+
+class _OrientationSource(TypedDict, total=False):
+    kind: Literal["natural", "max_min_friction", "family", "leeway", "given"]
+    angle: float
+    axis: list[float]
+
+class _GraspQuality(TypedDict):
+    epsilon_l1: float | None
+    force_closure: bool | None
+    min_grip_force: float | None
+
+class _GraspPlane(TypedDict):
+    normal: _F64
+    offset: float
+    offset_interval: _F64
+    rank: int
+    e1: _F64
+    e2: _F64
+    leeway: float
+    source: _OrientationSource
+
+class _GraspContact(TypedDict):
+    face: int
+    point: _F64
+    normal: _F64
+    segment: _F64
+    segment_length: float
+    effective_mu: float
+    force_direction: _F64
+    force_magnitude: float
+
+class _StableGrasp(TypedDict):
+    """A stable grasp (world frame, metres): `status` is "stable"."""
+
+    schema_version: int
+    status: Literal["stable"]
+    faces: list[int]
+    mu: float
+    method: Literal["lp", "regions"]
+    plane: _GraspPlane
+    effective_mu: _F64
+    focus: _F64
+    margin: float
+    contacts: list[_GraspContact]
+    quality: _GraspQuality
+
+class _NoStableGrasp(TypedDict):
+    schema_version: int
+    status: Literal["no_stable_grasp"]
+    reason: str
+    reason_code: str
+    faces: list[int]
+    mu: float
+
+class _ReportPlane(TypedDict):
+    normal: list[float]
+    offset: float
+    offset_interval: list[float]
+    rank: int
+    e1: list[float]
+    e2: list[float]
+    leeway: float
+    source: _OrientationSource
+
+class _ReportContact(TypedDict):
+    face: int
+    point: list[float]
+    normal: list[float]
+    segment: list[list[float]]
+    segment_length: float
+    effective_mu: float
+    force_direction: list[float]
+    force_magnitude: float
+
+class _ReportGrasp(TypedDict):
+    """`stability` of a plan report: a stable grasp as JSON values."""
+
+    schema_version: int
+    status: Literal["stable"]
+    faces: list[int]
+    mu: float
+    method: Literal["lp", "regions"]
+    plane: _ReportPlane
+    effective_mu: list[float]
+    focus: list[float]
+    margin: float
+    contacts: list[_ReportContact]
+    quality: _GraspQuality
+
+class _Pose(TypedDict):
+    position: list[float]
+    quaternion: list[float]
+
+class _PoseSpec(TypedDict, total=False):
+    position: list[float]
+    rpy: list[float]
+    quaternion: list[float]
+
+class _Verification(TypedDict):
+    limits_ok: bool
+    limit_violations: list[str]
+    fingertip_error: float
+    tip_tolerance: float
+    collisions: int
+    passed: bool
+
+class _Candidate(TypedDict):
+    faces: list[int]
+    plane: int
+    fingers: list[str]
+    arm_branch: int | None
+    outcome: str
+    iterations: int
+
+class _FileHash(TypedDict):
+    path: str
+    sha256: str
+
+class _SceneRobot(TypedDict, total=False):
+    urdf: str
+    urdf_sha256: str
+    base: _PoseSpec
+    fingertip_links: list[str]
+    tip_radius: float
+
+class _SceneObject(TypedDict, total=False):
+    box: list[float]
+    mesh: str
+    sha256: str
+    scale: float
+    pose: _PoseSpec
+    mu: float
+    faces: list[int]
+
+class _SceneReport(TypedDict):
+    """The resolved scene; `robot`, `object`, `obstacles`, `settings` form a scene file."""
+
+    file: str
+    robot: _SceneRobot
+    robot_files: list[_FileHash]
+    object: _SceneObject
+    object_face_count: int
+    obstacles: list[dict[str, Any]]
+    settings: dict[str, dict[str, Any]]
+
+class _Timings(TypedDict):
+    load_ms: float
+    stability_ms: float
+    feasibility_ms: float
+    total_ms: float
+
+class _PlanReport(TypedDict):
+    """A plan report (schema `assets/schema/plan-report.schema.json`, schema_version 2)."""
+
+    schema_version: int
+    status: Literal["feasible", "infeasible", "no_stable_grasp"]
+    reason: str | None
+    stability: _ReportGrasp | None
+    joint_names: list[str]
+    q: list[float]
+    fingertip_links: list[str]
+    fingers: list[str]
+    wrist_pose: _Pose
+    palm_pose: _Pose
+    iterations: int
+    rounds: int
+    collisions: list[dict[str, Any]]
+    max_penetration: float
+    fingertip_error: float
+    verification: _Verification
+    candidates: list[_Candidate]
+    scene: _SceneReport
+    timings: _Timings
+
 def stable_grasp(
     poly: Polyhedron,
     faces: tuple[int, int, int],
@@ -131,14 +308,14 @@ def stable_grasp(
     method: Literal["lp", "regions"] = "lp",
     quality: bool = True,
     raise_on_failure: bool = False,
-) -> dict[str, Any]: ...
+) -> _StableGrasp | _NoStableGrasp: ...
 def rank_triples(
     poly: Polyhedron,
     mu: float,
     top: int = 10,
     *,
     method: Literal["lp", "regions"] = "lp",
-) -> list[dict[str, Any]]: ...
+) -> list[_StableGrasp]: ...
 
 class _McapStats(TypedDict):
     messages: int
@@ -167,13 +344,13 @@ class Plan:
     """A planning run: report, trace, MCAP writer."""
 
     @property
-    def report(self) -> dict[str, Any]: ...
+    def report(self) -> _PlanReport: ...
     @property
     def status(self) -> Literal["feasible", "infeasible", "no_stable_grasp"]: ...
     @property
     def q(self) -> _F64: ...
     @property
-    def grasp(self) -> dict[str, Any] | None: ...
+    def grasp(self) -> _StableGrasp | None: ...
     @property
     def trace(self) -> dict[str, Any]: ...
     def write_mcap(self, path: _Path) -> _McapStats: ...
@@ -190,14 +367,14 @@ def plan_many(
     items: Sequence[Scene | _Path], jobs: int | None = None, verify: bool = False
 ) -> list[dict[str, Any]]: ...
 def verify(
-    report: dict[str, Any] | str,
+    report: _PlanReport | dict[str, Any] | str,
     *,
     friction_scale: float | None = None,
     accept_changed_files: bool = False,
     **settings: Any,
 ) -> dict[str, Any]: ...
 def recheck(
-    report: dict[str, Any] | str,
+    report: _PlanReport | dict[str, Any] | str,
     *,
     accept_changed_files: bool = False,
-) -> dict[str, Any] | None: ...
+) -> _Verification | None: ...

@@ -95,7 +95,8 @@ def test_bad_scene(name: str, problem: str) -> None:
 def test_unreachable_object_is_an_infeasible_status() -> None:
     p = grasp_rs.plan(grasp_rs.Scene.load(CORPUS / "scene_unreachable.toml"))
     assert p.status == "infeasible"
-    assert "reach" in p.report["reason"]
+    reason = p.report["reason"]
+    assert reason is not None and "reach" in reason
 
 
 @pytest.fixture

@@ -6,6 +6,7 @@ from __future__ import annotations
 import pathlib
 import sys
 import threading
+from collections.abc import Mapping
 from typing import Any
 
 import pytest
@@ -56,7 +57,7 @@ def scene_files(tmp_path: pathlib.Path) -> list[pathlib.Path]:
     return paths
 
 
-def strip(report: dict[str, Any]) -> dict[str, Any]:
+def strip(report: Mapping[str, Any]) -> dict[str, Any]:
     """The report without wall-clock timings."""
     return {k: v for k, v in report.items() if k != "timings"}
 

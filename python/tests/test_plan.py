@@ -5,6 +5,8 @@ package."""
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
+from typing import Any
 import subprocess
 import sys
 import threading
@@ -35,7 +37,7 @@ def cli_report(*args: str) -> dict:
     return json.loads(out.stdout)
 
 
-def strip(report: dict) -> dict:
+def strip(report: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in report.items() if k not in VOLATILE}
 
 
@@ -198,7 +200,9 @@ def test_report_matches_json_schema(default_plan: grasp_rs.Plan) -> None:
 
 
 def test_faces_override_equals_cli(default_plan: grasp_rs.Plan) -> None:
-    faces = tuple(default_plan.report["stability"]["faces"])
+    stability = default_plan.report["stability"]
+    assert stability is not None
+    faces = (stability["faces"][0], stability["faces"][1], stability["faces"][2])
     p = grasp_rs.plan(grasp_rs.Scene.default(), faces=faces)
     assert strip(p.report) == strip(cli_report("--faces", ",".join(map(str, faces))))
     g = p.grasp

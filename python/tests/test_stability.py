@@ -5,6 +5,8 @@ qhull (scipy.spatial.ConvexHull) on the same wrenches."""
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pytest
@@ -50,7 +52,7 @@ def inside_face(poly: grasp_rs.Polyhedron, face: int, p: np.ndarray, tol: float 
     return True
 
 
-def check_grasp(poly: grasp_rs.Polyhedron, g: dict, mu: float) -> None:
+def check_grasp(poly: grasp_rs.Polyhedron, g: Mapping[str, Any], mu: float) -> None:
     assert g["status"] == "stable"
     m, d = g["plane"]["normal"], g["plane"]["offset"]
     assert np.isclose(np.linalg.norm(m), 1.0)
@@ -117,7 +119,7 @@ def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t1, np.cross(n, t1)
 
 
-def wrenches(poly: grasp_rs.Polyhedron, g: dict, mu: float, edges: int = 8) -> np.ndarray:
+def wrenches(poly: grasp_rs.Polyhedron, g: Mapping[str, Any], mu: float, edges: int = 8) -> np.ndarray:
     """Primitive wrenches of the L1 grasp wrench space (grasp_core::quality::grasp_wrenches):
     cone edges f = −n + μ(cos a t₁ + sin a t₂), w = [f; (p − c) × f / r], r = max radius."""
     c, r = poly.centroid, poly.max_radius
@@ -183,6 +185,7 @@ def test_lp_and_regions_agree(name, make, faces, mu) -> None:
     for t in [faces] if faces is not None else stable_triples(poly, mu):
         a = grasp_rs.stable_grasp(poly, t, mu, method="lp", quality=False)
         b = grasp_rs.stable_grasp(poly, t, mu, method="regions", quality=False)
+        assert a["status"] == "stable" and b["status"] == "stable", t
         assert a["margin"] == pytest.approx(b["margin"], rel=1e-7, abs=1e-12), t
 
 
@@ -191,6 +194,7 @@ def test_epsilon_matches_qhull(name, make, faces, mu) -> None:
     poly = make()
     for t in [faces] if faces is not None else stable_triples(poly, mu):
         g = grasp_rs.stable_grasp(poly, t, mu)
+        assert g["status"] == "stable", t
         q = g["quality"]
         w = wrenches(poly, g, mu)
         assert w.shape == (24, 6)
@@ -201,6 +205,7 @@ def test_epsilon_matches_qhull(name, make, faces, mu) -> None:
 
 def test_dict_types() -> None:
     g = grasp_rs.stable_grasp(box(), (0, 1, 4), MU)
+    assert g["status"] == "stable"
     assert g["schema_version"] == 1
     assert g["faces"] == [0, 1, 4] and all(isinstance(f, int) for f in g["faces"])
     for key in ("focus", "effective_mu"):
@@ -230,14 +235,13 @@ def test_rank_triples_sorted_and_consistent() -> None:
     assert all(a >= b - tie for a, b in zip(margins, margins[1:])), margins
     for g in ranked:
         check_grasp(poly, g, MU)
-        again = grasp_rs.stable_grasp(poly, tuple(g["faces"]), MU)
+        again = grasp_rs.stable_grasp(poly, (g["faces"][0], g["faces"][1], g["faces"][2]), MU)
+        assert again["status"] == "stable"
         assert again["margin"] == pytest.approx(g["margin"], rel=1e-9)
     # The best ranked margin is the best over all triples.
-    best = max(
-        (grasp_rs.stable_grasp(poly, t, MU, quality=False) for t in itertools.combinations(range(len(poly)), 3)),
-        key=lambda g: g.get("margin", -1.0),
-    )
-    assert ranked[0]["margin"] == pytest.approx(best["margin"], rel=1e-9)
+    outcomes = [grasp_rs.stable_grasp(poly, t, MU, quality=False) for t in itertools.combinations(range(len(poly)), 3)]
+    best = max(o["margin"] for o in outcomes if o["status"] == "stable")
+    assert ranked[0]["margin"] == pytest.approx(best, rel=1e-9)
 
 
 def test_polyhedron_accessors() -> None:
