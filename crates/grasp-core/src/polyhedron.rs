@@ -1,4 +1,4 @@
-//! Polyhedral objects with planar polygon faces and outward normals (design §2.1).
+//! Polyhedral objects with planar polygon faces and outward normals (`docs/design.md` §2.1).
 //!
 //! A [`Polyhedron`] is closed and consistently oriented: every directed edge `(a, b)` of a
 //! face loop appears exactly once, and its reverse `(b, a)` exactly once in another face.
