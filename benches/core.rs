@@ -15,7 +15,7 @@ use criterion::{criterion_group, criterion_main};
 mod stability_benches {
     use criterion::{Criterion, Throughput};
     use grasp_rs::grasp_core::focus::{
-        ContactEdge2, FocusSettings, focus_point_lp, focus_point_regions,
+        ContactEdge2, FocusSettings, focus_point_lp, focus_point_lp_clarabel, focus_point_regions,
     };
     use grasp_rs::grasp_core::{
         MeshSettings, Polyhedron, StabilitySettings, grasp_for_orientation, rank_triples,
@@ -64,6 +64,9 @@ mod stability_benches {
         let fs = FocusSettings::default();
         c.bench_function("focus_point_lp", |b| {
             b.iter(|| focus_point_lp(black_box(&edges), &fs))
+        });
+        c.bench_function("focus_point_lp_clarabel", |b| {
+            b.iter(|| focus_point_lp_clarabel(black_box(&edges), &fs))
         });
         c.bench_function("focus_point_regions", |b| {
             b.iter(|| focus_point_regions(black_box(&edges), &fs))

@@ -29,7 +29,7 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::lp::Problem;
+use crate::lp::{Dense3, Problem, maximize3};
 use nalgebra::{Matrix3, Point2, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::str::FromStr;
@@ -318,7 +318,27 @@ fn pieces(e: &ContactEdge2) -> ([Aff; 4], Aff) {
 /// Single LP (see `docs/design.md` §2.7): maximise t over (f, t) with t ≤ each concave
 /// piece and yᵢ ≥ 0. (The design's form with uᵢ, wᵢ is the same LP with the min/max split
 /// into variables.)
+///
+/// Solved exactly by a dense simplex on its 3 × 19 dual (no allocation; `lp::maximize3`),
+/// re-checked on the data; the rare case it cannot decide (a degenerate final basis) goes
+/// to Clarabel ([`focus_point_lp_clarabel`], the reference the tests compare with).
 pub fn focus_point_lp(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
+    let sc = scale(edges);
+    match maximize3([0.0, 0.0, 1.0], &single_lp_rows(&sc)) {
+        Dense3::Optimal { z, .. } => finish(
+            edges,
+            &sc,
+            Point2::new(z[col::F1], z[col::F2]),
+            z[col::T],
+            s,
+        ),
+        Dense3::Undecided => focus_point_lp_clarabel(edges, s),
+    }
+}
+
+/// [`focus_point_lp`] with the first stage solved by Clarabel's interior-point method (the
+/// reference for the exact dense path).
+pub fn focus_point_lp_clarabel(edges: &[ContactEdge2; 3], s: &FocusSettings) -> FocusResult {
     let sc = scale(edges);
     let p = single_lp(&sc);
     let Some(z) = p.solve(s.solver_tolerance, s.max_iter) else {
@@ -342,10 +362,36 @@ mod col {
     pub const F2: usize = 1;
     /// [`super::single_lp`]: the margin t (maximised).
     pub const T: usize = 2;
-    /// [`super::tie_break`]: the radius r ≥ ‖f‖ (minimised).
+    /// [`super::tie_break_socp`]: the radius r ≥ ‖f‖ (minimised).
+    #[cfg(test)]
     pub const R: usize = 2;
     /// Number of columns of either problem.
     pub const COUNT: usize = 3;
+}
+
+/// Rows of the single LP: 3 edges × (4 pieces + yᵢ ≥ 0) + the 4 box rows.
+const SINGLE_LP_ROWS: usize = 19;
+
+/// The single LP on the scaled edges as dense rows `a·(f₁, f₂, t) ≤ b` (see [`single_lp`]).
+fn single_lp_rows(sc: &Scaled) -> [([f64; 3], f64); SINGLE_LP_ROWS] {
+    let mut rows = [([0.0; 3], 0.0); SINGLE_LP_ROWS];
+    let mut k = 0;
+    let mut push = |a: [f64; 3], b: f64| {
+        rows[k] = (a, b);
+        k += 1;
+    };
+    for e in &sc.edges {
+        let (pc, y) = pieces(e);
+        for a in pc {
+            push([-a.g.x, -a.g.y, 1.0], a.g0);
+        }
+        push([-y.g.x, -y.g.y, 0.0], y.g0);
+    }
+    push([1.0, 0.0, 0.0], BOX);
+    push([-1.0, 0.0, 0.0], BOX);
+    push([0.0, 1.0, 0.0], BOX);
+    push([0.0, -1.0, 0.0], BOX);
+    rows
 }
 
 /// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t.
@@ -402,7 +448,7 @@ fn finish(
             optimum,
         };
     }
-    let f = tie_break(&sc.edges, t_star - s.tie_tolerance, s).unwrap_or(f1);
+    let f = tie_break(&sc.edges, t_star - s.tie_tolerance).unwrap_or(f1);
     let focus = sc.c + f.coords * sc.s;
     let margin = min_segment(edges, &focus);
     FocusResult {
@@ -417,22 +463,95 @@ fn finish(
     }
 }
 
-/// Nearest focus to the origin (the scaled centroid of the chord midpoints) with every
-/// concave piece ≥ `t_lo` and yᵢ ≥ 0: minimise r s.t. ‖f‖ ≤ r (SOCP).
-fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<Point2<f64>> {
-    // Columns [`col`]: (f, r).
-    let mut p = Problem::new(col::COUNT);
-    p.set_cost(col::R, 1.0);
+/// Half-planes a·f ≥ b of the foci within `t_lo` of the optimum: every concave piece
+/// ≥ `t_lo` (the constant piece l is skipped: t ≤ l holds for t_lo < t*), yᵢ ≥ 0.
+fn near_optimal_half_planes(
+    edges: &[ContactEdge2; 3],
+    t_lo: f64,
+) -> ([(Vector2<f64>, f64); 15], usize) {
+    let mut out = [(Vector2::zeros(), 0.0); 15];
+    let mut k = 0;
     for e in edges {
         let (pc, y) = pieces(e);
         for a in pc {
             if a.g.norm() == 0.0 {
-                continue; // t ≤ l holds for t_lo < t*
+                continue;
             }
-            // g·f + g0 ≥ t_lo  ⇔  −g·f ≤ g0 − t_lo
-            p.le(vec![(col::F1, -a.g.x), (col::F2, -a.g.y)], a.g0 - t_lo);
+            out[k] = (a.g, t_lo - a.g0);
+            k += 1;
         }
-        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
+        out[k] = (y.g, -y.g0);
+        k += 1;
+    }
+    (out, k)
+}
+
+/// Nearest focus to the origin (the scaled centroid of the chord midpoints) with every
+/// concave piece ≥ `t_lo` and yᵢ ≥ 0, in closed form: the set is a convex polygon (the box
+/// clipped by the half-planes, Sutherland–Hodgman); its nearest point to the origin is the
+/// origin itself when inside, else the nearest point of one of its edges. `None` when the
+/// polygon is empty (round-off at a point optimum): the first-stage focus is kept.
+fn tie_break(edges: &[ContactEdge2; 3], t_lo: f64) -> Option<Point2<f64>> {
+    const CAP: usize = 4 + 15 + 1;
+    let (planes, n) = near_optimal_half_planes(edges, t_lo);
+    let planes = &planes[..n];
+    if planes.iter().all(|(_, b)| *b <= 0.0) {
+        return Some(Point2::origin());
+    }
+    let mut poly = [Point2::origin(); CAP];
+    let mut next = [Point2::origin(); CAP];
+    let square = [(-BOX, -BOX), (BOX, -BOX), (BOX, BOX), (-BOX, BOX)];
+    for (p, (x, y)) in poly.iter_mut().zip(square) {
+        *p = Point2::new(x, y);
+    }
+    let mut len = 4;
+    for (a, b) in planes {
+        let side = |p: &Point2<f64>| a.dot(&p.coords) - b;
+        let mut out = 0;
+        for i in 0..len {
+            let (p, q) = (poly[i], poly[(i + 1) % len]);
+            let (sp, sq) = (side(&p), side(&q));
+            if sp >= 0.0 {
+                next[out] = p;
+                out += 1;
+            }
+            if (sp >= 0.0) != (sq >= 0.0) && out < CAP {
+                next[out] = p + (q - p) * (sp / (sp - sq));
+                out += 1;
+            }
+        }
+        if out == 0 {
+            return None;
+        }
+        std::mem::swap(&mut poly, &mut next);
+        len = out.min(CAP);
+    }
+    let nearest_on = |p: Point2<f64>, q: Point2<f64>| {
+        let d = q - p;
+        let dd = d.norm_squared();
+        let u = if dd > 0.0 {
+            (-p.coords.dot(&d) / dd).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        p + d * u
+    };
+    (0..len)
+        .map(|i| nearest_on(poly[i], poly[(i + 1) % len]))
+        .min_by(|x, y| x.coords.norm_squared().total_cmp(&y.coords.norm_squared()))
+}
+
+/// The tie-break as an SOCP in Clarabel (the reference [`tie_break`] is tested against):
+/// minimise r s.t. ‖f‖ ≤ r over the same set.
+#[cfg(test)]
+fn tie_break_socp(edges: &[ContactEdge2; 3], t_lo: f64, s: &FocusSettings) -> Option<Point2<f64>> {
+    // Columns [`col`]: (f, r).
+    let mut p = Problem::new(col::COUNT);
+    p.set_cost(col::R, 1.0);
+    let (planes, n) = near_optimal_half_planes(edges, t_lo);
+    for (a, b) in &planes[..n] {
+        // a·f ≥ b  ⇔  −a·f ≤ −b
+        p.le(vec![(col::F1, -a.x), (col::F2, -a.y)], -b);
     }
     add_box(&mut p);
     // (r, f₁, f₂) ∈ SOC: slack = b − A z with A = −I, b = 0.
@@ -631,6 +750,123 @@ mod tests {
                 rng.random_range(0.05..1.2),
             )
         })
+    }
+
+    /// The exact dense path against Clarabel on 10⁴ random triples: the same first-stage
+    /// optimum t* to 1e-9 relative, and almost every case decided without Clarabel.
+    #[test]
+    fn exact_focus_lp_matches_clarabel_on_10_000_triples() {
+        let mut rng = StdRng::seed_from_u64(2026);
+        let s = FocusSettings::default();
+        let (mut undecided, mut positive) = (0, 0);
+        for case in 0..10_000 {
+            let e = random_edges(&mut rng);
+            let sc = scale(&e);
+            let reference = single_lp(&sc)
+                .solve(s.solver_tolerance, s.max_iter)
+                .expect("Clarabel solves the focus LP")[col::T];
+            match maximize3([0.0, 0.0, 1.0], &single_lp_rows(&sc)) {
+                Dense3::Optimal { z, value } => {
+                    assert_eq!(value, z[col::T]);
+                    assert!(
+                        (value - reference).abs() <= 1e-9 * reference.abs().max(1e-3),
+                        "case {case}: exact {value} Clarabel {reference}"
+                    );
+                    positive += usize::from(value > 0.0);
+                }
+                Dense3::Undecided => undecided += 1,
+            }
+            // After the tie-break both foci lie in the set within the tie tolerance of the
+            // optimum, so their margins agree to that (relative to the problem's scale).
+            let (a, b) = (focus_point_lp(&e, &s), focus_point_lp_clarabel(&e, &s));
+            assert_eq!(a.status, b.status, "case {case}");
+            assert!(
+                (a.margin - b.margin).abs() <= 2.0 * s.tie_tolerance * sc.s,
+                "case {case}: margins {} vs {}",
+                a.margin,
+                b.margin
+            );
+        }
+        assert!(undecided <= 10, "{undecided} of 10 000 undecided");
+        assert!(positive > 3000, "only {positive} positive optima");
+    }
+
+    /// Nearest point to the origin of {a·f ≥ b} ∩ box by enumeration: the origin, the
+    /// projections onto every line and every pairwise intersection, the feasible ones.
+    fn nearest_by_enumeration(planes: &[(Vector2<f64>, f64)]) -> Point2<f64> {
+        let mut all: Vec<(Vector2<f64>, f64)> = planes.to_vec();
+        for (x, y) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+            all.push((Vector2::new(x, y), -BOX));
+        }
+        let feasible = |p: &Point2<f64>| all.iter().all(|(a, b)| a.dot(&p.coords) >= b - 1e-12);
+        let mut candidates = vec![Point2::origin()];
+        for (i, (a, b)) in all.iter().enumerate() {
+            candidates.push(Point2::from(a * (b / a.norm_squared())));
+            for (c, d) in &all[i + 1..] {
+                let det = a.x * c.y - a.y * c.x;
+                if det.abs() > 1e-14 {
+                    candidates.push(Point2::new(
+                        (b * c.y - a.y * d) / det,
+                        (a.x * d - b * c.x) / det,
+                    ));
+                }
+            }
+        }
+        candidates
+            .into_iter()
+            .filter(feasible)
+            .min_by(|p, q| p.coords.norm_squared().total_cmp(&q.coords.norm_squared()))
+            .expect("a feasible candidate")
+    }
+
+    /// The closed-form tie-break solves the SOCP's problem (nearest near-optimal focus to the
+    /// centroid), including flat optima: its point is in the set, as near as the exact
+    /// enumeration's (to 1e-12), and agrees with Clarabel's SOCP to the SOCP's accuracy.
+    #[test]
+    fn closed_form_tie_break_matches_the_socp() {
+        let mut rng = StdRng::seed_from_u64(99);
+        let s = FocusSettings::default();
+        let mut compared = 0;
+        for case in 0..2000 {
+            let e = random_edges(&mut rng);
+            let sc = scale(&e);
+            let Dense3::Optimal { value, .. } = maximize3([0.0, 0.0, 1.0], &single_lp_rows(&sc))
+            else {
+                continue;
+            };
+            if !(value > 1e-6) {
+                continue;
+            }
+            // A looser level than the default makes the near-optimal set a real polygon.
+            for t_lo in [value - s.tie_tolerance, value * 0.9] {
+                let exact = tie_break(&sc.edges, t_lo).expect("non-empty below the optimum");
+                let socp = tie_break_socp(&sc.edges, t_lo, &s).expect("SOCP solves");
+                let (planes, n) = near_optimal_half_planes(&sc.edges, t_lo);
+                for (a, b) in &planes[..n] {
+                    assert!(
+                        a.dot(&exact.coords) >= b - 1e-12,
+                        "case {case}: the closed-form focus leaves the set"
+                    );
+                }
+                let brute = nearest_by_enumeration(&planes[..n]);
+                assert!(
+                    (exact.coords.norm() - brute.coords.norm()).abs() <= 1e-12,
+                    "case {case}: closed form {exact} enumeration {brute}"
+                );
+                // The SOCP's answer is only as exact as its tolerances: within 1e-11 of the
+                // set it can sit ~1e-8 nearer at an acute corner.
+                assert!(
+                    exact.coords.norm() <= socp.coords.norm() + 1e-6,
+                    "case {case}: closed form {exact} farther than SOCP {socp}"
+                );
+                assert!(
+                    (exact - socp).norm() <= 1e-4,
+                    "case {case}: closed form {exact} SOCP {socp}"
+                );
+                compared += 1;
+            }
+        }
+        assert!(compared > 1000, "only {compared} comparisons");
     }
 
     #[test]

@@ -260,3 +260,167 @@ fn simplex(
     }
     None
 }
+
+/// Rows a [`maximize3`] problem may have (its tableau lives on the stack).
+pub(crate) const DENSE3_MAX_ROWS: usize = 24;
+
+/// Outcome of [`maximize3`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Dense3 {
+    /// The optimum `z` (a vertex: three active rows) and its value `c·z`.
+    Optimal {
+        /// Optimal point.
+        z: [f64; 3],
+        /// `c·z`.
+        value: f64,
+    },
+    /// Not decided exactly (infeasible, unbounded, a degenerate final basis, or a
+    /// re-check that failed): callers fall back to Clarabel.
+    Undecided,
+}
+
+/// max c·z over {aⱼ·z ≤ bⱼ} for z ∈ R³ free, solved exactly (up to round-off) and without
+/// allocation, for the focus LP of §3.2 (19 rows).
+///
+/// It solves the dual, min b·y s.t. Σⱼ yⱼ aⱼ = c, y ≥ 0 — three equality rows, so the
+/// tableau is 3 × (m + 4) — with the two-phase simplex of [`Problem::max_upper_bound`]
+/// (Dantzig pricing, Bland's rule after 50 pivots). An optimal dual basis B of three real
+/// columns names three primal rows active at a primal optimum: z solves A_B z = b_B. The
+/// answer is re-checked on the data: every row satisfied to 1e-9 (relative) and
+/// c·z = b·y (strong duality) to 1e-9; otherwise [`Dense3::Undecided`].
+pub(crate) fn maximize3(c: [f64; 3], rows: &[([f64; 3], f64)]) -> Dense3 {
+    const N: usize = 3;
+    let m = rows.len();
+    if !(N..=DENSE3_MAX_ROWS).contains(&m) {
+        return Dense3::Undecided;
+    }
+    let w = m + N + 1;
+    let mut tab = [0.0; N * (DENSE3_MAX_ROWS + N + 1)];
+    for (j, (a, _)) in rows.iter().enumerate() {
+        for i in 0..N {
+            tab[i * w + j] = a[i];
+        }
+    }
+    for (i, &ci) in c.iter().enumerate() {
+        let sgn = if ci < 0.0 { -1.0 } else { 1.0 };
+        for v in &mut tab[i * w..i * w + m] {
+            *v *= sgn;
+        }
+        tab[i * w + m + i] = 1.0;
+        tab[i * w + w - 1] = ci * sgn;
+    }
+    let mut basis = [m, m + 1, m + 2];
+    // Phase 1: minimise the artificials.
+    let mut cost = [0.0; DENSE3_MAX_ROWS + N];
+    cost[m..m + N].iter_mut().for_each(|v| *v = 1.0);
+    if simplex(&mut tab, &mut basis, &cost[..m + N], N, w, m + N).is_none() {
+        return Dense3::Undecided;
+    }
+    let infeasible: f64 = (0..N)
+        .filter(|&r| basis[r] >= m)
+        .map(|r| tab[r * w + w - 1])
+        .sum();
+    if !(infeasible <= 1e-12) {
+        return Dense3::Undecided;
+    }
+    for r in 0..N {
+        if basis[r] < m {
+            continue;
+        }
+        let (j, a) = (0..m)
+            .filter(|j| !basis.contains(j))
+            .map(|j| (j, tab[r * w + j].abs()))
+            .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        if a > 1e-8 {
+            pivot(&mut tab, &mut basis, N, w, r, j);
+        }
+    }
+    // Phase 2: minimise b·y over the real columns.
+    let mut cost2 = [0.0; DENSE3_MAX_ROWS + N];
+    for (j, (_, b)) in rows.iter().enumerate() {
+        cost2[j] = *b;
+    }
+    if simplex(&mut tab, &mut basis, &cost2[..m + N], N, w, m).is_none()
+        || basis.iter().any(|&j| j >= m)
+    {
+        return Dense3::Undecided;
+    }
+    let dual_value: f64 = (0..N)
+        .map(|r| rows[basis[r]].1 * tab[r * w + w - 1].max(0.0))
+        .sum();
+    let a_b = nalgebra::Matrix3::from_fn(|r, k| rows[basis[r]].0[k]);
+    let b_b = nalgebra::Vector3::from_fn(|r, _| rows[basis[r]].1);
+    let Some(z) = a_b.lu().solve(&b_b) else {
+        return Dense3::Undecided;
+    };
+    let z = [z.x, z.y, z.z];
+    let dot = |a: &[f64; 3]| a[0] * z[0] + a[1] * z[1] + a[2] * z[2];
+    let feasible = rows
+        .iter()
+        .all(|(a, b)| dot(a) <= b + 1e-9 * (1.0 + b.abs()));
+    let value = dot(&c);
+    if !feasible || !((value - dual_value).abs() <= 1e-9 * (1.0 + value.abs())) {
+        return Dense3::Undecided;
+    }
+    Dense3::Optimal { z, value }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// Random bounded LPs (a box plus random cuts through a feasible point): the dense
+    /// solver's optimum equals Clarabel's.
+    #[test]
+    fn maximize3_matches_clarabel_on_random_lps() {
+        let mut rng = StdRng::seed_from_u64(5);
+        let mut decided = 0;
+        for case in 0..2000 {
+            let c = [
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ];
+            let inside = [
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+            ];
+            let mut rows: Vec<([f64; 3], f64)> = Vec::new();
+            for k in 0..3 {
+                let mut e = [0.0; 3];
+                e[k] = 1.0;
+                rows.push((e, 2.0));
+                e[k] = -1.0;
+                rows.push((e, 2.0));
+            }
+            for _ in 0..rng.random_range(0..16) {
+                let a = [
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                ];
+                let at = a[0] * inside[0] + a[1] * inside[1] + a[2] * inside[2];
+                rows.push((a, at + rng.random_range(0.0..0.5)));
+            }
+            let mut p = Problem::new(3);
+            for (k, ck) in c.iter().enumerate() {
+                p.set_cost(k, -ck);
+            }
+            for (a, b) in &rows {
+                p.le(vec![(0, a[0]), (1, a[1]), (2, a[2])], *b);
+            }
+            let zc = p.solve(1e-11, 200).expect("Clarabel solves a bounded LP");
+            let vc = c[0] * zc[0] + c[1] * zc[1] + c[2] * zc[2];
+            if let Dense3::Optimal { value, .. } = maximize3(c, &rows) {
+                decided += 1;
+                assert!(
+                    (value - vc).abs() <= 1e-8 * (1.0 + vc.abs()),
+                    "case {case}: dense {value} Clarabel {vc}"
+                );
+            }
+        }
+        assert!(decided >= 1990, "only {decided} of 2000 decided exactly");
+    }
+}
