@@ -5,57 +5,25 @@
 //! with `--accept-changed-files`); an old report is refused with the reason.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use grasp_testkit::{Cli, ScratchDir, asset, table_template_toml};
 
 use serde_json::Value;
 
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grasp"))
-        .args(args)
-        .output()
-        .expect("runs grasp")
+    Cli::new(env!("CARGO_BIN_EXE_grasp")).args(args).run()
 }
 
 fn ok(args: &[&str]) -> Output {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "grasp {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    Cli::new(env!("CARGO_BIN_EXE_grasp")).args(args).run_ok()
 }
 
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(tag: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("grasp-verify-cli-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        Scratch(d)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// A table scene template (objects held 5 cm above the table top), cheap search settings.
+/// The kit's table template with the objects held 5 cm above the table top (the kit's
+/// object frame sits on the top, where half of every centred object would be in the table).
 fn write_template(dir: &Path) -> PathBuf {
-    let urdf = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/robots/puma560_salisbury.urdf");
-    let text = format!(
-        "[robot]\nurdf = {:?}\n\
-         [object]\nbox = [0.05, 0.06, 0.06]\npose = {{ position = [0.30, 0.62, 0.50] }}\nmu = 0.5\n\
-         [[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
-         pose = {{ position = [0.30, 0.65, 0.225] }}\n\
-         [settings.search]\nmax_candidates = 4\nmax_triples = 2\nmax_planes = 2\n\
-         [settings.feasibility]\nmax_iterations = 100\n",
-        urdf.display().to_string()
-    );
+    let text = table_template_toml().replace("[0.30, 0.62, 0.451]", "[0.30, 0.62, 0.50]");
+    assert!(text.contains("0.50]"), "the template's object pose moved");
     let p = dir.join("template.toml");
     std::fs::write(&p, text).unwrap();
     p
@@ -83,8 +51,8 @@ fn verify_line(dir: &Path, id: &str, line: &Value, extra: &[&str]) -> (Output, O
 
 #[test]
 fn verify_of_each_batch_line_equals_the_in_process_check() {
-    let d = Scratch::new("batch");
-    let objs = d.0.join("objs");
+    let d = ScratchDir::new("verify-batch");
+    let objs = d.join("objs");
     ok(&[
         "generate-objects",
         "--count",
@@ -94,8 +62,8 @@ fn verify_of_each_batch_line_equals_the_in_process_check() {
         "--out",
         objs.to_str().unwrap(),
     ]);
-    let template = write_template(&d.0);
-    let out_path = d.0.join("out.jsonl");
+    let template = write_template(&d);
+    let out_path = d.join("out.jsonl");
     ok(&[
         "batch",
         objs.join("objects.toml").to_str().unwrap(),
@@ -125,7 +93,7 @@ fn verify_of_each_batch_line_equals_the_in_process_check() {
             continue;
         }
         let id = line["item"].as_str().unwrap();
-        let (out, verified) = verify_line(&d.0, id, line, &[]);
+        let (out, verified) = verify_line(&d, id, line, &[]);
         assert!(
             out.status.success(),
             "{id}: {}",
@@ -166,20 +134,16 @@ fn verify_of_each_batch_line_equals_the_in_process_check() {
 
 #[test]
 fn a_changed_mesh_is_an_error_unless_accepted() {
-    let d = Scratch::new("changed");
-    let mesh = d.0.join("part.obj");
-    std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/box.obj"),
-        &mesh,
-    )
-    .unwrap();
-    let template = write_template(&d.0);
-    let scene = d.0.join("scene.toml");
+    let d = ScratchDir::new("verify-changed");
+    let mesh = d.join("part.obj");
+    std::fs::copy(asset("meshes/box.obj"), &mesh).unwrap();
+    let template = write_template(&d);
+    let scene = d.join("scene.toml");
     let text = std::fs::read_to_string(&template)
         .unwrap()
         .replace("box = [0.05, 0.06, 0.06]", "mesh = \"part.obj\"");
     std::fs::write(&scene, text).unwrap();
-    let report_path = d.0.join("report.json");
+    let report_path = d.join("report.json");
     ok(&[
         "plan",
         scene.to_str().unwrap(),
@@ -192,7 +156,7 @@ fn a_changed_mesh_is_an_error_unless_accepted() {
     assert!(!report["stability"].is_null());
     let recorded = report["scene"]["object"]["sha256"].as_str().unwrap();
     assert_eq!(recorded.len(), 64);
-    let (out, v) = verify_line(&d.0, "same", &report, &[]);
+    let (out, v) = verify_line(&d, "same", &report, &[]);
     assert!(out.status.success());
     let before = v.unwrap();
 
@@ -200,7 +164,7 @@ fn a_changed_mesh_is_an_error_unless_accepted() {
     let mut bytes = std::fs::read(&mesh).unwrap();
     bytes.extend_from_slice(b"# edited after planning\n");
     std::fs::write(&mesh, bytes).unwrap();
-    let (out, v) = verify_line(&d.0, "changed", &report, &[]);
+    let (out, v) = verify_line(&d, "changed", &report, &[]);
     assert!(!out.status.success());
     assert!(v.is_none(), "nothing written on error");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -211,7 +175,7 @@ fn a_changed_mesh_is_an_error_unless_accepted() {
         "{stderr}"
     );
 
-    let (out, v) = verify_line(&d.0, "accepted", &report, &["--accept-changed-files"]);
+    let (out, v) = verify_line(&d, "accepted", &report, &["--accept-changed-files"]);
     assert!(out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -223,13 +187,13 @@ fn a_changed_mesh_is_an_error_unless_accepted() {
 
 #[test]
 fn an_old_report_is_refused_with_the_reason() {
-    let d = Scratch::new("old");
+    let d = ScratchDir::new("verify-old");
     let mut report: Value = serde_json::from_str(
         &String::from_utf8(ok(&["plan", "--no-mcap", "--json", "-"]).stdout).unwrap(),
     )
     .unwrap();
     report["schema_version"] = 1.into();
-    let (out, _) = verify_line(&d.0, "old", &report, &[]);
+    let (out, _) = verify_line(&d, "old", &report, &[]);
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");

@@ -152,19 +152,7 @@ impl Problem {
         if !(infeasible <= 1e-10) {
             return None;
         }
-        // Drive zero artificials out of the basis (or leave redundant rows alone).
-        for r in 0..n {
-            if basis[r] < m {
-                continue;
-            }
-            let (j, a) = (0..m)
-                .filter(|j| !basis.contains(j))
-                .map(|j| (j, tab[r * w + j].abs()))
-                .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
-            if a > 1e-8 {
-                pivot(&mut tab, &mut basis, n, w, r, j);
-            }
-        }
+        drive_out_artificials(&mut tab, &mut basis, n, w, m);
         // Phase 2: minimise b·y over the real columns only.
         let mut cost2 = vec![0.0; m + n];
         for (j, (_, b)) in self.ineq.iter().enumerate() {
@@ -188,6 +176,23 @@ impl Problem {
             return None;
         }
         Some(self.ineq.iter().zip(&y).map(|((_, b), y)| b * y).sum())
+    }
+}
+
+/// After phase 1: pivots zero artificials (columns ≥ `m`) out of the basis on the largest
+/// real column of their row; a row without one is redundant and keeps its artificial.
+fn drive_out_artificials(tab: &mut [f64], basis: &mut [usize], n: usize, w: usize, m: usize) {
+    for r in 0..n {
+        if basis[r] < m {
+            continue;
+        }
+        let (j, a) = (0..m)
+            .filter(|j| !basis.contains(j))
+            .map(|j| (j, tab[r * w + j].abs()))
+            .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        if a > 1e-8 {
+            pivot(tab, basis, n, w, r, j);
+        }
     }
 }
 
@@ -323,18 +328,7 @@ pub(crate) fn maximize3(c: [f64; 3], rows: &[([f64; 3], f64)]) -> Dense3 {
     if !(infeasible <= 1e-12) {
         return Dense3::Undecided;
     }
-    for r in 0..N {
-        if basis[r] < m {
-            continue;
-        }
-        let (j, a) = (0..m)
-            .filter(|j| !basis.contains(j))
-            .map(|j| (j, tab[r * w + j].abs()))
-            .fold((0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
-        if a > 1e-8 {
-            pivot(&mut tab, &mut basis, N, w, r, j);
-        }
-    }
+    drive_out_artificials(&mut tab, &mut basis, N, w, m);
     // Phase 2: minimise b·y over the real columns.
     let mut cost2 = [0.0; DENSE3_MAX_ROWS + N];
     for (j, (_, b)) in rows.iter().enumerate() {

@@ -4,32 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
+use grasp_testkit::{ScratchDir, asset, test_scene};
+
 use grasp_plan::scene::{ResolveOptions, SceneSource};
 use grasp_plan::verify::{read_report, recheck_configuration, scene_of_report};
 use grasp_plan::{PlanError, Scene, SceneFile, plan};
-
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(path)
-}
-
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(tag: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("grasp-rebuild-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        Scratch(d)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// The rebuilt scene records the same scene and has the same geometry.
 fn assert_same_scene(a: &Scene, b: &Scene) {
@@ -49,8 +28,8 @@ fn assert_same_scene(a: &Scene, b: &Scene) {
 fn builtin_and_file_scenes_rebuild_from_their_reports() {
     let scenes = [
         Scene::builtin_default().unwrap(),
-        Scene::load(repo("tests/scenes/rotated_box.toml")).unwrap(),
-        Scene::load(repo("tests/scenes/walls_both_sides.toml")).unwrap(),
+        Scene::load(test_scene("rotated_box.toml")).unwrap(),
+        Scene::load(test_scene("walls_both_sides.toml")).unwrap(),
     ];
     for scene in &scenes {
         let p = plan(scene).unwrap();
@@ -84,8 +63,8 @@ fn settings_changed_after_loading_are_what_the_report_records() {
 
 /// A scene with a mesh object next to it (`scale` applied) and a mesh obstacle.
 fn mesh_scene(dir: &Path, scale: f64) -> PathBuf {
-    std::fs::copy(repo("assets/meshes/box.obj"), dir.join("part.obj")).unwrap();
-    std::fs::copy(repo("assets/meshes/prism.obj"), dir.join("block.obj")).unwrap();
+    std::fs::copy(asset("meshes/box.obj"), dir.join("part.obj")).unwrap();
+    std::fs::copy(asset("meshes/prism.obj"), dir.join("block.obj")).unwrap();
     let text = format!(
         "[robot]\nurdf = \"builtin:assets/robots/puma560_salisbury.urdf\"\n\
          [object]\nmesh = \"part.obj\"\nscale = {scale}\npose = {{ position = [0.30, 0.62, 0.48] }}\nmu = 0.5\n\
@@ -98,9 +77,9 @@ fn mesh_scene(dir: &Path, scale: f64) -> PathBuf {
 
 #[test]
 fn mesh_scenes_record_absolute_paths_hashes_and_scale() {
-    let d = Scratch::new("mesh");
-    let unscaled = Scene::load(mesh_scene(&d.0, 1.0)).unwrap();
-    let scene = Scene::load(mesh_scene(&d.0, 0.5)).unwrap();
+    let d = ScratchDir::new("rebuild-mesh");
+    let unscaled = Scene::load(mesh_scene(&d, 1.0)).unwrap();
+    let scene = Scene::load(mesh_scene(&d, 0.5)).unwrap();
     let r = scene.report();
     assert!(r.object.mesh.as_ref().unwrap().is_absolute());
     assert_eq!(r.object.scale, 0.5);
@@ -114,19 +93,19 @@ fn mesh_scenes_record_absolute_paths_hashes_and_scale() {
     assert_eq!(r.robot.urdf_sha256.as_ref().unwrap().len(), 64);
     assert!((scene.object.volume() - unscaled.object.volume() / 8.0).abs() < 1e-15);
     // Rebuilt from the report after the scene file is gone, from another directory's view.
-    std::fs::remove_file(d.0.join("scene.toml")).unwrap();
+    std::fs::remove_file(d.join("scene.toml")).unwrap();
     let rebuilt = Scene::from_report(&r, None, &ResolveOptions::default()).unwrap();
     assert_same_scene(&scene, &rebuilt);
 }
 
 #[test]
 fn a_file_that_changed_is_an_error_naming_it_unless_accepted() {
-    let d = Scratch::new("changed");
-    let scene = Scene::load(mesh_scene(&d.0, 1.0)).unwrap();
+    let d = ScratchDir::new("rebuild-changed");
+    let scene = Scene::load(mesh_scene(&d, 1.0)).unwrap();
     let r = scene.report();
-    let mut bytes = std::fs::read(d.0.join("block.obj")).unwrap();
+    let mut bytes = std::fs::read(d.join("block.obj")).unwrap();
     bytes.extend_from_slice(b"\n# touched\n");
-    std::fs::write(d.0.join("block.obj"), bytes).unwrap();
+    std::fs::write(d.join("block.obj"), bytes).unwrap();
     let err = Scene::from_report(&r, None, &ResolveOptions::default()).unwrap_err();
     match &err {
         PlanError::FileChanged { path, expected, .. } => {
@@ -150,8 +129,8 @@ fn a_file_that_changed_is_an_error_naming_it_unless_accepted() {
 
 #[test]
 fn scene_files_may_pin_hashes() {
-    let d = Scratch::new("pin");
-    let path = mesh_scene(&d.0, 1.0);
+    let d = ScratchDir::new("rebuild-pin");
+    let path = mesh_scene(&d, 1.0);
     let scene = Scene::load(&path).unwrap();
     let mut file = SceneFile::read(&path).unwrap();
     file.object.sha256 = scene.resolved.object.sha256.clone();
