@@ -27,9 +27,9 @@ fn bench_plan(c: &mut Criterion) {
         .unwrap()
         .into_grasp()
         .unwrap();
-    let side = approach_side(&scene.base_pose, &grasp);
+    let side = approach_side(&scene.approach_reference().unwrap(), &grasp);
     let assignment = finger_assignments(&grasp)[0];
-    let q_ref = grasp_rs::grasp_plan::plan::reference_q(scene.robot.dof());
+    let q_ref = grasp_rs::grasp_plan::plan::reference_q(&scene).unwrap();
     let wrist = default_wrist(
         &scene.kinematics,
         &scene.base_pose,
@@ -44,12 +44,7 @@ fn bench_plan(c: &mut Criterion) {
     let q0 = wrist.solutions[0].q.clone();
     let tips = FingertipSet::new(
         &scene.robot,
-        std::array::from_fn(|f| {
-            (
-                scene.file.robot.fingertip_links[f].as_str(),
-                Vector3::zeros(),
-            )
-        }),
+        std::array::from_fn(|f| (scene.fingertip_names()[f], Vector3::zeros())),
     )
     .unwrap();
     let names: Vec<String> = scene.obstacle_names();

@@ -56,8 +56,12 @@ fn scene(model: &RobotModel) -> (RobotData, World) {
         UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
     );
     let t06 = kin.wrist_pose_for_palm(&Isometry3::identity(), &palm);
-    let arm =
-        puma_ik_nearest(&kin.puma, &t06, &[0.0, 0.6, -0.6, 0.0, 1.0, 0.0]).expect("reachable");
+    let arm = puma_ik_nearest(
+        kin.puma.as_ref().unwrap(),
+        &t06,
+        &[0.0, 0.6, -0.6, 0.0, 1.0, 0.0],
+    )
+    .expect("reachable");
     let mut q = with_open_hand(arm.q);
     for f in 0..3 {
         q[6 + 3 * f + 1] = 0.5;

@@ -227,7 +227,7 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
     let mut frames = frames(scene, plan)?;
     if frames.is_empty() {
         // No robot motion (no stable grasp, or nothing reachable): one frame at rest.
-        let q = crate::plan::reference_q(scene.robot.dof());
+        let q = crate::plan::reference_q(scene)?;
         let mut data = RobotData::new(&scene.robot);
         data.set_base_pose(scene.base_pose);
         forward_kinematics(&scene.robot, &mut data, &q).map_err(|e| PlanError::Robot {
@@ -236,7 +236,7 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
         })?;
         let wrist = scene
             .robot
-            .link_index("puma_link6")
+            .link_index(&scene.description.wrist_link)
             .map(|l| *data.link_pose(l))
             .unwrap_or_else(|_| Isometry3::identity());
         frames.push(FrameRecord {

@@ -34,9 +34,10 @@ use std::path::{Path, PathBuf};
 
 use grasp_core::{MeshSettings, Polyhedron};
 use grasp_robot::Geometry;
+use grasp_robot::RobotDescription;
 use grasp_robot::RobotModel;
 use grasp_robot::World;
-use grasp_robot::ik::arm_hand::{ArmHandKinematics, ArmHandNames};
+use grasp_robot::ik::arm_hand::ArmHandKinematics;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -53,10 +54,16 @@ pub const DEFAULT_SCENE_NAME: &str = "builtin:assets/scenes/paper_example.toml";
 
 /// Files compiled into the library so that the default scene needs no file system:
 /// `(path relative to assets/scenes/, contents)`.
-const BUILTIN_FILES: &[(&str, &str)] = &[(
-    "../robots/puma560_salisbury.urdf",
-    include_str!("../../../assets/robots/puma560_salisbury.urdf"),
-)];
+const BUILTIN_FILES: &[(&str, &str)] = &[
+    (
+        "../robots/puma560_salisbury.urdf",
+        include_str!("../../../assets/robots/puma560_salisbury.urdf"),
+    ),
+    (
+        "../robots/puma560_salisbury.robot.toml",
+        grasp_robot::ik::puma::PUMA560_SALISBURY_DESCRIPTION,
+    ),
+];
 
 /// A rigid pose as written in a scene file.
 ///
@@ -137,28 +144,25 @@ pub struct RobotSpec {
     /// Pose of the URDF root link in the world.
     #[serde(default)]
     pub base: PoseSpec,
-    /// The three fingertip links, in finger order: finger 1, finger 2, thumb.
-    #[serde(default = "default_fingertip_links")]
-    pub fingertip_links: [String; 3],
+    /// The robot description (`grasp_robot::description`: arm joints, wrist and palm links,
+    /// fingers, tip radius, IK kind). Default: `<urdf stem>.robot.toml` beside the URDF.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<PathBuf>,
+    /// SHA-256 the description must have; checked on load when given, always reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description_sha256: Option<String>,
+    /// The three fingertip links, in finger order (the third opposes the other two).
+    /// Default: the description's `fingers[i].tip_link`; when given, replaces them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingertip_links: Option<[String; 3]>,
     /// Radius of the fingertip spheres (m); the sphere centre sits this far off the face.
-    #[serde(default = "default_tip_radius")]
-    pub tip_radius: f64,
+    /// Default: the description's `tip_radius`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_radius: Option<f64>,
     /// SHA-256 the URDF must have (64 hex digits); checked on load when given. Reports
     /// always record it, so a re-check refuses a URDF that changed since planning.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub urdf_sha256: Option<String>,
-}
-
-fn default_fingertip_links() -> [String; 3] {
-    [
-        "finger1_tip".into(),
-        "finger2_tip".into(),
-        "thumb_tip".into(),
-    ]
-}
-
-fn default_tip_radius() -> f64 {
-    0.010
 }
 
 /// `[object]`: the target polyhedron.
@@ -476,6 +480,8 @@ pub struct Scene {
     pub robot: RobotModel,
     /// Arm + hand layout for inverse kinematics (§4.1).
     pub kinematics: ArmHandKinematics,
+    /// The robot description (scene overrides of tip links and radius applied).
+    pub description: RobotDescription,
     /// Pose of the robot base in the world.
     pub base_pose: Isometry3<f64>,
     /// Fingertip link indices, finger order (finger 1, finger 2, thumb).
@@ -526,6 +532,9 @@ impl HashCheck<'_> {
 
 /// The robot part of a resolved scene.
 struct LoadedRobot {
+    description: RobotDescription,
+    description_path: ResolvedPath,
+    description_sha256: String,
     urdf_path: ResolvedPath,
     urdf_text: String,
     urdf_sha256: String,
@@ -658,6 +667,10 @@ impl Scene {
             robot: RobotSpec {
                 urdf: PathBuf::from(robot.urdf_path.display_name()),
                 urdf_sha256: Some(robot.urdf_sha256),
+                description: Some(PathBuf::from(robot.description_path.display_name())),
+                description_sha256: Some(robot.description_sha256),
+                fingertip_links: Some(robot.description.tip_links().map(str::to_owned)),
+                tip_radius: Some(robot.description.tip_radius),
                 ..file.robot.clone()
             },
             object: ObjectSpec {
@@ -678,6 +691,7 @@ impl Scene {
             urdf_text: robot.urdf_text,
             robot: robot.robot,
             kinematics: robot.kinematics,
+            description: robot.description,
             base_pose: robot.base_pose,
             fingertip_links: robot.fingertip_links,
             object_local: object.local,
@@ -713,7 +727,30 @@ impl Scene {
 
     /// Fingertip sphere radius (m).
     pub fn tip_radius(&self) -> f64 {
-        self.file.robot.tip_radius
+        self.description.tip_radius
+    }
+
+    /// Fingertip link names, finger order.
+    pub fn fingertip_names(&self) -> [&str; 3] {
+        self.description.tip_links()
+    }
+
+    /// Finger names, finger order.
+    pub fn finger_names(&self) -> [&str; 3] {
+        self.description.finger_names()
+    }
+
+    /// The description's approach reference point in the world frame (the palm approaches
+    /// a grasp plane first from this point's side).
+    pub fn approach_reference(&self) -> Result<nalgebra::Point3<f64>, PlanError> {
+        let p = self
+            .description
+            .approach_reference_point(&self.robot)
+            .map_err(|source| PlanError::Robot {
+                urdf: self.urdf_path.display_name(),
+                source,
+            })?;
+        Ok(self.base_pose * p)
     }
 
     /// Obstacle names, index = obstacle index in [`Scene::world`].
@@ -766,29 +803,46 @@ fn load_robot(
         None => RobotModel::from_urdf_str(&urdf_text),
     }
     .map_err(robot_err)?;
-    let mut fingertip_links = [0usize; 3];
-    for (slot, name) in fingertip_links.iter_mut().zip(&spec.fingertip_links) {
-        *slot = robot.link_index(name).map_err(|_| {
-            invalid(
-                "robot.fingertip_links",
-                format!("link `{name}` does not exist in {urdf_name}"),
-            )
+    let (description_path, description, description_sha256) =
+        load_description(spec, source, &urdf_path, check)?;
+    let description_name = description_path.display_name();
+    let mut description = description;
+    if let Some(links) = &spec.fingertip_links {
+        for (finger, name) in description.fingers.iter_mut().zip(links) {
+            robot.link_index(name).map_err(|_| {
+                invalid(
+                    "robot.fingertip_links",
+                    format!("link `{name}` does not exist in {urdf_name}"),
+                )
+            })?;
+            finger.tip_link = name.clone();
+        }
+    }
+    if let Some(tip_radius) = spec.tip_radius {
+        if !(tip_radius.is_finite() && tip_radius >= 0.0) {
+            return Err(invalid(
+                "robot.tip_radius",
+                format!("{tip_radius} must be finite and >= 0"),
+            ));
+        }
+        description.tip_radius = tip_radius;
+    }
+    let kinematics =
+        ArmHandKinematics::from_description(&robot, &description).map_err(|e| match e {
+            e @ grasp_robot::Error::Description { .. } => {
+                invalid("robot.description", format!("{description_name}: {e}"))
+            }
+            e => robot_err(e),
         })?;
-    }
-    let mut names = ArmHandNames::default();
-    for (finger, tip) in names.fingers.iter_mut().zip(&spec.fingertip_links) {
-        finger.2 = tip.clone();
-    }
-    let kinematics = ArmHandKinematics::from_model_with_names(&robot, &names).map_err(robot_err)?;
-    let tip_radius = spec.tip_radius;
-    if !(tip_radius.is_finite() && tip_radius >= 0.0) {
-        return Err(invalid(
-            "robot.tip_radius",
-            format!("{tip_radius} must be finite and >= 0"),
-        ));
+    let mut fingertip_links = [0usize; 3];
+    for (slot, name) in fingertip_links.iter_mut().zip(description.tip_links()) {
+        *slot = robot.link_index(name).map_err(robot_err)?;
     }
     let base_pose = spec.base.to_isometry("robot.base")?;
     Ok(LoadedRobot {
+        description,
+        description_path,
+        description_sha256,
         urdf_path,
         urdf_text,
         urdf_sha256,
@@ -797,6 +851,57 @@ fn load_robot(
         fingertip_links,
         base_pose,
     })
+}
+
+/// The robot description: `robot.description`, else `<urdf stem>.robot.toml` beside the
+/// URDF; read, hash-checked and parsed (validated against the model later).
+fn load_description(
+    spec: &RobotSpec,
+    source: &SceneSource,
+    urdf_path: &ResolvedPath,
+    check: &mut HashCheck,
+) -> Result<(ResolvedPath, RobotDescription, String), PlanError> {
+    let path = match &spec.description {
+        Some(p) => match source.resolve(p) {
+            ResolvedPath::File(p) => ResolvedPath::File(absolute(p)),
+            builtin => builtin,
+        },
+        None => {
+            let beside = |name: &str| {
+                let stem = name.strip_suffix(".urdf").unwrap_or(name);
+                format!("{stem}.robot.toml")
+            };
+            match urdf_path {
+                ResolvedPath::File(p) => {
+                    let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                    let d = p.with_file_name(beside(name));
+                    if !d.is_file() {
+                        return Err(invalid(
+                            "robot.description",
+                            format!(
+                                "not given, and no description {} beside the URDF",
+                                d.display()
+                            ),
+                        ));
+                    }
+                    ResolvedPath::File(d)
+                }
+                ResolvedPath::Builtin(name) => ResolvedPath::Builtin(beside(name)),
+            }
+        }
+    };
+    let name = path.display_name();
+    let text = path.read_to_string()?;
+    let sha256 = sha256_hex(text.as_bytes());
+    check.check(
+        "robot.description_sha256",
+        &name,
+        spec.description_sha256.as_deref(),
+        &sha256,
+    )?;
+    let description = RobotDescription::from_toml(&text, &name)
+        .map_err(|e| invalid("robot.description", e.to_string()))?;
+    Ok((path, description, sha256))
 }
 
 /// `[object]`: the polyhedron in its own frame (mesh hash-checked and scaled, or a box),

@@ -140,22 +140,25 @@ pub fn recheck_configuration(
         )));
     }
     // `fingertip_links` is in contact order; the re-check works in finger order.
-    let finger_links = &scene.file.robot.fingertip_links;
+    let finger_links = scene.fingertip_names();
     let mut targets = [Point3::origin(); 3];
     let mut contacts = [Point3::origin(); 3];
     for (c, link) in report.fingertip_links.iter().enumerate() {
-        let finger = finger_links.iter().position(|l| l == link).ok_or_else(|| {
-            invalid(format!(
-                "fingertip link `{link}` is not one of the scene's {finger_links:?}"
-            ))
-        })?;
+        let finger = finger_links
+            .iter()
+            .position(|l| *l == link.as_str())
+            .ok_or_else(|| {
+                invalid(format!(
+                    "fingertip link `{link}` is not one of the scene's {finger_links:?}"
+                ))
+            })?;
         let contact = &grasp.contacts[c];
         targets[finger] = contact.point + contact.normal * scene.tip_radius();
         contacts[finger] = contact.point;
     }
     let tips = FingertipSet::new(
         model,
-        std::array::from_fn(|f| (finger_links[f].as_str(), Vector3::zeros())),
+        std::array::from_fn(|f| (finger_links[f], Vector3::zeros())),
     )
     .map_err(|source| robot_error(scene, source))?;
     verify_configuration(scene, &tips, &report.q, &targets, &contacts)

@@ -30,9 +30,6 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaterni
 
 use crate::minimize::nelder_mead;
 
-/// Finger names, finger order.
-pub const FINGER_NAMES: [&str; 3] = ["finger1", "finger2", "thumb"];
-
 /// Base penalty of the ideal-grasp objective for a finger that cannot reach its target
 /// (out of reach or joint limits; module docs). Every reachable placement costs less, so an
 /// optimum at or above it means some finger cannot reach from any palm pose found.
@@ -307,11 +304,10 @@ pub fn default_wrist(
     })
 }
 
-/// The palm side the robot approaches from: the side of the plane its shoulder is on.
-pub fn approach_side(base_pose: &Isometry3<f64>, grasp: &StableGrasp) -> f64 {
-    // The Puma's shoulder sits 0.672 m above its base; any point near it will do.
-    let shoulder = base_pose * Point3::new(0.0, 0.0, 0.67183);
-    if grasp.plane.normal.dot(&(shoulder - grasp.focus)) >= 0.0 {
+/// The palm side the robot approaches from first: the side of the plane `reference` (the
+/// description's `approach_reference`, world frame — e.g. the arm's shoulder) is on.
+pub fn approach_side(reference: &Point3<f64>, grasp: &StableGrasp) -> f64 {
+    if grasp.plane.normal.dot(&(reference - grasp.focus)) >= 0.0 {
         1.0
     } else {
         -1.0

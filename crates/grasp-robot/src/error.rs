@@ -182,6 +182,14 @@ pub enum Error {
         /// What is missing.
         message: String,
     },
+    /// A robot description (`*.robot.toml`) is malformed or does not fit its URDF.
+    #[error("robot description field `{field}`: {reason}")]
+    Description {
+        /// The offending field, e.g. `fingers[1].tip_link` or `mimic[0].leader`.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 /// Checks that every value is finite; `what` names the value in the error.

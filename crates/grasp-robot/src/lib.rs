@@ -29,6 +29,7 @@
 //! ```
 
 pub mod collision;
+pub mod description;
 mod error;
 pub mod ik;
 mod kinematics;
@@ -36,6 +37,7 @@ pub mod limits;
 mod model;
 
 pub use collision::{CollisionChecker, CollisionSettings, Other, Proximity, TipContact, World};
+pub use description::{ClosedForm, RobotDescription};
 pub use error::Error;
 pub use kinematics::{
     FingertipSet, Matrix9xX, RobotData, add_point_force_torques, fingertip_jacobian,

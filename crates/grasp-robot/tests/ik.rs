@@ -207,7 +207,15 @@ fn arm_hand_ik_round_trip_on_the_combined_robot() {
         let tip_w = tips.positions(&data).unwrap();
         // Transforms exposed for the next stage agree with FK.
         let t06 = kin.wrist_pose_for_palm(&base, &palm_w);
-        assert!(pose_err(&kin.puma.forward(&q[..6].try_into().unwrap()), &t06) < 1e-10);
+        assert!(
+            pose_err(
+                &kin.puma
+                    .as_ref()
+                    .unwrap()
+                    .forward(&q[..6].try_into().unwrap()),
+                &t06
+            ) < 1e-10
+        );
         let mut q_ref = q.clone();
         for v in q_ref.iter_mut() {
             *v += rng.random_range(-0.05..0.05);

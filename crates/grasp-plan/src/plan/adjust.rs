@@ -24,9 +24,10 @@ pub(super) fn adjust(
 ) -> Result<Option<(StableGrasp, DefaultWrist)>, grasp_robot::Error> {
     let scene = ctx.scene;
     let settings = &scene.file.settings.adjustment;
-    let palm_link = scene.robot.link_index("palm")?;
+    let palm_link = scene.robot.link_index(&scene.description.palm_link)?;
     grasp_robot::forward_kinematics(&scene.robot, &mut ctx.data, q_end)?;
-    let palm_now = *ctx.data.link_pose(palm_link);
+    // The palm frame of the ideal grasp (approach axis = z), not the link's own axes.
+    let palm_now = *ctx.data.link_pose(palm_link) * scene.kinematics.palm_frame;
     if default_palm.rotation.angle_to(&palm_now.rotation) < settings.min_orientation_change {
         return Ok(None);
     }

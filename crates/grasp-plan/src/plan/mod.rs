@@ -27,19 +27,18 @@ use crate::report::PlanReport;
 use crate::scene::Scene;
 use crate::settings::PlannerSettings;
 use crate::trace::Trace;
-use crate::wrist::{FINGER_NAMES, tip_targets};
+use crate::wrist::tip_targets;
 
 /// Arm branches tried per default wrist.
 pub const BRANCHES_PER_WRIST: usize = 4;
 
-/// Reference configuration for ordering IK branches: the Puma's nominal pose
-/// qn = [0, π/4, −π, 0, π/4, 0] with the hand open.
-pub fn reference_q(n: usize) -> Vec<f64> {
-    use std::f64::consts::{FRAC_PI_4, PI};
-    let mut q = vec![0.0; n];
-    let arm = [0.0, FRAC_PI_4, -PI, 0.0, FRAC_PI_4, 0.0];
-    q[..6.min(n)].copy_from_slice(&arm[..6.min(n)]);
-    q
+/// Reference configuration for ordering IK branches (and seeding the generic IK): the
+/// description's `preferred_posture` (joints not named at 0).
+pub fn reference_q(scene: &Scene) -> Result<Vec<f64>, PlanError> {
+    scene
+        .description
+        .preferred_q(&scene.robot)
+        .map_err(|e| robot_error(scene, e))
 }
 
 /// A planning run: the report, the trace of the reported candidate and its grasps.
@@ -195,8 +194,8 @@ fn robot_error(scene: &Scene, source: grasp_robot::Error) -> PlanError {
 }
 
 /// The finger name on each contact.
-fn finger_names(assignment: [usize; 3]) -> [String; 3] {
-    std::array::from_fn(|c| FINGER_NAMES[assignment[c]].to_owned())
+fn finger_names(scene: &Scene, assignment: [usize; 3]) -> [String; 3] {
+    std::array::from_fn(|c| scene.finger_names()[assignment[c]].to_owned())
 }
 
 /// Reorders contact-order values into finger order.

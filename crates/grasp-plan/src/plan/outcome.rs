@@ -17,7 +17,7 @@ use crate::report::{
 use crate::scene::Scene;
 use crate::trace::Trace;
 use crate::verify::{Verification, verify_configuration};
-use crate::wrist::{FINGER_NAMES, tip_targets};
+use crate::wrist::tip_targets;
 
 /// When the run started and how long the stability stage took (for [`Timings`]).
 #[derive(Debug, Clone, Copy)]
@@ -159,8 +159,8 @@ fn base_report(
             .map(|s| s.to_string())
             .collect(),
         q,
-        fingertip_links: scene.file.robot.fingertip_links.clone(),
-        fingers: FINGER_NAMES.map(String::from),
+        fingertip_links: scene.fingertip_names().map(String::from),
+        fingers: scene.finger_names().map(String::from),
         wrist_pose: PoseReport::from(&Isometry3::identity()),
         palm_pose: PoseReport::from(&Isometry3::identity()),
         iterations: 0,
@@ -192,7 +192,8 @@ pub fn scene_report(scene: &Scene) -> SceneReport {
     scene.report()
 }
 
-/// The wrist (`puma_link6`) and palm poses of configuration `q`.
+/// The wrist and palm link poses (the description's `wrist_link`, `palm_link`) of
+/// configuration `q`.
 fn wrist_and_palm(
     scene: &Scene,
     q: &[f64],
@@ -201,8 +202,8 @@ fn wrist_and_palm(
     let mut data = RobotData::new(model);
     data.set_base_pose(scene.base_pose);
     grasp_robot::forward_kinematics(model, &mut data, q)?;
-    let wrist = *data.link_pose(model.link_index("puma_link6")?);
-    let palm = *data.link_pose(model.link_index("palm")?);
+    let wrist = *data.link_pose(model.link_index(&scene.description.wrist_link)?);
+    let palm = *data.link_pose(model.link_index(&scene.description.palm_link)?);
     Ok((wrist, palm))
 }
 
@@ -273,7 +274,7 @@ fn finish(
     let (status, reason) = final_status(&attempt, &verification, tried.len());
     let assignment = attempt.assignment;
     let fingertip_links =
-        std::array::from_fn(|c| scene.file.robot.fingertip_links[assignment[c]].clone());
+        std::array::from_fn(|c| scene.fingertip_names()[assignment[c]].to_owned());
     let max_penetration = verification
         .collisions
         .iter()
@@ -287,7 +288,7 @@ fn finish(
         joint_names: model.dof_names().iter().map(|s| s.to_string()).collect(),
         q: q.clone(),
         fingertip_links,
-        fingers: finger_names(assignment),
+        fingers: finger_names(scene, assignment),
         wrist_pose: PoseReport::from(&wrist),
         palm_pose: PoseReport::from(&palm),
         iterations: attempt.rounds.iter().map(|r| r.iterations).sum(),

@@ -82,7 +82,7 @@ pub(super) struct SearchContext<'a> {
     pub tips: FingertipSet,
     /// Obstacle names, index = obstacle index in the scene's world.
     obstacle_names: Vec<String>,
-    /// Index of the wrist link (`puma_link6`).
+    /// Index of the wrist link (the description's `wrist_link`).
     wrist_link: usize,
     /// Robot state the candidates compute in.
     pub data: RobotData,
@@ -92,6 +92,8 @@ pub(super) struct SearchContext<'a> {
     pub stab: &'a StabilitySettings,
     /// Reference configuration for ordering IK branches ([`reference_q`]).
     q_ref: Vec<f64>,
+    /// The description's approach reference point, world frame.
+    approach_reference: nalgebra::Point3<f64>,
 }
 
 impl<'a> SearchContext<'a> {
@@ -100,20 +102,16 @@ impl<'a> SearchContext<'a> {
         let model = &scene.robot;
         let tips = FingertipSet::new(
             model,
-            std::array::from_fn(|f| {
-                (
-                    scene.file.robot.fingertip_links[f].as_str(),
-                    Vector3::zeros(),
-                )
-            }),
+            std::array::from_fn(|f| (scene.fingertip_names()[f], Vector3::zeros())),
         )
         .map_err(|e| robot_error(scene, e))?;
         let obstacle_names: Vec<String> = scene.obstacle_names();
         let wrist_link = model
-            .link_index("puma_link6")
+            .link_index(&scene.description.wrist_link)
             .map_err(|e| robot_error(scene, e))?;
         let mut data = RobotData::new(model);
         data.set_base_pose(scene.base_pose);
+        let approach_reference = scene.approach_reference()?;
         Ok(SearchContext {
             scene,
             tips,
@@ -122,7 +120,8 @@ impl<'a> SearchContext<'a> {
             data,
             weights: IdealGraspWeights::default(),
             stab,
-            q_ref: reference_q(model.dof()),
+            q_ref: reference_q(scene)?,
+            approach_reference,
         })
     }
 
@@ -135,7 +134,7 @@ impl<'a> SearchContext<'a> {
         };
         let mut runs = 0usize;
         for (gi, grasp) in grasps.iter().enumerate() {
-            let preferred = approach_side(&self.scene.base_pose, grasp);
+            let preferred = approach_side(&self.approach_reference, grasp);
             for side in [preferred, -preferred] {
                 for wrist in &self.default_wrists(grasp, side)? {
                     if let Next::Stop = self.try_wrist(&mut found, &mut runs, gi, grasp, wrist)? {
@@ -189,7 +188,7 @@ impl<'a> SearchContext<'a> {
         wrist: &DefaultWrist,
     ) -> Result<Next, PlanError> {
         let assignment = wrist.assignment;
-        let fingers = finger_names(assignment);
+        let fingers = finger_names(self.scene, assignment);
         let unreachable = match wrist.reach {
             WristReach::Reachable => None,
             WristReach::FingerOutOfReach => {

@@ -2,75 +2,54 @@
 //! all 15-joint solutions inside the limits (`docs/design.md` §4.1: "finger IK for each tip
 //! and Puma IK for the palm pose").
 //!
-//! Chain of frames (all fixed in the shipped `puma560_salisbury.urdf`):
-//! `world ← base` (the base pose) `← {6}` (wrist centre, arm IK) `← flange` (0.056 m along
-//! z₆) `← palm` (identity) `← finger base` (one per finger, finger IK).
+//! Chain of frames: `world ← base` (the base pose) `← wrist` (arm IK: closed form or generic)
+//! `← flange ← palm` (fixed) `← finger base` (one per finger, closed-form finger IK). Every
+//! name comes from the robot's [`RobotDescription`].
+
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Point3};
 
 use super::finger::{FingerGeometry, FingerIkSolution, finger_ik};
+use super::generic::{GenericArm, GenericIkSettings};
 use super::puma::{PumaGeometry, PumaIkSolution, puma_ik, representative_in_limits};
+use crate::description::{ClosedForm, RobotDescription};
 use crate::error::Error;
 use crate::kinematics::{RobotData, forward_kinematics};
 use crate::model::RobotModel;
 
-/// Link and joint names of an arm + hand model. [`ArmHandNames::default`] = the shipped
-/// `puma560_salisbury.urdf`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArmHandNames {
-    /// The six arm joints, base to wrist.
-    pub arm_joints: [String; 6],
-    /// Link whose frame is the DH frame {6} (wrist centre). Default `puma_link6`.
-    pub wrist_link: String,
-    /// Tool flange link. Default `puma_flange`.
-    pub flange_link: String,
-    /// Palm link. Default `palm`.
-    pub palm_link: String,
-    /// Per finger (finger 1, finger 2, thumb): base link, three joints, tip link.
-    pub fingers: [(String, [String; 3], String); 3],
-}
-
-impl Default for ArmHandNames {
-    fn default() -> Self {
-        let finger = |f: &str| {
-            (
-                format!("{f}_base"),
-                [
-                    format!("{f}_joint1"),
-                    format!("{f}_joint2"),
-                    format!("{f}_joint3"),
-                ],
-                format!("{f}_tip"),
-            )
-        };
-        ArmHandNames {
-            arm_joints: std::array::from_fn(|i| format!("puma_joint{}", i + 1)),
-            wrist_link: "puma_link6".into(),
-            flange_link: "puma_flange".into(),
-            palm_link: "palm".into(),
-            fingers: [finger("finger1"), finger("finger2"), finger("thumb")],
-        }
-    }
-}
-
-/// The fixed transforms and joint layout of an arm + hand model, read once from the model.
+/// The fixed transforms and joint layout of an arm + hand model, read once from the model
+/// and its [`RobotDescription`].
+///
+/// "Palm frame" below is the description's canonical palm frame: z = the approach axis,
+/// −y = the thumb axis (from the first two fingers toward the third), x = y × z, at the palm
+/// link's origin ([`ArmHandKinematics::palm_frame`] in the palm link).
 #[derive(Debug, Clone)]
 pub struct ArmHandKinematics {
-    /// Arm geometry (DH lengths: roboticstoolbox defaults, checked against the model's FK;
-    /// limits from the model).
-    pub puma: PumaGeometry,
+    /// Closed-form arm (description `ik.closed_form = "puma560"`): DH lengths of the
+    /// roboticstoolbox defaults, checked against the model's FK; limits from the model.
+    /// `None`: the generic IK ([`ArmHandKinematics::generic`]).
+    pub puma: Option<PumaGeometry>,
+    /// The generic arm IK (always available; used when `puma` is `None`).
+    pub generic: GenericArm,
     /// Finger geometry per finger (from the model).
     pub fingers: [FingerGeometry; 3],
-    /// Pose of the tool flange in the wrist-centre frame {6}.
+    /// Pose of the flange link (description `flange_link`, default the palm link) in the
+    /// wrist link's frame.
     pub flange_in_wrist: Isometry3<f64>,
     /// Pose of the palm frame in the flange frame.
     pub palm_in_flange: Isometry3<f64>,
-    /// Pose of each finger base frame in the palm frame.
+    /// The canonical palm frame in the palm link's frame (a rotation).
+    pub palm_frame: Isometry3<f64>,
+    /// Pose of each finger base frame (first finger joint's frame) in the palm frame.
     pub finger_bases: [Isometry3<f64>; 3],
     /// `q` indices of the arm joints.
-    pub arm_dofs: [usize; 6],
+    pub arm_dofs: Vec<usize>,
     /// `q` indices of each finger's joints.
     pub finger_dofs: [[usize; 3]; 3],
+    /// Whether the palm and flange are rigidly attached to the wrist link.
+    palm_rigid_on_wrist: bool,
+    model: Arc<RobotModel>,
     dof: usize,
     limits: Vec<(f64, f64)>,
 }
@@ -82,66 +61,167 @@ pub struct ArmHandIkSolution {
     pub q: Vec<f64>,
     /// Euclidean distance to the reference `q`.
     pub distance: f64,
-    /// The arm branch.
-    pub arm: PumaIkSolution,
-    /// The finger branches (finger 1, finger 2, thumb).
+    /// The arm branch of the closed form (`None` from the generic IK).
+    pub arm: Option<PumaIkSolution>,
+    /// The finger branches, finger order.
     pub fingers: [FingerIkSolution; 3],
 }
 
 impl ArmHandKinematics {
-    /// Reads the layout of the shipped `puma560_salisbury.urdf` (names of
-    /// [`ArmHandNames::default`]).
+    /// Reads the layout of the shipped Puma 560 + Salisbury hand, whose description is
+    /// compiled in ([`super::puma::PUMA560_SALISBURY_DESCRIPTION`]).
     pub fn from_model(model: &RobotModel) -> Result<Self, Error> {
-        Self::from_model_with_names(model, &ArmHandNames::default())
+        let d = RobotDescription::from_toml(
+            super::puma::PUMA560_SALISBURY_DESCRIPTION,
+            "puma560_salisbury.robot.toml",
+        )?;
+        // A model without the shipped names: the model's own error (unknown joint/link).
+        for j in d
+            .arm_joints
+            .iter()
+            .chain(d.fingers.iter().flat_map(|f| &f.joints))
+        {
+            model.dof_index(j)?;
+        }
+        Self::from_description(model, &d)
     }
 
-    /// Reads the layout with explicit names. Checks that the arm's wrist link follows the
-    /// Puma DH model (FK at three configurations to 1e-9 m / rad) and that the flange,
-    /// palm and finger bases are fixed to it.
-    pub fn from_model_with_names(model: &RobotModel, names: &ArmHandNames) -> Result<Self, Error> {
-        let arm_dofs: [usize; 6] = {
-            let mut a = [0; 6];
-            for (i, n) in names.arm_joints.iter().enumerate() {
-                a[i] = model.dof_index(n)?;
-            }
-            a
-        };
+    /// Reads the layout a description names (validated against the model first). With
+    /// `ik.closed_form = "puma560"` checks that the wrist link follows the Puma DH model
+    /// (FK at three configurations to 1e-9 m / rad) and that flange, palm and finger bases
+    /// are fixed to it. Fingers: three revolute joints in the layout of
+    /// [`FingerGeometry::from_model`] (closed-form finger IK on both paths).
+    pub fn from_description(model: &RobotModel, d: &RobotDescription) -> Result<Self, Error> {
+        d.validate(model)?;
+        let arm_dofs: Vec<usize> = d
+            .arm_joints
+            .iter()
+            .map(|n| model.dof_index(n))
+            .collect::<Result<_, _>>()?;
         let mut finger_dofs = [[0; 3]; 3];
         let mut fingers = [FingerGeometry::default(); 3];
-        for (f, (_, joints, tip)) in names.fingers.iter().enumerate() {
+        let mut base_frames = [(0usize, Isometry3::identity()); 3];
+        for (f, spec) in d.fingers.iter().enumerate() {
+            let field = format!("fingers[{f}].joints");
+            let joints: [&str; 3] = match spec.joints.as_slice() {
+                [a, b, c] => [a, b, c],
+                _ => {
+                    return Err(Error::Description {
+                        field,
+                        reason: format!(
+                            "{} joints given; the finger IK needs 3 (abduction, proximal, distal)",
+                            spec.joints.len()
+                        ),
+                    });
+                }
+            };
             for (k, j) in joints.iter().enumerate() {
                 finger_dofs[f][k] = model.dof_index(j)?;
             }
             fingers[f] =
-                FingerGeometry::from_model(model, [&joints[0], &joints[1], &joints[2]], tip)?;
+                FingerGeometry::from_model(model, joints, &spec.tip_link).map_err(|e| {
+                    Error::Description {
+                        field: field.clone(),
+                        reason: e.to_string(),
+                    }
+                })?;
+            let j1 = &model.joints()[model.joint_index(joints[0])?];
+            base_frames[f] = (j1.parent_link, j1.origin);
         }
-        let wrist = model.link_index(&names.wrist_link)?;
-        let flange = model.link_index(&names.flange_link)?;
-        let palm = model.link_index(&names.palm_link)?;
-        let bases: Vec<usize> = names
-            .fingers
-            .iter()
-            .map(|(b, _, _)| model.link_index(b))
-            .collect::<Result<_, _>>()?;
-        for (&l, n) in [flange, palm].iter().chain(&bases).zip(
-            [&names.flange_link, &names.palm_link]
-                .into_iter()
-                .chain(names.fingers.iter().map(|f| &f.0)),
-        ) {
-            if model.links()[l].body != model.links()[wrist].body {
-                return Err(Error::Layout {
-                    message: format!(
-                        "link `{n}` is not rigidly attached to `{}`",
-                        names.wrist_link
-                    ),
-                });
-            }
+        let wrist = model.link_index(&d.wrist_link)?;
+        let palm = model.link_index(&d.palm_link)?;
+        let flange = match &d.flange_link {
+            Some(n) => model.link_index(n).map_err(|_| Error::Description {
+                field: "flange_link".into(),
+                reason: format!("no link `{n}` in the URDF"),
+            })?,
+            None => palm,
+        };
+        let (a, t) = (d.approach(), d.thumb());
+        let y = -t;
+        let x = y.cross(&a);
+        let palm_frame = Isometry3::from_parts(
+            nalgebra::Translation3::identity(),
+            nalgebra::UnitQuaternion::from_rotation_matrix(
+                &nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
+                    x, y, a,
+                ])),
+            ),
+        );
+        let body = |l: usize| model.links()[l].body;
+        let palm_rigid_on_wrist = body(flange) == body(wrist) && body(palm) == body(wrist);
+        let mut data = RobotData::new(model);
+        let puma = match d.ik.closed_form {
+            Some(ClosedForm::Puma560) => Some(Self::check_puma(
+                model,
+                d,
+                &arm_dofs,
+                wrist,
+                palm_rigid_on_wrist,
+                &base_frames,
+                &mut data,
+            )?),
+            None => None,
+        };
+        forward_kinematics(model, &mut data, &vec![0.0; model.dof()])?;
+        let tw = *data.link_pose(wrist);
+        let flange_in_wrist = tw.inverse() * data.link_pose(flange);
+        let palm_in_flange = data.link_pose(flange).inverse() * data.link_pose(palm) * palm_frame;
+        let palm_w = *data.link_pose(palm) * palm_frame;
+        let finger_bases = base_frames.map(|(l, o)| palm_w.inverse() * data.link_pose(l) * o);
+        let generic = GenericArm::new(
+            model,
+            arm_dofs.clone(),
+            palm,
+            d.couplings(model)?,
+            GenericIkSettings::default(),
+        )?;
+        Ok(ArmHandKinematics {
+            puma,
+            generic,
+            fingers,
+            flange_in_wrist,
+            palm_in_flange,
+            palm_frame,
+            finger_bases,
+            arm_dofs,
+            finger_dofs,
+            palm_rigid_on_wrist,
+            model: Arc::new(model.clone()),
+            dof: model.dof(),
+            limits: (0..model.dof()).map(|k| model.dof_limits(k)).collect(),
+        })
+    }
+
+    /// The Puma closed form's preconditions: 6 arm joints, palm and finger bases rigid on
+    /// the wrist link, the wrist link following the DH model.
+    fn check_puma(
+        model: &RobotModel,
+        d: &RobotDescription,
+        arm_dofs: &[usize],
+        wrist: usize,
+        palm_rigid_on_wrist: bool,
+        base_frames: &[(usize, Isometry3<f64>); 3],
+        data: &mut RobotData,
+    ) -> Result<PumaGeometry, Error> {
+        let layout = |message: String| Error::Layout { message };
+        if arm_dofs.len() != 6 {
+            return Err(Error::Description {
+                field: "ik.closed_form".into(),
+                reason: format!("puma560 needs 6 arm joints, {} given", arm_dofs.len()),
+            });
+        }
+        let rigid = |l: usize| model.links()[l].body == model.links()[wrist].body;
+        if !palm_rigid_on_wrist || base_frames.iter().any(|(l, _)| !rigid(*l)) {
+            return Err(layout(format!(
+                "the palm, flange and finger bases are not all rigidly attached to `{}`",
+                d.wrist_link
+            )));
         }
         let mut puma = PumaGeometry::default();
         for (i, &k) in arm_dofs.iter().enumerate() {
             puma.limits[i] = model.dof_limits(k);
         }
-        let mut data = RobotData::new(model);
         let mut q = vec![0.0; model.dof()];
         let tests = [
             [0.0; 6],
@@ -152,35 +232,56 @@ impl ArmHandKinematics {
             for (i, &k) in arm_dofs.iter().enumerate() {
                 q[k] = qa[i];
             }
-            forward_kinematics(model, &mut data, &q)?;
+            forward_kinematics(model, data, &q)?;
             let want = puma.forward(qa);
             let got = data.link_pose(wrist);
             let err = (got.to_homogeneous() - want.to_homogeneous()).abs().max();
             if err > 1e-9 {
-                return Err(Error::Layout {
-                    message: format!(
-                        "link `{}` does not follow the Puma 560 DH model (error {err:.3e})",
-                        names.wrist_link
-                    ),
-                });
+                return Err(layout(format!(
+                    "link `{}` does not follow the Puma 560 DH model (error {err:.3e})",
+                    d.wrist_link
+                )));
             }
         }
-        let tw = *data.link_pose(wrist);
-        let flange_in_wrist = tw.inverse() * data.link_pose(flange);
-        let palm_in_flange = data.link_pose(flange).inverse() * data.link_pose(palm);
-        let palm_w = *data.link_pose(palm);
-        let finger_bases = [0, 1, 2].map(|f| palm_w.inverse() * data.link_pose(bases[f]));
-        Ok(ArmHandKinematics {
-            puma,
-            fingers,
-            flange_in_wrist,
-            palm_in_flange,
-            finger_bases,
-            arm_dofs,
-            finger_dofs,
-            dof: model.dof(),
-            limits: (0..model.dof()).map(|k| model.dof_limits(k)).collect(),
-        })
+        Ok(puma)
+    }
+
+    /// The arm configurations (full `q`: arm joints solved, the rest from `q_ref`) that put
+    /// the palm frame at `palm_world`, with the closed-form branch when there is one.
+    fn arm_solutions(
+        &self,
+        base_pose: &Isometry3<f64>,
+        palm_world: &Isometry3<f64>,
+        q_ref: &[f64],
+    ) -> Result<Vec<(Vec<f64>, Option<PumaIkSolution>)>, Error> {
+        if let Some(puma) = &self.puma {
+            let t06 = self.wrist_pose_for_palm(base_pose, palm_world);
+            let arm_ref: [f64; 6] = std::array::from_fn(|i| q_ref[self.arm_dofs[i]]);
+            return Ok(puma_ik(puma, &t06)
+                .iter()
+                .filter_map(|s| representative_in_limits(puma, s, &arm_ref))
+                .map(|s| {
+                    let mut q = q_ref.to_vec();
+                    for i in 0..6 {
+                        q[self.arm_dofs[i]] = s.q[i];
+                    }
+                    (q, Some(s))
+                })
+                .collect());
+        }
+        let target = palm_world * self.palm_frame.inverse();
+        Ok(self
+            .generic
+            .solve(&self.model, base_pose, &target, q_ref)?
+            .into_iter()
+            .map(|q| (q, None))
+            .collect())
+    }
+
+    /// Whether the palm is rigidly attached to the wrist link (then
+    /// [`ArmHandKinematics::palm_in_wrist`] is a constant).
+    pub fn palm_rigid_on_wrist(&self) -> bool {
+        self.palm_rigid_on_wrist
     }
 
     /// Pose of the palm in the wrist-centre frame {6}.
@@ -228,12 +329,7 @@ impl ArmHandKinematics {
             });
         }
         crate::error::check_finite(q_ref, || "q_ref".into())?;
-        let t06 = self.wrist_pose_for_palm(base_pose, palm_world);
-        let arm_ref: [f64; 6] = std::array::from_fn(|i| q_ref[self.arm_dofs[i]]);
-        let arms: Vec<PumaIkSolution> = puma_ik(&self.puma, &t06)
-            .iter()
-            .filter_map(|s| representative_in_limits(&self.puma, s, &arm_ref))
-            .collect();
+        let arms = self.arm_solutions(base_pose, palm_world, q_ref)?;
         let mut finger_sols: [Vec<FingerIkSolution>; 3] = Default::default();
         for f in 0..3 {
             let p = self.point_in_finger_base(f, palm_world, &tips_world[f]);
@@ -255,10 +351,7 @@ impl ArmHandKinematics {
             for a in &finger_sols[0] {
                 for b in &finger_sols[1] {
                     for c in &finger_sols[2] {
-                        let mut q = q_ref.to_vec();
-                        for i in 0..6 {
-                            q[self.arm_dofs[i]] = arm.q[i];
-                        }
+                        let mut q = arm.0.clone();
                         for (f, s) in [a, b, c].into_iter().enumerate() {
                             for k in 0..3 {
                                 q[self.finger_dofs[f][k]] = s.q[k];
@@ -279,7 +372,7 @@ impl ArmHandKinematics {
                         out.push(ArmHandIkSolution {
                             q,
                             distance,
-                            arm: *arm,
+                            arm: arm.1,
                             fingers: [*a, *b, *c],
                         });
                     }

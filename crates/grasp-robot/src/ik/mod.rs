@@ -1,9 +1,10 @@
-//! Closed-form inverse kinematics: the 3-joint finger ([`finger`]), the Puma 560 arm
-//! ([`puma`]) and the whole arm + hand for a palm pose and three fingertip targets
+//! Inverse kinematics: the closed-form 3-joint finger ([`finger`]) and Puma 560 arm
+//! ([`puma`]), the generic damped-least-squares arm IK for any URDF arm ([`generic`]), and the whole arm + hand for a palm pose and three fingertip targets
 //! ([`arm_hand`]).
 
 pub mod arm_hand;
 pub mod finger;
+pub mod generic;
 pub mod puma;
 
 use std::f64::consts::{PI, TAU};

@@ -23,6 +23,11 @@
 //! in front of the shoulder in the q₁-rotated plane, as at q = 0), elbow [`Elbow::Up`] ⇔
 //! β = +acos(…) (sin β ≥ 0, as at q = 0), wrist [`Wrist::NoFlip`] ⇔ q₅ ≥ 0.
 
+/// The robot description of the shipped Puma 560 + Salisbury hand
+/// (`assets/robots/puma560_salisbury.robot.toml`), compiled in.
+pub const PUMA560_SALISBURY_DESCRIPTION: &str =
+    include_str!("../../../../assets/robots/puma560_salisbury.robot.toml");
+
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use super::{SolutionList, nearest_in_limits, wrap_angle};
