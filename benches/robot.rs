@@ -104,6 +104,35 @@ fn scene(model: &RobotModel) -> (RobotData, World) {
     (data, world)
 }
 
+/// Whole arm + hand IK for one palm pose and three fingertip targets (FK of a reaching
+/// configuration), on the Puma: the closed form and the generic damped least squares (the
+/// description without `[ik]`), both from the preferred posture.
+fn arm_hand_ik(c: &mut Criterion) {
+    use grasp_rs::grasp_robot::RobotDescription;
+    use grasp_rs::grasp_robot::ik::puma::PUMA560_SALISBURY_DESCRIPTION;
+    let model = model();
+    let desc = RobotDescription::from_toml(PUMA560_SALISBURY_DESCRIPTION, "puma").unwrap();
+    let mut generic_desc = desc.clone();
+    generic_desc.ik.closed_form = None;
+    let closed = ArmHandKinematics::from_description(&model, &desc).unwrap();
+    let generic = ArmHandKinematics::from_description(&model, &generic_desc).unwrap();
+    let q_pref = desc.preferred_q(&model).unwrap();
+    let mut data = RobotData::new(&model);
+    forward_kinematics(&model, &mut data, &q_reach()).unwrap();
+    let palm = *data.link_pose(model.link_index(&desc.palm_link).unwrap());
+    let tips = FingertipSet::salisbury(&model)
+        .unwrap()
+        .positions(&data)
+        .unwrap();
+    let base = Isometry3::identity();
+    c.bench_function("robot/arm_hand_ik_closed_form_puma", |b| {
+        b.iter(|| black_box(closed.solve(&base, &palm, &tips, &q_pref).unwrap()))
+    });
+    c.bench_function("robot/arm_hand_ik_generic_puma", |b| {
+        b.iter(|| black_box(generic.solve(&base, &palm, &tips, &q_pref).unwrap()))
+    });
+}
+
 fn collision(c: &mut Criterion) {
     let model = model();
     let (mut data, world) = scene(&model);
@@ -136,5 +165,5 @@ fn collision(c: &mut Criterion) {
     });
 }
 
-criterion_group!(robot, kinematics, collision);
+criterion_group!(robot, kinematics, collision, arm_hand_ik);
 criterion_main!(robot);

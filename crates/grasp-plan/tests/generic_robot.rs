@@ -271,3 +271,58 @@ fn bad_descriptions_are_one_line_errors_naming_the_field() {
         assert!(e.contains(&format!("`{field}`")), "{field}: {e}");
     }
 }
+
+/// Success rate and time per solve of the generic IK on the generated arm: palm poses and
+/// fingertip targets of random in-limit configurations, solved from the preferred posture.
+#[test]
+fn generic_ik_success_rate_on_the_generated_arm() {
+    use grasp_robot::{FingertipSet, RobotData, forward_kinematics};
+    use nalgebra::Vector3;
+    let dir = ScratchDir::new("generic-robot-ik");
+    write_robot(dir.path());
+    let scene = Scene::from_text(&scene_text(false), false, dir.path()).unwrap();
+    let (model, kin) = (&scene.robot, &scene.kinematics);
+    let q_pref = scene.description.preferred_q(model).unwrap();
+    let tips = FingertipSet::new(
+        model,
+        scene.fingertip_names().map(|t| (t, Vector3::zeros())),
+    )
+    .unwrap();
+    let palm = model.link_index("hand_palm").unwrap();
+    let mut data = RobotData::new(model);
+    let mut seed = 7u64;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (trials, mut solved) = (60, 0);
+    let mut times = Vec::new();
+    for _ in 0..trials {
+        let q: Vec<f64> = (0..model.dof())
+            .map(|k| {
+                let (lo, hi) = model.dof_limits(k);
+                let m = 0.05 * (hi - lo);
+                lo + m + (hi - lo - 2.0 * m) * uniform()
+            })
+            .collect();
+        forward_kinematics(model, &mut data, &q).unwrap();
+        let palm_w = *data.link_pose(palm) * kin.palm_frame;
+        let tip_w = tips.positions(&data).unwrap();
+        let t = std::time::Instant::now();
+        let sols = kin
+            .solve(&nalgebra::Isometry3::identity(), &palm_w, &tip_w, &q_pref)
+            .unwrap();
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        solved += usize::from(!sols.is_empty());
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "generic IK on the generated 7-DOF arm: success {solved}/{trials}, time per solve \
+         median {:.2} ms, p95 {:.2} ms",
+        times[times.len() / 2],
+        times[times.len() * 95 / 100]
+    );
+    assert!(solved * 2 >= trials, "success {solved}/{trials}");
+}
