@@ -11,7 +11,11 @@
 //! ```toml
 //! [robot]
 //! urdf = "../robots/puma560_salisbury.urdf"
+//! # optional: the robot description (arm joints, wrist and palm links, fingers, tip radius,
+//! # IK kind); default `<urdf stem>.robot.toml` beside the URDF
+//! description = "../robots/puma560_salisbury.robot.toml"
 //! base = { position = [0.0, 0.0, 0.0] }
+//! # optional overrides of the description's fingertip links and radius
 //! fingertip_links = ["finger1_tip", "finger2_tip", "thumb_tip"]
 //! tip_radius = 0.010
 //!

@@ -20,20 +20,18 @@ const SEGMENTS: [f64; 4] = [0.34, 0.40, 0.39, 0.10];
 /// that non-adjacent links never touch at the joints.
 fn link(out: &mut String, name: &str, len: f64, radius: f64) {
     let l = (len - 0.13).max(0.02);
-    write!(
+    writeln!(
         out,
-        r#"  <link name="{name}"><collision><origin xyz="0 0 {c}"/><geometry><cylinder radius="{radius}" length="{l}"/></geometry></collision></link>
-"#,
+        r#"  <link name="{name}"><collision><origin xyz="0 0 {c}"/><geometry><cylinder radius="{radius}" length="{l}"/></geometry></collision></link>"#,
         c = len / 2.0
     )
     .unwrap();
 }
 
 fn joint(out: &mut String, name: &str, parent: &str, child: &str, z: f64, axis: &str, limit: f64) {
-    write!(
+    writeln!(
         out,
-        r#"  <joint name="{name}" type="revolute"><origin xyz="0 0 {z}"/><parent link="{parent}"/><child link="{child}"/><axis xyz="{axis}"/><limit lower="{lo}" upper="{limit}" effort="10" velocity="1"/></joint>
-"#,
+        r#"  <joint name="{name}" type="revolute"><origin xyz="0 0 {z}"/><parent link="{parent}"/><child link="{child}"/><axis xyz="{axis}"/><limit lower="{lo}" upper="{limit}" effort="10" velocity="1"/></joint>"#,
         lo = -limit
     )
     .unwrap();

@@ -54,6 +54,9 @@ pub struct ArmHandKinematics {
     limits: Vec<(f64, f64)>,
 }
 
+/// An arm solution: the full `q` (arm joints solved) and the closed-form branch, if any.
+type ArmSolution = (Vec<f64>, Option<PumaIkSolution>);
+
 /// One full arm + hand solution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmHandIkSolution {
@@ -253,7 +256,7 @@ impl ArmHandKinematics {
         base_pose: &Isometry3<f64>,
         palm_world: &Isometry3<f64>,
         q_ref: &[f64],
-    ) -> Result<Vec<(Vec<f64>, Option<PumaIkSolution>)>, Error> {
+    ) -> Result<Vec<ArmSolution>, Error> {
         if let Some(puma) = &self.puma {
             let t06 = self.wrist_pose_for_palm(base_pose, palm_world);
             let arm_ref: [f64; 6] = std::array::from_fn(|i| q_ref[self.arm_dofs[i]]);
