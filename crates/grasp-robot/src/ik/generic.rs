@@ -19,22 +19,22 @@ use crate::error::Error;
 use crate::kinematics::{RobotData, forward_kinematics, point_jacobian};
 use crate::model::RobotModel;
 
-/// Settings of the generic IK. Defaults in brackets.
+/// Settings of the generic IK (defaults given per field).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GenericIkSettings {
-    /// Iterations per start [150].
+    /// Iterations per start (default 150).
     pub max_iterations: usize,
-    /// Damping λ [0.05].
+    /// Damping λ (default 0.05).
     pub damping: f64,
-    /// Largest joint step per iteration, Euclidean (rad) [0.4].
+    /// Largest joint step per iteration, Euclidean (rad) (default 0.4).
     pub max_step: f64,
-    /// Converged when the position error is below this (m) [1e-9] ...
+    /// Converged when the position error is below this (m) (default 1e-9) ...
     pub position_tolerance: f64,
-    /// ... and the orientation error below this (rad) [1e-9].
+    /// ... and the orientation error below this (rad) (default 1e-9).
     pub rotation_tolerance: f64,
-    /// Starts: the reference posture, then perturbations of it [12].
+    /// Starts: the reference posture, then perturbations of it (default 12).
     pub starts: usize,
-    /// Amplitude of the perturbations (rad per joint, clipped to the limits) [1.2].
+    /// Amplitude of the perturbations (rad per joint, clipped to the limits) (default 1.2).
     pub perturbation: f64,
 }
 
