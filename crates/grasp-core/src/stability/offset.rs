@@ -185,14 +185,17 @@ fn offset_lp(
     let mut p1 = base.clone();
     p1.set_cost(col::T, -1.0);
     let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
+    let f0 = frame.to_plane(&tr.p0);
+    let margin_at =
+        |d: f64, f: Vector2<f64>| exact_margin(tr, frame, mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc;
     let (d, f) = offset_tie_break(
         base,
         z[col::T],
         (z[col::D], Vector2::new(z[col::F1], z[col::F2])),
         (dlo, dhi),
+        margin_at,
         s,
     );
-    let f0 = frame.to_plane(&tr.p0);
     Some((h0 + sc * d.clamp(dlo, dhi), z[col::T] * sc, f0 + f * sc))
 }
 
@@ -311,29 +314,53 @@ fn add_slice_rows(base: &mut Problem, tr: &Triple, m: &Vector3<f64>, t: &Vector3
     }
 }
 
+/// The margin minᵢ sᵢ(f) (world units) recomputed from the face polygons' chords at
+/// offset d (convex faces: one chord each); 0 when the plane misses a face.
+fn exact_margin(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    d: f64,
+    f: &Point2<f64>,
+) -> f64 {
+    chords_at(tr, frame, mu_eff, d).map_or(0.0, |c| {
+        crate::focus::min_segment(&[c[0][0], c[1][0], c[2][0]], f)
+    })
+}
+
+/// Ties of the offset tie-break are capped at this fraction of the optimum t*, so the
+/// margin it gives up is never more than 1e-10 of the optimum (and so of the best margin
+/// over foci at the chosen offset, which is ≤ t*), whatever the object's scale.
+const TIE_RELATIVE: f64 = 1e-10;
+
 /// Stage 2 of the offset problem, common to both focus methods (as the focus tie-break
 /// of [`crate::focus`] is): given the first-stage optimum `t_star` (scaled) and one
-/// optimal (d, f), pick among (f, d) with t ≥ t* − tol, in one SOCP, the minimiser of
+/// optimal (d, f), pick among (f, d) with t ≥ t* − tol, tol = min(tie tolerance,
+/// [`TIE_RELATIVE`] · t*), in one SOCP, the minimiser of
 /// [`TIE_OFFSET_WEIGHT`]·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the faces' mean
 /// centroid p0 (the scaled origin). Euclidean and offset terms are frame-independent, so
 /// the answer moves rigidly with the object; the weight makes the offset tie ("ties go to
-/// the middle", see `docs/design.md` §2.5) dominate. Falls back to the given (d, f) when
-/// t* ≤ tol or the SOCP fails.
+/// the middle", see `docs/design.md` §2.5) dominate. The answer is checked with
+/// `margin_at(d, f)` (scaled margin recomputed from the face polygons): when the SOCP's
+/// round-off lost more than 2·tol, the given (d, f) is kept instead. Falls back to the
+/// given (d, f) when t* ≤ the tie tolerance or the SOCP fails.
 fn offset_tie_break(
     base: Problem,
     t_star: f64,
     first: (f64, Vector2<f64>),
     (dlo, dhi): (f64, f64),
+    margin_at: impl Fn(f64, Vector2<f64>) -> f64,
     s: &StabilitySettings,
 ) -> (f64, Vector2<f64>) {
     if !(t_star > s.focus.tie_tolerance) {
         return first;
     }
+    let tol = s.focus.tie_tolerance.min(TIE_RELATIVE * t_star);
     let mid = 0.5 * (dlo + dhi);
     let (e, r) = (col::OFFSET_DEVIATION, col::FOCUS_NORM);
     let mut p2 = base;
     p2.grow(col::TIE_BREAK_COUNT);
-    p2.le(vec![(col::T, -1.0)], -(t_star - s.focus.tie_tolerance));
+    p2.le(vec![(col::T, -1.0)], -(t_star - tol));
     // e ≥ |d − d_mid|
     p2.le(vec![(col::D, 1.0), (e, -1.0)], mid);
     p2.le(vec![(col::D, -1.0), (e, -1.0)], -mid);
@@ -346,7 +373,15 @@ fn offset_tie_break(
     p2.set_cost(e, TIE_OFFSET_WEIGHT);
     p2.set_cost(r, 1.0);
     match p2.solve(s.focus.solver_tolerance.max(1e-10), s.focus.max_iter) {
-        Some(z2) => (z2[col::D], Vector2::new(z2[col::F1], z2[col::F2])),
+        Some(z2) => {
+            let second = (z2[col::D], Vector2::new(z2[col::F1], z2[col::F2]));
+            let lost = |(d, f): (f64, Vector2<f64>)| t_star - margin_at(d.clamp(dlo, dhi), f);
+            if lost(second) > 2.0 * tol && lost(first) < lost(second) {
+                first
+            } else {
+                second
+            }
+        }
         None => first,
     }
 }
@@ -420,11 +455,14 @@ fn regions_offset(
     let h0 = m.dot(&tr.p0.coords);
     let f0 = frame.to_plane(&tr.p0);
     let base = offset_lp_base(tr, frame, mu_eff, interval)?;
+    let margin_at =
+        |d: f64, f: Vector2<f64>| exact_margin(tr, frame, mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc;
     let (ds, fs) = offset_tie_break(
         base,
         t / sc,
         ((d - h0) / sc, (f - f0) / sc),
         ((lo - h0) / sc, (hi - h0) / sc),
+        margin_at,
         s,
     );
     Some((
