@@ -18,7 +18,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use grasp_testkit::stability::{finite3, recheck};
+use grasp_testkit::stability::{finite3, recheck, recheck_exact};
 
 fn bbox_diagonal(poly: &Polyhedron) -> f64 {
     let mut lo = Vector3::repeat(f64::INFINITY);
@@ -295,6 +295,10 @@ pub fn check_stability(input: &StabilityInput) {
             );
         }
         recheck(&poly, g, &s);
+        // Exact margins (convex faces: one chord each, re-cut from the face triangles).
+        if g.faces.iter().all(|&f| poly.faces()[f].convex) {
+            recheck_exact(&poly, g);
+        }
         if input.quality {
             let q = g.quality.as_ref().expect("quality asked for");
             assert!(q.epsilon_l1.is_finite() && q.epsilon_l1 >= 0.0, "{q:?}");

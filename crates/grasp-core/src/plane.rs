@@ -369,10 +369,21 @@ pub fn face_chords(
     min_length: f64,
 ) -> Vec<[Point3<f64>; 2]> {
     let f = &poly.faces()[face];
-    let Some((t, _)) = edge_frame(m, &f.normal) else {
+    let pts: Vec<Point3<f64>> = poly.face_points(face).collect();
+    polygon_chords(&pts, &f.normal, m, d, min_length)
+}
+
+/// [`face_chords`] for a polygon given by its vertices `pts` and unit normal **n**.
+pub fn polygon_chords(
+    pts: &[Point3<f64>],
+    n: &Vector3<f64>,
+    m: &Vector3<f64>,
+    d: f64,
+    min_length: f64,
+) -> Vec<[Point3<f64>; 2]> {
+    let Some((t, _)) = edge_frame(m, n) else {
         return Vec::new();
     };
-    let pts: Vec<Point3<f64>> = poly.face_points(face).collect();
     let mut cross: Vec<(f64, Point3<f64>)> = Vec::new();
     let k = pts.len();
     for j in 0..k {

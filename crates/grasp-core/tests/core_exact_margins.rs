@@ -102,3 +102,84 @@ fn margins_are_exact_on_random_convex_hulls() {
     );
     assert!(stable >= 500, "only {stable} stable grasps checked");
 }
+
+/// Distance from `p` (on the face's plane) to the nearest edge line of the face polygon.
+fn edge_distance(poly: &Polyhedron, face: usize, p: &Point3<f64>) -> f64 {
+    let n = poly.faces()[face].normal;
+    let pts: Vec<Point3<f64>> = poly.face_points(face).collect();
+    let k = pts.len();
+    (0..k)
+        .map(|j| {
+            let (a, b) = (pts[j], pts[(j + 1) % k]);
+            let w = n.cross(&(b - a)).normalize();
+            (p - a).dot(&w).abs()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn edge_margin_keeps_contacts_off_the_face_edges() {
+    let mut rng = StdRng::seed_from_u64(164);
+    let e = 0.002;
+    let s = StabilitySettings {
+        edge_margin: e,
+        ..StabilitySettings::default().without_quality()
+    };
+    let mut stable = 0;
+    for h in 0..60 {
+        let poly = random_hull(&mut rng);
+        let mu = rng.random_range(0.3..1.0);
+        let s = s.clone().with_method(if h % 3 == 0 {
+            FocusMethod::Regions
+        } else {
+            FocusMethod::Lp
+        });
+        for _ in 0..3 {
+            let Some(faces) = spread_triple(&poly, &mut rng) else {
+                continue;
+            };
+            let plain = stable_grasp(&poly, faces, mu, &s.clone().with_edge_margin(0.0));
+            let out = stable_grasp(&poly, faces, mu, &s).expect("valid input");
+            if let StabilityOutcome::Stable(g) = out {
+                recheck(&poly, &g, &s);
+                for c in &g.contacts {
+                    for p in [c.segment[0], c.segment[1], c.point] {
+                        let dist = edge_distance(&poly, c.face, &p);
+                        assert!(dist >= e - 1e-12, "face {}: {dist} from an edge", c.face);
+                    }
+                }
+                // The margin can only shrink (the contact polygons are smaller).
+                if let Ok(StabilityOutcome::Stable(p)) = plain {
+                    assert!(g.margin <= p.margin * (1.0 + 1e-9) + 1e-15);
+                }
+                stable += 1;
+            }
+        }
+    }
+    assert!(
+        stable >= 20,
+        "only {stable} stable grasps with an edge margin"
+    );
+}
+
+#[test]
+fn edge_margin_on_a_box_keeps_segments_inside_the_inset_faces() {
+    // A 4 cm cube held on +x, −x and +y with a 1 mm edge margin: every segment end keeps
+    // 1 mm from the face edges, and the margin shrinks.
+    let cube = Polyhedron::cuboid(0.04, 0.04, 0.04).expect("cube");
+    let s = StabilitySettings::default().without_quality();
+    let g0 = stable_grasp(&cube, [0, 1, 2], 0.5, &s)
+        .expect("valid")
+        .into_grasp()
+        .expect("stable");
+    let g1 = stable_grasp(&cube, [0, 1, 2], 0.5, &s.clone().with_edge_margin(0.001))
+        .expect("valid")
+        .into_grasp()
+        .expect("stable");
+    for c in &g1.contacts {
+        for p in c.segment {
+            assert!(edge_distance(&cube, c.face, &p) >= 0.001 - 1e-12);
+        }
+    }
+    assert!(g1.margin < g0.margin);
+}

@@ -14,7 +14,7 @@ use crate::focus::{
     ContactEdge2, FocusMethod, FocusResult, FocusStatus, focus_point, regions_optimum,
 };
 use crate::lp::Problem;
-use crate::plane::{PlaneFrame, edge_frame, face_chords};
+use crate::plane::{PlaneFrame, edge_frame, polygon_chords};
 use nalgebra::{Point2, Vector2, Vector3};
 
 /// Columns (variables) of the offset LP of [`offset_lp`], in scaled coordinates
@@ -67,6 +67,10 @@ pub(super) fn offset_and_focus(
     interval: (f64, f64),
     s: &StabilitySettings,
 ) -> Result<(f64, AtOffset), NoGraspReason> {
+    if tr.contact_polys.iter().any(|p| p.is_empty()) {
+        // A face narrower than twice the edge margin leaves no room for a contact.
+        return Err(NoGraspReason::NonPositiveMargin { margin: 0.0 });
+    }
     let all_convex = tr.faces.iter().all(|&f| tr.poly.faces()[f].convex);
     if !all_convex {
         let d = offset_search(tr, frame, mu_eff, interval, s);
@@ -112,8 +116,10 @@ fn chords_at(
     for i in 0..3 {
         let (_, u) = edge_frame(&m, &tr.normals[i])?;
         let hint = Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u));
-        chords[i] = face_chords(tr.poly, tr.faces[i], &m, d, 1e-12 * tr.scale)
+        let n = tr.normals[i];
+        chords[i] = polygon_chords(&tr.contact_polys[i], &n, &m, d, 1e-12 * tr.scale)
             .into_iter()
+            .filter_map(|c| shrink_chord(c, tr.edge_margin, tr.poly.faces()[tr.faces[i]].convex))
             .map(|[a, b]| {
                 ContactEdge2::new(frame.to_plane(&a), frame.to_plane(&b), hint, mu_eff[i])
             })
@@ -123,6 +129,24 @@ fn chords_at(
         }
     }
     Some(chords)
+}
+
+/// A chord of a non-convex face shrunk by the edge margin `e` at both ends (`None` when
+/// nothing is left); convex faces' chords come from the inset polygon and stay as they are.
+fn shrink_chord(
+    [a, b]: [nalgebra::Point3<f64>; 2],
+    e: f64,
+    convex: bool,
+) -> Option<[nalgebra::Point3<f64>; 2]> {
+    if convex || !(e > 0.0) {
+        return Some([a, b]);
+    }
+    let v = b - a;
+    let len = v.norm();
+    (len > 2.0 * e).then(|| {
+        let u = v / len;
+        [a + u * e, b - u * e]
+    })
 }
 
 /// The best focus at offset d over all chord combinations of the three faces (several
@@ -285,9 +309,8 @@ fn add_face_rows(
 /// orientation, hence which edges bound from below.
 fn add_slice_rows(base: &mut Problem, tr: &Triple, m: &Vector3<f64>, t: &Vector3<f64>, i: usize) {
     let (ui, wi) = (col::u(i), col::w(i));
-    let pts: Vec<(f64, f64)> = tr
-        .poly
-        .face_points(tr.faces[i])
+    let pts: Vec<(f64, f64)> = tr.contact_polys[i]
+        .iter()
         .map(|p| {
             let q = (p - tr.p0) / tr.scale;
             (m.dot(&q), t.dot(&q))
@@ -421,9 +444,9 @@ fn regions_offset(
             })
     };
     let mut bps: Vec<f64> = tr
-        .faces
+        .contact_polys
         .iter()
-        .flat_map(|&f| tr.poly.face_points(f).map(move |p| m.dot(&p.coords)))
+        .flat_map(|poly| poly.iter().map(|p| m.dot(&p.coords)))
         .filter(|&h| h > lo && h < hi)
         .chain([lo, hi])
         .collect();

@@ -193,7 +193,7 @@ impl Ranking<'_> {
                 if triple_filter(&normals, mu).is_some() {
                     return None;
                 }
-                let tr = Triple::new(poly, faces, mu).ok()?;
+                let tr = Triple::new(poly, faces, mu, plain.edge_margin).ok()?;
                 let b = candidates(&tr, plain)
                     .iter()
                     .map(|c| orientation_bound(&tr, &c.normal, plain))
@@ -222,7 +222,8 @@ impl Ranking<'_> {
                 .par_iter()
                 .filter(|(b, _)| kth.is_none_or(|k| self.quant.of(*b) >= k))
                 .filter_map(|&(_, faces)| {
-                    let tr = Triple::new(self.poly, faces, self.mu).ok()?;
+                    let tr =
+                        Triple::new(self.poly, faces, self.mu, self.screening.edge_margin).ok()?;
                     plan_triple(&tr, &self.screening).into_grasp()
                 })
                 .collect();
@@ -244,7 +245,7 @@ impl Ranking<'_> {
             .items
             .into_iter()
             .map(|(_, g)| {
-                let mut g = match Triple::new(self.poly, g.faces, self.mu) {
+                let mut g = match Triple::new(self.poly, g.faces, self.mu, full.edge_margin) {
                     Ok(tr) => plan_triple(&tr, &full)
                         .into_grasp()
                         .filter(|h| h.margin >= g.margin)

@@ -54,6 +54,16 @@ pub struct StabilitySettings {
     /// [`Error::TooManyFaces`] (default: 256, ≥ 3). Ranking is cubic in the face count:
     /// 256 faces are C(256, 3) ≈ 2.8 × 10⁶ triples, a few seconds on two cores.
     pub max_rank_faces: usize,
+    /// Edge margin e (m, default 0 = the paper's geometry): contacts keep at least e from
+    /// every edge of their face. On a convex face the contact polygon is the face inset
+    /// by e (every edge line moved inward by e in the face plane) before the offset,
+    /// segment and focus optimisation; on a non-convex face each chord is shrunk by e at
+    /// both ends. For a fingertip ball of radius r pushing along a force direction inside
+    /// the friction cone of half-angle θ = atan μ, the ball point along that direction
+    /// lies r·sin θ = r·μ/√(1 + μ²) from the contact point along the face: rolling the
+    /// ball through the whole cone moves the contact by up to that much, so
+    /// e = r·μ/√(1 + μ²) keeps the contact on the face (grasp-plan's default).
+    pub edge_margin: f64,
 }
 
 impl Default for StabilitySettings {
@@ -75,6 +85,7 @@ impl Default for StabilitySettings {
             mass: 1.0,
             margin_tie_tolerance: 1e-9,
             max_rank_faces: 256,
+            edge_margin: 0.0,
         }
     }
 }
@@ -83,6 +94,11 @@ impl StabilitySettings {
     /// These settings with another focus method.
     pub fn with_method(mut self, method: FocusMethod) -> Self {
         self.method = method;
+        self
+    }
+    /// These settings with another edge margin (m; see [`Self::edge_margin`]).
+    pub fn with_edge_margin(mut self, edge_margin: f64) -> Self {
+        self.edge_margin = edge_margin;
         self
     }
     /// These settings without the quality measures.
@@ -145,6 +161,12 @@ impl StabilitySettings {
             return Err(bad(
                 "margin_tie_tolerance",
                 format!("{} not in [0, 1e-3)", self.margin_tie_tolerance),
+            ));
+        }
+        if !(self.edge_margin >= 0.0 && self.edge_margin.is_finite()) {
+            return Err(bad(
+                "edge_margin",
+                format!("{} is not finite and ≥ 0", self.edge_margin),
             ));
         }
         if self.max_rank_faces < 3 {

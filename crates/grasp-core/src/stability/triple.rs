@@ -36,6 +36,13 @@ pub(super) struct Triple<'a> {
     pub(super) p0: Point3<f64>,
     /// Scale of the three faces about `p0` (for scaled LPs and tolerances).
     pub(super) scale: f64,
+    /// The polygons the contacts may use, per face: the face polygon itself, or for a
+    /// convex face with an edge margin e > 0 the face polygon inset by e
+    /// ([`inset_polygon`]); empty when the face is narrower than 2e.
+    pub(super) contact_polys: [Vec<Point3<f64>>; 3],
+    /// The edge margin e (m) of [`StabilitySettings::edge_margin`]; on non-convex faces
+    /// each chord is shrunk by e at both ends instead of insetting the polygon.
+    pub(super) edge_margin: f64,
 }
 
 /// μ must be finite and positive.
@@ -53,8 +60,14 @@ pub(super) fn check_mu(mu: f64) -> Result<(), Error> {
 }
 
 impl<'a> Triple<'a> {
-    /// Checks μ and the face indices (in range, distinct).
-    pub(super) fn new(poly: &'a Polyhedron, faces: [usize; 3], mu: f64) -> Result<Self, Error> {
+    /// Checks μ and the face indices (in range, distinct); `edge_margin` (validated with
+    /// the settings) gives the contact polygons.
+    pub(super) fn new(
+        poly: &'a Polyhedron,
+        faces: [usize; 3],
+        mu: f64,
+        edge_margin: f64,
+    ) -> Result<Self, Error> {
         check_mu(mu)?;
         for (k, &f) in faces.iter().enumerate() {
             if f >= poly.face_count() {
@@ -83,6 +96,15 @@ impl<'a> Triple<'a> {
             .flat_map(|&f| poly.face_points(f))
             .map(|p| (p - p0).norm())
             .fold(0.0, f64::max);
+        let contact_polys = faces.map(|f| {
+            let face = &poly.faces()[f];
+            let pts: Vec<Point3<f64>> = poly.face_points(f).collect();
+            if edge_margin > 0.0 && face.convex {
+                inset_polygon(&pts, &face.normal, edge_margin)
+            } else {
+                pts
+            }
+        });
         Ok(Self {
             poly,
             faces,
@@ -90,8 +112,56 @@ impl<'a> Triple<'a> {
             mu,
             p0,
             scale,
+            contact_polys,
+            edge_margin,
         })
     }
+}
+
+/// The convex polygon `pts` (normal **n**) inset by `e`: its intersection with the
+/// half-planes at distance ≥ e inside each edge (each edge line moved inward by e in the
+/// polygon's plane), by successive clipping, so edges shorter than the inset vanish as
+/// they should. The result lies in the plane through the first vertex; empty when the
+/// polygon is narrower than 2e.
+pub(super) fn inset_polygon(pts: &[Point3<f64>], n: &Vector3<f64>, e: f64) -> Vec<Point3<f64>> {
+    let k = pts.len();
+    let centre = Point3::from(pts.iter().map(|p| p.coords).sum::<Vector3<f64>>() / k as f64);
+    // Inward unit normals of the edges (in the plane) and their offsets.
+    let halfplanes: Vec<(Vector3<f64>, f64)> = (0..k)
+        .filter_map(|j| {
+            let (a, b) = (pts[j], pts[(j + 1) % k]);
+            let w = n.cross(&(b - a));
+            let len = w.norm();
+            if !(len > 0.0) {
+                return None;
+            }
+            let w = if w.dot(&(centre - a)) < 0.0 {
+                -w / len
+            } else {
+                w / len
+            };
+            Some((w, w.dot(&a.coords) + e))
+        })
+        .collect();
+    let mut poly: Vec<Point3<f64>> = pts.to_vec();
+    for (w, c) in &halfplanes {
+        let mut out = Vec::with_capacity(poly.len() + 1);
+        for j in 0..poly.len() {
+            let (p, q) = (poly[j], poly[(j + 1) % poly.len()]);
+            let (hp, hq) = (w.dot(&p.coords) - c, w.dot(&q.coords) - c);
+            if hp >= 0.0 {
+                out.push(p);
+            }
+            if (hp >= 0.0) != (hq >= 0.0) {
+                out.push(p + (q - p) * (hp / (hp - hq)));
+            }
+        }
+        poly = out;
+        if poly.len() < 3 {
+            return Vec::new();
+        }
+    }
+    poly
 }
 
 /// The stable grasp of §3 for one face triple: every candidate orientation
@@ -108,7 +178,7 @@ pub fn stable_grasp(
     settings: &StabilitySettings,
 ) -> Result<StabilityOutcome, Error> {
     settings.validate()?;
-    let tr = Triple::new(poly, faces, mu)?;
+    let tr = Triple::new(poly, faces, mu, settings.edge_margin)?;
     let mut out = plan_triple(&tr, settings);
     if let StabilityOutcome::Stable(g) = &mut out
         && settings.compute_quality
@@ -188,7 +258,7 @@ pub fn grasp_for_orientation(
             reason: "zero vector".into(),
         });
     }
-    let tr = Triple::new(poly, faces, mu)?;
+    let tr = Triple::new(poly, faces, mu, settings.edge_margin)?;
     let m = m / len;
     let mut out = match plan_orientation(&tr, &m, OrientationSource::Given, settings) {
         Ok(g) => StabilityOutcome::Stable(Box::new(g)),
