@@ -128,6 +128,31 @@ pub struct StabilityOptions {
     /// Focus-point method: `"lp"` (single LP, default) or `"regions"` (the paper's 64
     /// regions); any other name is a parse error naming the allowed ones.
     pub method: FocusMethod,
+    /// Edge margin (m): contacts keep at least this far from their faces' edges
+    /// (grasp-core's `StabilitySettings::edge_margin`). Default (`None`, written as no
+    /// value): [`default_edge_margin`] of the scene's tip radius and μ, so a fingertip ball
+    /// rolling through the friction cone stays on its face; `0` gives the paper's
+    /// geometry.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub edge_margin: Option<f64>,
+}
+
+/// The default edge margin r·μ/√(1 + μ²) = r·sin(atan μ) for a fingertip ball of radius
+/// r and friction μ: pushing along any direction inside the friction cone (half-angle
+/// atan μ), the ball's surface point along that direction lies r·sin(atan μ) from its
+/// contact point along the face, so a contact that far from every edge stays on the face
+/// while the ball rolls through the whole cone.
+pub fn default_edge_margin(tip_radius: f64, mu: f64) -> f64 {
+    tip_radius * mu / (1.0 + mu * mu).sqrt()
+}
+
+impl StabilityOptions {
+    /// The edge margin (m) for a scene with this tip radius and μ: the setting, or
+    /// [`default_edge_margin`] when unset.
+    pub fn edge_margin_for(&self, tip_radius: f64, mu: f64) -> f64 {
+        self.edge_margin
+            .unwrap_or_else(|| default_edge_margin(tip_radius, mu))
+    }
 }
 
 fn check(ok: bool, field: &str, reason: &str) -> Result<(), PlanError> {
@@ -199,6 +224,13 @@ impl PlannerSettings {
             "must be > 0",
         )?;
         check(s.max_faces >= 3, "settings.search.max_faces", "must be ≥ 3")?;
+        if let Some(e) = self.stability.edge_margin {
+            check(
+                e.is_finite() && e >= 0.0,
+                "settings.stability.edge_margin",
+                "must be finite and >= 0",
+            )?;
+        }
         Ok(())
     }
 }

@@ -25,7 +25,6 @@ use self::search::SearchContext;
 use crate::error::PlanError;
 use crate::report::PlanReport;
 use crate::scene::Scene;
-use crate::settings::PlannerSettings;
 use crate::trace::Trace;
 use crate::wrist::{FINGER_NAMES, tip_targets};
 
@@ -63,7 +62,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let start = Instant::now();
     let settings = &scene.file.settings;
     settings.validate()?;
-    let stab = stability_settings(settings);
+    let stab = stability_settings(scene);
     // §3: the stable grasps to try, in order.
     let triples = candidate_triples(scene, &stab)?;
     let found = stable_grasps(scene, &triples, &stab)?;
@@ -80,11 +79,16 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     outcome::search_plan(scene, &ctx.tips, &found.grasps, result, clock)
 }
 
-/// The stability stage's settings from the planner's.
-fn stability_settings(settings: &PlannerSettings) -> StabilitySettings {
+/// The stability stage's settings from the planner's (the edge margin resolved for the
+/// scene's tip radius and μ).
+fn stability_settings(scene: &Scene) -> StabilitySettings {
+    let settings = &scene.file.settings;
     StabilitySettings {
         method: settings.stability.method,
         max_rank_faces: settings.search.max_faces,
+        edge_margin: settings
+            .stability
+            .edge_margin_for(scene.tip_radius(), scene.mu()),
         ..StabilitySettings::default()
     }
 }
