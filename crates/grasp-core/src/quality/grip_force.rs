@@ -25,6 +25,14 @@ pub enum GripForceStatus {
     /// No contact forces inside the friction cones balance the external wrench: the grasp
     /// cannot hold it (solver's primal-infeasibility certificate).
     Infeasible,
+    /// The load is held only with forces on the boundary of the friction cones: the
+    /// solver's answer for the true cones failed the independent check, and with the
+    /// cones shrunk by [`GRIP_CONE_SHRINK`] the problem is infeasible. No margin is left
+    /// (any smaller μ drops the object), so no forces are returned.
+    OnConeBoundary {
+        /// Why the first answer was rejected (Clarabel's status and the check's numbers).
+        first: String,
+    },
     /// The solver stopped without a verified answer.
     SolverFailed {
         /// Clarabel's status (e.g. `MaxIterations`), or why the answer was rejected.
@@ -97,7 +105,11 @@ pub fn gravity_wrench(mass: f64, g: &Vector3<f64>) -> Vector6<f64> {
 /// Internally the wrench is normalised (the problem is positively homogeneous in `w_ext`)
 /// and torque rows are divided by the largest lever arm, for conditioning. A `Solved`
 /// answer is re-checked here: equilibrium residual and cone violation below
-/// `s.socp_accept_tolerance · ‖w_ext‖` (torque part per unit lever arm), else
+/// `s.socp_accept_tolerance · ‖w_ext‖` (torque part per unit lever arm). An answer that
+/// fails this check (typically Clarabel's `AlmostSolved` just outside a cone) is decided
+/// by one re-solve with the cones shrunk by [`GRIP_CONE_SHRINK`], checked against the true
+/// cones: verified → `Solved` (slightly conservative); infeasible →
+/// [`GripForceStatus::OnConeBoundary`] (held only on the cone boundary); otherwise
 /// `SolverFailed`. A zero external wrench is held by zero forces.
 ///
 /// Never panics: invalid input gives [`GripForceStatus::InvalidInput`].
@@ -151,154 +163,268 @@ pub fn min_grip_force(
         return GripForceResult::unsolved(GripForceStatus::Infeasible, objective, 0);
     }
 
-    // Variables x = [x₁ … x_m (, t)], xᵢ = (fₙ, f₁, f₂); constraints A x + s = b, s ∈ K.
-    let with_t = objective == GripForceObjective::MaxNormalForce;
-    let nvar = 3 * m + usize::from(with_t);
-    let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
-    let mut b = Vec::new();
-    let mut row = 0;
-    // Zero cone (6): rows of Σ Gᵢ xᵢ = −w_ext, scaled by 1/|w_ext| (torque rows by 1/lever).
-    for (i, (frame, arm)) in frames.iter().zip(&arms).enumerate() {
-        for (k, d) in frame.iter().enumerate() {
-            let tau = arm.cross(d) / lever;
-            for r in 0..3 {
-                ri.extend([row + r, row + 3 + r]);
-                ci.extend([3 * i + k; 2]);
-                vals.extend([d[r], tau[r]]);
+    let problem = GripProblem {
+        frames: &frames,
+        arms: &arms,
+        lever,
+        w_scale,
+        external_wrench,
+        mu,
+        objective,
+        settings: s,
+    };
+    decide(problem.solve(mu), || {
+        problem.solve(mu * (1.0 - GRIP_CONE_SHRINK))
+    })
+    .into_result(objective)
+}
+
+/// Relative shrink of the friction cones (μ → μ(1 − δ)) for the one re-solve when the
+/// first answer fails the independent check (e.g. Clarabel's `AlmostSolved` with a cone
+/// violation of a few 1e-6): the re-solved forces use at most 1 − δ of the available
+/// friction, a slack of about δ·|w_ext| that absorbs such violations, and are checked
+/// against the true cones, so a `Solved` answer is slightly conservative.
+pub const GRIP_CONE_SHRINK: f64 = 1e-4;
+
+/// One solve of the grip-force SOCP, checked against the true cones.
+#[derive(Debug, Clone, PartialEq)]
+enum Attempt {
+    /// Verified forces.
+    Verified(GripForceResult),
+    /// The solver's infeasibility certificate.
+    Infeasible(u32),
+    /// The solver answered, but the answer failed the independent check.
+    Rejected { status: String, iterations: u32 },
+    /// The solver stopped without an answer.
+    Failed { status: String, iterations: u32 },
+}
+
+impl Attempt {
+    fn into_result(self, objective: GripForceObjective) -> GripForceResult {
+        match self {
+            Self::Verified(r) => r,
+            Self::Infeasible(it) => {
+                GripForceResult::unsolved(GripForceStatus::Infeasible, objective, it)
+            }
+            Self::Rejected { status, iterations } | Self::Failed { status, iterations } => {
+                GripForceResult::unsolved(
+                    GripForceStatus::SolverFailed { status },
+                    objective,
+                    iterations,
+                )
             }
         }
     }
-    for r in 0..6 {
-        let scale = if r < 3 { 1.0 } else { lever };
-        b.push(-external_wrench[r] / (w_scale * scale));
+}
+
+/// The outcome of the first solve, or, when its answer failed the check, of the re-solve
+/// with shrunk cones: verified there → that answer; infeasible there →
+/// [`GripForceStatus::OnConeBoundary`]; otherwise the re-solve's failure.
+fn decide(first: Attempt, resolve_shrunk: impl FnOnce() -> Attempt) -> DecidedAttempt {
+    match first {
+        Attempt::Rejected { status, iterations } => match resolve_shrunk() {
+            Attempt::Infeasible(it) => DecidedAttempt::Boundary {
+                first: status,
+                iterations: iterations + it,
+            },
+            other => DecidedAttempt::Plain(other),
+        },
+        other => DecidedAttempt::Plain(other),
     }
-    row += 6;
-    // Nonnegative: fₙ,ᵢ ≥ 0 (needed explicitly for μ = 0), then t − fₙ,ᵢ ≥ 0.
-    for i in 0..m {
-        ri.push(row + i);
-        ci.push(3 * i);
-        vals.push(-1.0);
-        b.push(0.0);
+}
+
+/// [`decide`]'s answer.
+#[derive(Debug, Clone, PartialEq)]
+enum DecidedAttempt {
+    /// The answer of one of the solves.
+    Plain(Attempt),
+    /// Feasible only on the cone boundary.
+    Boundary { first: String, iterations: u32 },
+}
+
+impl DecidedAttempt {
+    fn into_result(self, objective: GripForceObjective) -> GripForceResult {
+        match self {
+            Self::Plain(a) => a.into_result(objective),
+            Self::Boundary { first, iterations } => GripForceResult::unsolved(
+                GripForceStatus::OnConeBoundary { first },
+                objective,
+                iterations,
+            ),
+        }
     }
-    row += m;
-    if with_t {
+}
+
+/// The grip-force SOCP of [`min_grip_force`] for one set of contacts and load, in its
+/// scaled form.
+struct GripProblem<'a> {
+    frames: &'a [[Vector3<f64>; 3]],
+    arms: &'a [Vector3<f64>],
+    lever: f64,
+    w_scale: f64,
+    external_wrench: &'a Vector6<f64>,
+    /// The true friction coefficient (the check's cones).
+    mu: f64,
+    objective: GripForceObjective,
+    settings: &'a QualitySettings,
+}
+
+impl GripProblem<'_> {
+    /// Solves with cones of coefficient `mu_model` and checks the answer against the true
+    /// cones (μ) and equilibrium.
+    fn solve(&self, mu_model: f64) -> Attempt {
+        let (frames, arms, lever, w_scale) = (self.frames, self.arms, self.lever, self.w_scale);
+        let (external_wrench, objective, s) = (self.external_wrench, self.objective, self.settings);
+        let m = frames.len();
+        // Variables x = [x₁ … x_m (, t)], xᵢ = (fₙ, f₁, f₂); constraints A x + s = b, s ∈ K.
+        let with_t = objective == GripForceObjective::MaxNormalForce;
+        let nvar = 3 * m + usize::from(with_t);
+        let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+        let mut b = Vec::new();
+        let mut row = 0;
+        // Zero cone (6): rows of Σ Gᵢ xᵢ = −w_ext, scaled by 1/|w_ext| (torque rows by 1/lever).
+        for (i, (frame, arm)) in frames.iter().zip(arms).enumerate() {
+            for (k, d) in frame.iter().enumerate() {
+                let tau = arm.cross(d) / lever;
+                for r in 0..3 {
+                    ri.extend([row + r, row + 3 + r]);
+                    ci.extend([3 * i + k; 2]);
+                    vals.extend([d[r], tau[r]]);
+                }
+            }
+        }
+        for r in 0..6 {
+            let scale = if r < 3 { 1.0 } else { lever };
+            b.push(-external_wrench[r] / (w_scale * scale));
+        }
+        row += 6;
+        // Nonnegative: fₙ,ᵢ ≥ 0 (needed explicitly for μ = 0), then t − fₙ,ᵢ ≥ 0.
         for i in 0..m {
-            ri.extend([row + i, row + i]);
-            ci.extend([3 * i, 3 * m]);
-            vals.extend([1.0, -1.0]);
+            ri.push(row + i);
+            ci.push(3 * i);
+            vals.push(-1.0);
             b.push(0.0);
         }
         row += m;
-    }
-    // Second-order cones: s = (μ fₙ, f₁, f₂).
-    for i in 0..m {
-        if mu > 0.0 {
-            ri.push(row);
-            ci.push(3 * i);
-            vals.push(-mu);
+        if with_t {
+            for i in 0..m {
+                ri.extend([row + i, row + i]);
+                ci.extend([3 * i, 3 * m]);
+                vals.extend([1.0, -1.0]);
+                b.push(0.0);
+            }
+            row += m;
         }
-        ri.extend([row + 1, row + 2]);
-        ci.extend([3 * i + 1, 3 * i + 2]);
-        vals.extend([-1.0, -1.0]);
-        b.extend([0.0; 3]);
-        row += 3;
-    }
-    let a = CscMatrix::new_from_triplets(row, nvar, ri, ci, vals);
-    let p = CscMatrix::zeros((nvar, nvar));
-    let mut q = vec![0.0; nvar];
-    if with_t {
-        q[3 * m] = 1.0;
-    } else {
+        // Second-order cones: s = (μ fₙ, f₁, f₂).
         for i in 0..m {
-            q[3 * i] = 1.0;
+            if mu_model > 0.0 {
+                ri.push(row);
+                ci.push(3 * i);
+                vals.push(-mu_model);
+            }
+            ri.extend([row + 1, row + 2]);
+            ci.extend([3 * i + 1, 3 * i + 2]);
+            vals.extend([-1.0, -1.0]);
+            b.extend([0.0; 3]);
+            row += 3;
         }
-    }
-    let mut cones = vec![
-        SupportedConeT::ZeroConeT(6),
-        SupportedConeT::NonnegativeConeT(if with_t { 2 * m } else { m }),
-    ];
-    cones.extend(std::iter::repeat_n(SupportedConeT::SecondOrderConeT(3), m));
-    let settings = DefaultSettings {
-        verbose: false,
-        max_iter: s.socp_max_iter,
-        tol_gap_abs: s.socp_tolerance,
-        tol_gap_rel: s.socp_tolerance,
-        tol_feas: s.socp_tolerance,
-        ..DefaultSettings::default()
-    };
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-        Ok(solver) => solver,
-        Err(e) => {
-            return GripForceResult::unsolved(
-                GripForceStatus::SolverFailed {
+        let a = CscMatrix::new_from_triplets(row, nvar, ri, ci, vals);
+        let p = CscMatrix::zeros((nvar, nvar));
+        let mut q = vec![0.0; nvar];
+        if with_t {
+            q[3 * m] = 1.0;
+        } else {
+            for i in 0..m {
+                q[3 * i] = 1.0;
+            }
+        }
+        let mut cones = vec![
+            SupportedConeT::ZeroConeT(6),
+            SupportedConeT::NonnegativeConeT(if with_t { 2 * m } else { m }),
+        ];
+        cones.extend(std::iter::repeat_n(SupportedConeT::SecondOrderConeT(3), m));
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: s.socp_max_iter,
+            tol_gap_abs: s.socp_tolerance,
+            tol_gap_rel: s.socp_tolerance,
+            tol_feas: s.socp_tolerance,
+            ..DefaultSettings::default()
+        };
+        let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+            Ok(solver) => solver,
+            Err(e) => {
+                return Attempt::Failed {
                     status: format!("setup: {e}"),
-                },
-                objective,
-                0,
-            );
-        }
-    };
-    solver.solve();
-    let sol = &solver.solution;
-    let iterations = sol.iterations;
-    match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            return GripForceResult::unsolved(GripForceStatus::Infeasible, objective, iterations);
-        }
-        other => {
-            return GripForceResult::unsolved(
-                GripForceStatus::SolverFailed {
+                    iterations: 0,
+                };
+            }
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        let iterations = sol.iterations;
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Attempt::Infeasible(iterations);
+            }
+            other => {
+                return Attempt::Failed {
                     status: format!("{other:?}"),
-                },
-                objective,
-                iterations,
-            );
+                    iterations,
+                };
+            }
         }
+        self.verify(&sol.x, &sol.status, iterations)
     }
 
-    // Back to physical units and the world frame; verify independently of the solver.
-    let mut forces = Vec::with_capacity(m);
-    let mut normal_forces = Vec::with_capacity(m);
-    let mut residual = *external_wrench;
-    let mut cone_violation: f64 = 0.0;
-    for (i, (frame, arm)) in frames.iter().zip(&arms).enumerate() {
-        let x = &sol.x[3 * i..3 * i + 3];
-        let (fn_, ft) = (x[0] * w_scale, (x[1] * x[1] + x[2] * x[2]).sqrt() * w_scale);
-        cone_violation = cone_violation.max(-fn_).max(ft - mu * fn_);
-        let f = (frame[0] * x[0] + frame[1] * x[1] + frame[2] * x[2]) * w_scale;
-        let t = arm.cross(&f);
-        residual += Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z);
-        forces.push(f);
-        normal_forces.push(fn_);
-    }
-    let res_scaled = residual
-        .fixed_rows::<3>(0)
-        .norm()
-        .max(residual.fixed_rows::<3>(3).norm() / lever);
-    let accept = s.socp_accept_tolerance * w_scale;
-    if !(res_scaled <= accept && cone_violation <= accept) {
-        return GripForceResult::unsolved(
-            GripForceStatus::SolverFailed {
+    /// The solver's scaled answer `x` back in physical units and the world frame, checked
+    /// independently of the solver: equilibrium residual and violation of the true cones
+    /// (μ) below `socp_accept_tolerance · ‖w_ext‖`, else [`Attempt::Rejected`].
+    fn verify(&self, x_all: &[f64], status: &SolverStatus, iterations: u32) -> Attempt {
+        let (frames, arms, lever, w_scale, mu) =
+            (self.frames, self.arms, self.lever, self.w_scale, self.mu);
+        let (external_wrench, objective, s) = (self.external_wrench, self.objective, self.settings);
+        let m = frames.len();
+        let mut forces = Vec::with_capacity(m);
+        let mut normal_forces = Vec::with_capacity(m);
+        let mut residual = *external_wrench;
+        let mut cone_violation: f64 = 0.0;
+        for (i, (frame, arm)) in frames.iter().zip(arms).enumerate() {
+            let x = &x_all[3 * i..3 * i + 3];
+            let (fn_, ft) = (x[0] * w_scale, (x[1] * x[1] + x[2] * x[2]).sqrt() * w_scale);
+            cone_violation = cone_violation.max(-fn_).max(ft - mu * fn_);
+            let f = (frame[0] * x[0] + frame[1] * x[1] + frame[2] * x[2]) * w_scale;
+            let t = arm.cross(&f);
+            residual += Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z);
+            forces.push(f);
+            normal_forces.push(fn_);
+        }
+        let res_scaled = residual
+            .fixed_rows::<3>(0)
+            .norm()
+            .max(residual.fixed_rows::<3>(3).norm() / lever);
+        let accept = s.socp_accept_tolerance * w_scale;
+        if !(res_scaled <= accept && cone_violation <= accept) {
+            return Attempt::Rejected {
                 status: format!(
                     "{:?} rejected: equilibrium residual {res_scaled:.3e}, cone violation \
                      {cone_violation:.3e}",
-                    sol.status
+                    status
                 ),
-            },
+                iterations,
+            };
+        }
+        Attempt::Verified(GripForceResult {
+            status: GripForceStatus::Solved,
             objective,
+            total_normal_force: Some(normal_forces.iter().sum()),
+            max_normal_force: Some(normal_forces.iter().copied().fold(0.0, f64::max)),
+            forces,
+            normal_forces,
+            equilibrium_residual: Some(residual.norm()),
             iterations,
-        );
-    }
-    GripForceResult {
-        status: GripForceStatus::Solved,
-        objective,
-        total_normal_force: Some(normal_forces.iter().sum()),
-        max_normal_force: Some(normal_forces.iter().copied().fold(0.0, f64::max)),
-        forces,
-        normal_forces,
-        equilibrium_residual: Some(residual.norm()),
-        iterations,
+        })
     }
 }
 
@@ -318,4 +444,102 @@ fn validate_input(
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One contact at the centroid whose face normal is tilted by α from straight down,
+    /// holding 1 N of gravity: the force must be vertical, at angle α to the inward
+    /// normal, so the load is held iff tan α ≤ μ (on the cone boundary when equal).
+    fn incline(alpha: f64) -> (Vec<[Vector3<f64>; 3]>, Vec<Vector3<f64>>, Vector6<f64>) {
+        let n = Vector3::new(-alpha.sin(), 0.0, -alpha.cos());
+        let (t1, t2) = tangent_basis(&n);
+        (
+            vec![[-n, t1, t2]],
+            vec![Vector3::zeros()],
+            gravity_wrench(1.0, &Vector3::new(0.0, 0.0, -1.0)),
+        )
+    }
+
+    fn problem<'a>(
+        frames: &'a [[Vector3<f64>; 3]],
+        arms: &'a [Vector3<f64>],
+        w: &'a Vector6<f64>,
+        mu: f64,
+        s: &'a QualitySettings,
+    ) -> GripProblem<'a> {
+        GripProblem {
+            frames,
+            arms,
+            lever: 1.0,
+            w_scale: 1.0,
+            external_wrench: w,
+            mu,
+            objective: GripForceObjective::TotalNormalForce,
+            settings: s,
+        }
+    }
+
+    fn rejected() -> Attempt {
+        Attempt::Rejected {
+            status: "AlmostSolved rejected: cone violation 4.8e-6".into(),
+            iterations: 20,
+        }
+    }
+
+    #[test]
+    fn a_rejected_answer_is_re_solved_with_shrunk_cones_and_checked_on_the_true_ones() {
+        let mu = 0.5;
+        // tan α = 0.4 < μ(1 − δ): feasible with room.
+        let (frames, arms, w) = incline(0.4f64.atan());
+        let s = QualitySettings::default();
+        let p = problem(&frames, &arms, &w, mu, &s);
+        let out = decide(rejected(), || p.solve(mu * (1.0 - GRIP_CONE_SHRINK)));
+        let r = out.into_result(GripForceObjective::TotalNormalForce);
+        assert_eq!(r.status, GripForceStatus::Solved, "{r:?}");
+        let f = r.forces[0];
+        let fn_ = f.dot(&frames[0][0]);
+        let ft = (f - frames[0][0] * fn_).norm();
+        assert!(ft <= mu * fn_, "inside the true cone: {ft} vs {}", mu * fn_);
+        assert!((f - Vector3::new(0.0, 0.0, 1.0)).norm() < 1e-6, "{f}");
+    }
+
+    #[test]
+    fn infeasible_with_shrunk_cones_is_reported_as_on_the_cone_boundary() {
+        let mu: f64 = 0.5;
+        // tan α = μ: the vertical force lies exactly on the cone's boundary.
+        let (frames, arms, w) = incline(mu.atan());
+        let s = QualitySettings::default();
+        let p = problem(&frames, &arms, &w, mu, &s);
+        assert!(matches!(
+            p.solve(mu * (1.0 - GRIP_CONE_SHRINK)),
+            Attempt::Infeasible(_)
+        ));
+        let r = decide(rejected(), || p.solve(mu * (1.0 - GRIP_CONE_SHRINK)))
+            .into_result(GripForceObjective::TotalNormalForce);
+        assert!(
+            matches!(&r.status, GripForceStatus::OnConeBoundary { first } if first.contains("4.8e-6")),
+            "{r:?}"
+        );
+        assert!(r.forces.is_empty() && r.total_normal_force.is_none());
+    }
+
+    #[test]
+    fn verified_and_infeasible_first_answers_are_kept_without_a_re_solve() {
+        let kept =
+            |a: Attempt| decide(a.clone(), || panic!("no re-solve")) == DecidedAttempt::Plain(a);
+        assert!(kept(Attempt::Infeasible(3)));
+        assert!(kept(Attempt::Failed {
+            status: "MaxIterations".into(),
+            iterations: 100
+        }));
+        let (frames, arms, w) = incline(0.2);
+        let s = QualitySettings::default();
+        let p = problem(&frames, &arms, &w, 0.5, &s);
+        let first = p.solve(0.5);
+        assert!(matches!(first, Attempt::Verified(_)));
+        assert!(kept(first));
+    }
 }

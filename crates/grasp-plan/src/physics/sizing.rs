@@ -59,6 +59,13 @@ pub(super) fn min_normal_forces(
             &centroid,
             &QualitySettings::default(),
         );
+        if let GripForceStatus::OnConeBoundary { first } = &grip.status {
+            return Err(format!(
+                "the load {:?} N is held only with forces on the friction-cone boundary \
+                 (no margin; first answer: {first})",
+                load.as_slice()
+            ));
+        }
         if grip.status != GripForceStatus::Solved {
             return Err(format!(
                 "minimum grip force for the load {:?} N: {:?}",
