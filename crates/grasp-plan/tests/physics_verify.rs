@@ -183,20 +183,31 @@ fn invalid_settings_and_input_are_errors() {
 }
 
 /// The full sweep: the best analytically stable grasp of each of `N` generated
-/// objects, verified in simulation. Run once with
-/// `cargo test --release -p grasp-plan --test physics_verify -- --ignored --nocapture`.
+/// objects, verified in simulation, with the planner's default edge margin for the tip
+/// radius. Run once with
+/// `cargo test --release --test physics_verify -- --ignored --nocapture`; the
+/// environment variables `GRASP_SWEEP_SEED` (default 2026) and `GRASP_SWEEP_EDGE_MARGIN`
+/// (metres; default r·μ/√(1 + μ²)) select another object set or margin.
 #[test]
 #[ignore = "sweep over 100 objects; run explicitly and report"]
 fn sweep_generated_objects() {
     let n = 100;
     let s = PhysicsSettings::default();
-    let objs = generate_objects(n, 2026).expect("objects");
+    let env = |k: &str| std::env::var(k).ok();
+    let seed = env("GRASP_SWEEP_SEED").map_or(2026, |v| v.parse().expect("seed"));
+    let edge_margin = env("GRASP_SWEEP_EDGE_MARGIN").map_or(
+        grasp_plan::settings::default_edge_margin(TIP_RADIUS, MU),
+        |v| v.parse().expect("edge margin"),
+    );
+    let stab = StabilitySettings::default().with_edge_margin(edge_margin);
+    println!("seed {seed}, edge margin {edge_margin} m");
+    let objs = generate_objects(n, seed).expect("objects");
     let (mut stable, mut passed) = (0, 0);
     let mut per_kind = std::collections::BTreeMap::new();
     let start = std::time::Instant::now();
     let mut verify_s = 0.0;
     for o in &objs {
-        let Ok(g) = rank_triples(&o.polyhedron, MU, &StabilitySettings::default(), 1) else {
+        let Ok(g) = rank_triples(&o.polyhedron, MU, &stab, 1) else {
             continue;
         };
         let Some(g) = g.first() else { continue };
