@@ -191,7 +191,7 @@ pub fn exact_chord(
 ) -> Option<ExactChord> {
     let n = poly.face(face)?.normal;
     let dir = m.cross(&n);
-    if !(dir.norm() > 1e-12) {
+    if dir.norm() <= 1e-12 || dir.norm().is_nan() {
         return None;
     }
     let dir = dir.normalize();
@@ -278,7 +278,7 @@ pub fn exact_focus_optimum(
                 let a = r.map(|(g, _)| [g[0], g[1], -1.0]);
                 let rhs = r.map(|(_, b)| -b);
                 let det = det3(a);
-                if !(det.abs() > 1e-14) {
+                if det.abs() <= 1e-14 || det.is_nan() {
                     continue;
                 }
                 let col = |c: usize| {

@@ -453,7 +453,10 @@ mod tests {
     /// One contact at the centroid whose face normal is tilted by α from straight down,
     /// holding 1 N of gravity: the force must be vertical, at angle α to the inward
     /// normal, so the load is held iff tan α ≤ μ (on the cone boundary when equal).
-    fn incline(alpha: f64) -> (Vec<[Vector3<f64>; 3]>, Vec<Vector3<f64>>, Vector6<f64>) {
+    /// Contact frames, lever arms and the external wrench of a test problem.
+    type Case = (Vec<[Vector3<f64>; 3]>, Vec<Vector3<f64>>, Vector6<f64>);
+
+    fn incline(alpha: f64) -> Case {
         let n = Vector3::new(-alpha.sin(), 0.0, -alpha.cos());
         let (t1, t2) = tangent_basis(&n);
         (

@@ -19,7 +19,8 @@ pub mod hull;
 
 pub use epsilon::{EpsilonResult, EpsilonStatus, epsilon_l1, friction_cone_edges, grasp_wrenches};
 pub use grip_force::{
-    GripForceObjective, GripForceResult, GripForceStatus, gravity_wrench, min_grip_force,
+    GRIP_CONE_SHRINK, GripForceObjective, GripForceResult, GripForceStatus, gravity_wrench,
+    min_grip_force,
 };
 
 use crate::Error;
