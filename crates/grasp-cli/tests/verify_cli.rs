@@ -200,3 +200,44 @@ fn an_old_report_is_refused_with_the_reason() {
     assert!(stderr.contains("schema_version 1"), "{stderr}");
     assert!(stderr.contains("plan the scene again"), "{stderr}");
 }
+
+/// The README's "Reports are self-contained" commands run as written (in a scratch
+/// directory, asset paths made absolute).
+#[test]
+fn readme_report_commands_run() {
+    let readme = std::fs::read_to_string(grasp_testkit::repo_root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Reports are self-contained\n")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("README has the section");
+    let block = section
+        .split("```sh\n")
+        .nth(1)
+        .and_then(|s| s.split("```").next())
+        .expect("the section has a sh block");
+    let d = ScratchDir::new("verify-readme");
+    let mut ran = 0;
+    for line in block.lines() {
+        let command = line.split('#').next().unwrap().trim();
+        let mut words = command.split_whitespace();
+        assert_eq!(words.next(), Some("grasp"), "{line}");
+        let args: Vec<String> = words
+            .map(|w| match w.strip_prefix("assets/") {
+                Some(rest) => asset(rest).display().to_string(),
+                None => w.to_owned(),
+            })
+            .collect();
+        let out = Cli::new(env!("CARGO_BIN_EXE_grasp"))
+            .args(&args)
+            .current_dir(&d)
+            .run_ok();
+        assert!(!out.stderr.is_empty(), "{line}: prints a summary");
+        ran += 1;
+    }
+    assert_eq!(ran, 3);
+    let checked: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("checked.json")).unwrap()).unwrap();
+    assert_eq!(checked["recheck"]["passed"], true);
+    assert_eq!(checked["physics"]["passed"], true);
+}
