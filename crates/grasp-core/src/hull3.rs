@@ -1,9 +1,13 @@
-//! Incremental 3-D convex hull (beneath–beyond), for [`Polyhedron::convex_hull`].
+//! 3-D convex hull (quickhull with outside sets), for [`Polyhedron::convex_hull`] and the
+//! closed stand-in of open meshes.
 //!
-//! O(n·F): each point removes the hull triangles it sees (signed distance above a
-//! tolerance relative to the cloud's extent) and closes the hole with a cone of new
-//! triangles over the horizon. Points within the tolerance of the hull are dropped, so
-//! coplanar points never create slivers.
+//! Every hull triangle keeps the points above it (signed distance above a tolerance
+//! relative to the cloud's extent). The farthest point of a non-empty set is added: the
+//! triangles it sees are found by a walk over neighbours from its triangle, removed, and
+//! the hole closed with a cone over the horizon; the removed triangles' points are handed
+//! to the new ones. O(n log n) expected. Points within the tolerance of the hull are
+//! dropped, so coplanar points never create slivers. The former O(n·F) beneath–beyond
+//! version is kept under `cfg(test)` as the reference.
 //!
 //! [`Polyhedron::convex_hull`]: crate::Polyhedron::convex_hull
 
@@ -11,11 +15,12 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use nalgebra::{Point3, Vector3};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 /// Outward counter-clockwise hull triangles (indices into `points`), or `None` when the
 /// points span less than three dimensions.
-pub(crate) fn hull_triangles(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
+#[cfg(test)]
+pub(crate) fn hull_triangles_reference(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
     let n = points.len();
     if n < 4 {
         return None;
@@ -123,4 +128,239 @@ pub(crate) fn hull_triangles(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> 
         faces = kept;
     }
     Some(faces.into_iter().map(|(t, _, _)| t).collect())
+}
+
+/// One hull triangle: loop (counter-clockwise from outside), outward unit normal, offset,
+/// the points above it, and whether it is still on the hull.
+struct HullFace {
+    t: [usize; 3],
+    normal: Vector3<f64>,
+    offset: f64,
+    outside: Vec<usize>,
+    alive: bool,
+}
+
+/// Outward counter-clockwise hull triangles (indices into `points`), or `None` when the
+/// points span less than three dimensions.
+pub(crate) fn hull_triangles(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
+    let (tetra, eps) = initial_tetrahedron(points)?;
+    let inner: Vector3<f64> = tetra
+        .iter()
+        .map(|&i| points[i].coords)
+        .sum::<Vector3<f64>>()
+        / 4.0;
+    let [i0, i1, i2, i3] = tetra;
+    let mut faces: Vec<HullFace> = Vec::new();
+    // Directed edge → the face whose loop traverses it.
+    let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+    let make = |t: [usize; 3]| {
+        let (a, b, c) = (points[t[0]], points[t[1]], points[t[2]]);
+        let n = (b - a).cross(&(c - a));
+        let len = n.norm();
+        let normal = if len > 0.0 { n / len } else { n };
+        HullFace {
+            t,
+            normal,
+            offset: normal.dot(&a.coords),
+            outside: Vec::new(),
+            alive: true,
+        }
+    };
+    for t in [[i0, i1, i2], [i0, i1, i3], [i0, i2, i3], [i1, i2, i3]] {
+        let mut f = make(t);
+        if f.normal.dot(&(inner - points[t[0]].coords)) > 0.0 {
+            f = make([t[0], t[2], t[1]]);
+        }
+        faces.push(f);
+    }
+    for (fi, f) in faces.iter().enumerate() {
+        for k in 0..3 {
+            owner.insert((f.t[k], f.t[(k + 1) % 3]), fi);
+        }
+    }
+    let dist = |f: &HullFace, p: usize| f.normal.dot(&points[p].coords) - f.offset;
+    for p in 0..points.len() {
+        if tetra.contains(&p) {
+            continue;
+        }
+        if let Some(fi) = (0..4).find(|&fi| dist(&faces[fi], p) > eps) {
+            faces[fi].outside.push(p);
+        }
+    }
+    let mut pending: Vec<usize> = (0..4).collect();
+    while let Some(fi) = pending.pop() {
+        if !faces[fi].alive || faces[fi].outside.is_empty() {
+            continue;
+        }
+        let apex = *faces[fi].outside.iter().max_by(|&&a, &&b| {
+            dist(&faces[fi], a)
+                .total_cmp(&dist(&faces[fi], b))
+                .then(b.cmp(&a))
+        })?;
+        // Faces seen from the apex: a walk over neighbours from `fi`.
+        let mut visible = vec![fi];
+        let mut seen: HashSet<usize> = HashSet::from([fi]);
+        let mut k = 0;
+        while k < visible.len() {
+            let t = faces[visible[k]].t;
+            for e in 0..3 {
+                if let Some(&nb) = owner.get(&(t[(e + 1) % 3], t[e])) {
+                    if seen.insert(nb) && dist(&faces[nb], apex) > eps {
+                        visible.push(nb);
+                    }
+                }
+            }
+            k += 1;
+        }
+        let vis: HashSet<usize> = visible.iter().copied().collect();
+        let mut horizon = Vec::new();
+        for &v in &visible {
+            let t = faces[v].t;
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                if !owner.get(&(b, a)).is_some_and(|o| vis.contains(o)) {
+                    horizon.push((a, b));
+                }
+            }
+        }
+        let mut orphans = Vec::new();
+        for &v in &visible {
+            faces[v].alive = false;
+            orphans.append(&mut faces[v].outside);
+            let t = faces[v].t;
+            for e in 0..3 {
+                owner.remove(&(t[e], t[(e + 1) % 3]));
+            }
+        }
+        let first_new = faces.len();
+        for (a, b) in horizon {
+            let nf = faces.len();
+            faces.push(make([a, b, apex]));
+            for (x, y) in [(a, b), (b, apex), (apex, a)] {
+                owner.insert((x, y), nf);
+            }
+            pending.push(nf);
+        }
+        for q in orphans {
+            if q == apex {
+                continue;
+            }
+            let best = (first_new..faces.len())
+                .map(|f| (f, dist(&faces[f], q)))
+                .filter(|&(_, d)| d > eps)
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((f, _)) = best {
+                faces[f].outside.push(q);
+            }
+        }
+    }
+    Some(faces.into_iter().filter(|f| f.alive).map(|f| f.t).collect())
+}
+
+/// The four extreme points of the initial tetrahedron and the distance tolerance, or
+/// `None` for fewer than four points or a flat cloud.
+fn initial_tetrahedron(points: &[Point3<f64>]) -> Option<([usize; 4], f64)> {
+    let n = points.len();
+    if n < 4 {
+        return None;
+    }
+    let mut lo = points[0].coords;
+    let mut hi = points[0].coords;
+    for p in points {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    let scale = (hi - lo).norm();
+    if !(scale > 0.0) {
+        return None;
+    }
+    let eps = 1e-10 * scale;
+    let i0 = (0..n).min_by(|&a, &b| points[a].x.total_cmp(&points[b].x))?;
+    let i1 = (0..n).max_by(|&a, &b| {
+        (points[a] - points[i0])
+            .norm()
+            .total_cmp(&(points[b] - points[i0]).norm())
+    })?;
+    let d01 = (points[i1] - points[i0]).normalize();
+    let line_dist = |p: &Point3<f64>| {
+        let v = p - points[i0];
+        (v - d01 * v.dot(&d01)).norm()
+    };
+    let i2 = (0..n).max_by(|&a, &b| line_dist(&points[a]).total_cmp(&line_dist(&points[b])))?;
+    if line_dist(&points[i2]) <= eps {
+        return None;
+    }
+    let nrm = (points[i1] - points[i0])
+        .cross(&(points[i2] - points[i0]))
+        .normalize();
+    let pd = |p: &Point3<f64>| (p - points[i0]).dot(&nrm);
+    let i3 = (0..n).max_by(|&a, &b| pd(&points[a]).abs().total_cmp(&pd(&points[b]).abs()))?;
+    if pd(&points[i3]).abs() <= eps {
+        return None;
+    }
+    Some(([i0, i1, i2, i3], eps))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random cloud (xorshift), some points on a sphere so that
+    /// the hull has many faces.
+    fn cloud(n: usize, seed: u64) -> Vec<Point3<f64>> {
+        let mut s = seed | 1;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        (0..n)
+            .map(|i| {
+                let v = Vector3::new(r(), r(), r());
+                let v = if i % 3 == 0 { v.normalize() } else { v };
+                Point3::from(v * 0.05) + Vector3::new(0.3, -0.2, 0.9)
+            })
+            .collect()
+    }
+
+    fn canonical(tris: &[[usize; 3]]) -> Vec<[usize; 3]> {
+        let mut out: Vec<[usize; 3]> = tris
+            .iter()
+            .map(|t| {
+                let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+                [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+            })
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    #[test]
+    fn quickhull_matches_the_reference_on_random_clouds() {
+        for (n, seed) in [(4, 1), (10, 2), (50, 3), (300, 4), (2000, 5)] {
+            let pts = cloud(n, seed);
+            let fast = hull_triangles(&pts).unwrap();
+            let slow = hull_triangles_reference(&pts).unwrap();
+            assert_eq!(canonical(&fast), canonical(&slow), "n = {n}");
+        }
+    }
+
+    #[test]
+    fn quickhull_contains_every_point_and_is_closed() {
+        let pts = cloud(20_000, 9);
+        let tris = hull_triangles(&pts).unwrap();
+        let mut edges = HashSet::new();
+        for t in &tris {
+            for k in 0..3 {
+                assert!(edges.insert((t[k], t[(k + 1) % 3])));
+            }
+        }
+        assert!(edges.iter().all(|&(a, b)| edges.contains(&(b, a))));
+        for t in &tris {
+            let (a, b, c) = (pts[t[0]], pts[t[1]], pts[t[2]]);
+            let n = (b - a).cross(&(c - a)).normalize();
+            assert!(pts.iter().all(|p| n.dot(&(p - a)) <= 1e-9));
+        }
+    }
 }
