@@ -69,22 +69,35 @@ fn corpus_bad_meshes_give_typed_errors() {
         obj(&read("nan_vertex.obj")),
         Err(Error::NotFinite { .. })
     ));
-    assert!(matches!(
-        obj(&read("open.obj")),
-        Err(Error::OpenMesh { .. })
-    ));
-    assert!(obj(&read("truncated.obj")).is_err());
+    // Open and degenerate meshes are repaired (recorded), not refused.
+    let open = obj(&read("open.obj")).unwrap();
+    assert_eq!(
+        open.repair().stand_in,
+        Some(grasp_rs::grasp_core::StandIn::ConvexHull)
+    );
+    // Cut inside the last face line: tobj reads `f 1 4` as a line (ignored), so two
+    // triangles remain — an open mesh, planned on its hull.
+    let truncated = obj(&read("truncated.obj")).unwrap();
+    assert_eq!(truncated.repair().open_edges, 4);
+    assert_eq!(truncated.face_count(), 4);
     assert!(obj(&read("bad_index.obj")).is_err());
+    // A flat sliver tetrahedron: after dropping its zero-area triangle it is open, and
+    // its hull encloses no volume — refused (it cannot be an object).
     assert!(matches!(
         obj(&read("degenerate.obj")),
-        Err(Error::ZeroAreaFace { .. })
+        Err(Error::DegenerateHull { count: 4 })
     ));
     // A consistently inward mesh is fixed, not refused (module docs of `polyhedron`).
     let flipped = obj(&read("tetra_flipped.obj")).unwrap();
     assert!(flipped.volume() > 0.0);
     let stl_read = |name: &str| std::fs::read(corpus("stl", name)).unwrap();
     assert!(stl(&stl_read("truncated_binary.stl")).is_err());
-    assert!(stl(&stl_read("open_tetra.stl")).is_err());
+    let open_tetra = stl(&stl_read("open_tetra.stl")).unwrap();
+    assert_eq!(open_tetra.face_count(), 4);
+    assert_eq!(
+        open_tetra.repair().stand_in,
+        Some(grasp_rs::grasp_core::StandIn::ConvexHull)
+    );
 }
 
 /// Found with the `urdf` target's harness: 50 000 nested elements overflowed the stack

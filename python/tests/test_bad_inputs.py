@@ -28,9 +28,6 @@ def _path_re(p: pathlib.Path) -> str:
     [
         ("truncated.obj", r"cannot parse .*: invalid polygon"),
         ("nan_vertex.obj", r"vertex 2 \(0\.040000, NaN, 0\.020000\) is not finite"),
-        ("open_mesh.obj", r"the mesh is open: edge \(\d+, \d+\) of face \d+ has no neighbouring face"),
-        ("one_flipped_face.obj", r"inconsistent orientation: faces 0 and 1"),
-        ("degenerate_face.obj", r"face 11 has zero area"),
         ("directory.obj", r"cannot read .*: Is a directory"),
     ],
 )
@@ -39,6 +36,21 @@ def test_bad_mesh(name: str, problem: str) -> None:
     with pytest.raises(grasp_rs.InvalidInputError, match=problem) as info:
         grasp_rs.Polyhedron.from_mesh(path)
     assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("name", "repair"),
+    [
+        ("open_mesh.obj", r"not closed \(\d+ open edges, 0 non-manifold edges\): planned on its convex hull"),
+        ("one_flipped_face.obj", r"^flipped 1 triangle$"),
+        ("degenerate_face.obj", r"dropped 1 zero-area triangle"),
+    ],
+)
+def test_repaired_mesh(name: str, repair: str) -> None:
+    # Open, degenerate and inconsistently wound meshes are repaired and say so.
+    poly = grasp_rs.Polyhedron.from_mesh(CORPUS / name)
+    assert re.search(repair, poly.repair), poly.repair
+    assert poly.volume > 0
 
 
 def test_inward_mesh_is_fixed_with_outward_normals() -> None:

@@ -26,6 +26,9 @@ impl FacesArgs {
             poly.volume(),
             fmt3(poly.centroid().coords.as_slice())
         );
+        if !poly.repair().is_clean() {
+            println!("repaired: {}", poly.repair());
+        }
         println!(
             "{:>5}  {:<30} {:>12}  {:<30} vertices",
             "face", "normal", "area", "centroid"

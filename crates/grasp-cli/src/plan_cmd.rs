@@ -99,6 +99,9 @@ impl PlanArgs {
 fn print_summary(scene: &Scene, plan: &Plan) {
     let r = &plan.report;
     eprintln!("scene    {}", r.scene.file);
+    if !r.scene.object_repair.is_clean() {
+        eprintln!("repaired {}", r.scene.object_repair);
+    }
     eprintln!("status   {}", r.status);
     if let Some(reason) = &r.reason {
         eprintln!("reason   {reason}");

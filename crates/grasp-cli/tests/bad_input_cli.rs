@@ -95,25 +95,41 @@ fn nan_vertex() {
     );
 }
 
+/// Repaired, not refused: `grasp faces` succeeds on the 6-face box and prints one
+/// `repaired: …` line saying what was done.
+fn check_repaired(name: &str, repair: &str) {
+    let out = ScratchDir::new(name);
+    let path = corpus(name).display().to_string();
+    let r = run(&out, &s(&["faces", &path]), None);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = String::from_utf8(r.stdout).unwrap();
+    assert!(text.contains("6 faces, volume 1.600000e-4"), "{text}");
+    let line = text.lines().nth(1).unwrap();
+    assert_eq!(line, format!("repaired: {repair}"), "{text}");
+}
+
 #[test]
-fn open_mesh() {
-    check_mesh(
+fn open_mesh_is_planned_on_its_convex_hull() {
+    check_repaired(
         "open_mesh.obj",
-        &["the mesh is open", "has no neighbouring face"],
+        "not closed (4 open edges, 0 non-manifold edges): planned on its convex hull",
     );
 }
 
 #[test]
-fn degenerate_face() {
-    check_mesh("degenerate_face.obj", &["face 11 has zero area"]);
+fn degenerate_face_is_dropped() {
+    // Dropping the sliver leaves a T-junction (vertex 9 on edge 4–8): the box closes only
+    // as its hull, which is the box itself.
+    check_repaired(
+        "degenerate_face.obj",
+        "dropped 1 zero-area triangle; not closed (3 open edges, 0 non-manifold edges): \
+         planned on its convex hull",
+    );
 }
 
 #[test]
-fn one_flipped_face() {
-    check_mesh(
-        "one_flipped_face.obj",
-        &["inconsistent orientation", "faces 0 and 1"],
-    );
+fn one_flipped_face_is_turned_over() {
+    check_repaired("one_flipped_face.obj", "flipped 1 triangle");
 }
 
 /// All faces inward (a consistently flipped box): documented behaviour is that the mesh is

@@ -6,8 +6,11 @@
 //! triangles it sees are found by a walk over neighbours from its triangle, removed, and
 //! the hole closed with a cone over the horizon; the removed triangles' points are handed
 //! to the new ones. O(n log n) expected. Points within the tolerance of the hull are
-//! dropped, so coplanar points never create slivers. The former O(n·F) beneath–beyond
-//! version is kept under `cfg(test)` as the reference.
+//! dropped, so coplanar points never create slivers.
+//!
+//! Clouds of up to [`INCREMENTAL_MAX_POINTS`] points keep the former beneath–beyond
+//! algorithm (O(n·F), a few milliseconds at that size): it yields the same triangles in
+//! another order, and that order fixes the face numbering of existing hulls.
 //!
 //! [`Polyhedron::convex_hull`]: crate::Polyhedron::convex_hull
 
@@ -19,8 +22,7 @@ use std::collections::{HashMap, HashSet};
 
 /// Outward counter-clockwise hull triangles (indices into `points`), or `None` when the
 /// points span less than three dimensions.
-#[cfg(test)]
-pub(crate) fn hull_triangles_reference(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
+fn incremental_hull(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
     let n = points.len();
     if n < 4 {
         return None;
@@ -140,9 +142,23 @@ struct HullFace {
     alive: bool,
 }
 
+/// Clouds up to this size use the incremental hull, whose triangle order (and so the
+/// merged face numbering of every existing hull) is kept; larger ones use quickhull.
+const INCREMENTAL_MAX_POINTS: usize = 1024;
+
 /// Outward counter-clockwise hull triangles (indices into `points`), or `None` when the
-/// points span less than three dimensions.
+/// points span less than three dimensions. Same triangles from both algorithms; only
+/// their order differs (see [`INCREMENTAL_MAX_POINTS`]).
 pub(crate) fn hull_triangles(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
+    if points.len() <= INCREMENTAL_MAX_POINTS {
+        incremental_hull(points)
+    } else {
+        quickhull(points)
+    }
+}
+
+/// Quickhull with outside sets (module docs).
+fn quickhull(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
     let (tetra, eps) = initial_tetrahedron(points)?;
     let inner: Vector3<f64> = tetra
         .iter()
@@ -204,10 +220,11 @@ pub(crate) fn hull_triangles(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> 
         while k < visible.len() {
             let t = faces[visible[k]].t;
             for e in 0..3 {
-                if let Some(&nb) = owner.get(&(t[(e + 1) % 3], t[e])) {
-                    if seen.insert(nb) && dist(&faces[nb], apex) > eps {
-                        visible.push(nb);
-                    }
+                if let Some(&nb) = owner.get(&(t[(e + 1) % 3], t[e]))
+                    && seen.insert(nb)
+                    && dist(&faces[nb], apex) > eps
+                {
+                    visible.push(nb);
                 }
             }
             k += 1;
@@ -340,8 +357,8 @@ mod tests {
     fn quickhull_matches_the_reference_on_random_clouds() {
         for (n, seed) in [(4, 1), (10, 2), (50, 3), (300, 4), (2000, 5)] {
             let pts = cloud(n, seed);
-            let fast = hull_triangles(&pts).unwrap();
-            let slow = hull_triangles_reference(&pts).unwrap();
+            let fast = quickhull(&pts).unwrap();
+            let slow = incremental_hull(&pts).unwrap();
             assert_eq!(canonical(&fast), canonical(&slow), "n = {n}");
         }
     }
@@ -349,7 +366,7 @@ mod tests {
     #[test]
     fn quickhull_contains_every_point_and_is_closed() {
         let pts = cloud(20_000, 9);
-        let tris = hull_triangles(&pts).unwrap();
+        let tris = quickhull(&pts).unwrap();
         let mut edges = HashSet::new();
         for t in &tris {
             for k in 0..3 {

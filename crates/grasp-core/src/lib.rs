@@ -20,12 +20,14 @@ mod lp;
 pub mod plane;
 pub mod polyhedron;
 pub mod quality;
+pub mod repair;
 pub mod stability;
 
 pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
 pub use plane::{RankCase, admissible};
 pub use polyhedron::{Face, MeshSettings, Polyhedron};
+pub use repair::{MeshRepair, StandIn};
 pub use stability::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,

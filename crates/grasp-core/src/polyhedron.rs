@@ -14,6 +14,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::Error;
+use crate::repair::MeshRepair;
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -33,6 +34,10 @@ pub struct MeshSettings {
     /// A face (or triangle) has zero area when its area is below this times the squared
     /// bounding-box diagonal (default: 1e-14).
     pub area_tolerance: f64,
+    /// Mesh intake welds vertices closer than this distance, relative to the bounding-box
+    /// diagonal (default: 1e-7, i.e. 10 nm on a 10 cm object: float rounding of exported
+    /// texture seams, never two distinct features).
+    pub weld_distance: f64,
 }
 
 impl Default for MeshSettings {
@@ -42,6 +47,7 @@ impl Default for MeshSettings {
             merge_distance: 1e-6,
             planarity_tolerance: 1e-6,
             area_tolerance: 1e-14,
+            weld_distance: 1e-7,
         }
     }
 }
@@ -62,7 +68,8 @@ impl MeshSettings {
         check("merge_angle", self.merge_angle, std::f64::consts::FRAC_PI_2)?;
         check("merge_distance", self.merge_distance, 1.0)?;
         check("planarity_tolerance", self.planarity_tolerance, 1.0)?;
-        check("area_tolerance", self.area_tolerance, 1.0)
+        check("area_tolerance", self.area_tolerance, 1.0)?;
+        check("weld_distance", self.weld_distance, 1.0)
     }
 }
 
@@ -90,6 +97,7 @@ pub struct Polyhedron {
     faces: Vec<Face>,
     volume: f64,
     centroid: Point3<f64>,
+    repair: MeshRepair,
 }
 
 impl Polyhedron {
@@ -173,6 +181,7 @@ impl Polyhedron {
             faces: out,
             volume,
             centroid,
+            repair: MeshRepair::default(),
         })
     }
 
@@ -248,41 +257,26 @@ impl Polyhedron {
             members.sort_unstable();
             groups.push(members);
         }
-        // Boundary loop of each group: directed edges whose reverse is outside the group.
+        // Boundary loop of each group; a group with a hole (a washer's flat side) or a
+        // pinched boundary is split into simple polygons.
         let mut faces = Vec::with_capacity(groups.len());
+        let mut split_faces = 0;
         for (gi, members) in groups.iter().enumerate() {
-            let mut next: HashMap<usize, usize> = HashMap::new();
-            let mut start = None;
-            let mut count = 0;
-            for &t in members {
-                for k in 0..3 {
-                    let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
-                    let inner = edge_owner.get(&(b, a)).is_some_and(|&o| group[o] == gi);
-                    if !inner {
-                        if next.insert(a, b).is_some() {
-                            return Err(Error::FaceWithHole { face: gi });
-                        }
-                        count += 1;
-                        start = Some(start.map_or(a, |s: usize| s.min(a)));
-                    }
-                }
+            if let Some(l) = boundary_loop(members, |t| group[t] == gi, triangles, &edge_owner) {
+                faces.push(l);
+                continue;
             }
-            let start = start.ok_or(Error::FaceWithHole { face: gi })?;
-            let mut loop_ = vec![start];
-            let mut v = next[&start];
-            while v != start {
-                loop_.push(v);
-                if loop_.len() > count {
-                    return Err(Error::FaceWithHole { face: gi });
-                }
-                v = *next.get(&v).ok_or(Error::FaceWithHole { face: gi })?;
+            split_faces += 1;
+            for disk in split_into_disks(members, triangles, &edge_owner) {
+                let inside: std::collections::HashSet<usize> = disk.iter().copied().collect();
+                let l = boundary_loop(&disk, |t| inside.contains(&t), triangles, &edge_owner)
+                    .ok_or(Error::FaceWithHole { face: faces.len() })?;
+                faces.push(l);
             }
-            if loop_.len() != count {
-                return Err(Error::FaceWithHole { face: gi });
-            }
-            faces.push(loop_);
         }
-        Self::new_with(vertices, faces, settings)
+        let mut poly = Self::new_with(vertices, faces, settings)?;
+        poly.repair.split_faces = split_faces;
+        Ok(poly)
     }
 
     /// Loads a Wavefront OBJ triangle (or polygon, fan-triangulated) mesh and merges
@@ -361,7 +355,7 @@ impl Polyhedron {
     }
 
     /// The common end of the file loaders: a file without triangles is a parse error;
-    /// identical vertices are welded, then coplanar triangles merged.
+    /// the soup is repaired, then coplanar triangles merged.
     fn from_file_triangles(
         path: &Path,
         vertices: Vec<Point3<f64>>,
@@ -374,8 +368,27 @@ impl Polyhedron {
                 message: "no triangles".into(),
             });
         }
-        let (vertices, tris) = weld(vertices, tris);
-        Self::from_triangles(vertices, &tris, settings)
+        Self::from_triangle_soup(vertices, &tris, settings)
+    }
+
+    /// Builds a polyhedron from any triangle soup, as the file loaders do: the mesh is
+    /// welded, cleaned, oriented and, when still open or non-manifold, replaced by its
+    /// convex hull (see [`crate::repair`]); then coplanar triangles are merged as in
+    /// [`Polyhedron::from_triangles`]. [`Polyhedron::repair`] says what was changed.
+    ///
+    /// Errors only for what cannot be an object: non-finite coordinates, bad indices, no
+    /// volume.
+    pub fn from_triangle_soup(
+        vertices: Vec<Point3<f64>>,
+        triangles: &[[usize; 3]],
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        let fixed = crate::repair::repair_soup(vertices, triangles, settings)?;
+        let mut poly = Self::from_triangles(fixed.vertices, &fixed.triangles, settings)?;
+        let split = poly.repair.split_faces;
+        poly.repair = fixed.repair;
+        poly.repair.split_faces = split;
+        Ok(poly)
     }
 
     /// Loads `.obj` or `.stl` (case-insensitive extension).
@@ -447,6 +460,11 @@ impl Polyhedron {
             vec![0, 2, 3, 1], // −z
         ];
         Self::new(vertices, faces)
+    }
+
+    /// What mesh intake repaired (all zero for a clean mesh, a box or a hull).
+    pub fn repair(&self) -> &MeshRepair {
+        &self.repair
     }
 
     /// The vertices.
@@ -564,7 +582,7 @@ fn obj_triangles(models: &[tobj::Model]) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) 
     (vertices, tris)
 }
 
-fn check_finite(vertices: &[Point3<f64>]) -> Result<(), Error> {
+pub(crate) fn check_finite(vertices: &[Point3<f64>]) -> Result<(), Error> {
     for (i, v) in vertices.iter().enumerate() {
         if !v.iter().all(|c| c.is_finite()) {
             // The coordinates identify the vertex in a file too, where `i` (the index
@@ -590,7 +608,7 @@ fn check_indices(faces: &[Vec<usize>], n: usize) -> Result<(), Error> {
     Ok(())
 }
 
-fn bbox_diagonal(vertices: &[Point3<f64>]) -> f64 {
+pub(crate) fn bbox_diagonal(vertices: &[Point3<f64>]) -> f64 {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for v in vertices {
@@ -626,7 +644,7 @@ fn compact(
     (out, faces)
 }
 
-fn compact_tris(
+pub(crate) fn compact_tris(
     points: &[Point3<f64>],
     tris: &[[usize; 3]],
 ) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
@@ -647,25 +665,98 @@ fn compact_tris(
     (out, tout)
 }
 
-/// Merges vertices with bit-identical coordinates (triangle soups from STL/OBJ).
-fn weld(vertices: Vec<Point3<f64>>, tris: Vec<[usize; 3]>) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
-    let mut key: HashMap<[u64; 3], usize> = HashMap::new();
-    let mut map = Vec::with_capacity(vertices.len());
-    let mut out = Vec::new();
-    for v in &vertices {
-        // +0.0 and −0.0 are the same point.
-        let k = [v.x + 0.0, v.y + 0.0, v.z + 0.0].map(f64::to_bits);
-        let idx = *key.entry(k).or_insert_with(|| {
-            out.push(*v);
-            out.len() - 1
-        });
-        map.push(idx);
+/// The boundary loop of a set of triangles (directed edges whose reverse is outside the
+/// set), starting at its lowest vertex; `None` unless it is one simple loop.
+fn boundary_loop(
+    members: &[usize],
+    inside: impl Fn(usize) -> bool,
+    triangles: &[[usize; 3]],
+    edge_owner: &HashMap<(usize, usize), usize>,
+) -> Option<Vec<usize>> {
+    let mut next: HashMap<usize, usize> = HashMap::new();
+    let mut start: Option<usize> = None;
+    let mut count = 0;
+    for &t in members {
+        for k in 0..3 {
+            let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+            let inner = edge_owner.get(&(b, a)).is_some_and(|&o| inside(o));
+            if !inner {
+                if next.insert(a, b).is_some() {
+                    return None;
+                }
+                count += 1;
+                start = Some(start.map_or(a, |s| s.min(a)));
+            }
+        }
     }
-    let tris = tris
-        .into_iter()
-        .map(|t| t.map(|i| if i < map.len() { map[i] } else { i }))
-        .collect();
-    (out, tris)
+    let start = start?;
+    let mut loop_ = vec![start];
+    let mut v = next[&start];
+    while v != start {
+        loop_.push(v);
+        if loop_.len() > count {
+            return None;
+        }
+        v = *next.get(&v)?;
+    }
+    (loop_.len() == count).then_some(loop_)
+}
+
+/// Splits a planar group of triangles into topological disks (each with a simple
+/// boundary loop): regions grow from the lowest-index free triangle and take a
+/// neighbour only when it keeps the region a disk — it shares two edges with the region,
+/// or one edge and its third vertex is not yet in the region. O(m) over the group.
+fn split_into_disks(
+    members: &[usize],
+    triangles: &[[usize; 3]],
+    edge_owner: &HashMap<(usize, usize), usize>,
+) -> Vec<Vec<usize>> {
+    use std::collections::{HashSet, VecDeque};
+    let in_group: HashSet<usize> = members.iter().copied().collect();
+    let mut taken: HashSet<usize> = HashSet::new();
+    let mut out = Vec::new();
+    for &seed in members {
+        if taken.contains(&seed) {
+            continue;
+        }
+        let mut region: HashSet<usize> = HashSet::from([seed]);
+        let mut region_vertices: HashSet<usize> = triangles[seed].iter().copied().collect();
+        taken.insert(seed);
+        let neighbours = |t: usize| {
+            (0..3).filter_map(move |k| {
+                let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+                edge_owner.get(&(b, a)).copied()
+            })
+        };
+        let mut queue: VecDeque<usize> = neighbours(seed).collect();
+        while let Some(t) = queue.pop_front() {
+            if taken.contains(&t) || !in_group.contains(&t) {
+                continue;
+            }
+            let shared: Vec<usize> = (0..3)
+                .filter(|&k| {
+                    let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+                    edge_owner.get(&(b, a)).is_some_and(|o| region.contains(o))
+                })
+                .collect();
+            let keeps_disk = match shared.as_slice() {
+                [k] => !region_vertices.contains(&triangles[t][(k + 2) % 3]),
+                [_, _] => true,
+                _ => false,
+            };
+            if !keeps_disk {
+                continue;
+            }
+            region.insert(t);
+            taken.insert(t);
+            region_vertices.extend(triangles[t]);
+            queue.extend(neighbours(t).filter(|n| !taken.contains(n)));
+        }
+        let mut disk: Vec<usize> = region.into_iter().collect();
+        disk.sort_unstable();
+        out.push(disk);
+    }
+    out
 }
 
 /// Checks that every directed edge appears once and its reverse once; returns the owner

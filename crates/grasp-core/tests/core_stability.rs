@@ -410,9 +410,10 @@ fn bad_input_classes_give_their_error_variant() {
     assert!(err.to_string().contains("junk.stl"));
     let junk_obj = dir.join("junk.obj");
     std::fs::write(&junk_obj, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    // One open triangle: repair would plan on its hull, but 3 points enclose no volume.
     assert!(matches!(
         Polyhedron::from_mesh_file(&junk_obj, &s),
-        Err(Error::OpenMesh { .. })
+        Err(Error::TooFewVertices { count: 3 })
     ));
     drop(dir);
     // Hull of coplanar points.

@@ -76,6 +76,10 @@ pub struct SceneReport {
     pub object: ObjectSpec,
     /// Faces of the object as planned (face indices in the report refer to these).
     pub object_face_count: usize,
+    /// What mesh intake repaired on the object (welded vertices, dropped triangles, flipped
+    /// windings, split faces, the closed stand-in used); omitted when nothing was.
+    #[serde(default, skip_serializing_if = "grasp_core::MeshRepair::is_clean")]
+    pub object_repair: grasp_core::MeshRepair,
     /// Obstacles with absolute mesh paths and their SHA-256.
     pub obstacles: Vec<ObstacleSpec>,
     /// Every planner setting of the run.

@@ -696,6 +696,7 @@ impl Scene {
             robot_files: self.robot_files.clone(),
             object: self.resolved.object.clone(),
             object_face_count: self.object.face_count(),
+            object_repair: self.object.repair().clone(),
             obstacles: self.resolved.obstacles.clone(),
             settings: self.file.settings.clone(),
         }

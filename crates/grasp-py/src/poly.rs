@@ -141,6 +141,12 @@ impl Polyhedron {
         array2_rows(py, &v)
     }
 
+    /// What mesh intake repaired, as one line (`"no repair"` for a clean mesh).
+    #[getter]
+    fn repair(&self) -> String {
+        self.inner.repair().to_string()
+    }
+
     /// Enclosed volume (m³).
     #[getter]
     fn volume(&self) -> f64 {

@@ -1,0 +1,350 @@
+//! Intake and repair of triangle meshes as they come out of CAD exports, scanners and
+//! texture-mapped model libraries (see `docs/design.md` §2.1 for the closed-polyhedron model
+//! the planner needs).
+//!
+//! [`repair_soup`] turns any finite triangle soup into a closed, consistently oriented
+//! triangle mesh, and says what it changed in a [`MeshRepair`]:
+//!
+//! 1. **Weld** vertices closer than [`MeshSettings::weld_distance`] × the bounding-box
+//!    diagonal (texture seams duplicate positions; float exports round them apart).
+//! 2. **Drop** triangles that repeat a vertex after welding or whose area is below
+//!    [`MeshSettings::area_tolerance`] × diagonal², and duplicate triangles (same vertex set).
+//! 3. **Orient** every edge-connected component consistently (breadth-first from its
+//!    lowest-index triangle, flipping neighbours that traverse a shared edge the same way;
+//!    the majority winding of the component is kept), and flip whole components whose signed volume has the other sign than the largest.
+//!    A mesh that is consistently inward as a whole is reversed later by
+//!    [`Polyhedron::new`](crate::Polyhedron::new), as before (not counted here).
+//! 4. **Stand-in**: an open or non-manifold mesh (an edge used by one or by more than two
+//!    triangles, or orientation that cannot be made consistent) is replaced by its
+//!    **convex hull** — a closed object that contains the true surface. Grasps planned on
+//!    the hull touch the true object only where the hull and the mesh agree; the report
+//!    says that the stand-in was used.
+//!
+//! A clean closed mesh goes through unchanged (same vertices in the same order, same
+//! triangles), so clean polyhedra load exactly as before.
+
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::{Error, MeshSettings};
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+use std::collections::{HashMap, HashSet};
+
+/// The closed object planned on instead of an open or non-manifold mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StandIn {
+    /// The convex hull of the mesh's (welded) vertices.
+    ConvexHull,
+}
+
+/// What intake changed on a mesh before planning. All counts are zero (and `stand_in`
+/// is `None`) for a clean closed mesh.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshRepair {
+    /// Input vertices merged into another one within the weld distance.
+    pub welded_vertices: usize,
+    /// Triangles dropped because they had zero area (or repeated a vertex after welding).
+    pub dropped_zero_area: usize,
+    /// Triangles dropped because another triangle has the same three vertices.
+    pub dropped_duplicates: usize,
+    /// Triangles whose winding was reversed to agree with their neighbours.
+    pub flipped_triangles: usize,
+    /// Edges used by a single triangle (holes in the surface).
+    pub open_edges: usize,
+    /// Edges used by more than two triangles, or traversed twice the same way after
+    /// orientation.
+    pub non_manifold_edges: usize,
+    /// The closed stand-in planned on, when the repaired mesh was still not closed.
+    pub stand_in: Option<StandIn>,
+    /// Merged planar faces with a hole or a pinched boundary (a washer's flat side) that
+    /// were split into simple polygons.
+    pub split_faces: usize,
+}
+
+impl MeshRepair {
+    /// Whether nothing was changed.
+    pub fn is_clean(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+impl std::fmt::Display for MeshRepair {
+    /// One line for summaries: `no repair`, or what was done, e.g. `welded 4 vertices,
+    /// dropped 1 zero-area triangle; open mesh (6 open edges): planned on its convex hull`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_clean() {
+            return f.write_str("no repair");
+        }
+        let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+        let mut parts = Vec::new();
+        if self.welded_vertices > 0 {
+            parts.push(format!("welded {}", plural(self.welded_vertices, "vertex")));
+        }
+        if self.dropped_zero_area > 0 {
+            let n = plural(self.dropped_zero_area, "zero-area triangle");
+            parts.push(format!("dropped {n}"));
+        }
+        if self.dropped_duplicates > 0 {
+            let n = plural(self.dropped_duplicates, "duplicate triangle");
+            parts.push(format!("dropped {n}"));
+        }
+        if self.flipped_triangles > 0 {
+            parts.push(format!(
+                "flipped {}",
+                plural(self.flipped_triangles, "triangle")
+            ));
+        }
+        if self.split_faces > 0 {
+            parts.push(format!(
+                "split {} with holes",
+                plural(self.split_faces, "face")
+            ));
+        }
+        let mut line = parts.join(", ").replace("vertexs", "vertices");
+        if let Some(StandIn::ConvexHull) = self.stand_in {
+            if !line.is_empty() {
+                line.push_str("; ");
+            }
+            line.push_str(&format!(
+                "not closed ({}, {}): planned on its convex hull",
+                plural(self.open_edges, "open edge"),
+                plural(self.non_manifold_edges, "non-manifold edge")
+            ));
+        }
+        f.write_str(&line)
+    }
+}
+
+/// A repaired triangle mesh: vertices, outward-or-consistently-wound triangles, and the
+/// record of what was changed.
+pub(crate) struct Repaired {
+    pub vertices: Vec<Point3<f64>>,
+    pub triangles: Vec<[usize; 3]>,
+    pub repair: MeshRepair,
+}
+
+/// Repairs a triangle soup (see the module docs). Errors only for what cannot be an
+/// object: non-finite coordinates, out-of-range indices, or no volume at all (fewer than
+/// four vertices, or all of them in one plane).
+pub(crate) fn repair_soup(
+    vertices: Vec<Point3<f64>>,
+    triangles: &[[usize; 3]],
+    settings: &MeshSettings,
+) -> Result<Repaired, Error> {
+    settings.validate()?;
+    crate::polyhedron::check_finite(&vertices)?;
+    for (ti, t) in triangles.iter().enumerate() {
+        if let Some(&index) = t.iter().find(|&&i| i >= vertices.len()) {
+            return Err(Error::VertexIndexOutOfRange {
+                face: ti,
+                index,
+                vertex_count: vertices.len(),
+            });
+        }
+    }
+    let referenced: Vec<Point3<f64>> = {
+        let mut seen = vec![false; vertices.len()];
+        triangles.iter().flatten().for_each(|&i| seen[i] = true);
+        (0..vertices.len())
+            .filter(|&i| seen[i])
+            .map(|i| vertices[i])
+            .collect()
+    };
+    let diag = crate::polyhedron::bbox_diagonal(&referenced);
+    let mut repair = MeshRepair::default();
+    let map = weld_map(&vertices, settings.weld_distance * diag);
+    let distinct_in: HashSet<usize> = triangles.iter().flatten().copied().collect();
+    let distinct_out: HashSet<usize> = distinct_in.iter().map(|&i| map[i]).collect();
+    repair.welded_vertices = distinct_in.len() - distinct_out.len();
+    let area_min = settings.area_tolerance * diag * diag;
+    let mut seen: HashSet<[usize; 3]> = HashSet::new();
+    let mut tris = Vec::with_capacity(triangles.len());
+    for t in triangles {
+        let t = t.map(|i| map[i]);
+        let c = (vertices[t[1]] - vertices[t[0]]).cross(&(vertices[t[2]] - vertices[t[0]]));
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(0.5 * c.norm() > area_min) {
+            repair.dropped_zero_area += 1;
+            continue;
+        }
+        let mut key = t;
+        key.sort_unstable();
+        if !seen.insert(key) {
+            repair.dropped_duplicates += 1;
+            continue;
+        }
+        tris.push(t);
+    }
+    let (flipped, open, non_manifold) = orient(&vertices, &mut tris);
+    repair.flipped_triangles = flipped;
+    repair.open_edges = open;
+    repair.non_manifold_edges = non_manifold;
+    if open > 0 || non_manifold > 0 {
+        repair.stand_in = Some(StandIn::ConvexHull);
+        let used: Vec<usize> = {
+            let mut u: Vec<usize> = distinct_out.into_iter().collect();
+            u.sort_unstable();
+            u
+        };
+        let points: Vec<Point3<f64>> = used.iter().map(|&i| vertices[i]).collect();
+        if points.len() < 4 {
+            return Err(Error::TooFewVertices {
+                count: points.len(),
+            });
+        }
+        let hull = crate::hull3::hull_triangles(&points).ok_or(Error::DegenerateHull {
+            count: points.len(),
+        })?;
+        let (vertices, triangles) = crate::polyhedron::compact_tris(&points, &hull);
+        return Ok(Repaired {
+            vertices,
+            triangles,
+            repair,
+        });
+    }
+    Ok(Repaired {
+        vertices,
+        triangles: tris,
+        repair,
+    })
+}
+
+/// For each vertex, the index of its representative: the first earlier vertex within
+/// `tol` (grid hashing with cells of size `tol`, so O(n) expected), or itself.
+/// Bit-identical positions always weld (also for `tol` = 0).
+fn weld_map(vertices: &[Point3<f64>], tol: f64) -> Vec<usize> {
+    let cell = if tol > 0.0 { tol } else { f64::MIN_POSITIVE };
+    let key = |p: &Point3<f64>| p.coords.map(|c| (c / cell).floor() as i64);
+    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+    let mut exact: HashMap<[u64; 3], usize> = HashMap::new();
+    let mut map = Vec::with_capacity(vertices.len());
+    for (i, v) in vertices.iter().enumerate() {
+        // +0.0 and −0.0 are the same point.
+        let bits = [v.x + 0.0, v.y + 0.0, v.z + 0.0].map(f64::to_bits);
+        if let Some(&j) = exact.get(&bits) {
+            map.push(j);
+            continue;
+        }
+        let k = key(v);
+        let mut found = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let c = [k.x + dx, k.y + dy, k.z + dz];
+                    for &j in grid.get(&c).map(Vec::as_slice).unwrap_or(&[]) {
+                        if (vertices[j] - v).norm() <= tol && found.is_none_or(|f| j < f) {
+                            found = Some(j);
+                        }
+                    }
+                }
+            }
+        }
+        let rep = found.unwrap_or(i);
+        if rep == i {
+            grid.entry([k.x, k.y, k.z]).or_default().push(i);
+        }
+        exact.insert(bits, rep);
+        map.push(rep);
+    }
+    map
+}
+
+/// Makes the winding of `tris` consistent per edge-connected component (see the module
+/// docs). Returns (flipped triangles, open edges, non-manifold edges).
+fn orient(vertices: &[Point3<f64>], tris: &mut [[usize; 3]]) -> (usize, usize, usize) {
+    let edge = |a: usize, b: usize| if a < b { (a, b) } else { (b, a) };
+    let mut uses: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (ti, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            uses.entry(edge(t[k], t[(k + 1) % 3])).or_default().push(ti);
+        }
+    }
+    let traverses =
+        |t: &[usize; 3], a: usize, b: usize| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
+    let mut flip = vec![false; tris.len()];
+    let mut component = vec![usize::MAX; tris.len()];
+    let mut volumes: Vec<f64> = Vec::new();
+    let o = tris.first().map_or(Point3::origin(), |t| vertices[t[0]]);
+    for seed in 0..tris.len() {
+        if component[seed] != usize::MAX {
+            continue;
+        }
+        let ci = volumes.len();
+        component[seed] = ci;
+        let mut stack = vec![seed];
+        let mut members = Vec::new();
+        while let Some(t) = stack.pop() {
+            members.push(t);
+            let tt = oriented(tris[t], flip[t]);
+            for k in 0..3 {
+                let (a, b) = (tt[k], tt[(k + 1) % 3]);
+                let users = &uses[&edge(a, b)];
+                if users.len() != 2 {
+                    continue;
+                }
+                let nb = if users[0] == t { users[1] } else { users[0] };
+                if component[nb] != usize::MAX {
+                    continue;
+                }
+                component[nb] = ci;
+                // A consistent neighbour traverses (b, a).
+                flip[nb] = traverses(&tris[nb], a, b);
+                stack.push(nb);
+            }
+        }
+        // Orientation is relative to the majority of the component's triangles, so one
+        // wrongly wound triangle counts as one flip, whichever triangle seeded the walk.
+        if 2 * members.iter().filter(|&&t| flip[t]).count() > members.len() {
+            members.iter().for_each(|&t| flip[t] = !flip[t]);
+        }
+        let vol: f64 = members
+            .iter()
+            .map(|&t| {
+                let tt = oriented(tris[t], flip[t]);
+                let (a, b, c) = (
+                    vertices[tt[0]] - o,
+                    vertices[tt[1]] - o,
+                    vertices[tt[2]] - o,
+                );
+                a.dot(&b.cross(&c))
+            })
+            .sum();
+        volumes.push(vol);
+    }
+    // Components wound against the largest one are turned over.
+    if let Some(main) =
+        (0..volumes.len()).max_by(|&a, &b| volumes[a].abs().total_cmp(&volumes[b].abs()))
+    {
+        let sign = volumes[main].signum();
+        for (t, f) in flip.iter_mut().enumerate() {
+            if volumes[component[t]].signum() != sign {
+                *f = !*f;
+            }
+        }
+    }
+    let mut flipped = 0;
+    for (t, f) in tris.iter_mut().zip(&flip) {
+        if *f {
+            *t = oriented(*t, true);
+            flipped += 1;
+        }
+    }
+    let mut directed: HashSet<(usize, usize)> = HashSet::new();
+    let mut twice = 0;
+    for t in tris.iter() {
+        for k in 0..3 {
+            if !directed.insert((t[k], t[(k + 1) % 3])) {
+                twice += 1;
+            }
+        }
+    }
+    let open = uses.values().filter(|u| u.len() == 1).count();
+    let non_manifold = uses.values().filter(|u| u.len() > 2).count() + twice;
+    (flipped, open, non_manifold)
+}
+
+fn oriented(t: [usize; 3], flip: bool) -> [usize; 3] {
+    if flip { [t[0], t[2], t[1]] } else { t }
+}
