@@ -155,3 +155,193 @@ pub fn rss_kb() -> Option<u64> {
 pub fn reset_peak_rss() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
+
+/// A triangle mesh: vertices and counter-clockwise (from outside) triangles.
+pub type TriMesh = (Vec<Point3<f64>>, Vec<[usize; 3]>);
+
+/// A surface of revolution about +z through the profile points `(r, z)` (bottom to top),
+/// `segments` around. A profile end with r = 0 becomes a pole vertex; a profile end with
+/// r > 0 is closed by a flat cap when `cap_bottom` / `cap_top` (else left open).
+pub fn revolved(
+    profile: &[(f64, f64)],
+    segments: usize,
+    cap_bottom: bool,
+    cap_top: bool,
+) -> TriMesh {
+    let mut verts = Vec::new();
+    let mut rings: Vec<Vec<usize>> = Vec::new();
+    for &(r, z) in profile {
+        if r == 0.0 {
+            verts.push(Point3::new(0.0, 0.0, z));
+            rings.push(vec![verts.len() - 1; segments]);
+        } else {
+            let ring = (0..segments)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / segments as f64;
+                    verts.push(Point3::new(r * a.cos(), r * a.sin(), z));
+                    verts.len() - 1
+                })
+                .collect();
+            rings.push(ring);
+        }
+    }
+    let mut tris = Vec::new();
+    for w in rings.windows(2) {
+        let (lo, hi) = (&w[0], &w[1]);
+        for k in 0..segments {
+            let k1 = (k + 1) % segments;
+            // Outward for a profile going up: lo[k], lo[k1], hi[k1], hi[k].
+            if lo[k] != lo[k1] {
+                tris.push([lo[k], lo[k1], hi[k1]]);
+            }
+            if hi[k] != hi[k1] {
+                tris.push([lo[k], hi[k1], hi[k]]);
+            }
+        }
+    }
+    let mut cap = |ring: &[usize], z: f64, up: bool, verts: &mut Vec<Point3<f64>>| {
+        verts.push(Point3::new(0.0, 0.0, z));
+        let c = verts.len() - 1;
+        for k in 0..segments {
+            let (a, b) = (ring[k], ring[(k + 1) % segments]);
+            tris.push(if up { [c, a, b] } else { [c, b, a] });
+        }
+    };
+    let (first, last) = (profile[0], profile[profile.len() - 1]);
+    if cap_bottom && first.0 > 0.0 {
+        cap(&rings[0], first.1, false, &mut verts);
+    }
+    if cap_top && last.0 > 0.0 {
+        cap(&rings[rings.len() - 1], last.1, true, &mut verts);
+    }
+    (verts, tris)
+}
+
+/// A UV sphere of radius `r`: `stacks` latitude bands, `segments` around.
+pub fn uv_sphere(r: f64, stacks: usize, segments: usize) -> TriMesh {
+    let profile: Vec<(f64, f64)> = (0..=stacks)
+        .map(|i| {
+            let t = std::f64::consts::PI * (1.0 - i as f64 / stacks as f64);
+            let (r, z) = (r * t.sin(), r * t.cos());
+            (if i == 0 || i == stacks { 0.0 } else { r }, z)
+        })
+        .collect();
+    revolved(&profile, segments, false, false)
+}
+
+/// A closed cylinder of radius `r` and height `h` centred at the origin.
+pub fn cylinder(r: f64, h: f64, segments: usize) -> TriMesh {
+    revolved(&[(r, -h / 2.0), (r, h / 2.0)], segments, true, true)
+}
+
+/// A capsule: a cylinder of radius `r` and straight length `h` with hemispherical ends.
+pub fn capsule(r: f64, h: f64, stacks: usize, segments: usize) -> TriMesh {
+    let half = stacks / 2;
+    let mut profile = Vec::new();
+    for i in 0..=half {
+        let t = std::f64::consts::FRAC_PI_2 * i as f64 / half as f64;
+        profile.push((
+            if i == 0 { 0.0 } else { r * t.sin() },
+            -h / 2.0 - r * t.cos(),
+        ));
+    }
+    for i in 0..=half {
+        let t = std::f64::consts::FRAC_PI_2 * (1.0 - i as f64 / half as f64);
+        profile.push((
+            if i == half { 0.0 } else { r * t.sin() },
+            h / 2.0 + r * t.cos(),
+        ));
+    }
+    revolved(&profile, segments, false, false)
+}
+
+/// A cup: a cylinder of radius `r`, height `h`, with a bottom and no top (open).
+pub fn open_cup(r: f64, h: f64, segments: usize) -> TriMesh {
+    revolved(&[(r, 0.0), (r, h)], segments, true, false)
+}
+
+/// A washer (annulus prism) with radii `r_in` < `r_out` and thickness `t`: its flat top
+/// and bottom are planar faces with a hole.
+pub fn washer(r_in: f64, r_out: f64, t: f64, segments: usize) -> TriMesh {
+    let mut verts = Vec::new();
+    // Rings: 0 outer bottom, 1 outer top, 2 inner top, 3 inner bottom.
+    let rings: Vec<Vec<usize>> = [(r_out, 0.0), (r_out, t), (r_in, t), (r_in, 0.0)]
+        .iter()
+        .map(|&(r, z)| {
+            (0..segments)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / segments as f64;
+                    verts.push(Point3::new(r * a.cos(), r * a.sin(), z));
+                    verts.len() - 1
+                })
+                .collect()
+        })
+        .collect();
+    let mut tris = Vec::new();
+    // The closed profile loop outer-bottom → outer-top → inner-top → inner-bottom → back
+    // is traversed so that each band, like `revolved`, faces outward.
+    for b in 0..4 {
+        let (lo, hi) = (&rings[b], &rings[(b + 1) % 4]);
+        for k in 0..segments {
+            let k1 = (k + 1) % segments;
+            tris.push([lo[k], lo[k1], hi[k1]]);
+            tris.push([lo[k], hi[k1], hi[k]]);
+        }
+    }
+    (verts, tris)
+}
+
+/// `mesh` with every triangle given its own copies of its vertices (a texture-mapped
+/// export: positions duplicated along every seam), optionally nudged by up to `jitter`
+/// (float rounding of the export).
+pub fn unwelded(mesh: &TriMesh, jitter: f64) -> TriMesh {
+    let mut verts = Vec::new();
+    let mut tris = Vec::new();
+    for (i, t) in mesh.1.iter().enumerate() {
+        let mut out = [0; 3];
+        for (k, &v) in t.iter().enumerate() {
+            let s = if (i + k) % 2 == 0 { jitter } else { -jitter };
+            verts.push(mesh.0[v] + nalgebra::Vector3::new(s, -s, s) / 3f64.sqrt());
+            out[k] = verts.len() - 1;
+        }
+        tris.push(out);
+    }
+    (verts, tris)
+}
+
+/// `mesh` with `count` zero-area slivers (a triangle repeating a vertex) and a duplicate
+/// of its first triangle added, and its second triangle wound the other way.
+pub fn with_slivers(mesh: &TriMesh, count: usize) -> TriMesh {
+    let (verts, mut tris) = mesh.clone();
+    for k in 0..count {
+        let t = tris[k % tris.len()];
+        tris.push([t[0], t[1], t[1]]);
+    }
+    tris.push(tris[0]);
+    tris[1].swap(1, 2);
+    (verts, tris)
+}
+
+/// `mesh` with the triangles `[from, to)` removed (a missing scan patch: open).
+pub fn with_missing_patch(mesh: &TriMesh, from: usize, to: usize) -> TriMesh {
+    let (verts, mut tris) = mesh.clone();
+    tris.drain(from..to);
+    (verts, tris)
+}
+
+/// A noisy scan of a box: [`tessellated_box`] with every vertex moved by a deterministic
+/// pseudo-random offset of up to `noise` (so nothing is coplanar: 12n² triangles).
+pub fn noisy_box_scan(n: usize, size: [f64; 3], noise: f64) -> TriMesh {
+    let (mut verts, tris) = tessellated_box(n, size);
+    let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut r = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for v in &mut verts {
+        *v += nalgebra::Vector3::new(r(), r(), r()) * noise;
+    }
+    (verts, tris)
+}
