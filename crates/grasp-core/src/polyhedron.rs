@@ -1,4 +1,4 @@
-//! Polyhedral objects with planar polygon faces and outward normals (design §2.1).
+//! Polyhedral objects with planar polygon faces and outward normals (see `docs/design.md` §2.1).
 //!
 //! A [`Polyhedron`] is closed and consistently oriented: every directed edge `(a, b)` of a
 //! face loop appears exactly once, and its reverse `(b, a)` exactly once in another face.
@@ -193,6 +193,8 @@ impl Polyhedron {
     /// neighbour joins when its normal is within `merge_angle` of the seed's and its
     /// vertices within `merge_distance` of the seed's plane (so curved surfaces do not
     /// drift into one face). Face order follows the lowest triangle index of each face.
+    /// A merged face with a hole or a pinched boundary (a washer's flat side) is split
+    /// into simple polygons, counted in [`MeshRepair::split_faces`].
     pub fn from_triangles(
         vertices: Vec<Point3<f64>>,
         triangles: &[[usize; 3]],

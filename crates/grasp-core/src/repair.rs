@@ -2,7 +2,8 @@
 //! texture-mapped model libraries (see `docs/design.md` §2.1 for the closed-polyhedron model
 //! the planner needs).
 //!
-//! [`repair_soup`] turns any finite triangle soup into a closed, consistently oriented
+//! [`Polyhedron::from_triangle_soup`](crate::Polyhedron::from_triangle_soup) (and so every
+//! file loader) turns any finite triangle soup into a closed, consistently oriented
 //! triangle mesh, and says what it changed in a [`MeshRepair`]:
 //!
 //! 1. **Weld** vertices closer than [`MeshSettings::weld_distance`] × the bounding-box
