@@ -28,8 +28,10 @@ def test_unsupported_and_unparsable_mesh(tmp_path) -> None:
         grasp_rs.Polyhedron.from_mesh(tmp_path / "x.ply")
     bad = tmp_path / "open.obj"
     bad.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n")
-    with pytest.raises(grasp_rs.InvalidInputError, match="open"):
-        grasp_rs.Polyhedron.from_mesh(bad)
+    # An open mesh is repaired (planned on its hull), not refused.
+    poly = grasp_rs.Polyhedron.from_mesh(bad)
+    assert "not closed" in poly.repair and "convex hull" in poly.repair
+    assert len(poly) == 4
 
 
 def test_bad_polyhedron_input() -> None:
