@@ -3,7 +3,7 @@
 
 import os
 from collections.abc import Sequence
-from typing import Any, Literal, TypedDict, final
+from typing import Any, Literal, NotRequired, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -249,6 +249,8 @@ class _FileHash(TypedDict):
 class _SceneRobot(TypedDict, total=False):
     urdf: str
     urdf_sha256: str
+    description: str
+    description_sha256: str
     base: _PoseSpec
     fingertip_links: list[str]
     tip_radius: float
@@ -270,6 +272,7 @@ class _SceneReport(TypedDict):
     robot_files: list[_FileHash]
     object: _SceneObject
     object_face_count: int
+    object_repair: NotRequired[dict[str, Any]]
     obstacles: list[dict[str, Any]]
     settings: dict[str, dict[str, Any]]
 
