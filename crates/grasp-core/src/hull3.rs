@@ -24,44 +24,7 @@ use std::collections::{HashMap, HashSet};
 /// points span less than three dimensions.
 fn incremental_hull(points: &[Point3<f64>]) -> Option<Vec<[usize; 3]>> {
     let n = points.len();
-    if n < 4 {
-        return None;
-    }
-    let mut lo = points[0].coords;
-    let mut hi = points[0].coords;
-    for p in points {
-        lo = lo.inf(&p.coords);
-        hi = hi.sup(&p.coords);
-    }
-    let scale = (hi - lo).norm();
-    if !(scale > 0.0) {
-        return None;
-    }
-    let eps = 1e-10 * scale;
-    // Initial tetrahedron from extreme points.
-    let i0 = (0..n).min_by(|&a, &b| points[a].x.total_cmp(&points[b].x))?;
-    let i1 = (0..n).max_by(|&a, &b| {
-        (points[a] - points[i0])
-            .norm()
-            .total_cmp(&(points[b] - points[i0]).norm())
-    })?;
-    let d01 = (points[i1] - points[i0]).normalize();
-    let line_dist = |p: &Point3<f64>| {
-        let v = p - points[i0];
-        (v - d01 * v.dot(&d01)).norm()
-    };
-    let i2 = (0..n).max_by(|&a, &b| line_dist(&points[a]).total_cmp(&line_dist(&points[b])))?;
-    if line_dist(&points[i2]) <= eps {
-        return None;
-    }
-    let nrm = (points[i1] - points[i0])
-        .cross(&(points[i2] - points[i0]))
-        .normalize();
-    let pd = |p: &Point3<f64>| (p - points[i0]).dot(&nrm);
-    let i3 = (0..n).max_by(|&a, &b| pd(&points[a]).abs().total_cmp(&pd(&points[b]).abs()))?;
-    if pd(&points[i3]).abs() <= eps {
-        return None;
-    }
+    let ([i0, i1, i2, i3], eps) = initial_tetrahedron(points)?;
     let inner: Vector3<f64> =
         (points[i0].coords + points[i1].coords + points[i2].coords + points[i3].coords) / 4.0;
     let mut faces: Vec<([usize; 3], Vector3<f64>, f64)> = Vec::new();

@@ -34,3 +34,26 @@ pub use outcome::{
 pub use rank::{rank_triples, rank_triples_with_progress, triple_filter};
 pub use settings::StabilitySettings;
 pub use triple::{grasp_for_orientation, grasp_quality, stable_grasp};
+
+/// Shapes the unit tests of the stages share.
+#[cfg(test)]
+pub(crate) mod test_shapes {
+    use crate::{MeshSettings, Polyhedron};
+    use nalgebra::Point3;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// The convex hull of 14 random points in an 10 × 6 × 8 cm box (seeded).
+    pub(crate) fn random_hull(seed: u64) -> Polyhedron {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let pts: Vec<Point3<f64>> = (0..14)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.05..0.05),
+                    rng.random_range(-0.03..0.03),
+                    rng.random_range(-0.04..0.04),
+                )
+            })
+            .collect();
+        Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap()
+    }
+}

@@ -188,25 +188,12 @@ pub(super) fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySett
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::polyhedron::MeshSettings;
     use crate::stability::triple::plan_orientation;
-    use nalgebra::Point3;
-    use rand::{Rng, SeedableRng, rngs::StdRng};
 
     /// The pruning bound is never below the margin that planning the orientation returns.
     #[test]
     fn orientation_bound_is_an_upper_bound_on_the_margin() {
-        let mut rng = StdRng::seed_from_u64(5);
-        let pts: Vec<Point3<f64>> = (0..14)
-            .map(|_| {
-                Point3::new(
-                    rng.random_range(-0.05..0.05),
-                    rng.random_range(-0.03..0.03),
-                    rng.random_range(-0.04..0.04),
-                )
-            })
-            .collect();
-        let hull = Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap();
+        let hull = crate::stability::test_shapes::random_hull(5);
         let boxp = Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap();
         let s = StabilitySettings::default().without_quality();
         let mut planned = 0;

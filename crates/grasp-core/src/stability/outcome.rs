@@ -650,7 +650,6 @@ mod tests {
     use super::*;
     use crate::polyhedron::{MeshSettings, Polyhedron};
     use crate::stability::{StabilitySettings, rank_triples, stable_grasp};
-    use rand::{Rng, SeedableRng, rngs::StdRng};
     use serde_json::{Value, json};
 
     fn prism() -> Polyhedron {
@@ -661,26 +660,16 @@ mod tests {
         Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap()
     }
 
-    fn random_hull() -> Polyhedron {
-        let mut rng = StdRng::seed_from_u64(11);
-        let pts: Vec<Point3<f64>> = (0..14)
-            .map(|_| {
-                Point3::new(
-                    rng.random_range(-0.05..0.05),
-                    rng.random_range(-0.03..0.03),
-                    rng.random_range(-0.04..0.04),
-                )
-            })
-            .collect();
-        Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap()
-    }
-
     /// Grasps of a box, a prism and a random hull, with and without quality, from both
     /// single triples and the ranking (which yields leeway sources).
     fn sample_grasps() -> Vec<StableGrasp> {
         let mut out = Vec::new();
         let boxp = Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap();
-        for poly in [boxp, prism(), random_hull()] {
+        for poly in [
+            boxp,
+            prism(),
+            crate::stability::test_shapes::random_hull(11),
+        ] {
             for settings in [
                 StabilitySettings::default(),
                 StabilitySettings::default().without_quality(),
