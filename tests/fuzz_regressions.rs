@@ -139,3 +139,16 @@ fn deeply_nested_urdf_is_an_error_not_a_stack_overflow() {
         Err(RobotError::Urdf { .. })
     ));
 }
+
+/// Found by the stl fuzz target (fuzz/corpus/stl/crash_three_faces.stl): a binary STL of
+/// coordinates around 1e11 whose convex-hull stand-in merged into a "polyhedron" of 3
+/// faces. A closed polyhedron needs at least 4 planar faces: refused with that reason.
+#[test]
+fn fuzz_stl_three_face_repair_is_refused() {
+    let bytes = std::fs::read(corpus("stl", "crash_three_faces.stl")).unwrap();
+    match stl(&bytes) {
+        Err(Error::TooFewFaces { count }) => assert!(count < 4),
+        Err(e) => panic!("refused for another reason: {e}"),
+        Ok(p) => panic!("accepted with {} faces", p.face_count()),
+    }
+}

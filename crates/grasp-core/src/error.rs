@@ -28,6 +28,12 @@ pub enum Error {
         /// Number of vertices given (after dropping unreferenced ones).
         count: usize,
     },
+    /// A closed polyhedron with planar faces has at least 4 faces.
+    #[error("a closed polyhedron needs at least 4 planar faces, got {count}")]
+    TooFewFaces {
+        /// Number of faces after merging.
+        count: usize,
+    },
     /// A face (or triangle) refers to a vertex that does not exist.
     #[error("face {face} refers to vertex {index}, but there are only {vertex_count} vertices")]
     VertexIndexOutOfRange {

@@ -144,6 +144,11 @@ impl Polyhedron {
             }
         }
         check_edges(&faces, |i| i)?;
+        // Closed with planar faces needs at least 4 of them; fewer (e.g. coplanar merging
+        // of a hull at an extreme scale) is no polyhedron.
+        if faces.len() < 4 {
+            return Err(Error::TooFewFaces { count: faces.len() });
+        }
         // Signed volume by the divergence theorem over fan triangles (origin-free: about
         // the first vertex, so that far-away objects lose no precision).
         let o = vertices[0];
