@@ -144,11 +144,6 @@ impl Polyhedron {
             }
         }
         check_edges(&faces, |i| i)?;
-        // Closed with planar faces needs at least 4 of them; fewer (e.g. coplanar merging
-        // of a hull at an extreme scale) is no polyhedron.
-        if faces.len() < 4 {
-            return Err(Error::TooFewFaces { count: faces.len() });
-        }
         // Signed volume by the divergence theorem over fan triangles (origin-free: about
         // the first vertex, so that far-away objects lose no precision).
         let o = vertices[0];
@@ -167,6 +162,11 @@ impl Polyhedron {
         volume /= 6.0;
         if !(volume.abs() > 1e-12 * diag.powi(3)) {
             return Err(Error::ZeroVolume { volume });
+        }
+        // Closed with planar faces needs at least 4 of them; fewer (e.g. coplanar merging
+        // of a hull at an extreme scale) is no polyhedron.
+        if faces.len() < 4 {
+            return Err(Error::TooFewFaces { count: faces.len() });
         }
         if volume < 0.0 {
             // Consistently inward: reverse every loop (documented fix).
