@@ -937,22 +937,13 @@ fn load_object(
             ));
         }
         (Some(mesh), None) => {
-            let path = source.resolve(mesh);
-            let file_path = absolute(path.as_file().ok_or_else(|| {
-                invalid("object.mesh", "built-in scenes use primitives only".into())
-            })?);
-            let name = file_path.display().to_string();
-            let object_err = |e| PlanError::Object {
-                source_name: name.clone(),
-                source: e,
-            };
-            // Loaded first: a missing or unreadable mesh is the mesh loader's error.
-            let mut poly = Polyhedron::from_mesh_file(&file_path, &MeshSettings::default())
-                .map_err(object_err)?;
-            let sha256 = sha256_file(&file_path)?;
-            check.check("object.sha256", &name, o.sha256.as_deref(), &sha256)?;
+            let (mut poly, file_path, sha256) =
+                load_checked_mesh(source, mesh, "object", o.sha256.as_deref(), check)?;
             if o.scale != 1.0 {
-                poly = poly.scaled(o.scale).map_err(object_err)?;
+                poly = poly.scaled(o.scale).map_err(|e| PlanError::Object {
+                    source_name: file_path.display().to_string(),
+                    source: e,
+                })?;
             }
             (poly, Some((file_path, sha256)))
         }
@@ -1019,28 +1010,8 @@ fn add_obstacle(
         world.add_cylinder(&ob.name, c.radius, c.height, pose)
     } else {
         let mesh = ob.mesh.as_ref().expect("counted above");
-        let path = source.resolve(mesh);
-        let file_path = absolute(path.as_file().ok_or_else(|| {
-            invalid(
-                &format!("{field}.mesh"),
-                "built-in scenes use primitives only".into(),
-            )
-        })?);
-        let name = file_path.display().to_string();
-        let poly =
-            Polyhedron::from_mesh_file(&file_path, &MeshSettings::default()).map_err(|e| {
-                PlanError::Object {
-                    source_name: name.clone(),
-                    source: e,
-                }
-            })?;
-        let sha256 = sha256_file(&file_path)?;
-        check.check(
-            &format!("{field}.sha256"),
-            &name,
-            ob.sha256.as_deref(),
-            &sha256,
-        )?;
+        let (poly, file_path, sha256) =
+            load_checked_mesh(source, mesh, &field, ob.sha256.as_deref(), check)?;
         resolved.mesh = Some(file_path);
         resolved.sha256 = Some(sha256);
         if ob.convex {
@@ -1052,6 +1023,34 @@ fn add_obstacle(
     };
     added.map_err(|e| invalid(&field, e.to_string()))?;
     Ok(resolved)
+}
+
+/// The mesh `mesh` of scene entry `field` (`object`, `obstacles[i] (name)`): resolved to an
+/// absolute path, loaded (a missing or unreadable mesh is the mesh loader's error), hashed
+/// and checked against `expected`. Returns the polyhedron, the path and its SHA-256.
+fn load_checked_mesh(
+    source: &SceneSource,
+    mesh: &Path,
+    field: &str,
+    expected: Option<&str>,
+    check: &mut HashCheck,
+) -> Result<(Polyhedron, PathBuf, String), PlanError> {
+    let file_path = absolute(source.resolve(mesh).as_file().ok_or_else(|| {
+        invalid(
+            &format!("{field}.mesh"),
+            "built-in scenes use primitives only".into(),
+        )
+    })?);
+    let name = file_path.display().to_string();
+    let poly = Polyhedron::from_mesh_file(&file_path, &MeshSettings::default()).map_err(|e| {
+        PlanError::Object {
+            source_name: name.clone(),
+            source: e,
+        }
+    })?;
+    let sha256 = sha256_file(&file_path)?;
+    check.check(&format!("{field}.sha256"), &name, expected, &sha256)?;
+    Ok((poly, file_path, sha256))
 }
 
 /// SHA-256 of every collision mesh the robot model loaded (each file once, model order).
