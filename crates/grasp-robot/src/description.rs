@@ -228,9 +228,14 @@ impl RobotDescription {
         Ok(data.link_pose(j.parent_link) * Point3::from(j.origin.translation.vector))
     }
 
-    /// The couplings resolved to `q` indices.
+    /// Every coupling of the robot resolved to `q` indices: the URDF's `<mimic>` joints
+    /// ([`RobotModel::couplings`]) followed by this description's `[[mimic]]` entries, which
+    /// may couple only joints the URDF leaves free (one list, one model of coupling).
     pub fn couplings(&self, model: &RobotModel) -> Result<Vec<Coupling>, Error> {
-        let mut out: Vec<Coupling> = Vec::with_capacity(self.mimic.len());
+        let urdf = model.couplings();
+        let name = |dof: usize| model.dof_joint(dof).name.as_str();
+        let mut out: Vec<Coupling> = Vec::with_capacity(urdf.len() + self.mimic.len());
+        out.extend_from_slice(urdf);
         for (i, m) in self.mimic.iter().enumerate() {
             let dof = |name: &str, what: &str| {
                 model.dof_index(name).map_err(|_| {
@@ -248,6 +253,36 @@ impl RobotDescription {
                     "multiplier and offset must be finite",
                 ));
             }
+            if let Some(c) = urdf.iter().find(|c| c.follower == follower) {
+                return Err(bad(
+                    format!("mimic[{i}].joint"),
+                    format!(
+                        "`{}` already mimics `{}` in the URDF (<mimic>)",
+                        m.joint,
+                        name(c.leader)
+                    ),
+                ));
+            }
+            if let Some(c) = urdf.iter().find(|c| c.follower == leader) {
+                return Err(bad(
+                    format!("mimic[{i}].leader"),
+                    format!(
+                        "`{}` mimics `{}` in the URDF: couple to the free joint directly",
+                        m.leader,
+                        name(c.leader)
+                    ),
+                ));
+            }
+            if let Some(c) = urdf.iter().find(|c| c.leader == follower) {
+                return Err(bad(
+                    format!("mimic[{i}].joint"),
+                    format!(
+                        "`{}` leads `{}` in the URDF (<mimic>) and cannot follow another joint",
+                        m.joint,
+                        name(c.follower)
+                    ),
+                ));
+            }
             if out.iter().any(|c| c.follower == follower) {
                 return Err(bad(
                     format!("mimic[{i}].joint"),
@@ -262,8 +297,9 @@ impl RobotDescription {
             });
         }
         // A leader that follows a joint itself: a cycle (or a chain, refused too, so every
-        // leader is a free joint).
-        for (i, c) in out.iter().enumerate() {
+        // leader is a free joint). The URDF's couplings are free of both (checked above).
+        for (i, c) in out.iter().enumerate().skip(urdf.len()) {
+            let i = i - urdf.len();
             let Some(next) = out.iter().find(|d| d.follower == c.leader) else {
                 continue;
             };

@@ -110,6 +110,39 @@ pub enum Error {
         /// The resolved path.
         path: String,
     },
+    /// A collision mesh in a format grasp-robot does not read (only `.obj` and `.stl`).
+    #[error(
+        "link `{link}`: collision mesh `{path}` is {format}, which grasp-robot does not read (use .stl or .obj)"
+    )]
+    UnsupportedMeshFormat {
+        /// The link.
+        link: String,
+        /// The resolved path.
+        path: String,
+        /// The format, e.g. `COLLADA (.dae)`.
+        format: String,
+    },
+    /// A `package://NAME/…` mesh URI whose package is in none of the searched directories.
+    #[error("link `{link}`: package `{package}` of `{uri}` not found (searched: {})", searched.join(", "))]
+    PackageNotFound {
+        /// The link.
+        link: String,
+        /// The package name.
+        package: String,
+        /// The URI as written in the URDF.
+        uri: String,
+        /// The directories searched, in order.
+        searched: Vec<String>,
+    },
+    /// A joint's `<mimic>` is invalid: unknown or fixed target, a fixed mimic joint, a
+    /// non-finite multiplier/offset, or a cycle.
+    #[error("joint `{joint}`: <mimic>: {reason}")]
+    Mimic {
+        /// The mimic joint.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A mesh file could not be read or gives no usable convex hull.
     #[error("link `{link}`: mesh `{path}`: {message}")]
     BadMesh {

@@ -35,8 +35,10 @@ pub mod ik;
 mod kinematics;
 pub mod limits;
 mod model;
+pub mod urdf_meshes;
 
 pub use collision::{CollisionChecker, CollisionSettings, Other, Proximity, TipContact, World};
+pub use description::Coupling;
 pub use description::{ClosedForm, RobotDescription};
 pub use error::Error;
 pub use kinematics::{
@@ -46,7 +48,8 @@ pub use kinematics::{
 pub use limits::{
     LimitDistance, LimitReport, check_joint_limits, clamp_to_limits, joint_limit_distances,
 };
-pub use model::{Geometry, Joint, JointKind, JointLimits, Link, LinkShape, RobotModel};
+pub use model::{Geometry, Joint, JointKind, JointLimits, Link, LinkShape, Mimic, RobotModel};
+pub use urdf_meshes::PackageSearch;
 
 /// Named rest poses of the shipped robots (rad).
 pub mod poses {

@@ -9,6 +9,28 @@
 //!   depth-first order; that number is the joint's index in `q`. For the shipped
 //!   `puma560_salisbury.urdf` this gives arm 1–6, finger 1 (3), finger 2 (3), thumb (3).
 //!
+//! # Mimic joints
+//! A joint with a URDF `<mimic joint="L" multiplier="m" offset="o"/>` keeps its coordinate
+//! in `q` (so FK, Jacobians and link numbering are those of the plain tree), but it is not
+//! an independent degree of freedom: `q[mimic] = m · q[L] + o`. A mimic of a mimic is
+//! composed down to the first joint that mimics nothing (its *free leader*), so every
+//! [`Coupling`] of [`RobotModel::couplings`] names a free leader.
+//! [`RobotModel::apply_couplings`] writes the followers of a `q`; the IK solvers move only
+//! the free joints. The robot description's `[[mimic]]` entries are the same kind of
+//! coupling for joints the URDF does not couple; `RobotDescription::couplings` returns the
+//! URDF's couplings followed by the description's (one list, one model of coupling).
+//! Unknown or fixed targets and cycles are [`Error::Mimic`] naming the joint.
+//!
+//! # Joint limits
+//! Revolute and prismatic joints have finite limits. Continuous joints have none:
+//! [`RobotModel::dof_limits`] gives `(−∞, +∞)`, limit checks never flag them, their limit
+//! distance is `+∞`, and clamping leaves them unchanged (angles are not wrapped).
+//!
+//! # Meshes
+//! Collision meshes (`.stl`, `.obj`, with the URDF `scale`) become the convex hull of
+//! their scaled vertices; visual meshes are not read (any format). `package://` URIs are
+//! resolved along a documented search path ([`PackageSearch`]; `crate::urdf_meshes`).
+//!
 //! # Frames
 //! As in URDF: a joint's frame is its child link's frame; the joint origin places it in the
 //! parent link's frame; the motion (rotation about / translation along the axis, expressed
@@ -21,7 +43,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::collision::shapes::LinkCollisionShape;
+use crate::description::Coupling;
 use crate::error::{Error, check_finite};
+use crate::urdf_meshes::{PackageSearch, load_mesh_points, resolve_mesh_path};
 
 /// The kind of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -80,6 +104,19 @@ pub struct Joint {
     pub limits: Option<JointLimits>,
     /// Index in `q` (actuated joints only).
     pub dof: Option<usize>,
+    /// The URDF `<mimic>` of this joint, as written (its direct leader).
+    pub mimic: Option<Mimic>,
+}
+
+/// A URDF `<mimic>`: this joint's value is `multiplier · q[leader] + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mimic {
+    /// Index (into [`RobotModel::joints`]) of the joint mimicked.
+    pub leader: usize,
+    /// Multiplier (URDF default 1).
+    pub multiplier: f64,
+    /// Offset, rad or m (URDF default 0).
+    pub offset: f64,
 }
 
 /// Geometry of a collision or visual shape, in the shape's own frame.
@@ -166,33 +203,66 @@ pub struct RobotModel {
     body_parent: Vec<Option<usize>>,
     link_index: HashMap<String, usize>,
     joint_index: HashMap<String, usize>,
+    couplings: Vec<Coupling>,
     pub(crate) collision_shapes: Vec<LinkCollisionShape>,
 }
 
 impl RobotModel {
-    /// Reads a URDF file. Relative mesh paths resolve against the file's directory.
+    /// Reads a URDF file. Relative mesh paths resolve against the file's directory,
+    /// `package://` URIs along [`PackageSearch::from_env`] (`GRASP_PACKAGE_PATH`,
+    /// `ROS_PACKAGE_PATH`, then the file's directory and those above it).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, Error> {
+        Self::from_urdf_file_with(path, &PackageSearch::from_env())
+    }
+
+    /// Reads a URDF file, resolving `package://` URIs along `search` (then the file's
+    /// directory and those above it).
+    pub fn from_urdf_file_with(
+        path: impl AsRef<Path>,
+        search: &PackageSearch,
+    ) -> Result<Self, Error> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::Urdf {
             source_name: path.display().to_string(),
             message: e.to_string(),
         })?;
         let dir = path.parent().unwrap_or_else(|| Path::new("."));
-        Self::parse(&text, &path.display().to_string(), dir)
+        Self::parse(&text, &path.display().to_string(), dir, search)
     }
 
     /// Parses a URDF string. Relative mesh paths resolve against the current directory;
     /// use [`RobotModel::from_urdf_str_in`] to give another one.
     pub fn from_urdf_str(urdf: &str) -> Result<Self, Error> {
-        Self::parse(urdf, "<string>", Path::new("."))
+        Self::from_urdf_str_in(urdf, ".")
     }
 
-    /// Parses a URDF string, resolving relative mesh paths against `mesh_dir`.
+    /// Parses a URDF string, resolving relative mesh paths against `mesh_dir` and
+    /// `package://` URIs along [`PackageSearch::from_env`], then `mesh_dir` and above.
     pub fn from_urdf_str_in(urdf: &str, mesh_dir: impl AsRef<Path>) -> Result<Self, Error> {
-        Self::parse(urdf, "<string>", mesh_dir.as_ref())
+        Self::parse(
+            urdf,
+            "<string>",
+            mesh_dir.as_ref(),
+            &PackageSearch::from_env(),
+        )
     }
 
-    fn parse(text: &str, source_name: &str, dir: &Path) -> Result<Self, Error> {
+    /// Parses a URDF string as if it were a file in `urdf_dir` (relative mesh paths,
+    /// `package://` search: `search`, then `urdf_dir` and above).
+    pub fn from_urdf_str_with(
+        urdf: &str,
+        urdf_dir: impl AsRef<Path>,
+        search: &PackageSearch,
+    ) -> Result<Self, Error> {
+        Self::parse(urdf, "<string>", urdf_dir.as_ref(), search)
+    }
+
+    fn parse(
+        text: &str,
+        source_name: &str,
+        dir: &Path,
+        search: &PackageSearch,
+    ) -> Result<Self, Error> {
         // The XML parser recurses per element: a deeply nested document overflows the
         // stack (an abort, not a panic; found by fuzzing). URDFs nest about 5 deep.
         if xml_depth_exceeds(text, MAX_XML_DEPTH) {
@@ -205,11 +275,22 @@ impl RobotModel {
             source_name: source_name.to_string(),
             message: e.to_string(),
         })?;
-        Self::from_urdf_robot(&robot, dir)
+        Self::from_urdf_robot_with(&robot, dir, search)
     }
 
-    /// Builds the model from an already parsed `urdf_rs::Robot`.
+    /// Builds the model from an already parsed `urdf_rs::Robot`; mesh paths as in
+    /// [`RobotModel::from_urdf_str_in`].
     pub fn from_urdf_robot(robot: &urdf_rs::Robot, mesh_dir: &Path) -> Result<Self, Error> {
+        Self::from_urdf_robot_with(robot, mesh_dir, &PackageSearch::from_env())
+    }
+
+    /// Builds the model from an already parsed `urdf_rs::Robot`; mesh paths as in
+    /// [`RobotModel::from_urdf_str_with`].
+    pub fn from_urdf_robot_with(
+        robot: &urdf_rs::Robot,
+        mesh_dir: &Path,
+        search: &PackageSearch,
+    ) -> Result<Self, Error> {
         if robot.links.is_empty() {
             return Err(Error::NoLinks);
         }
@@ -320,13 +401,19 @@ impl RobotModel {
                 .collision
                 .iter()
                 .enumerate()
-                .map(|(k, c)| convert_shape(&ul.name, k, &c.origin, &c.geometry, mesh_dir, true))
+                .map(|(k, c)| {
+                    let g = (&c.origin, &c.geometry);
+                    convert_shape(&ul.name, k, g, (mesh_dir, search), true)
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             let visual = ul
                 .visual
                 .iter()
                 .enumerate()
-                .map(|(k, v)| convert_shape(&ul.name, k, &v.origin, &v.geometry, mesh_dir, false))
+                .map(|(k, v)| {
+                    let g = (&v.origin, &v.geometry);
+                    convert_shape(&ul.name, k, g, (mesh_dir, search), false)
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             links.push(Link {
                 name: ul.name.clone(),
@@ -350,11 +437,12 @@ impl RobotModel {
             .enumerate()
             .map(|(i, l)| (l.name.clone(), i))
             .collect();
-        let joint_index = joints
+        let joint_index: HashMap<String, usize> = joints
             .iter()
             .enumerate()
             .map(|(i, j)| (j.name.clone(), i))
             .collect();
+        let couplings = resolve_mimics(robot, &mut joints, &joint_index)?;
         let collision_shapes = crate::collision::shapes::build_link_shapes(&links)?;
         Ok(RobotModel {
             name: robot.name.clone(),
@@ -365,6 +453,7 @@ impl RobotModel {
             body_parent,
             link_index,
             joint_index,
+            couplings,
             collision_shapes,
         })
     }
@@ -445,6 +534,24 @@ impl RobotModel {
             Some(l) => (l.lower, l.upper),
             None => (f64::NEG_INFINITY, f64::INFINITY),
         }
+    }
+
+    /// The URDF's `<mimic>` couplings resolved to `q` indices, each to its free leader
+    /// (module docs), in follower order.
+    pub fn couplings(&self) -> &[Coupling] {
+        &self.couplings
+    }
+    /// Whether the actuated joint `dof` mimics another (is not an independent DOF).
+    pub fn is_mimic(&self, dof: usize) -> bool {
+        self.couplings.iter().any(|c| c.follower == dof)
+    }
+    /// Sets every mimic joint of `q` from its free leader: `q[f] = m · q[l] + o`.
+    pub fn apply_couplings(&self, q: &mut [f64]) -> Result<(), Error> {
+        self.check_q(q)?;
+        for c in &self.couplings {
+            q[c.follower] = c.multiplier * q[c.leader] + c.offset;
+        }
+        Ok(())
     }
 
     /// Checks `q` has length [`RobotModel::dof`] and finite entries.
@@ -553,7 +660,73 @@ fn convert_joint(
         axis,
         limits,
         dof,
+        mimic: None,
     })
+}
+
+/// Reads the URDF `<mimic>` elements into `joints` (direct leaders) and returns the
+/// couplings composed down to free leaders (module docs).
+fn resolve_mimics(
+    robot: &urdf_rs::Robot,
+    joints: &mut [Joint],
+    joint_index: &HashMap<String, usize>,
+) -> Result<Vec<Coupling>, Error> {
+    for uj in &robot.joints {
+        let Some(m) = &uj.mimic else { continue };
+        let bad = |reason: String| Error::Mimic {
+            joint: uj.name.clone(),
+            reason,
+        };
+        let ji = joint_index[&uj.name];
+        let leader = *joint_index
+            .get(&m.joint)
+            .ok_or_else(|| bad(format!("unknown joint `{}`", m.joint)))?;
+        if joints[ji].dof.is_none() {
+            return Err(bad("a fixed joint cannot mimic".into()));
+        }
+        if joints[leader].dof.is_none() {
+            return Err(bad(format!("`{}` is a fixed joint", m.joint)));
+        }
+        let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        if !(multiplier.is_finite() && offset.is_finite()) {
+            return Err(bad("multiplier and offset must be finite".into()));
+        }
+        joints[ji].mimic = Some(Mimic {
+            leader,
+            multiplier,
+            offset,
+        });
+    }
+    let mut couplings = Vec::new();
+    for (ji, joint) in joints.iter().enumerate() {
+        let Some(first) = joint.mimic else { continue };
+        let (mut multiplier, mut offset, mut at) = (first.multiplier, first.offset, first.leader);
+        let mut path = vec![ji];
+        loop {
+            if path.contains(&at) {
+                path.push(at);
+                let names: Vec<&str> = path.iter().map(|&j| joints[j].name.as_str()).collect();
+                return Err(Error::Mimic {
+                    joint: joint.name.clone(),
+                    reason: format!("mimic cycle {}", names.join(" → ")),
+                });
+            }
+            let Some(next) = joints[at].mimic else { break };
+            // q_at = m' · q_next + o'  ⇒  q_joint = m · m' · q_next + (m · o' + o).
+            offset += multiplier * next.offset;
+            multiplier *= next.multiplier;
+            path.push(at);
+            at = next.leader;
+        }
+        couplings.push(Coupling {
+            follower: joint.dof.expect("checked actuated"),
+            leader: joints[at].dof.expect("checked actuated"),
+            multiplier,
+            offset,
+        });
+    }
+    couplings.sort_by_key(|c| c.follower);
+    Ok(couplings)
 }
 
 fn positive(v: f64, what: &str, link: &str, k: usize) -> Result<f64, Error> {
@@ -570,9 +743,8 @@ fn positive(v: f64, what: &str, link: &str, k: usize) -> Result<f64, Error> {
 fn convert_shape(
     link: &str,
     k: usize,
-    origin: &urdf_rs::Pose,
-    geometry: &urdf_rs::Geometry,
-    dir: &Path,
+    (origin, geometry): (&urdf_rs::Pose, &urdf_rs::Geometry),
+    (dir, search): (&Path, &PackageSearch),
     load_mesh: bool,
 ) -> Result<LinkShape, Error> {
     let origin = pose_to_isometry(origin, || format!("link `{link}` shape {k} origin"))?;
@@ -601,11 +773,14 @@ fn convert_shape(
                 .map(|s| Vector3::from(s.0))
                 .unwrap_or(Vector3::repeat(1.0));
             check_finite(scale.as_slice(), || format!("link `{link}` mesh scale"))?;
-            let path = resolve_mesh_path(filename, dir);
             if load_mesh {
+                let path = resolve_mesh_path(link, filename, dir, search)?;
                 let points = load_mesh_points(link, &path, &scale)?;
                 Geometry::ConvexHull { path, points }
             } else {
+                // Visual meshes are not read: an unresolved package keeps the URI.
+                let path = resolve_mesh_path(link, filename, dir, search)
+                    .unwrap_or_else(|_| PathBuf::from(filename));
                 Geometry::Mesh { path, scale }
             }
         }
@@ -668,86 +843,4 @@ fn xml_depth_exceeds(text: &str, limit: usize) -> bool {
         }
     }
     false
-}
-
-fn resolve_mesh_path(filename: &str, dir: &Path) -> PathBuf {
-    let f = filename.strip_prefix("file://").unwrap_or(filename);
-    let p = Path::new(f);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        dir.join(p)
-    }
-}
-
-/// Reads the vertices of an OBJ or STL mesh (scaled).
-fn load_mesh_points(
-    link: &str,
-    path: &Path,
-    scale: &Vector3<f64>,
-) -> Result<Vec<Point3<f64>>, Error> {
-    let bad = |message: String| Error::BadMesh {
-        link: link.to_string(),
-        path: path.display().to_string(),
-        message,
-    };
-    if path.to_string_lossy().starts_with("package:") {
-        return Err(bad(
-            "package:// URIs are not resolved; give a path relative to the URDF".into(),
-        ));
-    }
-    if !path.exists() {
-        return Err(Error::MeshNotFound {
-            link: link.to_string(),
-            path: path.display().to_string(),
-        });
-    }
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_lowercase())
-        .unwrap_or_default();
-    let raw: Vec<[f64; 3]> = match ext.as_str() {
-        "obj" => {
-            let (models, _) =
-                tobj::load_obj(path, &tobj::GPU_LOAD_OPTIONS).map_err(|e| bad(e.to_string()))?;
-            models
-                .iter()
-                .flat_map(|m| {
-                    m.mesh
-                        .positions
-                        .chunks_exact(3)
-                        .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
-                })
-                .collect()
-        }
-        "stl" => {
-            let mut file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-            let mesh = stl_io::read_stl(&mut file).map_err(|e| bad(e.to_string()))?;
-            mesh.vertices
-                .iter()
-                .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
-                .collect()
-        }
-        _ => {
-            return Err(bad(format!(
-                "unsupported mesh format `.{ext}` (use .obj or .stl)"
-            )));
-        }
-    };
-    if raw.len() < 4 {
-        return Err(bad(format!(
-            "{} vertices: too few for a convex hull",
-            raw.len()
-        )));
-    }
-    let pts: Vec<Point3<f64>> = raw
-        .iter()
-        .map(|v| Point3::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z))
-        .collect();
-    if pts.iter().any(|p| !p.coords.iter().all(|c| c.is_finite())) {
-        return Err(Error::NotFinite {
-            what: format!("link `{link}` mesh `{}` vertex", path.display()),
-        });
-    }
-    Ok(pts)
 }
