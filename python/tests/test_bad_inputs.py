@@ -71,6 +71,10 @@ def test_inward_mesh_is_fixed_with_outward_normals() -> None:
         ("urdf_missing_parent.urdf", r"joint `j1`: unknown parent link `upper_arm`"),
         ("urdf_bad_limits.urdf", r"joint `elbow`: lower limit 1\.5 is above upper limit -1\.5"),
         ("urdf_missing_mesh.urdf", r"link `arm`: mesh file `.*no_such_arm\.stl` not found"),
+        ("urdf_mimic_cycle.urdf", r"joint `spread1`: <mimic>: mimic cycle spread1 → spread2 → spread1"),
+        ("urdf_mimic_unknown.urdf", r"joint `spread2`: <mimic>: unknown joint `finger_spread`"),
+        ("urdf_dae_mesh.urdf", r"link `arm`: collision mesh `.*arm\.dae` is COLLADA \(\.dae\)"),
+        ("urdf_missing_package.urdf", r"link `arm`: package `no_such_pkg` of `package://no_such_pkg/meshes/arm\.stl` not found \(searched: "),
         ("directory.obj", r"cannot read URDF .*: Is a directory"),
     ],
 )

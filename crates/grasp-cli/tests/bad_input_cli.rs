@@ -210,6 +210,63 @@ fn urdf_missing_mesh() {
     );
 }
 
+#[test]
+fn urdf_mimic_cycle() {
+    check_urdf(
+        "urdf_mimic_cycle.urdf",
+        &["joint `spread1`: <mimic>: mimic cycle spread1 → spread2 → spread1"],
+    );
+}
+
+#[test]
+fn urdf_mimic_unknown_joint() {
+    check_urdf(
+        "urdf_mimic_unknown.urdf",
+        &["joint `spread2`: <mimic>: unknown joint `finger_spread`"],
+    );
+}
+
+#[test]
+fn urdf_dae_collision_mesh() {
+    check_urdf(
+        "urdf_dae_mesh.urdf",
+        &[
+            "link `arm`: collision mesh",
+            "meshes/arm.dae",
+            "is COLLADA (.dae), which grasp-robot does not read (use .stl or .obj)",
+        ],
+    );
+}
+
+/// The package is searched in `GRASP_PACKAGE_PATH` first, then beside the URDF and above.
+#[test]
+fn urdf_missing_package() {
+    let out = ScratchDir::new("urdf_missing_package");
+    let pkgs = ScratchDir::new("urdf_missing_package_dirs");
+    let path = corpus("urdf_missing_package.urdf").display().to_string();
+    let searched = format!("(searched: {}, ", pkgs.path().display());
+    let args = s(&["robot", &path]);
+    let r = Cli::new(env!("CARGO_BIN_EXE_grasp"))
+        .args(&args)
+        .current_dir(&out)
+        .env("GRASP_PACKAGE_PATH", pkgs.path())
+        .env_remove("ROS_PACKAGE_PATH")
+        .env_remove(INJECT)
+        .run();
+    let err = String::from_utf8(r.stderr).unwrap();
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for needle in [
+        path.as_str(),
+        "link `arm`: package `no_such_pkg` of `package://no_such_pkg/meshes/arm.stl` not found",
+        searched.as_str(),
+        corpus("").display().to_string().trim_end_matches('/'),
+    ] {
+        assert!(err.contains(needle), "`{needle}` missing in: {err}");
+    }
+    assert!(out.entries().is_empty());
+}
+
 fn plan_args(scene: &str, out: &ScratchDir) -> Vec<String> {
     s(&[
         "plan",
