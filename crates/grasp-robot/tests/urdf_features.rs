@@ -597,3 +597,152 @@ fn package_uris_resolve_along_the_search_path() {
         matches!(err, Error::MeshNotFound { path, .. } if path.ends_with("ws/my_pkg/meshes/absent.stl"))
     );
 }
+
+/// A 3-link chain whose links carry capsules: as `<capsule>` when `triple` is false, as a
+/// cylinder plus a sphere on each end (spheres in the order `flip` says) otherwise.
+fn capsule_chain(triple: bool, flip: bool) -> String {
+    let shape = |r: f64, l: f64, xyz: [f64; 3], rpy: &str| {
+        let o = |p: [f64; 3], rpy: &str| {
+            format!(r#"<origin xyz="{} {} {}" rpy="{rpy}"/>"#, p[0], p[1], p[2])
+        };
+        if !triple {
+            return format!(
+                r#"<collision>{}<geometry><capsule radius="{r}" length="{l}"/></geometry></collision>"#,
+                o(xyz, rpy)
+            );
+        }
+        // The capsule axes below are along x (rpy 0 π/2 0) or y (rpy π/2 0 0).
+        let axis = if rpy.starts_with('0') {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, -1.0, 0.0]
+        };
+        let end = |s: f64| std::array::from_fn(|i| xyz[i] + s * 0.5 * l * axis[i]);
+        let (a, b) = if flip {
+            (end(1.0), end(-1.0))
+        } else {
+            (end(-1.0), end(1.0))
+        };
+        let ball = |p| {
+            format!(
+                r#"<collision>{}<geometry><sphere radius="{r}"/></geometry></collision>"#,
+                o(p, "0 0 0")
+            )
+        };
+        format!(
+            r#"<collision>{}<geometry><cylinder radius="{r}" length="{l}"/></geometry></collision>{}{}"#,
+            o(xyz, rpy),
+            ball(a),
+            ball(b)
+        )
+    };
+    let x = "0 1.5707963267948966 0";
+    let y = "1.5707963267948966 0 0";
+    robot(&format!(
+        r#"<link name="base"/><link name="l1">{}</link><link name="l2">{}</link><link name="l3">{}{}</link>{}{}{}"#,
+        shape(0.04, 0.3, [0.15, 0.0, 0.0], x),
+        shape(0.03, 0.25, [0.125, 0.0, 0.0], x),
+        shape(0.02, 0.2, [0.1, 0.0, 0.0], x),
+        shape(0.025, 0.1, [0.1, 0.0, 0.05], y),
+        joint("j1", "revolute", "base", "l1", "0 0 0.1", LIMIT),
+        joint("j2", "revolute", "l1", "l2", "0.3 0 0", LIMIT),
+        joint("j3", "revolute", "l2", "l3", "0.25 0 0", LIMIT),
+    ))
+}
+
+#[test]
+fn a_cylinder_capped_by_two_spheres_collides_exactly_like_the_capsule() {
+    use rand::Rng;
+    let capsules = RobotModel::from_urdf_str(&capsule_chain(false, false)).unwrap();
+    let l3 = capsules.link_index("l3").unwrap();
+    assert_eq!(capsules.links()[l3].collision.len(), 2);
+    let settings = CollisionSettings::default().with_margin(0.05);
+    let mut rng = common::rng(14);
+    for flip in [false, true] {
+        let triples = RobotModel::from_urdf_str(&capsule_chain(true, flip)).unwrap();
+        assert_eq!(triples.links()[l3].collision.len(), 6, "every element kept");
+        let (ca, cb) = (
+            CollisionChecker::new(&capsules, &settings).unwrap(),
+            CollisionChecker::new(&triples, &settings).unwrap(),
+        );
+        let (mut da, mut db) = (RobotData::new(&capsules), RobotData::new(&triples));
+        let (mut pa, mut pb) = (Vec::new(), Vec::new());
+        let mut reported = 0;
+        for _ in 0..200 {
+            let q: Vec<f64> = (0..3).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let mut world = World::new();
+            let c = [0, 1, 2].map(|_| rng.random_range(-0.6..0.6));
+            world
+                .add_box(
+                    "box",
+                    Vector3::new(0.1, 0.05, 0.08),
+                    Isometry3::translation(c[0], c[1], c[2] + 0.1),
+                )
+                .unwrap();
+            let c = [0, 1, 2].map(|_| rng.random_range(-0.6..0.6));
+            world
+                .add_sphere("ball", 0.06, Isometry3::translation(c[0], c[1], c[2]))
+                .unwrap();
+            forward_kinematics(&capsules, &mut da, &q).unwrap();
+            forward_kinematics(&triples, &mut db, &q).unwrap();
+            ca.query(&capsules, &mut da, &world, &mut pa).unwrap();
+            cb.query(&triples, &mut db, &world, &mut pb).unwrap();
+            // Bit-identical: the same parry capsule queries. Shape indices: the cylinder's
+            // index in the triple URDF (l3's second capsule is element 3 there, 1 here).
+            assert_eq!(pa.len(), pb.len(), "{q:?}");
+            for (a, b) in pa.iter().zip(&pb) {
+                let shape = if a.link == l3 && a.shape == 1 {
+                    3
+                } else {
+                    a.shape
+                };
+                assert_eq!((a.link, shape, a.other), (b.link, b.shape, b.other));
+                assert_eq!(
+                    (a.distance, a.point_link, a.normal),
+                    (b.distance, b.point_link, b.normal)
+                );
+            }
+            reported += pa.len();
+        }
+        assert!(reported > 20, "too few contacts to compare: {reported}");
+    }
+    // Spheres that do not sit on the cylinder's ends stay three shapes.
+    let off = capsule_chain(true, false).replacen(
+        r#"<sphere radius="0.04"/>"#,
+        r#"<sphere radius="0.041"/>"#,
+        1,
+    );
+    let m = RobotModel::from_urdf_str(&off).unwrap();
+    let checker = CollisionChecker::new(&m, &CollisionSettings::default()).unwrap();
+    let mut data = RobotData::new(&m);
+    forward_kinematics(&m, &mut data, &[0.0, 0.0, 0.0]).unwrap();
+    let mut world = World::new();
+    // A ball touching only the first sphere (the −x end of l1's cylinder at x = 0).
+    world
+        .add_sphere("ball", 0.01, Isometry3::translation(-0.045, 0.0, 0.1))
+        .unwrap();
+    let mut out = Vec::new();
+    checker.query(&m, &mut data, &world, &mut out).unwrap();
+    assert_eq!(out.len(), 1);
+    assert_eq!(
+        (out[0].link, out[0].shape),
+        (1, 1),
+        "the sphere itself, element 1"
+    );
+}
+
+#[test]
+fn shipped_urdfs_use_only_urdf_1_0_collision_elements() {
+    let dir = grasp_testkit::asset("robots");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "urdf") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(!text.contains("<capsule"), "{}", path.display());
+            RobotModel::from_urdf_file(&path).unwrap();
+            n += 1;
+        }
+    }
+    assert!(n >= 3);
+}

@@ -1,7 +1,9 @@
 //! Collision and proximity queries with parry3d-f64 (`docs/design.md` §3).
 //!
 //! * The robot's shapes are its links' URDF `<collision>` elements (box, cylinder, sphere,
-//!   capsule, mesh → convex hull), built with the model.
+//!   capsule, mesh → convex hull), built with the model. A cylinder followed by two spheres
+//!   of its radius centred on its axis ends (the URDF 1.0 spelling of a capsule, as in the
+//!   shipped URDFs) is one capsule shape, reported under the cylinder's index.
 //! * A [`World`] holds named obstacle shapes (box, sphere, cylinder, convex hull of points,
 //!   triangle mesh) with poses, and optionally the target object.
 //! * [`CollisionChecker::query`] reports every robot-link pair closer than the margin:
@@ -109,7 +111,8 @@ pub enum Other {
 pub struct Proximity {
     /// Robot link index (for self-collision, the lower of the two link indices).
     pub link: usize,
-    /// Index among the link's `<collision>` shapes.
+    /// Index among the link's `<collision>` shapes (a capsule written as a cylinder and
+    /// two spheres: the cylinder's).
     pub shape: usize,
     /// The other body.
     pub other: Other,

@@ -5,7 +5,7 @@ use parry3d_f64::shape::SharedShape;
 
 use super::convert::point_to_glam;
 use crate::error::Error;
-use crate::model::{Geometry, Link};
+use crate::model::{Geometry, Link, LinkShape};
 
 /// One collision shape of the robot, ready for parry.
 #[derive(Clone)]
@@ -79,13 +79,43 @@ pub(crate) fn convex_hull(
     })
 }
 
+/// Whether `link.collision[k..k + 3]` is a cylinder followed by a sphere of its radius on
+/// each end of its axis (either order; 1e-9 relative): the URDF 1.0 spelling of a capsule.
+fn capsule_triple(shapes: &[LinkShape], k: usize) -> Option<Geometry> {
+    let Geometry::Cylinder { radius, length } = shapes.get(k)?.geometry else {
+        return None;
+    };
+    let tol = 1e-9 * radius.max(length).max(1.0);
+    let ends = [-0.5 * length, 0.5 * length].map(|z| shapes[k].origin * Point3::new(0.0, 0.0, z));
+    let sphere_at = |s: &LinkShape| match s.geometry {
+        Geometry::Sphere { radius: r } if (r - radius).abs() <= tol => {
+            Some(Point3::from(s.origin.translation.vector))
+        }
+        _ => None,
+    };
+    let (a, b) = (
+        sphere_at(shapes.get(k + 1)?)?,
+        sphere_at(shapes.get(k + 2)?)?,
+    );
+    let near = |p: Point3<f64>, q: Point3<f64>| (p - q).norm() <= tol;
+    ((near(a, ends[0]) && near(b, ends[1])) || (near(a, ends[1]) && near(b, ends[0])))
+        .then_some(Geometry::Capsule { radius, length })
+}
+
+/// The parry shapes of every link's `<collision>` elements. A cylinder capped by two
+/// spheres ([`capsule_triple`]) becomes one capsule (the same solid, one exact query),
+/// reported under the cylinder's index.
 pub(crate) fn build_link_shapes(links: &[Link]) -> Result<Vec<LinkCollisionShape>, Error> {
     let mut out = Vec::new();
     for (li, link) in links.iter().enumerate() {
-        for (k, s) in link.collision.iter().enumerate() {
+        let mut k = 0;
+        while k < link.collision.len() {
+            let s = &link.collision[k];
+            let capsule = capsule_triple(&link.collision, k);
+            let geometry = capsule.as_ref().unwrap_or(&s.geometry);
             let what = || format!("link `{}` collision {k}", link.name);
             let (shape, rot) =
-                parry_shape(&s.geometry, &what).map_err(|e| match (e, &s.geometry) {
+                parry_shape(geometry, &what).map_err(|e| match (e, &s.geometry) {
                     (Error::InvalidShape { message, .. }, Geometry::ConvexHull { path, .. }) => {
                         Error::BadMesh {
                             link: link.name.clone(),
@@ -99,7 +129,7 @@ pub(crate) fn build_link_shapes(links: &[Link]) -> Result<Vec<LinkCollisionShape
             if let Some(r) = rot {
                 local.rotation *= r;
             }
-            let round = match s.geometry {
+            let round = match *geometry {
                 Geometry::Capsule { radius, length } => {
                     let h = length / 2.0;
                     let seg = parry3d_f64::shape::Segment::new(
@@ -117,6 +147,7 @@ pub(crate) fn build_link_shapes(links: &[Link]) -> Result<Vec<LinkCollisionShape
                 shape,
                 round,
             });
+            k += if capsule.is_some() { 3 } else { 1 };
         }
     }
     Ok(out)
