@@ -4,6 +4,7 @@ against central finite differences computed here in numpy."""
 from __future__ import annotations
 
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -147,3 +148,24 @@ def test_accepts_lists_and_non_contiguous_arrays(puma: grasp_rs.Robot) -> None:
     ref = puma.jacobian(q, "puma_link6")
     np.testing.assert_array_equal(puma.jacobian(list(q), "puma_link6"), ref)
     np.testing.assert_array_equal(puma.jacobian(wide[::2], "puma_link6"), ref)
+
+
+def test_default_fingertips_come_from_the_robot_description(tmp_path: pathlib.Path) -> None:
+    robot = grasp_rs.Robot.from_urdf(COMBINED_URDF)
+    assert robot.fingertip_links == ["finger1_tip", "finger2_tip", "thumb_tip"]
+    q = np.zeros(robot.dof)
+    tips = robot.fingertip_links
+    np.testing.assert_array_equal(robot.fingertip_positions(q), robot.fingertip_positions(q, tips))
+    # No description beside a copied URDF: tips must be given.
+    lone = tmp_path / "lone.urdf"
+    lone.write_text(COMBINED_URDF.read_text())
+    r = grasp_rs.Robot.from_urdf(lone)
+    assert r.fingertip_links is None
+    with pytest.raises(ValueError, match="no robot description was read: pass tips"):
+        r.fingertip_positions(q)
+    # An explicit description (here the shipped one) also serves a URDF string.
+    d = COMBINED_URDF.with_name("puma560_salisbury.robot.toml")
+    s = grasp_rs.Robot.from_urdf_string(COMBINED_URDF.read_text(), description=d)
+    assert s.fingertip_links == tips
+    with pytest.raises(grasp_rs.InvalidInputError, match="robot.toml"):
+        grasp_rs.Robot.from_urdf(PUMA_URDF, description=d)

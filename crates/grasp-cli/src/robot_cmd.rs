@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use grasp_robot::{
-    CollisionChecker, CollisionSettings, FingertipSet, Geometry, Other, RobotData, RobotModel,
-    World, check_joint_limits, forward_kinematics,
+    CollisionChecker, CollisionSettings, FingertipSet, Geometry, Other, RobotData,
+    RobotDescription, RobotModel, World, check_joint_limits, forward_kinematics,
 };
 use nalgebra::Vector3;
 
@@ -23,10 +23,14 @@ pub struct RobotArgs {
     /// Read --q in degrees.
     #[arg(long)]
     pub deg: bool,
-    /// Fingertip links, comma-separated (default: finger1_tip,finger2_tip,thumb_tip when
-    /// the model has them).
+    /// Fingertip links, comma-separated (default: the fingertip links of the robot
+    /// description).
     #[arg(long, value_name = "LINK,LINK,LINK")]
     pub tips: Option<String>,
+    /// The robot description naming the fingertip links (default: `<urdf stem>.robot.toml`
+    /// beside the URDF, when there is one).
+    #[arg(long, value_name = "FILE")]
+    pub description: Option<PathBuf>,
 }
 
 fn parse_q(text: &str, deg: bool, dof: usize) -> anyhow::Result<Vec<f64>> {
@@ -65,6 +69,24 @@ fn shape_text(g: &Geometry) -> String {
 }
 
 impl RobotArgs {
+    /// The fingertips of `--description`, else of the description beside the URDF if there
+    /// is one (validated against `model`); `None` without a description.
+    fn description_tips(&self, model: &RobotModel) -> anyhow::Result<Option<FingertipSet>> {
+        let beside = RobotDescription::path_beside(&self.urdf);
+        let path = match &self.description {
+            Some(p) => p.clone(),
+            None if beside.is_file() => beside,
+            None => return Ok(None),
+        };
+        let load = || -> Result<FingertipSet, grasp_robot::Error> {
+            let d = RobotDescription::from_file(&path)?;
+            d.validate(model)?;
+            FingertipSet::from_description(model, &d)
+        };
+        let tips = load().with_context(|| format!("loading {}", path.display()))?;
+        Ok(Some(tips))
+    }
+
     /// Runs the subcommand.
     pub fn run(self) -> anyhow::Result<()> {
         let model = RobotModel::from_urdf_file(&self.urdf)
@@ -142,7 +164,7 @@ impl RobotArgs {
                     [0, 1, 2].map(|i| (names[i], Vector3::zeros())),
                 )?)
             }
-            None => FingertipSet::salisbury(&model).ok(),
+            None => self.description_tips(&model)?,
         };
         let Some(qtext) = &self.q else {
             return Ok(());
@@ -172,7 +194,8 @@ impl RobotArgs {
                 }
             }
             None => println!(
-                "fingertip positions: the model has no finger1_tip/finger2_tip/thumb_tip (use --tips)"
+                "fingertip positions: no robot description {} (use --tips or --description)",
+                RobotDescription::path_beside(&self.urdf).display()
             ),
         }
         println!("link poses (world: x y z m, roll pitch yaw deg)");

@@ -139,3 +139,65 @@ fn out_of_limit_q_is_reported_not_an_error() {
         "{text}"
     );
 }
+
+/// The default fingertips are those of the robot description (`--description`, else the
+/// one beside the URDF); without one, none are printed.
+#[test]
+fn fingertips_come_from_the_robot_description() {
+    let q = "0,0.5,-1,0,0.5,0,0,0.2,0.4,0,0.2,0.4,0,0.2,0.4";
+    let dir = grasp_testkit::ScratchDir::new("robot-cli-description");
+    // A description naming the fingers in another order, thumb first.
+    let shipped = std::fs::read_to_string(asset("robots/puma560_salisbury.robot.toml")).unwrap();
+    let swapped = shipped
+        .replace("\"finger1_tip\"", "\"TMP1\"")
+        .replace("\"thumb_tip\"", "\"finger1_tip\"")
+        .replace("\"TMP1\"", "\"thumb_tip\"")
+        .replace("\"finger1_joint", "\"TMPJ")
+        .replace("\"thumb_joint", "\"finger1_joint")
+        .replace("\"TMPJ", "\"thumb_joint");
+    let d = dir.join("swapped.robot.toml");
+    std::fs::write(&d, swapped).unwrap();
+    let tip_order = |args: &[&str]| -> Vec<String> {
+        let out = grasp(args);
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(out.status.success(), "{text}");
+        let section = text.split("fingertip positions").nth(1).unwrap();
+        section
+            .lines()
+            .take_while(|l| !l.starts_with("link poses"))
+            .filter_map(|l| l.split_whitespace().next().map(String::from))
+            .filter(|w| w.ends_with("_tip"))
+            .collect()
+    };
+    let d = d.display().to_string();
+    assert_eq!(
+        tip_order(&["robot", urdf(), "--q", q]),
+        ["finger1_tip", "finger2_tip", "thumb_tip"]
+    );
+    assert_eq!(
+        tip_order(&["robot", urdf(), "--q", q, "--description", &d]),
+        ["thumb_tip", "finger2_tip", "finger1_tip"]
+    );
+    // The URDF copied where no description lies beside it.
+    let lone = dir.join("lone.urdf");
+    std::fs::copy(urdf(), &lone).unwrap();
+    let out = grasp(&["robot", &lone.display().to_string(), "--q", q]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("fingertip positions: no robot description")
+            && text.contains("lone.robot.toml (use --tips or --description)"),
+        "{text}"
+    );
+    // A description that does not fit the URDF is a one-line error naming it.
+    assert_fails(
+        &[
+            "robot",
+            &asset("robots/puma560.urdf").display().to_string(),
+            "--q",
+            "0,0,0,0,0,0",
+            "--description",
+            &d,
+        ],
+        "swapped.robot.toml",
+    );
+}

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use grasp_robot::{
-    FingertipSet, Matrix9xX, RobotData, RobotModel, fingertip_jacobian, forward_kinematics,
-    point_jacobian,
+    FingertipSet, Matrix9xX, RobotData, RobotDescription, RobotModel, fingertip_jacobian,
+    forward_kinematics, point_jacobian,
 };
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use numpy::IntoPyArray;
@@ -29,6 +29,8 @@ use crate::errors::{IntoPyResult, file_err, guard_call};
 pub struct Robot {
     pub(crate) model: Arc<RobotModel>,
     data: Mutex<RobotData>,
+    /// The fingertip links of the robot description, when one was read.
+    tips: Option<FingertipSet>,
 }
 
 impl Robot {
@@ -37,7 +39,28 @@ impl Robot {
         Self {
             model: Arc::new(model),
             data,
+            tips: None,
         }
+    }
+
+    /// Reads the description at `path` (given, or `beside` the URDF when that file exists)
+    /// and keeps its fingertips.
+    fn with_description(
+        mut self,
+        py: Python<'_>,
+        given: Option<PathBuf>,
+        beside: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let Some(path) = given.or(beside.filter(|p| p.is_file())) else {
+            return Ok(self);
+        };
+        let load = || -> Result<FingertipSet, grasp_robot::Error> {
+            let d = RobotDescription::from_file(&path)?;
+            d.validate(&self.model)?;
+            FingertipSet::from_description(&self.model, &d)
+        };
+        self.tips = Some(load().map_err(|e| file_err(py, &path, &e))?);
+        Ok(self)
     }
 
     /// Runs FK for `q` and gives the locked workspace to `f`.
@@ -77,9 +100,15 @@ impl Robot {
             }
         };
         match tips {
-            None if offsets.is_none() => FingertipSet::salisbury(&self.model).py_err(py),
             None => {
-                let names = ["finger1_tip", "finger2_tip", "thumb_tip"];
+                let Some(d) = &self.tips else {
+                    return Err(PyValueError::new_err(
+                        "no robot description was read: pass tips (3 link names), or load \
+                         the robot with description=",
+                    ));
+                };
+                let links = d.links();
+                let names = links.map(|l| self.model.links()[l].name.as_str());
                 FingertipSet::new(&self.model, std::array::from_fn(|i| (names[i], offs[i])))
                     .py_err(py)
             }
@@ -102,25 +131,36 @@ impl Robot {
 
 #[pymethods]
 impl Robot {
-    /// Reads a URDF file; relative mesh paths resolve against its directory.
+    /// Reads a URDF file; relative mesh paths resolve against its directory, `package://`
+    /// URIs along `GRASP_PACKAGE_PATH`, `ROS_PACKAGE_PATH`, then its directory and above.
+    /// The robot description (`description`, default `<urdf stem>.robot.toml` beside the
+    /// URDF when it exists) gives the default fingertip links.
     #[staticmethod]
-    fn from_urdf(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, description=None))]
+    fn from_urdf(py: Python<'_>, path: PathBuf, description: Option<PathBuf>) -> PyResult<Self> {
         guard_call(
             "Robot.from_urdf",
             || path.display().to_string(),
             || {
-                Ok(Self::from_model(
-                    RobotModel::from_urdf_file(&path).map_err(|e| file_err(py, &path, &e))?,
-                ))
+                let model =
+                    RobotModel::from_urdf_file(&path).map_err(|e| file_err(py, &path, &e))?;
+                let beside = RobotDescription::path_beside(&path);
+                Self::from_model(model).with_description(py, description, Some(beside))
             },
         )
     }
 
     /// Parses a URDF string; relative mesh paths resolve against `mesh_dir` (default: the
-    /// current directory).
+    /// current directory). `description`: a robot description file giving the default
+    /// fingertip links (default: none).
     #[staticmethod]
-    #[pyo3(signature = (urdf, mesh_dir=None))]
-    fn from_urdf_string(py: Python<'_>, urdf: &str, mesh_dir: Option<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (urdf, mesh_dir=None, description=None))]
+    fn from_urdf_string(
+        py: Python<'_>,
+        urdf: &str,
+        mesh_dir: Option<PathBuf>,
+        description: Option<PathBuf>,
+    ) -> PyResult<Self> {
         let n = urdf.len();
         guard_call(
             "Robot.from_urdf_string",
@@ -130,9 +170,20 @@ impl Robot {
                     Some(d) => RobotModel::from_urdf_str_in(urdf, d),
                     None => RobotModel::from_urdf_str(urdf),
                 };
-                Ok(Self::from_model(m.py_err(py)?))
+                Self::from_model(m.py_err(py)?).with_description(py, description, None)
             },
         )
+    }
+
+    /// The fingertip links of the robot description (finger order), `None` without one.
+    #[getter]
+    fn fingertip_links(&self) -> Option<Vec<String>> {
+        self.tips.as_ref().map(|t| {
+            t.links()
+                .iter()
+                .map(|&l| self.model.links()[l].name.clone())
+                .collect()
+        })
     }
 
     /// The URDF robot name.
@@ -161,6 +212,17 @@ impl Robot {
     #[getter]
     fn link_names(&self) -> Vec<String> {
         self.model.links().iter().map(|l| l.name.clone()).collect()
+    }
+
+    /// Number of URDF `<collision>` elements of every link: `{link name: count}` (links
+    /// without one included, as 0).
+    #[getter]
+    fn collision_counts(&self) -> std::collections::BTreeMap<String, usize> {
+        self.model
+            .links()
+            .iter()
+            .map(|l| (l.name.clone(), l.collision.len()))
+            .collect()
     }
 
     /// Joint limits, (dof, 2) float64 `[lower, upper]`; `∓inf` for continuous joints.
@@ -241,9 +303,9 @@ impl Robot {
     }
 
     /// Stacked positional Jacobian of three fingertip points, (9, dof) float64, world frame
-    /// (rows 3i..3i+3 = tip i). Default tips: the Salisbury hand's `finger1_tip`,
-    /// `finger2_tip`, `thumb_tip` link origins; `tips` names other links, `offsets`
-    /// ((3, 3) float64) are points in those links' frames.
+    /// (rows 3i..3i+3 = tip i). Default tips: the origins of the robot description's
+    /// fingertip links (`fingertip_links`); `tips` names other links, `offsets` ((3, 3)
+    /// float64) are points in those links' frames.
     #[pyo3(signature = (q, tips=None, offsets=None))]
     fn fingertip_jacobian<'py>(
         &self,

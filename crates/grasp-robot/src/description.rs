@@ -164,6 +164,21 @@ impl RobotDescription {
         })
     }
 
+    /// Where the description of `urdf` is looked for by default: `<urdf stem>.robot.toml`
+    /// in the URDF's directory.
+    pub fn path_beside(urdf: &std::path::Path) -> std::path::PathBuf {
+        let name = urdf.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let stem = name.strip_suffix(".urdf").unwrap_or(name);
+        urdf.with_file_name(format!("{stem}.robot.toml"))
+    }
+
+    /// Reads and parses a description file (not validated against a model).
+    pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| bad(&name, e.to_string()))?;
+        Self::from_toml(&text, &name)
+    }
+
     /// Fingertip link names, finger order.
     pub fn tip_links(&self) -> [&str; 3] {
         std::array::from_fn(|f| {

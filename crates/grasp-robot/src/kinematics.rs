@@ -291,17 +291,27 @@ impl FingertipSet {
         Ok(FingertipSet { links, offsets })
     }
 
-    /// The shipped Salisbury hand: links `finger1_tip`, `finger2_tip`, `thumb_tip`, whose
-    /// frames are the fingertip sphere centres (zero offsets).
-    pub fn salisbury(model: &RobotModel) -> Result<Self, Error> {
+    /// The fingertip links a robot description names (finger order), whose frames are the
+    /// fingertip sphere centres (zero offsets).
+    pub fn from_description(
+        model: &RobotModel,
+        description: &crate::RobotDescription,
+    ) -> Result<Self, Error> {
         Self::new(
             model,
-            [
-                ("finger1_tip", Vector3::zeros()),
-                ("finger2_tip", Vector3::zeros()),
-                ("thumb_tip", Vector3::zeros()),
-            ],
+            description.tip_links().map(|l| (l, Vector3::zeros())),
         )
+    }
+
+    /// The fingertips of the shipped Puma 560 + Salisbury hand's description
+    /// (`assets/robots/puma560_salisbury.robot.toml`, compiled in), for models with its
+    /// link names (the combined robot and the hand alone).
+    pub fn salisbury(model: &RobotModel) -> Result<Self, Error> {
+        let d = crate::RobotDescription::from_toml(
+            crate::ik::puma::PUMA560_SALISBURY_DESCRIPTION,
+            "puma560_salisbury.robot.toml",
+        )?;
+        Self::from_description(model, &d)
     }
 
     /// The three link indices.
