@@ -25,6 +25,10 @@
 //! multiplier = -1.0
 //! ```
 //!
+//! Couplings: the URDF's `<mimic>` joints ([`RobotModel::couplings`]) apply by themselves;
+//! `[[mimic]]` adds couplings of joints the URDF leaves free, and
+//! [`RobotDescription::couplings`] gives both as one list.
+//!
 //! [`RobotDescription::validate`] checks it against the model once; every error is one line
 //! naming the field ([`Error::Description`]).
 
@@ -110,7 +114,8 @@ pub struct RobotDescription {
     pub fingers: Vec<FingerSpec>,
     /// Fingertip sphere radius (m, finite, ≥ 0).
     pub tip_radius: f64,
-    /// Joint couplings.
+    /// Joint couplings beyond the URDF's `<mimic>` joints (which apply without being
+    /// listed; see [`RobotDescription::couplings`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mimic: Vec<MimicSpec>,
     /// The reference posture (rad or m per joint name; joints not named are 0): orders IK

@@ -14,7 +14,7 @@
 //! `D/REST`) or when it has a sub-directory `D/NAME` (the file is `D/NAME/REST`); the
 //! search is one level deep, not a crawl of a ROS workspace. The first directory that
 //! holds the package wins; if none does, loading fails with
-//! [`Error::PackageNotFound`](crate::Error::PackageNotFound), naming the package and every
+//! [`Error::PackageNotFound`], naming the package and every
 //! directory searched. Relative paths (and `file://` URIs) resolve against the URDF's
 //! directory.
 
