@@ -25,6 +25,10 @@
 //! multiplier = -1.0
 //! ```
 //!
+//! Couplings: the URDF's `<mimic>` joints ([`RobotModel::couplings`]) apply by themselves;
+//! `[[mimic]]` adds couplings of joints the URDF leaves free, and
+//! [`RobotDescription::couplings`] gives both as one list.
+//!
 //! [`RobotDescription::validate`] checks it against the model once; every error is one line
 //! naming the field ([`Error::Description`]).
 
@@ -110,7 +114,8 @@ pub struct RobotDescription {
     pub fingers: Vec<FingerSpec>,
     /// Fingertip sphere radius (m, finite, ≥ 0).
     pub tip_radius: f64,
-    /// Joint couplings.
+    /// Joint couplings beyond the URDF's `<mimic>` joints (which apply without being
+    /// listed; see [`RobotDescription::couplings`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mimic: Vec<MimicSpec>,
     /// The reference posture (rad or m per joint name; joints not named are 0): orders IK
@@ -162,6 +167,21 @@ impl RobotDescription {
                 },
             )
         })
+    }
+
+    /// Where the description of `urdf` is looked for by default: `<urdf stem>.robot.toml`
+    /// in the URDF's directory.
+    pub fn path_beside(urdf: &std::path::Path) -> std::path::PathBuf {
+        let name = urdf.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let stem = name.strip_suffix(".urdf").unwrap_or(name);
+        urdf.with_file_name(format!("{stem}.robot.toml"))
+    }
+
+    /// Reads and parses a description file (not validated against a model).
+    pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| bad(&name, e.to_string()))?;
+        Self::from_toml(&text, &name)
     }
 
     /// Fingertip link names, finger order.
@@ -228,9 +248,14 @@ impl RobotDescription {
         Ok(data.link_pose(j.parent_link) * Point3::from(j.origin.translation.vector))
     }
 
-    /// The couplings resolved to `q` indices.
+    /// Every coupling of the robot resolved to `q` indices: the URDF's `<mimic>` joints
+    /// ([`RobotModel::couplings`]) followed by this description's `[[mimic]]` entries, which
+    /// may couple only joints the URDF leaves free (one list, one model of coupling).
     pub fn couplings(&self, model: &RobotModel) -> Result<Vec<Coupling>, Error> {
-        let mut out: Vec<Coupling> = Vec::with_capacity(self.mimic.len());
+        let urdf = model.couplings();
+        let name = |dof: usize| model.dof_joint(dof).name.as_str();
+        let mut out: Vec<Coupling> = Vec::with_capacity(urdf.len() + self.mimic.len());
+        out.extend_from_slice(urdf);
         for (i, m) in self.mimic.iter().enumerate() {
             let dof = |name: &str, what: &str| {
                 model.dof_index(name).map_err(|_| {
@@ -248,6 +273,36 @@ impl RobotDescription {
                     "multiplier and offset must be finite",
                 ));
             }
+            if let Some(c) = urdf.iter().find(|c| c.follower == follower) {
+                return Err(bad(
+                    format!("mimic[{i}].joint"),
+                    format!(
+                        "`{}` already mimics `{}` in the URDF (<mimic>)",
+                        m.joint,
+                        name(c.leader)
+                    ),
+                ));
+            }
+            if let Some(c) = urdf.iter().find(|c| c.follower == leader) {
+                return Err(bad(
+                    format!("mimic[{i}].leader"),
+                    format!(
+                        "`{}` mimics `{}` in the URDF: couple to the free joint directly",
+                        m.leader,
+                        name(c.leader)
+                    ),
+                ));
+            }
+            if let Some(c) = urdf.iter().find(|c| c.leader == follower) {
+                return Err(bad(
+                    format!("mimic[{i}].joint"),
+                    format!(
+                        "`{}` leads `{}` in the URDF (<mimic>) and cannot follow another joint",
+                        m.joint,
+                        name(c.follower)
+                    ),
+                ));
+            }
             if out.iter().any(|c| c.follower == follower) {
                 return Err(bad(
                     format!("mimic[{i}].joint"),
@@ -262,8 +317,9 @@ impl RobotDescription {
             });
         }
         // A leader that follows a joint itself: a cycle (or a chain, refused too, so every
-        // leader is a free joint).
-        for (i, c) in out.iter().enumerate() {
+        // leader is a free joint). The URDF's couplings are free of both (checked above).
+        for (i, c) in out.iter().enumerate().skip(urdf.len()) {
+            let i = i - urdf.len();
             let Some(next) = out.iter().find(|d| d.follower == c.leader) else {
                 continue;
             };
