@@ -21,6 +21,10 @@ pub struct PlanArgs {
     /// Grasp-adjustment rounds (§4.3; 0 disables).
     #[arg(long, value_name = "N")]
     pub rounds: Option<usize>,
+    /// Find up to K feasible grasps distinct by `settings.grasp_set`'s rule, ranked by its
+    /// score, in the report's `grasps` (overrides `settings.grasps`; default 1).
+    #[arg(long, value_name = "K")]
+    pub grasps: Option<usize>,
     /// Write the Foxglove log here.
     #[arg(long, value_name = "PATH", default_value = "grasp.mcap")]
     pub mcap: PathBuf,
@@ -59,6 +63,9 @@ impl PlanArgs {
         if let Some(n) = self.rounds {
             scene.file.settings.adjustment.rounds = n;
         }
+        if let Some(k) = self.grasps {
+            scene.file.settings.grasps = k;
+        }
         let mut plan = grasp_plan::plan(&scene)?;
         plan.report.timings.load_ms = load_ms;
         print_summary(&scene, &plan);
@@ -70,6 +77,19 @@ impl PlanArgs {
                 stats.messages,
                 stats.bytes as f64 / 1e3
             );
+        }
+        if self.verify {
+            let settings = grasp_plan::physics::PhysicsSettings::default();
+            for g in &mut plan.report.grasps {
+                g.physics = Some(crate::verify_cmd::physics_of(
+                    &scene,
+                    &g.stability,
+                    &settings,
+                )?);
+            }
+        }
+        if let Some(s) = set_summary(&plan.report) {
+            eprintln!("{s}");
         }
         if self.verify
             && let Some(grasp) = &plan.report.stability
@@ -94,6 +114,34 @@ impl PlanArgs {
         }
         Ok(())
     }
+}
+
+/// One line per grasp of the set: score, faces, physics verdict when checked.
+fn set_summary(report: &grasp_plan::PlanReport) -> Option<String> {
+    if report.grasps.is_empty() {
+        return None;
+    }
+    let mut lines = vec![format!(
+        "set      {} distinct grasps (best first)",
+        report.grasps.len()
+    )];
+    for (rank, g) in report.grasps.iter().enumerate() {
+        let physics = match &g.physics {
+            Some(v) if v.passed => ", physics passed",
+            Some(_) => ", physics FAILED",
+            None => "",
+        };
+        lines.push(format!(
+            "  #{rank}  score {:.3}  faces {:?}  margin {:.4} m  ε {:.3}  limits {:.2}  clearance {:.1} mm{physics}",
+            g.scores.score,
+            g.stability.faces,
+            g.scores.margin,
+            g.scores.epsilon,
+            g.scores.joint_limits,
+            g.scores.clearance * 1e3
+        ));
+    }
+    Some(lines.join("\n"))
 }
 
 fn print_summary(scene: &Scene, plan: &Plan) {

@@ -14,7 +14,7 @@ use grasp_plan::physics::{
     verify_physics_recorded,
 };
 use grasp_plan::scene::ResolveOptions;
-use grasp_plan::verify::{read_report, recheck_configuration, scene_of_report};
+use grasp_plan::verify::{read_report, recheck_configuration, recheck_grasp_set, scene_of_report};
 
 /// Arguments of `grasp verify`.
 #[derive(Debug, clap::Args)]
@@ -78,6 +78,8 @@ impl VerifyArgs {
         if let Some(x) = self.friction_scale {
             settings.friction_scale = x;
         }
+        check_grasp_set(&scene, &planned, &settings, &mut report)
+            .with_context(|| format!("re-checking the grasp set of {name}"))?;
         let grasp = planned
             .stability
             .context("the report has no stable grasp to verify")?;
@@ -103,6 +105,41 @@ impl VerifyArgs {
         insert_physics(&mut report, &v)?;
         write_json(self.json.as_deref(), &report)
     }
+}
+
+/// Re-checks and physics-checks every grasp of the report's grasp set (`grasps`), adding
+/// `recheck` and `physics` to each entry of `report["grasps"]`.
+fn check_grasp_set(
+    scene: &Scene,
+    planned: &grasp_plan::PlanReport,
+    settings: &PhysicsSettings,
+    report: &mut serde_json::Value,
+) -> anyhow::Result<()> {
+    let rechecks = recheck_grasp_set(scene, planned)?;
+    let Some(entries) = report.get_mut("grasps").and_then(|g| g.as_array_mut()) else {
+        return Ok(());
+    };
+    let mut passed = (0, 0);
+    for ((entry, recheck), grasp) in entries.iter_mut().zip(&rechecks).zip(&planned.grasps) {
+        let v = physics_of(scene, &grasp.stability, settings)?;
+        passed.0 += usize::from(recheck.report.passed);
+        passed.1 += usize::from(v.passed);
+        let obj = entry
+            .as_object_mut()
+            .context("a `grasps` entry is not a JSON object")?;
+        obj.insert("recheck".into(), serde_json::to_value(&recheck.report)?);
+        obj.insert("physics".into(), serde_json::to_value(&v)?);
+        if !recheck.report.passed {
+            eprintln!("grasp {}  recheck FAILED: {}", grasp.found, recheck.summary);
+        }
+    }
+    eprintln!(
+        "set      {} grasps: recheck passed {}, physics passed {}",
+        rechecks.len(),
+        passed.0,
+        passed.1
+    );
+    Ok(())
 }
 
 /// The physics check of the report's stable grasp in `scene`.

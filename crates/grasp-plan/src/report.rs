@@ -215,6 +215,60 @@ pub struct PlanReport {
     pub scene: SceneReport,
     /// Stage times.
     pub timings: Timings,
+    /// The grasp set (`settings.grasps` > 1, `docs/design.md` §4.5): every kept grasp,
+    /// best score first. The fields above stay the first feasible candidate's, as with one
+    /// grasp. Omitted when one grasp was asked for.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub grasps: Vec<SetGraspReport>,
+}
+
+/// The raw figures that rank a grasp of a set and its score
+/// ([`crate::settings::GraspSetSettings`] defines both).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GraspScores {
+    /// Stability margin: the shortest contact segment (m).
+    pub margin: f64,
+    /// Ferrari–Canny ε (L1) of the grasp (0 when not computed).
+    pub epsilon: f64,
+    /// Smallest distance of a joint to its nearest limit over half its range (0…1).
+    pub joint_limits: f64,
+    /// Smallest distance of the robot to obstacles, object and itself (m, capped).
+    pub clearance: f64,
+    /// The weighted mean of the normalised terms (0…1, higher is better).
+    pub score: f64,
+}
+
+/// One grasp of a grasp set: its own stable grasp, configuration, poses, verification
+/// and scores, re-checked by `grasp verify` like the report's first grasp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SetGraspReport {
+    /// Position in the order the search kept the grasps (0 = first kept).
+    pub found: usize,
+    /// Index of its candidate in the report's `candidates`.
+    pub candidate: usize,
+    /// The grasp of its reported round (world frame).
+    pub stability: StableGrasp,
+    /// Joint angles (rad), model order.
+    pub q: Vec<f64>,
+    /// Fingertip link for each contact, contact order.
+    pub fingertip_links: [String; 3],
+    /// Finger name for each contact, contact order.
+    pub fingers: [String; 3],
+    /// Wrist (DH frame {6}) pose.
+    pub wrist_pose: PoseReport,
+    /// Palm pose.
+    pub palm_pose: PoseReport,
+    /// Collision-elimination iterations of its candidate, all rounds.
+    pub iterations: usize,
+    /// Rounds of its candidate.
+    pub rounds: usize,
+    /// Its independent re-check (passed, or it would not be in the set).
+    pub verification: VerificationReport,
+    /// The figures that rank it.
+    pub scores: GraspScores,
+    /// The rigid-body check of its grasp, when asked for (`--verify`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub physics: Option<crate::physics::PhysicsVerification>,
 }
 
 impl PlanReport {

@@ -7,9 +7,18 @@ use serde::{Deserialize, Serialize};
 use crate::error::PlanError;
 
 /// All settings of a planning run (`[settings]` in a scene file).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerSettings {
+    /// Feasible grasps wanted (default 1: the search stops at the first feasible
+    /// candidate). With K > 1 the search walks on until K grasps distinct by
+    /// [`GraspSetSettings`]'s rule are feasible and verified, or the candidate budget
+    /// (`search.max_candidates`) ran out. Not written when 1, so such reports are unchanged.
+    #[serde(skip_serializing_if = "is_one")]
+    pub grasps: usize,
+    /// Diversity rule and score of a grasp set (`grasps` > 1); not written when default.
+    #[serde(skip_serializing_if = "GraspSetSettings::is_default")]
+    pub grasp_set: GraspSetSettings,
     /// Collision elimination, §4.2.
     pub feasibility: FeasibilitySettings,
     /// Grasp adjustment, §4.3.
@@ -18,6 +27,123 @@ pub struct PlannerSettings {
     pub search: SearchSettings,
     /// Stability (§3) options exposed in scene files.
     pub stability: StabilityOptions,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            grasps: 1,
+            grasp_set: GraspSetSettings::default(),
+            feasibility: FeasibilitySettings::default(),
+            adjustment: AdjustmentSettings::default(),
+            search: SearchSettings::default(),
+            stability: StabilityOptions::default(),
+        }
+    }
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
+/// A grasp set (`settings.grasps` > 1, `docs/design.md` §6): when two feasible grasps count
+/// as distinct, and the score that ranks them.
+///
+/// **Diversity.** A feasible grasp joins the set only if it is distinct from every grasp
+/// already in it: its contacts are at least `min_contact_distance` away from the other's
+/// (the Hausdorff distance between the two sets of three contact points, so the finger
+/// order does not matter), **or** its wrist orientation differs by at least
+/// `min_wrist_angle` (the same contacts reached with another finger assignment or palm
+/// side are another grasp for the hand). A different face triple alone does not count: two
+/// triples sharing two faces can put the contacts at nearly the same points.
+///
+/// **Score** (higher is better, in [0, 1]): the weighted mean
+/// `Σ wᵢ·sᵢ / Σ wᵢ` of four normalised terms, each `x / (x + ref)` for a raw figure
+/// `x ≥ 0` (so `x = ref` scores ½):
+/// * margin — the stability margin (§3, the shortest contact segment, m), ref `margin_ref`;
+/// * ε — the Ferrari–Canny ε (L1) of the grasp, ref `epsilon_ref` (0 when not computed);
+/// * joint limits — the smallest distance of a joint to its nearest limit divided by half
+///   its range (already in [0, 1], used as is);
+/// * clearance — the smallest distance of the robot to the obstacles, the object (outside
+///   the fingertip contacts) and itself, capped at `clearance_cap`, ref `clearance_ref`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GraspSetSettings {
+    /// Contacts at least this far apart (Hausdorff, m) make two grasps distinct
+    /// (default 0.01).
+    pub min_contact_distance: f64,
+    /// Wrist orientations at least this far apart (rad) make two grasps distinct
+    /// (default 0.5, about 29°).
+    pub min_wrist_angle: f64,
+    /// Weight of the margin term (default 1).
+    pub weight_margin: f64,
+    /// Weight of the ε term (default 1).
+    pub weight_epsilon: f64,
+    /// Weight of the joint-limit term (default 1).
+    pub weight_joint_limits: f64,
+    /// Weight of the clearance term (default 1).
+    pub weight_clearance: f64,
+    /// Margin that scores ½ (default 0.01 m).
+    pub margin_ref: f64,
+    /// ε that scores ½ (default 0.05).
+    pub epsilon_ref: f64,
+    /// Clearance that scores ½ (default 0.01 m).
+    pub clearance_ref: f64,
+    /// Clearances are measured up to this distance (default 0.05 m); farther counts as it.
+    pub clearance_cap: f64,
+}
+
+impl Default for GraspSetSettings {
+    fn default() -> Self {
+        Self {
+            min_contact_distance: 0.01,
+            min_wrist_angle: 0.5,
+            weight_margin: 1.0,
+            weight_epsilon: 1.0,
+            weight_joint_limits: 1.0,
+            weight_clearance: 1.0,
+            margin_ref: 0.01,
+            epsilon_ref: 0.05,
+            clearance_ref: 0.01,
+            clearance_cap: 0.05,
+        }
+    }
+}
+
+impl GraspSetSettings {
+    /// Whether every field has its default (then it is not written).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    fn validate(&self) -> Result<(), PlanError> {
+        let nonneg = |v: f64, field: &str| {
+            check(
+                v.is_finite() && v >= 0.0,
+                &format!("settings.grasp_set.{field}"),
+                "must be finite and >= 0",
+            )
+        };
+        nonneg(self.min_contact_distance, "min_contact_distance")?;
+        nonneg(self.min_wrist_angle, "min_wrist_angle")?;
+        nonneg(self.weight_margin, "weight_margin")?;
+        nonneg(self.weight_epsilon, "weight_epsilon")?;
+        nonneg(self.weight_joint_limits, "weight_joint_limits")?;
+        nonneg(self.weight_clearance, "weight_clearance")?;
+        check(
+            self.weight_margin
+                + self.weight_epsilon
+                + self.weight_joint_limits
+                + self.weight_clearance
+                > 0.0,
+            "settings.grasp_set.weight_margin",
+            "the four weights must not all be 0",
+        )?;
+        positive(self.margin_ref, "settings.grasp_set.margin_ref")?;
+        positive(self.epsilon_ref, "settings.grasp_set.epsilon_ref")?;
+        positive(self.clearance_ref, "settings.grasp_set.clearance_ref")?;
+        positive(self.clearance_cap, "settings.grasp_set.clearance_cap")
+    }
 }
 
 /// Collision elimination by the quasistatic spring model, §4.2 eq. (2)–(5).
@@ -173,6 +299,8 @@ fn positive(v: f64, field: &str) -> Result<(), PlanError> {
 impl PlannerSettings {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), PlanError> {
+        check(self.grasps > 0, "settings.grasps", "must be > 0")?;
+        self.grasp_set.validate()?;
         let f = &self.feasibility;
         positive(f.k_arm, "settings.feasibility.k_arm")?;
         positive(f.k_finger, "settings.feasibility.k_finger")?;

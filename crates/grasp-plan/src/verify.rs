@@ -127,15 +127,49 @@ pub fn recheck_configuration(
     scene: &Scene,
     report: &PlanReport,
 ) -> Result<Option<Verification>, PlanError> {
-    let invalid = |reason: String| PlanError::InvalidReport { reason };
     let Some(grasp) = &report.stability else {
         return Ok(None);
     };
+    recheck_grasp(scene, grasp, &report.fingertip_links, &report.q, "").map(Some)
+}
+
+/// [`recheck_configuration`] for every grasp of the report's grasp set
+/// (`report.grasps`, in report order; empty for a one-grasp report).
+pub fn recheck_grasp_set(
+    scene: &Scene,
+    report: &PlanReport,
+) -> Result<Vec<Verification>, PlanError> {
+    report
+        .grasps
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            recheck_grasp(
+                scene,
+                &g.stability,
+                &g.fingertip_links,
+                &g.q,
+                &format!("grasps[{i}]."),
+            )
+        })
+        .collect()
+}
+
+/// The re-check of one grasp: `fingertip_links` in contact order, `q` in model order;
+/// `field` prefixes the field names in errors (e.g. `grasps[2].`).
+fn recheck_grasp(
+    scene: &Scene,
+    grasp: &grasp_core::StableGrasp,
+    fingertip_links: &[String; 3],
+    q: &[f64],
+    field: &str,
+) -> Result<Verification, PlanError> {
+    let invalid = |reason: String| PlanError::InvalidReport { reason };
     let model = &scene.robot;
-    if report.q.len() != model.dof() {
+    if q.len() != model.dof() {
         return Err(invalid(format!(
-            "`q` has {} joints, the robot {}",
-            report.q.len(),
+            "`{field}q` has {} joints, the robot {}",
+            q.len(),
             model.dof()
         )));
     }
@@ -143,13 +177,13 @@ pub fn recheck_configuration(
     let finger_links = scene.fingertip_names();
     let mut targets = [Point3::origin(); 3];
     let mut contacts = [Point3::origin(); 3];
-    for (c, link) in report.fingertip_links.iter().enumerate() {
+    for (c, link) in fingertip_links.iter().enumerate() {
         let finger = finger_links
             .iter()
             .position(|l| *l == link.as_str())
             .ok_or_else(|| {
                 invalid(format!(
-                    "fingertip link `{link}` is not one of the scene's {finger_links:?}"
+                    "{field}fingertip link `{link}` is not one of the scene's {finger_links:?}"
                 ))
             })?;
         let contact = &grasp.contacts[c];
@@ -161,8 +195,7 @@ pub fn recheck_configuration(
         std::array::from_fn(|f| (finger_links[f], Vector3::zeros())),
     )
     .map_err(|source| robot_error(scene, source))?;
-    verify_configuration(scene, &tips, &report.q, &targets, &contacts)
-        .map(Some)
+    verify_configuration(scene, &tips, q, &targets, &contacts)
         .map_err(|source| robot_error(scene, source))
 }
 

@@ -5,11 +5,13 @@
 //!
 //! The stages, one file each: this module (the stable grasps to try, and [`plan`]),
 //! `search` (the candidate search and each candidate's rounds), `adjust` (grasp adjustment,
-//! §4.3) and `outcome` (the report).
+//! §4.3), `sets` (the grasp set of `settings.grasps` > 1, §4.5 of `docs/design.md`) and
+//! `outcome` (the report).
 
 mod adjust;
 mod outcome;
 mod search;
+mod sets;
 
 use std::time::Instant;
 
@@ -22,6 +24,7 @@ use nalgebra::{Isometry3, Point3};
 use self::outcome::Clock;
 pub use self::outcome::scene_report;
 use self::search::SearchContext;
+pub use self::sets::{SetMember, contact_distance, distinct, grasp_scores};
 use crate::error::PlanError;
 use crate::report::PlanReport;
 use crate::scene::Scene;
@@ -51,6 +54,9 @@ pub struct Plan {
     pub grasps: Vec<StableGrasp>,
     /// Palm pose of each round's default wrist (round order).
     pub default_palms: Vec<Isometry3<f64>>,
+    /// The grasp set (`settings.grasps` > 1) in the order of `report.grasps` (best score
+    /// first), each with its own trace; empty for one grasp.
+    pub set: Vec<SetMember>,
 }
 
 /// Plans a grasp for the scene.

@@ -74,6 +74,7 @@ pub(super) fn no_grasp_plan(
         trace: Trace::default(),
         grasps: Vec::new(),
         default_palms: Vec::new(),
+        set: Vec::new(),
     })
 }
 
@@ -110,6 +111,7 @@ pub(super) fn unreachable_plan(
         trace: Trace::default(),
         grasps: vec![grasps[0].clone()],
         default_palms: Vec::new(),
+        set: Vec::new(),
     }
 }
 
@@ -123,7 +125,7 @@ pub(super) fn search_plan(
     clock: Clock,
 ) -> Result<Plan, PlanError> {
     let feasibility_ms = ms(clock.start) - clock.stability_ms;
-    let SearchOutcome { tried, best } = found;
+    let SearchOutcome { tried, best, set } = found;
     let Some(attempt) = best else {
         return Ok(unreachable_plan(
             scene,
@@ -133,7 +135,10 @@ pub(super) fn search_plan(
             feasibility_ms,
         ));
     };
-    finish(scene, tips, attempt, tried, clock, feasibility_ms)
+    let mut plan = finish(scene, tips, attempt, tried, clock, feasibility_ms)?;
+    plan.set = super::sets::ranked(set);
+    plan.report.grasps = plan.set.iter().map(|m| m.report.clone()).collect();
+    Ok(plan)
 }
 
 /// The report of a plan without a configuration: zero joints, identity poses, a failed
@@ -184,6 +189,7 @@ fn base_report(
             feasibility_ms: 0.0,
             total_ms: ms(start),
         },
+        grasps: Vec::new(),
     }
 }
 
@@ -194,7 +200,7 @@ pub fn scene_report(scene: &Scene) -> SceneReport {
 
 /// The wrist and palm link poses (the description's `wrist_link`, `palm_link`) of
 /// configuration `q`.
-fn wrist_and_palm(
+pub(super) fn wrist_and_palm(
     scene: &Scene,
     q: &[f64],
 ) -> Result<(Isometry3<f64>, Isometry3<f64>), grasp_robot::Error> {
@@ -305,6 +311,7 @@ fn finish(
             feasibility_ms,
             total_ms: ms(start),
         },
+        grasps: Vec::new(),
     };
     Ok(Plan {
         report,
@@ -314,6 +321,7 @@ fn finish(
         },
         grasps: attempt.grasps,
         default_palms: attempt.palms,
+        set: Vec::new(),
     })
 }
 

@@ -64,6 +64,8 @@ pub(super) struct SearchOutcome {
     pub tried: Vec<CandidateReport>,
     /// The first feasible attempt, else the least bad one; `None` if no candidate ran.
     pub best: Option<Attempt>,
+    /// The grasp set so far (`settings.grasps` > 1), in the order kept.
+    pub set: Vec<super::sets::SetMember>,
 }
 
 /// Whether the search goes on after a candidate.
@@ -125,12 +127,14 @@ impl<'a> SearchContext<'a> {
         })
     }
 
-    /// Walks the candidates of `grasps` (in order) until one is feasible or
+    /// Walks the candidates of `grasps` (in order) until one is feasible (with
+    /// `settings.grasps` = K > 1: until the grasp set holds K, see `sets`) or
     /// `settings.search.max_candidates` ran.
     pub fn search(&mut self, grasps: &[StableGrasp]) -> Result<SearchOutcome, PlanError> {
         let mut found = SearchOutcome {
             tried: Vec::new(),
             best: None,
+            set: Vec::new(),
         };
         let mut runs = 0usize;
         for (gi, grasp) in grasps.iter().enumerate() {
@@ -233,11 +237,21 @@ impl<'a> SearchContext<'a> {
                 Some(b) => attempt.badness() < b.badness(),
             };
             let feasible = attempt.feasible();
-            if better || feasible {
+            if feasible && self.grasps_wanted() > 1 {
+                self.offer_to_set(found, &attempt)?;
+            }
+            // The first feasible attempt stays the reported one.
+            let first_kept = found.best.as_ref().is_some_and(Attempt::feasible);
+            if !first_kept && (better || feasible) {
                 found.best = Some(attempt);
             }
             if feasible {
-                return Ok(Next::Stop);
+                // Other arm branches of this wrist give the same hand pose: next wrist.
+                return Ok(if self.set_complete(found) {
+                    Next::Stop
+                } else {
+                    Next::Continue
+                });
             }
         }
         Ok(Next::Continue)
