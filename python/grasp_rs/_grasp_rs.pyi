@@ -274,13 +274,37 @@ class _SceneReport(TypedDict):
     object_face_count: int
     object_repair: NotRequired[dict[str, Any]]
     obstacles: list[dict[str, Any]]
-    settings: dict[str, dict[str, Any]]
+    settings: dict[str, Any]
 
 class _Timings(TypedDict):
     load_ms: float
     stability_ms: float
     feasibility_ms: float
     total_ms: float
+
+class _GraspScores(TypedDict):
+    margin: float
+    epsilon: float
+    joint_limits: float
+    clearance: float
+    score: float
+
+class _SetGrasp(TypedDict):
+    """One grasp of a grasp set (`plan(..., grasps=K)`), best score first in `grasps`."""
+
+    found: int
+    candidate: int
+    stability: _ReportGrasp
+    q: list[float]
+    fingertip_links: list[str]
+    fingers: list[str]
+    wrist_pose: _Pose
+    palm_pose: _Pose
+    iterations: int
+    rounds: int
+    verification: _Verification
+    scores: _GraspScores
+    physics: NotRequired[dict[str, Any]]
 
 class _PlanReport(TypedDict):
     """A plan report (schema `assets/schema/plan-report.schema.json`, schema_version 2)."""
@@ -304,6 +328,7 @@ class _PlanReport(TypedDict):
     candidates: list[_Candidate]
     scene: _SceneReport
     timings: _Timings
+    grasps: NotRequired[list[_SetGrasp]]
 
 def stable_grasp(
     poly: Polyhedron,
@@ -338,7 +363,7 @@ class Scene:
     @staticmethod
     def from_text(text: str, json: bool = False, base_dir: _Path | None = None) -> Scene: ...
     @property
-    def settings(self) -> dict[str, dict[str, Any]]: ...
+    def settings(self) -> dict[str, Any]: ...
     @property
     def joint_names(self) -> list[str]: ...
     @property
@@ -365,6 +390,7 @@ def plan(
     scene: Scene,
     *,
     faces: tuple[int, int, int] | None = None,
+    grasps: int | None = None,
     **settings: dict[str, Any],
 ) -> Plan: ...
 

@@ -36,6 +36,10 @@ pub struct BatchArgs {
     /// and add `physics` to its record.
     #[arg(long)]
     pub verify: bool,
+    /// Find up to K distinct feasible grasps per item (overrides each scene's
+    /// `settings.grasps`); with --verify each grasp of the set is physics-checked.
+    #[arg(long, value_name = "K")]
+    pub grasps_per_object: Option<usize>,
 }
 
 impl BatchArgs {
@@ -74,9 +78,13 @@ impl BatchArgs {
         };
         let start = Instant::now();
         let mut write_err = None;
-        let physics = grasp_plan::physics::PhysicsSettings::default();
-        let verify = self.verify.then_some(&physics);
-        batch::run_batch_with(&pending, self.jobs, verify, |outcome| {
+        let options = batch::BatchOptions {
+            verify: self
+                .verify
+                .then(grasp_plan::physics::PhysicsSettings::default),
+            grasps: self.grasps_per_object,
+        };
+        batch::run_batch_opts(&pending, self.jobs, &options, |outcome| {
             if write_err.is_some() {
                 return;
             }

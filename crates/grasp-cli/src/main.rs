@@ -28,6 +28,7 @@ use clap::{Parser, Subcommand};
 
 mod batch_cmd;
 mod core_cmds;
+mod dataset_cmd;
 mod plan_cmd;
 mod replay_cmd;
 mod robot_cmd;
@@ -69,6 +70,9 @@ enum Command {
     ReplaySummary(replay_cmd::ReplaySummaryArgs),
     /// Plan many scenes or object meshes in parallel into a resumable JSON Lines file.
     Batch(batch_cmd::BatchArgs),
+    /// Plan up to K distinct grasps per object into a resumable dataset directory
+    /// (grasps.jsonl, objects.jsonl, grasps.parquet).
+    Dataset(dataset_cmd::DatasetArgs),
     /// Write a seeded set of benchmark objects (convex polyhedra, boxes, prisms) as OBJ.
     GenerateObjects(batch_cmd::GenerateObjectsArgs),
     /// Check a planned grasp in a rigid-body simulation (rapier) under disturbances.
@@ -105,6 +109,7 @@ impl Command {
             Command::Robot(a) => (("robot", shown(&a.urdf)), true),
             Command::ReplaySummary(a) => (("replay-summary", shown(&a.file)), true),
             Command::Batch(a) => (("batch", shown(&a.manifest)), false),
+            Command::Dataset(a) => (("dataset", shown(&a.manifest)), false),
             Command::GenerateObjects(a) => (("generate-objects", shown(&a.out)), false),
             Command::Verify(a) => (("verify", shown(&a.report)), true),
         }
@@ -119,6 +124,7 @@ impl Command {
             Command::Robot(args) => args.run(),
             Command::ReplaySummary(args) => args.run(),
             Command::Batch(args) => args.run(),
+            Command::Dataset(args) => args.run(),
             Command::GenerateObjects(args) => args.run(),
             Command::Verify(args) => args.run(),
         }

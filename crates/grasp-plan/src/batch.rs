@@ -390,19 +390,52 @@ pub fn plan_item_with(
     item: &BatchItem,
     verify: Option<&crate::physics::PhysicsSettings>,
 ) -> ItemOutcome {
+    plan_item_opts(
+        item,
+        &BatchOptions {
+            verify: verify.cloned(),
+            grasps: None,
+        },
+    )
+}
+
+/// What every item of a batch is planned with beyond its scene.
+#[derive(Debug, Clone, Default)]
+pub struct BatchOptions {
+    /// Physics-check the planned grasp (and every grasp of a set) with these settings.
+    pub verify: Option<crate::physics::PhysicsSettings>,
+    /// Grasps per object: overrides every item's `settings.grasps` when given.
+    pub grasps: Option<usize>,
+}
+
+/// [`plan_item_with`] with [`BatchOptions`]: with `grasps` the item's `settings.grasps` is
+/// replaced; with `verify` each grasp of the set gets its own `physics`.
+pub fn plan_item_opts(item: &BatchItem, options: &BatchOptions) -> ItemOutcome {
     let t = Instant::now();
     type Out = (PlanReport, Option<crate::physics::PhysicsVerification>);
     let run = || -> Result<Out, PlanError> {
-        let scene = item.load()?;
+        let mut scene = item.load()?;
+        if let Some(k) = options.grasps {
+            scene.file.settings.grasps = k;
+        }
         let load_ms = t.elapsed().as_secs_f64() * 1e3;
         let mut report = crate::plan::plan(&scene)?.report;
         report.timings.load_ms = load_ms;
-        let physics = match (verify, &report.stability) {
+        let physics = match (&options.verify, &report.stability) {
             (Some(settings), Some(grasp)) => Some(crate::physics::verify_report_stability(
                 &scene, grasp, settings,
             )?),
             _ => None,
         };
+        if let Some(settings) = &options.verify {
+            for g in &mut report.grasps {
+                g.physics = Some(crate::physics::verify_report_stability(
+                    &scene,
+                    &g.stability,
+                    settings,
+                )?);
+            }
+        }
         Ok((report, physics))
     };
     let mut physics = None;
@@ -487,10 +520,30 @@ pub fn run_batch_with(
     items: &[BatchItem],
     jobs: Option<usize>,
     verify: Option<&crate::physics::PhysicsSettings>,
+    sink: impl FnMut(ItemOutcome),
+) -> Result<(), PlanError> {
+    let options = BatchOptions {
+        verify: verify.cloned(),
+        grasps: None,
+    };
+    run_batch_opts(items, jobs, &options, sink)
+}
+
+/// [`run_batch`] with [`BatchOptions`] ([`plan_item_opts`]).
+pub fn run_batch_opts(
+    items: &[BatchItem],
+    jobs: Option<usize>,
+    options: &BatchOptions,
     mut sink: impl FnMut(ItemOutcome),
 ) -> Result<(), PlanError> {
-    if let Some(s) = verify {
+    if let Some(s) = &options.verify {
         s.validate()?;
+    }
+    if options.grasps == Some(0) {
+        return Err(PlanError::InvalidSettings {
+            field: "grasps per object".into(),
+            reason: "must be at least 1".into(),
+        });
     }
     let pool = pool(jobs)?;
     let (tx, rx) = std::sync::mpsc::channel::<(usize, ItemOutcome)>();
@@ -502,7 +555,7 @@ pub fn run_batch_with(
                     .enumerate()
                     .for_each_with(tx, |tx, (index, it)| {
                         // The receiver outlives the senders; a send cannot fail.
-                        let _ = tx.send((index, plan_item_with(it, verify)));
+                        let _ = tx.send((index, plan_item_opts(it, options)));
                     });
             });
         });

@@ -9,6 +9,7 @@ pub mod spring;
 
 pub use error::PlanError;
 pub mod batch;
+pub mod dataset;
 pub mod eliminate;
 pub mod files;
 pub mod io;

@@ -181,10 +181,15 @@ fn obstacle_geometry(
 
 /// Per-iteration frames of the plan's trace, with every link's world pose from FK.
 pub fn frames(scene: &Scene, plan: &Plan) -> Result<Vec<FrameRecord>, PlanError> {
+    trace_frames(scene, &plan.trace)
+}
+
+/// Per-iteration frames of one trace, with every link's world pose from FK.
+fn trace_frames(scene: &Scene, trace: &crate::trace::Trace) -> Result<Vec<FrameRecord>, PlanError> {
     let model = &scene.robot;
     let mut data = RobotData::new(model);
     data.set_base_pose(scene.base_pose);
-    plan.trace
+    trace
         .iterations
         .iter()
         .map(|it| {
@@ -213,6 +218,53 @@ pub fn frames(scene: &Scene, plan: &Plan) -> Result<Vec<FrameRecord>, PlanError>
             })
         })
         .collect()
+}
+
+/// One time block of a multi-grasp log: which grasp of the set, where it starts.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GraspBlock {
+    /// Index in `report.grasps` (score rank); `None` for the report's first grasp when it
+    /// is not in the set.
+    pub grasp: Option<usize>,
+    /// Its first frame.
+    pub first_frame: usize,
+    /// Its log time (s from the start).
+    pub start_s: f64,
+}
+
+/// Appends, after the plan's own trace, the trace of every grasp of the set that is not the
+/// report's first grasp (one time block each) with its grasp visuals; returns the blocks.
+fn append_set_blocks(
+    scene: &Scene,
+    plan: &Plan,
+    frames: &mut Vec<FrameRecord>,
+    grasps: &mut Vec<(usize, GraspVisual)>,
+) -> Result<Vec<GraspBlock>, PlanError> {
+    let r = &plan.report;
+    let is_first = |g: &crate::report::SetGraspReport| {
+        g.q == r.q && Some(&g.stability) == r.stability.as_ref()
+    };
+    let block = |grasp, first_frame: usize| GraspBlock {
+        grasp,
+        first_frame,
+        start_s: first_frame as f64 * STEP_SECONDS,
+    };
+    let mut blocks = vec![block(r.grasps.iter().position(is_first), 0)];
+    for (rank, member) in plan.set.iter().enumerate() {
+        if is_first(&member.report) || member.trace.iterations.is_empty() {
+            continue;
+        }
+        let offset = frames.len();
+        let more = trace_frames(scene, &member.trace)?;
+        for (round, g) in member.grasps.iter().enumerate() {
+            if let Some(first) = more.iter().position(|f| f.round == round) {
+                grasps.push((offset + first, grasp_visual(g, &scene.object)));
+            }
+        }
+        frames.extend(more);
+        blocks.push(block(Some(rank), offset));
+    }
+    Ok(blocks)
 }
 
 /// Writes the MCAP log of a planning run to `path` (atomically).
@@ -254,7 +306,7 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
     let (vertices, triangles) = triangulate(&scene.object);
     let obstacles = obstacle_geometry(scene)?;
     // Each round starts at the first frame with its round index.
-    let grasps: Vec<(usize, GraspVisual)> = plan
+    let mut grasps: Vec<(usize, GraspVisual)> = plan
         .grasps
         .iter()
         .enumerate()
@@ -263,6 +315,11 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
             Some((first, grasp_visual(g, &scene.object)))
         })
         .collect();
+    let blocks = if plan.set.is_empty() {
+        Vec::new()
+    } else {
+        append_set_blocks(scene, plan, &mut frames, &mut grasps)?
+    };
     let scene_text = match &scene.source {
         crate::scene::SceneSource::File(p) => std::fs::read(p).unwrap_or_default(),
         crate::scene::SceneSource::Builtin => crate::scene::DEFAULT_SCENE_TOML.as_bytes().to_vec(),
@@ -286,19 +343,24 @@ pub fn write_plan_mcap(path: &Path, scene: &Scene, plan: &Plan) -> Result<McapSt
     ];
     let r = &plan.report;
     let settings = serde_json::to_string(&scene.file.settings).unwrap_or_default();
-    let metadata = vec![(
-        "grasp-rs".to_string(),
-        vec![
-            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
-            ("status".to_string(), r.status.to_string()),
-            ("reason".to_string(), r.reason.clone().unwrap_or_default()),
-            ("scene".to_string(), r.scene.file.clone()),
-            ("urdf".to_string(), r.scene.robot.urdf.display().to_string()),
-            ("iterations".to_string(), r.iterations.to_string()),
-            ("rounds".to_string(), r.rounds.to_string()),
-            ("settings".to_string(), settings),
-        ],
-    )];
+    let mut pairs = vec![
+        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ("status".to_string(), r.status.to_string()),
+        ("reason".to_string(), r.reason.clone().unwrap_or_default()),
+        ("scene".to_string(), r.scene.file.clone()),
+        ("urdf".to_string(), r.scene.robot.urdf.display().to_string()),
+        ("iterations".to_string(), r.iterations.to_string()),
+        ("rounds".to_string(), r.rounds.to_string()),
+        ("settings".to_string(), settings),
+    ];
+    if !blocks.is_empty() {
+        // Where each grasp of the set starts, for stepping through them.
+        pairs.push((
+            "grasp_blocks".to_string(),
+            serde_json::to_string(&blocks).unwrap_or_default(),
+        ));
+    }
+    let metadata = vec![("grasp-rs".to_string(), pairs)];
     let input = RecordInput {
         links: &links,
         joint_names: &joint_names,

@@ -151,12 +151,18 @@ pub struct Plan {
 /// dict of fields to override, e.g. `plan(scene, feasibility={"max_iterations": 50})`.
 /// Unknown sections or fields and invalid values raise `InvalidInputError`. Every planning
 /// outcome (feasible, infeasible, no stable grasp) is `Plan.status`, never an exception.
+///
+/// `grasps=K` asks for up to K distinct feasible grasps (`settings.grasps`, like
+/// `grasp plan --grasps K`): the report's `grasps` lists them best score first, each with
+/// its own `q`, wrist pose, verification and scores; the diversity rule and score weights
+/// are the `grasp_set` section. `K < 1` raises `InvalidInputError`.
 #[pyfunction]
-#[pyo3(signature = (scene, *, faces=None, **settings))]
+#[pyo3(signature = (scene, *, faces=None, grasps=None, **settings))]
 pub fn plan(
     py: Python<'_>,
     scene: &Scene,
     faces: Option<(usize, usize, usize)>,
+    grasps: Option<usize>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     let mut s: PlanScene = (*scene.inner).clone();
@@ -180,6 +186,9 @@ pub fn plan(
         }
         s.file.settings = serde_json::from_value::<PlannerSettings>(v)
             .map_err(|e| invalid_input(py, format!("invalid settings: {e}")))?;
+    }
+    if let Some(k) = grasps {
+        s.file.settings.grasps = k;
     }
     let load_ms = scene.load_ms;
     let name = s.source.display_name();
