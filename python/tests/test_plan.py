@@ -208,3 +208,50 @@ def test_faces_override_equals_cli(default_plan: grasp_rs.Plan) -> None:
     g = p.grasp
     assert g is not None and tuple(g["faces"]) == faces
     assert isinstance(g["focus"], np.ndarray) and g["focus"].shape == (3,)
+
+
+def test_grasp_set_equals_cli_and_matches_schema() -> None:
+    import jsonschema
+
+    p = grasp_rs.plan(grasp_rs.Scene.default(), grasps=3)
+    report = p.report
+    assert strip(report) == strip(cli_report("--grasps", "3"))
+    grasps = report["grasps"]
+    assert 2 <= len(grasps) <= 3
+    scores = [g["scores"]["score"] for g in grasps]
+    assert scores == sorted(scores, reverse=True)
+    assert all(g["verification"]["passed"] and len(g["q"]) == 15 for g in grasps)
+    # The first grasp stays where a one-grasp plan puts it.
+    one = grasp_rs.plan(grasp_rs.Scene.default()).report
+    assert "grasps" not in one and report["q"] == one["q"]
+    schema = json.loads((ASSETS / "schema" / "plan-report.schema.json").read_text())
+    jsonschema.validate(report, schema)
+    with pytest.raises(grasp_rs.InvalidInputError, match="settings.grasps"):
+        grasp_rs.plan(grasp_rs.Scene.default(), grasps=0)
+
+
+def test_dataset_parquet_reads_back_with_pyarrow_equal_to_jsonl(tmp_path) -> None:
+    import pyarrow.parquet as pq
+
+    if not GRASP.exists():
+        pytest.fail(f"{GRASP} is missing: run `cargo build --release -p grasp-cli` (make py-test does)")
+    manifest = tmp_path / "scenes.toml"
+    scene = (ASSETS / "scenes" / "paper_example.toml").as_posix()
+    manifest.write_text(f'scenes = [{{ id = "paper", scene = "{scene}" }}]\n')
+    out = tmp_path / "ds"
+    subprocess.run(
+        [str(GRASP), "dataset", str(manifest), "--out", str(out), "--grasps-per-object", "3", "--no-progress"],
+        capture_output=True, text=True, check=True,
+    )
+    lines = [json.loads(line) for line in (out / "grasps.jsonl").read_text().splitlines()]
+    assert len(lines) >= 2
+    rows = pq.read_table(out / "grasps.parquet").to_pylist()
+    assert len(rows) == len(lines)
+    for row, line in zip(rows, lines):
+        # Nested arrays are flattened into lists in the table.
+        flat = dict(line)
+        flat["contact_points"] = [x for p in line["contact_points"] for x in p]
+        flat["contact_normals"] = [x for n in line["contact_normals"] for x in n]
+        assert row == flat
+    objects = [json.loads(line) for line in (out / "objects.jsonl").read_text().splitlines()]
+    assert [o["object"] for o in objects] == ["paper"] and objects[0]["grasps"] == len(lines)

@@ -190,6 +190,9 @@ pub struct DatasetWriter {
     dir: PathBuf,
     grasps: File,
     objects: File,
+    /// Every record of the dataset, for the Parquet table: this run's as planned, earlier
+    /// runs' from the previous table where it has them (exact), else from the JSON Lines.
+    rows: Vec<GraspRecord>,
 }
 
 fn io_err(path: &Path, e: std::io::Error) -> PlanError {
@@ -241,14 +244,18 @@ impl DatasetWriter {
         std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let (gp, op) = (dir.join(GRASPS_JSONL), dir.join(OBJECTS_JSONL));
         let mut done = HashSet::new();
+        let mut rows = Vec::new();
         if resume {
             let objects: Vec<ObjectSummary> = read_lines(&op)?;
             done = objects.iter().map(|o| o.object.clone()).collect();
             let grasps: Vec<GraspRecord> = read_lines(&gp)?;
-            let kept: Vec<&GraspRecord> =
-                grasps.iter().filter(|g| done.contains(&g.object)).collect();
+            let kept: Vec<GraspRecord> = grasps
+                .into_iter()
+                .filter(|g| done.contains(&g.object))
+                .collect();
             rewrite_lines(&op, &objects)?;
             rewrite_lines(&gp, &kept)?;
+            rows = previous_rows(&dir.join(GRASPS_PARQUET), kept);
         } else {
             rewrite_lines::<GraspRecord>(&op, &[])?;
             rewrite_lines::<GraspRecord>(&gp, &[])?;
@@ -264,6 +271,7 @@ impl DatasetWriter {
                 dir: dir.to_owned(),
                 grasps: append(&gp)?,
                 objects: append(&op)?,
+                rows,
             },
             done,
         ))
@@ -291,16 +299,45 @@ impl DatasetWriter {
         self.objects
             .write_all(line.as_bytes())
             .and_then(|()| self.objects.flush())
-            .map_err(|e| io_err(&op, e))
+            .map_err(|e| io_err(&op, e))?;
+        self.rows.extend_from_slice(grasps);
+        Ok(())
     }
 
-    /// Writes `grasps.parquet` from every record of `grasps.jsonl` (atomically); returns
-    /// the number of rows.
+    /// Writes `grasps.parquet` with every record of the dataset (the records of
+    /// `grasps.jsonl`, in its order), atomically; returns the number of rows.
     pub fn finish(self) -> Result<usize, PlanError> {
-        let records = read_grasps_jsonl(&self.dir.join(GRASPS_JSONL))?;
-        write_parquet(&self.dir.join(GRASPS_PARQUET), &records)?;
-        Ok(records.len())
+        write_parquet(&self.dir.join(GRASPS_PARQUET), &self.rows)?;
+        Ok(self.rows.len())
     }
+}
+
+/// The records kept from earlier runs (`kept`, read from the JSON Lines, whose float
+/// parsing is best-effort) with each object's rows taken from the previous Parquet table
+/// instead when it holds the same rows for that object (exact doubles).
+fn previous_rows(table: &Path, kept: Vec<GraspRecord>) -> Vec<GraspRecord> {
+    let Ok(previous) = read_parquet(table) else {
+        return kept;
+    };
+    let mut out = Vec::with_capacity(kept.len());
+    let mut i = 0;
+    while i < kept.len() {
+        let id = &kept[i].object;
+        let n = kept[i..].iter().take_while(|r| &r.object == id).count();
+        let exact: Vec<&GraspRecord> = previous.iter().filter(|r| &r.object == id).collect();
+        let same = exact.len() == n
+            && exact
+                .iter()
+                .zip(&kept[i..i + n])
+                .all(|(a, b)| a.grasp == b.grasp);
+        if same {
+            out.extend(exact.into_iter().cloned());
+        } else {
+            out.extend_from_slice(&kept[i..i + n]);
+        }
+        i += n;
+    }
+    out
 }
 
 /// Counts of a dataset run.
