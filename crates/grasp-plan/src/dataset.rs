@@ -723,7 +723,9 @@ mod tests {
         GraspRecord {
             object: object.into(),
             source: format!("/meshes/{object}.obj"),
-            mesh_sha256: (grasp % 2 == 0).then(|| format!("{:064x}", grasp + 7)),
+            mesh_sha256: grasp
+                .is_multiple_of(2)
+                .then(|| format!("{:064x}", grasp + 7)),
             grasp,
             faces: [grasp, grasp + 1, grasp + 5],
             contact_points: [[x, 0.2, -0.3], [0.4, x, 0.6], [0.7, 0.8, x]],

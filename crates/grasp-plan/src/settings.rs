@@ -46,7 +46,7 @@ fn is_one(n: &usize) -> bool {
     *n == 1
 }
 
-/// A grasp set (`settings.grasps` > 1, `docs/design.md` §6): when two feasible grasps count
+/// A grasp set (`settings.grasps` > 1, `docs/design.md` §4.5): when two feasible grasps count
 /// as distinct, and the score that ranks them.
 ///
 /// **Diversity.** A feasible grasp joins the set only if it is distinct from every grasp
