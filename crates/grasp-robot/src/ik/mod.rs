@@ -1,11 +1,12 @@
 //! Inverse kinematics: the closed-form 3-joint finger ([`finger`]) and Puma 560 arm
 //! ([`puma`]), the generic damped-least-squares arm IK for any URDF arm ([`generic`]), and the whole arm + hand for a palm pose and three fingertip targets
-//! ([`arm_hand`]).
+//! ([`arm_hand`]); the whole-body IK of arm and hand together for other hands ([`whole_body`]).
 
 pub mod arm_hand;
 pub mod finger;
 pub mod generic;
 pub mod puma;
+pub mod whole_body;
 
 use std::f64::consts::{PI, TAU};
 
