@@ -54,7 +54,7 @@ COLOURS = {
 
 
 def f(x):
-    s = "%.12g" % float(x)
+    s = repr(float(x))
     return "0" if s in ("0", "-0") else s
 
 

@@ -57,390 +57,390 @@
   <material name="tip"><color rgba="0.15 0.15 0.15 1"/></material>
   <link name="ur5e_base_link">
     <visual>
-      <origin xyz="0 0 0.045" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.075" length="0.09"/></geometry>
       <material name="ur_blue"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.045" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.075" length="0.09"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="4"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0 0 0"/>
+      <mass value="4.0"/>
       <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.004"/>
     </inertial>
   </link>
   <link name="ur5e_link1">
     <visual>
-      <origin xyz="0 0 0.08125" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.08125" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.06" length="0.1625"/></geometry>
       <material name="ur_blue"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.08125" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.08125" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.06" length="0.1625"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0 0 0.08125" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.08125" rpy="0 0 0"/>
       <mass value="3.761"/>
       <inertia ixx="0.003761" ixy="0" ixz="0" iyy="0.003761" iyz="0" izz="0.003761"/>
     </inertial>
   </link>
   <joint name="ur5e_joint1" type="revolute">
-    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="ur5e_base_link"/>
     <child link="ur5e_link1"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="150" velocity="3.14159265359"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="150.0" velocity="3.141592653589793"/>
   </joint>
   <link name="ur5e_link2">
     <visual>
-      <origin xyz="-0.2125 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.2125 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.054" length="0.425"/></geometry>
       <material name="ur_grey"/>
     </visual>
     <collision>
-      <origin xyz="-0.2125 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.2125 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.054" length="0.425"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="-0.2125 0 0" rpy="0 0 0"/>
+      <origin xyz="-0.2125 0.0 0.0" rpy="0 0 0"/>
       <mass value="8.058"/>
       <inertia ixx="0.008058" ixy="0" ixz="0" iyy="0.008058" iyz="0" izz="0.008058"/>
     </inertial>
   </link>
   <joint name="ur5e_joint2" type="revolute">
-    <origin xyz="0 0 0.1625" rpy="1.57079632679 0 0"/>
+    <origin xyz="0.0 0.0 0.1625" rpy="1.5707963267948966 0.0 0.0"/>
     <parent link="ur5e_link1"/>
     <child link="ur5e_link2"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="150" velocity="3.14159265359"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="150.0" velocity="3.141592653589793"/>
   </joint>
   <link name="ur5e_link3">
     <visual>
-      <origin xyz="-0.1961 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.1961 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.04" length="0.3922"/></geometry>
       <material name="ur_grey"/>
     </visual>
     <collision>
-      <origin xyz="-0.1961 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.1961 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.04" length="0.3922"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="-0.1961 0 0" rpy="0 0 0"/>
+      <origin xyz="-0.1961 0.0 0.0" rpy="0 0 0"/>
       <mass value="2.846"/>
       <inertia ixx="0.002846" ixy="0" ixz="0" iyy="0.002846" iyz="0" izz="0.002846"/>
     </inertial>
   </link>
   <joint name="ur5e_joint3" type="revolute">
-    <origin xyz="-0.425 0 0" rpy="0 0 0"/>
+    <origin xyz="-0.425 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="ur5e_link2"/>
     <child link="ur5e_link3"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="150" velocity="3.14159265359"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="150.0" velocity="3.141592653589793"/>
   </joint>
   <link name="ur5e_link4">
     <visual>
-      <origin xyz="0 0 0.06665" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.06665" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.038" length="0.1333"/></geometry>
       <material name="ur_blue"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.06665" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.06665" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.038" length="0.1333"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0 0 0.06665" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.06665" rpy="0 0 0"/>
       <mass value="1.37"/>
-      <inertia ixx="0.00137" ixy="0" ixz="0" iyy="0.00137" iyz="0" izz="0.00137"/>
+      <inertia ixx="0.0013700000000000001" ixy="0" ixz="0" iyy="0.0013700000000000001" iyz="0" izz="0.0013700000000000001"/>
     </inertial>
   </link>
   <joint name="ur5e_joint4" type="revolute">
-    <origin xyz="-0.3922 0 0" rpy="0 0 0"/>
+    <origin xyz="-0.3922 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="ur5e_link3"/>
     <child link="ur5e_link4"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="28" velocity="3.14159265359"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="28.0" velocity="3.141592653589793"/>
   </joint>
   <link name="ur5e_link5">
     <visual>
-      <origin xyz="0 0 0.04985" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.04985" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.038" length="0.0997"/></geometry>
       <material name="ur_blue"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.04985" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.04985" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.038" length="0.0997"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0 0 0.04985" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.04985" rpy="0 0 0"/>
       <mass value="1.3"/>
-      <inertia ixx="0.0013" ixy="0" ixz="0" iyy="0.0013" iyz="0" izz="0.0013"/>
+      <inertia ixx="0.0013000000000000002" ixy="0" ixz="0" iyy="0.0013000000000000002" iyz="0" izz="0.0013000000000000002"/>
     </inertial>
   </link>
   <joint name="ur5e_joint5" type="revolute">
-    <origin xyz="0 0 0.1333" rpy="1.57079632679 0 0"/>
+    <origin xyz="0.0 0.0 0.1333" rpy="1.5707963267948966 0.0 0.0"/>
     <parent link="ur5e_link4"/>
     <child link="ur5e_link5"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="28" velocity="3.14159265359"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="28.0" velocity="3.141592653589793"/>
   </joint>
   <link name="ur5e_link6">
     <visual>
-      <origin xyz="0 0 0.0498" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0498" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.038" length="0.0996"/></geometry>
       <material name="ur_blue"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.0498" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0498" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.038" length="0.0996"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0 0 0.0498" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0498" rpy="0 0 0"/>
       <mass value="0.365"/>
       <inertia ixx="0.000365" ixy="0" ixz="0" iyy="0.000365" iyz="0" izz="0.000365"/>
     </inertial>
   </link>
   <joint name="ur5e_joint6" type="revolute">
-    <origin xyz="0 0 0.0997" rpy="-1.57079632679 0 0"/>
+    <origin xyz="0.0 0.0 0.0997" rpy="-1.5707963267948966 0.0 0.0"/>
     <parent link="ur5e_link5"/>
     <child link="ur5e_link6"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="28" velocity="3.14159265359"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="28.0" velocity="3.141592653589793"/>
   </joint>
   <link name="ur5e_tool0"/>
   <joint name="ur5e_tool0_fixed" type="fixed">
-    <origin xyz="0 0 0.0996" rpy="0 0 0"/>
+    <origin xyz="0.0 0.0 0.0996" rpy="0.0 0.0 0.0"/>
     <parent link="ur5e_link6"/>
     <child link="ur5e_tool0"/>
   </joint>
   <joint name="bh_mount" type="fixed">
-    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="ur5e_tool0"/>
     <child link="bh_palm"/>
   </joint>
   <link name="bh_palm">
     <visual>
-      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.035" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.09 0.1 0.07"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.035" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.09 0.1 0.07"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.035" rpy="0 0 0"/>
       <mass value="1.2"/>
       <inertia ixx="0.0012" ixy="0" ixz="0" iyy="0.0012" iyz="0" izz="0.0012"/>
     </inertial>
   </link>
   <link name="bh_f1_knuckle"/>
   <joint name="bh_f1_spread" type="revolute">
-    <origin xyz="-0.025 0 0.084" rpy="0 0 -1.57079632679"/>
+    <origin xyz="-0.025 0.0 0.084" rpy="0.0 0.0 -1.5707963267948966"/>
     <parent link="bh_palm"/>
     <child link="bh_f1_knuckle"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="0.0" upper="3.141592653589793" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 -1.0"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f1_inner">
     <visual>
-      <origin xyz="0.035 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.07"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0.035 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.07"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0.035 0 0" rpy="0 0 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0 0 0"/>
       <mass value="0.1"/>
       <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/>
     </inertial>
   </link>
   <joint name="bh_f1_inner_joint" type="revolute">
-    <origin xyz="0.05 0 0" rpy="1.57079632679 0 0"/>
+    <origin xyz="0.05 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
     <parent link="bh_f1_knuckle"/>
     <child link="bh_f1_inner"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="2.443460952792061" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="2.443460952792061" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f1_outer">
     <visual>
-      <origin xyz="0.0155 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.0155 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.031"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0.0155 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.0155 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.031"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0.02025 0 0" rpy="0 0 0"/>
+      <origin xyz="0.02025 0.0 0.0" rpy="0 0 0"/>
       <mass value="0.06"/>
       <inertia ixx="6e-05" ixy="0" ixz="0" iyy="6e-05" iyz="0" izz="6e-05"/>
     </inertial>
   </link>
   <joint name="bh_f1_outer_joint" type="revolute">
-    <origin xyz="0.07 0 0" rpy="0 0 0.733038285838"/>
+    <origin xyz="0.07 0.0 0.0" rpy="0.0 0.0 0.7330382858376184"/>
     <parent link="bh_f1_inner"/>
     <child link="bh_f1_outer"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="0.8144869842640204" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="0.8144869842640204" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f1_tip">
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><sphere radius="0.0095"/></geometry>
       <material name="tip"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><sphere radius="0.0095"/></geometry>
     </collision>
   </link>
   <joint name="bh_f1_tip_fixed" type="fixed">
-    <origin xyz="0.0405 0 0" rpy="0 0 0"/>
+    <origin xyz="0.0405 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="bh_f1_outer"/>
     <child link="bh_f1_tip"/>
   </joint>
   <link name="bh_f2_knuckle"/>
   <joint name="bh_f2_spread" type="revolute">
-    <origin xyz="0.025 0 0.084" rpy="0 0 -1.57079632679"/>
+    <origin xyz="0.025 0.0 0.084" rpy="0.0 0.0 -1.5707963267948966"/>
     <parent link="bh_palm"/>
     <child link="bh_f2_knuckle"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="3.141592653589793" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="3.141592653589793" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f2_inner">
     <visual>
-      <origin xyz="0.035 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.07"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0.035 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.07"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0.035 0 0" rpy="0 0 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0 0 0"/>
       <mass value="0.1"/>
       <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/>
     </inertial>
   </link>
   <joint name="bh_f2_inner_joint" type="revolute">
-    <origin xyz="0.05 0 0" rpy="1.57079632679 0 0"/>
+    <origin xyz="0.05 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
     <parent link="bh_f2_knuckle"/>
     <child link="bh_f2_inner"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="2.443460952792061" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="2.443460952792061" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f2_outer">
     <visual>
-      <origin xyz="0.0155 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.0155 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.031"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0.0155 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.0155 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.031"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0.02025 0 0" rpy="0 0 0"/>
+      <origin xyz="0.02025 0.0 0.0" rpy="0 0 0"/>
       <mass value="0.06"/>
       <inertia ixx="6e-05" ixy="0" ixz="0" iyy="6e-05" iyz="0" izz="6e-05"/>
     </inertial>
   </link>
   <joint name="bh_f2_outer_joint" type="revolute">
-    <origin xyz="0.07 0 0" rpy="0 0 0.733038285838"/>
+    <origin xyz="0.07 0.0 0.0" rpy="0.0 0.0 0.7330382858376184"/>
     <parent link="bh_f2_inner"/>
     <child link="bh_f2_outer"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="0.8144869842640204" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="0.8144869842640204" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f2_tip">
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><sphere radius="0.0095"/></geometry>
       <material name="tip"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><sphere radius="0.0095"/></geometry>
     </collision>
   </link>
   <joint name="bh_f2_tip_fixed" type="fixed">
-    <origin xyz="0.0405 0 0" rpy="0 0 0"/>
+    <origin xyz="0.0405 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="bh_f2_outer"/>
     <child link="bh_f2_tip"/>
   </joint>
   <link name="bh_f3_knuckle"/>
   <joint name="bh_f3_base" type="fixed">
-    <origin xyz="0 0 0.084" rpy="0 0 1.57079632679"/>
+    <origin xyz="0.0 0.0 0.084" rpy="0.0 0.0 1.5707963267948966"/>
     <parent link="bh_palm"/>
     <child link="bh_f3_knuckle"/>
   </joint>
   <link name="bh_f3_inner">
     <visual>
-      <origin xyz="0.035 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.07"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0.035 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.07"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0.035 0 0" rpy="0 0 0"/>
+      <origin xyz="0.035 0.0 0.0" rpy="0 0 0"/>
       <mass value="0.1"/>
       <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/>
     </inertial>
   </link>
   <joint name="bh_f3_inner_joint" type="revolute">
-    <origin xyz="0.05 0 0" rpy="1.57079632679 0 0"/>
+    <origin xyz="0.05 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
     <parent link="bh_f3_knuckle"/>
     <child link="bh_f3_inner"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="2.443460952792061" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="2.443460952792061" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f3_outer">
     <visual>
-      <origin xyz="0.0155 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.0155 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.031"/></geometry>
       <material name="barrett"/>
     </visual>
     <collision>
-      <origin xyz="0.0155 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.0155 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><cylinder radius="0.009" length="0.031"/></geometry>
     </collision>
     <inertial>
-      <origin xyz="0.02025 0 0" rpy="0 0 0"/>
+      <origin xyz="0.02025 0.0 0.0" rpy="0 0 0"/>
       <mass value="0.06"/>
       <inertia ixx="6e-05" ixy="0" ixz="0" iyy="6e-05" iyz="0" izz="6e-05"/>
     </inertial>
   </link>
   <joint name="bh_f3_outer_joint" type="revolute">
-    <origin xyz="0.07 0 0" rpy="0 0 0.733038285838"/>
+    <origin xyz="0.07 0.0 0.0" rpy="0.0 0.0 0.7330382858376184"/>
     <parent link="bh_f3_inner"/>
     <child link="bh_f3_outer"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="0.8144869842640204" effort="2" velocity="2"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="0.0" upper="0.8144869842640204" effort="2.0" velocity="2.0"/>
   </joint>
   <link name="bh_f3_tip">
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><sphere radius="0.0095"/></geometry>
       <material name="tip"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><sphere radius="0.0095"/></geometry>
     </collision>
   </link>
   <joint name="bh_f3_tip_fixed" type="fixed">
-    <origin xyz="0.0405 0 0" rpy="0 0 0"/>
+    <origin xyz="0.0405 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="bh_f3_outer"/>
     <child link="bh_f3_tip"/>
   </joint>

@@ -12,6 +12,7 @@
 //! J = [ J_tips (9 × n, eq. 2's J) ; −w [â]× J_ω ]            (J_ω: palm angular rows)
 //! J ← J C                                                    (coupling matrix C: n × n_free)
 //! Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e,  capped at `max_step`, q ← clamp(q + Δq)
+//! λ  = λ₀ min(1, ‖e‖ / e₀)                                   (damping shrinks near the goal)
 //! ```
 //!
 //! â is the palm's approach axis in the world, â* the wanted one, w the orientation weight
@@ -47,8 +48,11 @@ type Vector12 = SVector<f64, 12>;
 pub struct WholeBodySettings {
     /// Iterations per start and stage (default 200).
     pub max_iterations: usize,
-    /// Damping λ (m) (default 0.02).
+    /// Damping λ₀ (m) far from the target (default 0.02); it shrinks with the task error
+    /// as λ = λ₀ · min(1, ‖e‖ / `damping_scale`) so that the last steps are Gauss–Newton.
     pub damping: f64,
+    /// The task error below which the damping shrinks (m) (default 0.01).
+    pub damping_scale: f64,
     /// Largest joint step per iteration, Euclidean (rad or m) (default 0.3).
     pub max_step: f64,
     /// Converged when every fingertip is this close to its target (m) (default 1e-9).
@@ -72,6 +76,7 @@ impl Default for WholeBodySettings {
         Self {
             max_iterations: 200,
             damping: 0.02,
+            damping_scale: 0.01,
             max_step: 0.3,
             tip_tolerance: 1e-9,
             orientation_weight: 0.05,
@@ -96,6 +101,7 @@ impl WholeBodySettings {
         }
         for (n, v) in [
             ("damping", self.damping),
+            ("damping_scale", self.damping_scale),
             ("max_step", self.max_step),
             ("tip_tolerance", self.tip_tolerance),
             ("max_approach_error", self.max_approach_error),
@@ -238,6 +244,28 @@ impl WholeBodyIk {
         })
     }
 
+    /// The whole-body IK a description names (validated against `model` first): its tip
+    /// links (origins = fingertip centres), palm link and approach axis, couplings.
+    pub fn from_description(
+        model: &RobotModel,
+        description: &crate::description::RobotDescription,
+        settings: WholeBodySettings,
+    ) -> Result<Self, Error> {
+        description.validate(model)?;
+        let tips = FingertipSet::new(
+            model,
+            description.tip_links().map(|t| (t, Vector3::zeros())),
+        )?;
+        Self::new(
+            model,
+            tips,
+            model.link_index(&description.palm_link)?,
+            description.approach(),
+            description.couplings(model)?,
+            settings,
+        )
+    }
+
     /// A workspace for this model (the only allocation of a solve sequence).
     pub fn workspace(&self, model: &RobotModel) -> WholeBodyWorkspace {
         let n = model.dof();
@@ -297,12 +325,14 @@ impl WholeBodyIk {
                 .as_slice(),
             || "whole-body IK target".into(),
         )?;
-        let approach = target.approach.try_normalize(1e-12).ok_or_else(|| {
-            Error::InvalidSetting {
-                name: "WholeBodyTarget",
-                message: "approach axis has zero length".into(),
-            }
-        })?;
+        let approach =
+            target
+                .approach
+                .try_normalize(1e-12)
+                .ok_or_else(|| Error::InvalidSetting {
+                    name: "WholeBodyTarget",
+                    message: "approach axis has zero length".into(),
+                })?;
         let target = WholeBodyTarget {
             tips: target.tips,
             approach,
@@ -383,7 +413,10 @@ impl WholeBodyIk {
             .map(|f| (target.tips[f] - tips[f]).norm())
             .fold(0.0, f64::max);
         let a = ws.data.link_pose(self.palm_link).rotation * self.approach_in_palm;
-        let angle = a.cross(&target.approach).norm().atan2(a.dot(&target.approach));
+        let angle = a
+            .cross(&target.approach)
+            .norm()
+            .atan2(a.dot(&target.approach));
         Ok((tip_error, angle))
     }
 
@@ -402,7 +435,6 @@ impl WholeBodyIk {
         } else {
             0.0
         };
-        let lambda2 = s.damping * s.damping;
         ws.locked.fill(false);
         let mut previous = f64::INFINITY;
         for it in 0..s.max_iterations {
@@ -444,7 +476,8 @@ impl WholeBodyIk {
                 }
                 c
             };
-            let mut jjt = Matrix12::identity() * lambda2;
+            let lambda = s.damping * (norm / s.damping_scale).min(1.0);
+            let mut jjt = Matrix12::identity() * (lambda * lambda).max(1e-18);
             for &k in &self.free_dofs {
                 if !ws.locked[k] {
                     let c = column(ws, k);
