@@ -380,3 +380,59 @@ fn on_the_puma_the_whole_body_solution_is_a_closed_form_branch() {
     }
     assert_eq!(checked, converged);
 }
+
+#[test]
+fn the_description_decides_the_ik_path() {
+    use grasp_robot::ik::arm_hand::{IkPath, ik_path};
+    let (puma, d) = puma_salisbury();
+    assert_eq!(ik_path(&puma, &d).unwrap(), IkPath::ClosedFormFingers);
+    let mut generic_arm = d.clone();
+    generic_arm.ik.closed_form = None;
+    assert_eq!(
+        ik_path(&puma, &generic_arm).unwrap(),
+        IkPath::ClosedFormFingers
+    );
+    // Coupling two Salisbury finger joints: no longer the closed-form finger type.
+    let mut coupled = generic_arm.clone();
+    coupled.mimic.push(grasp_robot::description::MimicSpec {
+        joint: "finger2_joint1".into(),
+        leader: "finger1_joint1".into(),
+        multiplier: -1.0,
+        offset: 0.0,
+    });
+    assert_eq!(ik_path(&puma, &coupled).unwrap(), IkPath::WholeBody);
+    let err = ArmHandKinematics::from_description(&puma, &coupled)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("fingers[0].joints") && err.contains("whole-body"),
+        "{err}"
+    );
+    // The Barrett: F3 has two joints, the outer links are coupled.
+    let (ur5e, d) = ur5e_barrett();
+    assert_eq!(ik_path(&ur5e, &d).unwrap(), IkPath::WholeBody);
+    let err = ArmHandKinematics::from_description(&ur5e, &d)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("fingers[0].joints"), "{err}");
+    assert_eq!(err.lines().count(), 1);
+    // Asking for the Puma closed form with such fingers is an error, not a silent switch.
+    let mut wrong = coupled;
+    wrong.ik.closed_form = Some(grasp_robot::ClosedForm::Puma560);
+    assert!(ik_path(&puma, &wrong).is_err());
+}
+
+#[test]
+fn a_finger_with_the_right_lengths_but_other_axes_is_not_a_closed_form_finger() {
+    // Barrett F1 has three joints whose distances look like a1, a2, a3, but its outer
+    // joint is bent by Φ3 = 42°: the closed-form check must refuse it.
+    let (model, _) = ur5e_barrett();
+    let err = grasp_robot::ik::finger::FingerGeometry::from_model(
+        &model,
+        ["bh_f1_spread", "bh_f1_inner_joint", "bh_f1_outer_joint"],
+        "bh_f1_tip",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("closed-form layout"), "{err}");
+}

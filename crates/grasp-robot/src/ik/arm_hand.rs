@@ -54,6 +54,74 @@ pub struct ArmHandKinematics {
     limits: Vec<(f64, f64)>,
 }
 
+/// Which inverse kinematics solves a robot's grasps; the description decides
+/// ([`ik_path`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IkPath {
+    /// Every finger is a 3-joint closed-form finger ([`FingerGeometry::from_model`]: an
+    /// abduction and two parallel flexions, checked against the chain) and no coupling
+    /// touches a finger joint: closed-form finger IK, the arm by the Puma closed form
+    /// (`ik.closed_form = "puma560"`) or the generic palm-pose IK ([`ArmHandKinematics`]).
+    ClosedFormFingers,
+    /// Any other hand (two-joint fingers, coupled or differently laid-out joints): the
+    /// whole-body IK of arm and hand together ([`super::whole_body::WholeBodyIk`]).
+    WholeBody,
+}
+
+/// The IK path of a robot (see [`IkPath`]); the description is validated first. A
+/// description asking for `ik.closed_form` whose fingers do not fit is an error naming
+/// the finger.
+pub fn ik_path(model: &RobotModel, d: &RobotDescription) -> Result<IkPath, Error> {
+    d.validate(model)?;
+    let couplings = d.couplings(model)?;
+    match (0..3).try_for_each(|f| closed_form_finger(model, d, f, &couplings).map(|_| ())) {
+        Ok(()) => Ok(IkPath::ClosedFormFingers),
+        Err(e) if d.ik.closed_form.is_some() => Err(e),
+        Err(_) => Ok(IkPath::WholeBody),
+    }
+}
+
+/// Finger `f` of the description as a closed-form finger: its geometry, `q` indices and
+/// base frame (parent link of its first joint, that joint's origin).
+fn closed_form_finger(
+    model: &RobotModel,
+    d: &RobotDescription,
+    f: usize,
+    couplings: &[crate::description::Coupling],
+) -> Result<(FingerGeometry, [usize; 3], (usize, Isometry3<f64>)), Error> {
+    let spec = &d.fingers[f];
+    let field = format!("fingers[{f}].joints");
+    let bad = |reason: String| Error::Description {
+        field: field.clone(),
+        reason: format!("{reason} (such a hand needs the whole-body IK)"),
+    };
+    let joints: [&str; 3] = match spec.joints.as_slice() {
+        [a, b, c] => [a, b, c],
+        _ => {
+            return Err(bad(format!(
+                "{} joints given; the finger IK needs 3 (abduction, proximal, distal)",
+                spec.joints.len()
+            )));
+        }
+    };
+    let mut dofs = [0; 3];
+    for (k, j) in joints.iter().enumerate() {
+        dofs[k] = model.dof_index(j)?;
+        if couplings
+            .iter()
+            .any(|c| c.follower == dofs[k] || c.leader == dofs[k])
+        {
+            return Err(bad(format!(
+                "`{j}` is coupled by a mimic; the closed-form finger IK has free joints only"
+            )));
+        }
+    }
+    let geometry = FingerGeometry::from_model(model, joints, &spec.tip_link)
+        .map_err(|e| bad(e.to_string()))?;
+    let j1 = &model.joints()[model.joint_index(joints[0])?];
+    Ok((geometry, dofs, (j1.parent_link, j1.origin)))
+}
+
 /// An arm solution: the full `q` (arm joints solved) and the closed-form branch, if any.
 type ArmSolution = (Vec<f64>, Option<PumaIkSolution>);
 
@@ -93,7 +161,9 @@ impl ArmHandKinematics {
     /// `ik.closed_form = "puma560"` checks that the wrist link follows the Puma DH model
     /// (FK at three configurations to 1e-9 m / rad) and that flange, palm and finger bases
     /// are fixed to it. Fingers: three revolute joints in the layout of
-    /// [`FingerGeometry::from_model`] (closed-form finger IK on both paths).
+    /// [`FingerGeometry::from_model`], not coupled (closed-form finger IK on both arm
+    /// paths); any other hand is an error naming the finger — its path is
+    /// [`IkPath::WholeBody`] ([`ik_path`]).
     pub fn from_description(model: &RobotModel, d: &RobotDescription) -> Result<Self, Error> {
         d.validate(model)?;
         let arm_dofs: Vec<usize> = d
@@ -101,35 +171,13 @@ impl ArmHandKinematics {
             .iter()
             .map(|n| model.dof_index(n))
             .collect::<Result<_, _>>()?;
+        let couplings = d.couplings(model)?;
         let mut finger_dofs = [[0; 3]; 3];
         let mut fingers = [FingerGeometry::default(); 3];
         let mut base_frames = [(0usize, Isometry3::identity()); 3];
-        for (f, spec) in d.fingers.iter().enumerate() {
-            let field = format!("fingers[{f}].joints");
-            let joints: [&str; 3] = match spec.joints.as_slice() {
-                [a, b, c] => [a, b, c],
-                _ => {
-                    return Err(Error::Description {
-                        field,
-                        reason: format!(
-                            "{} joints given; the finger IK needs 3 (abduction, proximal, distal)",
-                            spec.joints.len()
-                        ),
-                    });
-                }
-            };
-            for (k, j) in joints.iter().enumerate() {
-                finger_dofs[f][k] = model.dof_index(j)?;
-            }
-            fingers[f] =
-                FingerGeometry::from_model(model, joints, &spec.tip_link).map_err(|e| {
-                    Error::Description {
-                        field: field.clone(),
-                        reason: e.to_string(),
-                    }
-                })?;
-            let j1 = &model.joints()[model.joint_index(joints[0])?];
-            base_frames[f] = (j1.parent_link, j1.origin);
+        for f in 0..3 {
+            (fingers[f], finger_dofs[f], base_frames[f]) =
+                closed_form_finger(model, d, f, &couplings)?;
         }
         let wrist = model.link_index(&d.wrist_link)?;
         let palm = model.link_index(&d.palm_link)?;
@@ -176,7 +224,7 @@ impl ArmHandKinematics {
             model,
             arm_dofs.clone(),
             palm,
-            d.couplings(model)?,
+            couplings,
             GenericIkSettings::default(),
         )?;
         Ok(ArmHandKinematics {

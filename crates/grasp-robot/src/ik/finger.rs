@@ -82,8 +82,9 @@ impl FingerGeometry {
     /// Reads a finger from the model: `joints` are the three actuated joints (abduction,
     /// first and second flexion) in a direct chain, `tip_link` the fingertip link. The
     /// lengths are the distances between consecutive joint frames (and from the third joint
-    /// frame to the tip link frame); limits are the joints' limits. Assumes the finger
-    /// follows the DH layout above (as the shipped URDFs do; tested against their FK).
+    /// frame to the tip link frame); limits are the joints' limits. The chain must follow
+    /// the DH layout above: checked by comparing [`FingerGeometry::forward`] with the
+    /// chain's own transforms at three configurations (1e-9 m), else [`Error::Layout`].
     pub fn from_model(
         model: &RobotModel,
         joints: [&str; 3],
@@ -145,6 +146,27 @@ impl FingerGeometry {
             limits: [lim(0), lim(1), lim(2)],
         };
         g.validate()?;
+        // The lengths say nothing about the axes: the chain must reproduce the closed form.
+        for q in [[0.0, 0.0, 0.0], [0.3, -0.4, 0.5], [-1.1, 0.9, 1.3]] {
+            let turn = |k: usize| {
+                nalgebra::Isometry3::from_parts(
+                    nalgebra::Translation3::identity(),
+                    nalgebra::UnitQuaternion::from_axis_angle(&js[k].axis, q[k]),
+                )
+            };
+            let p =
+                turn(0) * js[1].origin * turn(1) * js[2].origin * turn(2) * t * Point3::origin();
+            let err = (p - g.forward(q)).norm();
+            if !(err <= 1e-9) {
+                return Err(Error::Layout {
+                    message: format!(
+                        "finger `{}`…`{}` does not follow the closed-form layout (abduction \
+                         about z, then two parallel flexions; tip off by {err:.3e} m)",
+                        joints[0], tip_link
+                    ),
+                });
+            }
+        }
         Ok(g)
     }
 
