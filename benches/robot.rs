@@ -1,6 +1,7 @@
 //! Benchmarks of the robot model's per-iteration hot path (collision elimination, §4.2):
 //! FK of all links, FK + the 9 × 15 fingertip Jacobian, and one collision query of the
-//! whole robot against a table + block (+ target) scene.
+//! whole robot against a table + block (+ target) scene; the arm + hand IK (closed form,
+//! generic) on the Puma and the whole-body IK on both shipped robots.
 //!
 //! Run: `cargo bench --bench robot -- --warm-up-time 1 --measurement-time 3`.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
@@ -133,6 +134,95 @@ fn arm_hand_ik(c: &mut Criterion) {
     });
 }
 
+/// Whole-body IK (tips + approach axis, all joints; `ik::whole_body`) per robot: 16
+/// reachable targets (FK of seeded random in-limit configurations), each seeded from the
+/// generic arm IK of its palm pose moved 1 cm and turned 5°, solved in turn; one iteration
+/// is one solve.
+fn whole_body_ik(c: &mut Criterion) {
+    use grasp_rs::grasp_robot::RobotDescription;
+    use grasp_rs::grasp_robot::ik::generic::{GenericArm, GenericIkSettings};
+    use grasp_rs::grasp_robot::ik::puma::PUMA560_SALISBURY_DESCRIPTION;
+    use grasp_rs::grasp_robot::ik::whole_body::{WholeBodyIk, WholeBodySettings, WholeBodyTarget};
+    use rand::{Rng, SeedableRng};
+    let ur5e = RobotModel::from_urdf_file(grasp_testkit::asset("robots/ur5e_barrett.urdf"))
+        .expect("shipped URDF");
+    let ur5e_text =
+        std::fs::read_to_string(grasp_testkit::asset("robots/ur5e_barrett.robot.toml")).unwrap();
+    let robots = [
+        (
+            "ur5e_barrett",
+            ur5e,
+            RobotDescription::from_toml(&ur5e_text, "ur5e").unwrap(),
+        ),
+        (
+            "puma560_salisbury",
+            model(),
+            RobotDescription::from_toml(PUMA560_SALISBURY_DESCRIPTION, "puma").unwrap(),
+        ),
+    ];
+    for (name, model, desc) in &robots {
+        let wb = WholeBodyIk::from_description(model, desc, WholeBodySettings::default()).unwrap();
+        let arm_dofs = desc
+            .arm_joints
+            .iter()
+            .map(|j| model.dof_index(j).unwrap())
+            .collect();
+        let arm = GenericArm::new(
+            model,
+            arm_dofs,
+            wb.palm_link,
+            wb.couplings.clone(),
+            GenericIkSettings::default(),
+        )
+        .unwrap();
+        let preferred = desc.preferred_q(model).unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(14);
+        let mut data = RobotData::new(model);
+        let base = Isometry3::identity();
+        let cases: Vec<(WholeBodyTarget, Vec<Vec<f64>>)> = (0..16)
+            .map(|_| {
+                let mut q: Vec<f64> = (0..model.dof())
+                    .map(|k| {
+                        let (lo, hi) = model.dof_limits(k);
+                        let m = 0.05 * (hi - lo);
+                        rng.random_range(lo + m..hi - m)
+                    })
+                    .collect();
+                wb.clamp_and_couple(&mut q);
+                forward_kinematics(model, &mut data, &q).unwrap();
+                let palm = *data.link_pose(wb.palm_link);
+                let target = WholeBodyTarget {
+                    tips: wb.tips.positions(&data).unwrap(),
+                    approach: palm.rotation * wb.approach_in_palm,
+                };
+                let axis = Vector3::new(rng.random(), rng.random(), rng.random())
+                    .add_scalar(-0.5)
+                    .normalize();
+                let nudged = Isometry3::from_parts(
+                    Translation3::from(palm.translation.vector + axis * 0.01),
+                    UnitQuaternion::from_scaled_axis(axis * 5f64.to_radians()) * palm.rotation,
+                );
+                let seeds = arm.solve(model, &base, &nudged, &preferred).unwrap();
+                (target, seeds)
+            })
+            .collect();
+        let mut ws = wb.workspace(model);
+        let mut group = c.benchmark_group(format!("whole_body_ik/{name}"));
+        let mut i = 0;
+        group.bench_function("solve_16_reachable_targets_in_turn", |b| {
+            b.iter(|| {
+                let (target, seeds) = &cases[i % cases.len()];
+                i += 1;
+                black_box(
+                    wb.solve(model, &mut ws, &base, target, seeds, &preferred)
+                        .unwrap(),
+                )
+            })
+        });
+        group.finish();
+    }
+}
+
 fn collision(c: &mut Criterion) {
     let model = model();
     let (mut data, world) = scene(&model);
@@ -165,5 +255,5 @@ fn collision(c: &mut Criterion) {
     });
 }
 
-criterion_group!(robot, kinematics, collision, arm_hand_ik);
+criterion_group!(robot, kinematics, collision, arm_hand_ik, whole_body_ik);
 criterion_main!(robot);
