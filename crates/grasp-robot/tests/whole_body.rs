@@ -348,6 +348,7 @@ fn on_the_puma_the_whole_body_solution_is_a_closed_form_branch() {
     let mut data = RobotData::new(&model);
     let puma = closed.puma.as_ref().unwrap();
     let mut checked = 0;
+    let (mut worst_joint, mut worst_tip) = (0.0f64, 0.0f64);
     for q in sols.iter().flatten() {
         forward_kinematics(&model, &mut data, q).unwrap();
         let palm_world = data.link_pose(palm) * closed.palm_frame;
@@ -374,11 +375,19 @@ fn on_the_puma_the_whole_body_solution_is_a_closed_form_branch() {
                 panic!("finger {f} of {q:?} is no closed-form solution");
             };
             assert!((g.forward(same.q) - p).norm() < 1e-6);
+            worst_tip = worst_tip.max((g.forward(same.q) - p).norm());
+            for k in 0..3 {
+                worst_joint = worst_joint.max(wrap_angle(same.q[k] - q[dofs[k]]).abs());
+            }
             assert!((g.forward(std::array::from_fn(|k| q[dofs[k]])) - p).norm() < 1e-9);
         }
         checked += 1;
     }
     assert_eq!(checked, converged);
+    eprintln!(
+        "whole-body vs closed form on the Puma: {checked} solutions, largest joint gap \
+         {worst_joint:.1e} rad, largest tip gap {worst_tip:.1e} m"
+    );
 }
 
 #[test]
@@ -435,4 +444,47 @@ fn a_finger_with_the_right_lengths_but_other_axes_is_not_a_closed_form_finger() 
     .unwrap_err()
     .to_string();
     assert!(err.contains("closed-form layout"), "{err}");
+}
+
+#[test]
+fn the_ur5e_barrett_does_not_touch_itself_at_its_preferred_posture() {
+    use grasp_robot::{CollisionChecker, CollisionSettings, World};
+    let (model, d) = ur5e_barrett();
+    let checker = CollisionChecker::new(&model, &CollisionSettings::default()).unwrap();
+    // Finger links against the palm and the other fingers are among the checked pairs.
+    let pairs = checker.self_collision_link_pairs(&model);
+    let link = |n: &str| model.link_index(n).unwrap();
+    assert!(
+        pairs.contains(&(link("bh_palm"), link("bh_f1_outer")))
+            || pairs.contains(&(link("bh_f1_outer"), link("bh_palm")))
+    );
+    let world = World::new();
+    let mut data = RobotData::new(&model);
+    let mut out = Vec::new();
+    let preferred = d.preferred_q(&model).unwrap();
+    // The preferred posture, the hand open (all flexions 0) and closed halfway with the
+    // fingers spread to 90°.
+    let mut open = preferred.clone();
+    let mut spread = preferred.clone();
+    for f in ["f1", "f2", "f3"] {
+        open[model.dof_index(&format!("bh_{f}_inner_joint")).unwrap()] = 0.0;
+        open[model.dof_index(&format!("bh_{f}_outer_joint")).unwrap()] = 0.0;
+    }
+    for j in ["bh_f1_spread", "bh_f2_spread"] {
+        spread[model.dof_index(j).unwrap()] = std::f64::consts::FRAC_PI_2;
+    }
+    for q in [&preferred, &open, &spread] {
+        forward_kinematics(&model, &mut data, q).unwrap();
+        checker.query(&model, &mut data, &world, &mut out).unwrap();
+        let names: Vec<_> = out
+            .iter()
+            .map(|p| (&model.links()[p.link].name, p.other, p.distance))
+            .collect();
+        assert!(out.is_empty(), "self-collision at {q:?}: {names:?}");
+    }
+    // Finger against finger is checked too.
+    assert!(
+        pairs.contains(&(link("bh_f1_outer"), link("bh_f3_outer")))
+            || pairs.contains(&(link("bh_f3_outer"), link("bh_f1_outer")))
+    );
 }
