@@ -288,8 +288,8 @@ fn run(
             converged += 1;
             forward_kinematics(model, &mut data, &s.q).unwrap();
             let tips = wb.tips.positions(&data).unwrap();
-            for f in 0..3 {
-                assert!((tips[f] - t.target.tips[f]).norm() < 1e-9);
+            for (got, want) in tips.iter().zip(&t.target.tips) {
+                assert!((got - want).norm() < 1e-9);
             }
             let a = data.link_pose(wb.palm_link).rotation * wb.approach_in_palm;
             assert!(a.angle(&t.target.approach) <= 0.5 + 1e-12);
@@ -363,8 +363,8 @@ fn on_the_puma_the_whole_body_solution_is_a_closed_form_branch() {
         // applied: at a stretched finger on a joint limit the acos keeps half the digits
         // and may land 1e-8 rad outside), and that solution puts the tip where the
         // whole-body solution has it.
-        for f in 0..3 {
-            let p = closed.point_in_finger_base(f, &palm_world, &own_tips[f]);
+        for (f, tip) in own_tips.iter().enumerate() {
+            let p = closed.point_in_finger_base(f, &palm_world, tip);
             let g = &closed.fingers[f];
             let dofs = closed.finger_dofs[f];
             let same = finger_ik(g, &p)

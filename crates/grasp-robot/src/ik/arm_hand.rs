@@ -81,14 +81,17 @@ pub fn ik_path(model: &RobotModel, d: &RobotDescription) -> Result<IkPath, Error
     }
 }
 
-/// Finger `f` of the description as a closed-form finger: its geometry, `q` indices and
-/// base frame (parent link of its first joint, that joint's origin).
+/// A closed-form finger: its geometry, `q` indices and base frame (parent link of its first
+/// joint, that joint's origin).
+type ClosedFormFinger = (FingerGeometry, [usize; 3], (usize, Isometry3<f64>));
+
+/// Finger `f` of the description as a closed-form finger.
 fn closed_form_finger(
     model: &RobotModel,
     d: &RobotDescription,
     f: usize,
     couplings: &[crate::description::Coupling],
-) -> Result<(FingerGeometry, [usize; 3], (usize, Isometry3<f64>)), Error> {
+) -> Result<ClosedFormFinger, Error> {
     let spec = &d.fingers[f];
     let field = format!("fingers[{f}].joints");
     let bad = |reason: String| Error::Description {

@@ -157,7 +157,7 @@ impl FingerGeometry {
             let p =
                 turn(0) * js[1].origin * turn(1) * js[2].origin * turn(2) * t * Point3::origin();
             let err = (p - g.forward(q)).norm();
-            if !(err <= 1e-9) {
+            if err.is_nan() || err > 1e-9 {
                 return Err(Error::Layout {
                     message: format!(
                         "finger `{}`…`{}` does not follow the closed-form layout (abduction \

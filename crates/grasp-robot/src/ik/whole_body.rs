@@ -391,7 +391,8 @@ impl WholeBodyIk {
     }
 
     fn status(&self, tip_error: f64, approach_error: f64) -> WholeBodyStatus {
-        if !(tip_error <= self.settings.tip_tolerance) {
+        // NaN errors (a non-finite FK) count as not converged.
+        if tip_error.is_nan() || tip_error > self.settings.tip_tolerance {
             WholeBodyStatus::NotConverged
         } else if approach_error <= self.settings.max_approach_error {
             WholeBodyStatus::Converged
@@ -442,8 +443,8 @@ impl WholeBodyIk {
             let tips = self.tips.positions(&ws.data)?;
             let mut e = Vector12::zeros();
             let mut tip_error: f64 = 0.0;
-            for f in 0..3 {
-                let d = target.tips[f] - tips[f];
+            for (f, (want, got)) in target.tips.iter().zip(&tips).enumerate() {
+                let d = want - got;
                 tip_error = tip_error.max(d.norm());
                 e.fixed_rows_mut::<3>(3 * f).copy_from(&d);
             }
@@ -566,8 +567,8 @@ impl WholeBodyIk {
         forward_kinematics(model, &mut ws.data, &ws.q)?;
         let tips = self.tips.positions(&ws.data)?;
         let mut v = Vector12::zeros();
-        for f in 0..3 {
-            v.fixed_rows_mut::<3>(3 * f).copy_from(&tips[f].coords);
+        for (f, tip) in tips.iter().enumerate() {
+            v.fixed_rows_mut::<3>(3 * f).copy_from(&tip.coords);
         }
         let a = ws.data.link_pose(self.palm_link).rotation * self.approach_in_palm;
         v.fixed_rows_mut::<3>(9)
