@@ -49,8 +49,10 @@ pub enum ClosedForm {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IkSpec {
-    /// A closed form for the arm; absent = generic damped least squares
-    /// ([`crate::ik::generic`]).
+    /// A closed form for the arm; absent = generic damped least squares: the arm on the
+    /// palm pose ([`crate::ik::generic`]) when the fingers are 3-joint closed-form
+    /// fingers, else the whole-body IK ([`crate::ik::whole_body`]); the switch is
+    /// [`crate::ik::arm_hand::ik_path`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closed_form: Option<ClosedForm>,
 }
@@ -61,7 +63,9 @@ pub struct IkSpec {
 pub struct FingerSpec {
     /// Finger name in reports.
     pub name: String,
-    /// The finger's actuated joints, palm to tip: abduction, proximal and distal flexion.
+    /// The finger's actuated joints, palm to tip: abduction, proximal and distal flexion
+    /// for the closed-form finger IK; any other list (a two-joint finger, coupled
+    /// flexions) goes to the whole-body IK.
     pub joints: Vec<String>,
     /// The fingertip link (its origin is the fingertip sphere centre).
     pub tip_link: String,

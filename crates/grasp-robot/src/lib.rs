@@ -13,7 +13,8 @@
 //!
 //! The shipped robots are in `assets/robots/` of the repository (`puma560.urdf`,
 //! `salisbury_hand.urdf`, `puma560_salisbury.urdf`); the hand's dimensions are proposed
-//! values (`docs/design.md` Appendix A).
+//! values (`docs/design.md` Appendix A). `ur5e_barrett.urdf`: a UR5e with a Barrett
+//! BH8-282 (published dimensions; coupled spread and outer links, whole-body IK).
 //!
 //! ```
 //! use grasp_robot::{RobotModel, RobotData, FingertipSet, Matrix9xX, forward_kinematics, fingertip_jacobian};

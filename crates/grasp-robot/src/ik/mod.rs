@@ -1,6 +1,8 @@
 //! Inverse kinematics: the closed-form 3-joint finger ([`finger`]) and Puma 560 arm
-//! ([`puma`]), the generic damped-least-squares arm IK for any URDF arm ([`generic`]), and the whole arm + hand for a palm pose and three fingertip targets
-//! ([`arm_hand`]); the whole-body IK of arm and hand together for other hands ([`whole_body`]).
+//! ([`puma`]), the generic damped-least-squares arm IK for any URDF arm ([`generic`]), the
+//! whole arm + hand for a palm pose and three fingertip targets ([`arm_hand`]), and the
+//! whole-body IK of arm and hand together for hands without closed-form fingers
+//! ([`whole_body`]); [`arm_hand::ik_path`] picks the path from the description.
 
 pub mod arm_hand;
 pub mod finger;

@@ -305,6 +305,7 @@ impl WholeBodyIk {
         seeds: &[Vec<f64>],
         preferred: &[f64],
     ) -> Result<WholeBodySolution, Error> {
+        self.settings.validate()?;
         for s in seeds.iter().map(Vec::as_slice).chain([preferred]) {
             if s.len() != self.dof {
                 return Err(Error::WrongLength {
@@ -379,8 +380,9 @@ impl WholeBodyIk {
                 break;
             }
         }
-        let (status, tip_error, approach_error, iterations) =
-            best.expect("settings.starts >= 1 (validated)");
+        let Some((status, tip_error, approach_error, iterations)) = best else {
+            unreachable!("settings.starts >= 1 (validated above)");
+        };
         Ok(WholeBodySolution {
             q: ws.best.clone(),
             status,
