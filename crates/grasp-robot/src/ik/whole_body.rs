@@ -2,8 +2,9 @@
 //! centres onto three targets and the palm's approach axis toward a wanted direction, over
 //! every free joint of arm and hand at once, for hands whose fingers are not the 3-joint
 //! closed-form type of [`super::finger`] (coupled joints, two-joint fingers, other layouts).
-//! `ArmHandKinematics` (module [`super::arm_hand`]) switches to it when the description's
-//! fingers do not all fit [`super::finger::FingerGeometry::from_model`].
+//! [`super::arm_hand::ik_path`] selects it when the description's fingers are not all
+//! uncoupled closed-form fingers ([`super::finger::FingerGeometry::from_model`]); such a
+//! description is refused by [`super::arm_hand::ArmHandKinematics`].
 //!
 //! Damped least squares / Levenberg–Marquardt (Wampler 1986; Buss 2004) on the stacked task
 //!
@@ -24,8 +25,8 @@
 //! its column times `m` is added to its leader's. A joint at a limit whose last step pushed
 //! outward is dropped from the next step (active set), the rest slide along.
 //!
-//! Starts: the given seeds (the planner passes the arm IK solutions for the ideal-grasp palm
-//! pose, fingers at the preferred posture), then the preferred posture, then deterministic
+//! Starts: the given seeds (e.g. the arm IK solutions for an ideal-grasp palm pose, fingers
+//! at the preferred posture), then the preferred posture, then deterministic
 //! perturbations of the first seed. Model/Data split: [`WholeBodyIk`] is immutable, the
 //! per-iteration scratch lives in a [`WholeBodyWorkspace`] made once per thread; an
 //! iteration allocates nothing.
