@@ -32,6 +32,7 @@ fn bench_plan(c: &mut Criterion) {
     let q_ref = grasp_rs::grasp_plan::plan::reference_q(&scene).unwrap();
     let wrist = default_wrist(
         &scene.kinematics,
+        &scene.robot,
         &scene.base_pose,
         &grasp,
         scene.tip_radius(),
@@ -66,7 +67,8 @@ fn bench_plan(c: &mut Criterion) {
         settings: &settings,
         allowed_pairs: &[],
         wrist_link: scene.robot.link_index("puma_link6").unwrap(),
-        finger_dofs: scene.kinematics.finger_dofs,
+        finger_dofs: scene.kinematics.finger_dofs(),
+        couplings: scene.kinematics.couplings(),
     };
     let mut data = RobotData::new(&scene.robot);
     data.set_base_pose(scene.base_pose);

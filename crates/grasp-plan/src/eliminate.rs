@@ -13,17 +13,21 @@
 //! ```
 //!
 //! with J the 9 × n fingertip Jacobian and Δx_tips the drift of the tips from their targets.
-//! Δθ is scaled as a whole so no joint moves more than `max_step`; θ is kept inside the
+//! Coupled joints (mimics) are held: eq. (2) is solved on the free joints with J C and Cᵀτ,
+//! and Δθ = C Δθ_free ([`crate::coupling`]); followers are set from their leaders after
+//! each step. Δθ is scaled as a whole so no joint moves more than `max_step`; θ is kept inside the
 //! limits. Stops: free and tips in tolerance (feasible), the iteration cap, or no progress
 //! for `STALL_ITERATIONS` iterations while colliding.
 
 use grasp_robot::collision::{CollisionChecker, CollisionSettings, Other, Proximity, TipContact};
+use grasp_robot::description::Coupling;
 use grasp_robot::{
     FingertipSet, LimitDistance, Matrix9xX, RobotData, RobotModel, World, add_point_force_torques,
     fingertip_jacobian, forward_kinematics, joint_limit_distances,
 };
 use nalgebra::{DVector, Point3, SVector};
 
+use crate::coupling::CoupledJoints;
 use crate::settings::FeasibilitySettings;
 use crate::spring::{SpringWorkspace, joint_limit_torque, spring_step};
 use crate::trace::{CollisionRecord, Contact, IterationRecord};
@@ -87,8 +91,10 @@ pub struct EliminationProblem<'a> {
     pub allowed_pairs: &'a [(String, String)],
     /// The wrist link (DH frame {6}), recorded in the trace.
     pub wrist_link: usize,
-    /// `q` indices of the finger joints (stiffness `k_finger`).
-    pub finger_dofs: [[usize; 3]; 3],
+    /// `q` indices of each finger's joints (stiffness `k_finger`; any number per finger).
+    pub finger_dofs: Vec<Vec<usize>>,
+    /// Joint couplings held by the loop (`q[follower] = multiplier · q[leader] + offset`).
+    pub couplings: &'a [Coupling],
 }
 
 /// Tolerance of the fingertip contact rule: a tip sphere touching the target within this
@@ -179,8 +185,10 @@ pub fn eliminate(
     for k in problem.finger_dofs.iter().flatten() {
         finger_dof[*k] = true;
     }
-    let kinv = DVector::from_fn(n, |k, _| {
-        if finger_dof[k] {
+    let coupled = CoupledJoints::new(n, problem.couplings);
+    let m = coupled.len();
+    let kinv = DVector::from_fn(m, |r, _| {
+        if finger_dof[coupled.free[r]] {
             1.0 / s.k_finger
         } else {
             1.0 / s.k_arm
@@ -188,7 +196,10 @@ pub fn eliminate(
     });
     let mut q = q0.to_vec();
     let mut j = Matrix9xX::zeros(n);
+    let mut j_free = Matrix9xX::zeros(m);
     let mut tau = DVector::zeros(n);
+    let mut tau_free = DVector::zeros(m);
+    let mut delta = DVector::zeros(n);
     let mut limits = vec![
         LimitDistance {
             distance: 0.0,
@@ -197,7 +208,7 @@ pub fn eliminate(
         n
     ];
     let mut prox: Vec<Proximity> = Vec::new();
-    let mut ws = SpringWorkspace::new(n);
+    let mut ws = SpringWorkspace::new(m);
     let mut best_total = f64::INFINITY;
     let mut last_improvement = 0;
     let mut iteration = 0;
@@ -294,19 +305,41 @@ pub fn eliminate(
         }
         // Δθ of eq. (2).
         fingertip_jacobian(model, data, problem.tips, &mut j)?;
-        let info = spring_step(&j, &kinv, &tau, &dx, s.damping, &mut ws);
+        coupled.reduce_jacobian(&j, &mut j_free);
+        coupled.reduce_vector(&tau, &mut tau_free);
+        let info = spring_step(&j_free, &kinv, &tau_free, &dx, s.damping, &mut ws);
+        coupled.expand(&ws.delta, &mut delta);
         record.damping = info.damping;
         trace.push(record);
-        let largest = ws.delta.amax();
-        let scale = if largest > s.max_step {
-            s.max_step / largest
-        } else {
-            1.0
-        };
+        step_joints(model, &coupled, &mut q, &delta, s.max_step);
+        iteration += 1;
+    }
+}
+
+/// θ += Δθ scaled as a whole so no joint moves more than `max_step`, the free joints
+/// clamped into their limits, then the followers set from their leaders (and clamped).
+fn step_joints(
+    model: &RobotModel,
+    coupled: &CoupledJoints,
+    q: &mut [f64],
+    delta: &DVector<f64>,
+    max_step: f64,
+) {
+    let largest = delta.amax();
+    let scale = if largest > max_step {
+        max_step / largest
+    } else {
+        1.0
+    };
+    for (k, qk) in q.iter_mut().enumerate() {
+        let (lo, hi) = model.dof_limits(k);
+        *qk = (*qk + scale * delta[k]).clamp(lo, hi);
+    }
+    if coupled.len() < q.len() {
+        coupled.apply(q);
         for (k, qk) in q.iter_mut().enumerate() {
             let (lo, hi) = model.dof_limits(k);
-            *qk = (*qk + scale * ws.delta[k]).clamp(lo, hi);
+            *qk = qk.clamp(lo, hi);
         }
-        iteration += 1;
     }
 }

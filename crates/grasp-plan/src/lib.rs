@@ -9,6 +9,7 @@ pub mod spring;
 
 pub use error::PlanError;
 pub mod batch;
+pub mod coupling;
 pub mod eliminate;
 pub mod files;
 pub mod io;
@@ -23,6 +24,7 @@ pub mod report;
 pub mod trace;
 pub mod verify;
 pub mod wrist;
+pub mod wrist_whole_body;
 
 pub use plan::{Plan, plan};
 pub use report::{PlanReport, PlanStatus};

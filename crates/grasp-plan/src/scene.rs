@@ -36,12 +36,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::wrist_whole_body::HandKinematics;
 use grasp_core::{MeshSettings, Polyhedron};
 use grasp_robot::Geometry;
 use grasp_robot::RobotDescription;
 use grasp_robot::RobotModel;
 use grasp_robot::World;
-use grasp_robot::ik::arm_hand::ArmHandKinematics;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -482,8 +482,8 @@ pub struct Scene {
     pub urdf_text: String,
     /// The robot model.
     pub robot: RobotModel,
-    /// Arm + hand layout for inverse kinematics (§4.1).
-    pub kinematics: ArmHandKinematics,
+    /// Arm + hand inverse kinematics (§4.1), the path the description asks for.
+    pub kinematics: HandKinematics,
     /// The robot description (scene overrides of tip links and radius applied).
     pub description: RobotDescription,
     /// Pose of the robot base in the world.
@@ -543,7 +543,7 @@ struct LoadedRobot {
     urdf_text: String,
     urdf_sha256: String,
     robot: RobotModel,
-    kinematics: ArmHandKinematics,
+    kinematics: HandKinematics,
     fingertip_links: [usize; 3],
     base_pose: Isometry3<f64>,
 }
@@ -833,7 +833,7 @@ fn load_robot(
         description.tip_radius = tip_radius;
     }
     let kinematics =
-        ArmHandKinematics::from_description(&robot, &description).map_err(|e| match e {
+        HandKinematics::from_description(&robot, &description).map_err(|e| match e {
             e @ grasp_robot::Error::Description { .. } => {
                 invalid("robot.description", format!("{description_name}: {e}"))
             }

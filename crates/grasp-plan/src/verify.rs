@@ -1,7 +1,7 @@
 //! Independent re-check of a final configuration, from scratch: fresh forward kinematics
 //! on a new workspace, joint limits from the model, fingertip error against the targets,
 //! and a fresh collision query with zero clearance. A report says `feasible` only when
-//! this passes. The same check runs on a report read back, in the scene rebuilt from the
+//! this passes. Joint couplings (mimics) of the description are re-checked on `q` too. The same check runs on a report read back, in the scene rebuilt from the
 //! report alone ([`scene_of_report`], [`recheck_configuration`]).
 
 use grasp_robot::collision::{CollisionChecker, CollisionSettings, Proximity, TipContact};
@@ -68,10 +68,15 @@ pub fn verify_configuration(
         .map(|p| collision_record(model, &names, p, 0.0, 0.0))
         .collect();
     let limits_ok = limits.is_ok();
-    let passed = limits_ok && fingertip_error <= tolerance && collisions.is_empty();
+    let coupling = coupling_violation(scene, q)?;
+    let passed =
+        limits_ok && coupling.is_none() && fingertip_error <= tolerance && collisions.is_empty();
     let mut problems = Vec::new();
     if !limits_ok {
         problems.push(limits.to_string());
+    }
+    if let Some(why) = coupling {
+        problems.push(why);
     }
     if fingertip_error > tolerance {
         problems.push(format!(
@@ -97,6 +102,24 @@ pub fn verify_configuration(
         collisions,
         summary: problems.join("; "),
     })
+}
+
+/// The worst coupling of the scene's description that `q` breaks (beyond
+/// [`crate::coupling::COUPLING_SLACK`]), as one line naming the joints.
+fn coupling_violation(scene: &Scene, q: &[f64]) -> Result<Option<String>, grasp_robot::Error> {
+    let model = &scene.robot;
+    let couplings = scene.description.couplings(model)?;
+    let coupled = crate::coupling::CoupledJoints::new(model.dof(), &couplings);
+    Ok(coupled.worst_violation(q).map(|(c, error)| {
+        format!(
+            "coupling broken: `{}` = {:.6} is {error:.2e} off {} · `{}` + {}",
+            model.dof_joint(c.follower).name,
+            q[c.follower],
+            c.multiplier,
+            model.dof_joint(c.leader).name,
+            c.offset
+        )
+    }))
 }
 
 /// Rebuilds the scene a report was planned on from the report's JSON alone

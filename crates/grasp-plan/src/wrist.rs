@@ -24,11 +24,13 @@
 //! [`WristReach::FingerOutOfReach`]. Nelder–Mead from (0, 0, h₀, 0) solves it (4 variables, ~300 evaluations).
 
 use grasp_core::StableGrasp;
-use grasp_robot::ik::arm_hand::{ArmHandIkSolution, ArmHandKinematics};
+use grasp_robot::RobotModel;
+use grasp_robot::ik::arm_hand::ArmHandKinematics;
 use grasp_robot::ik::finger::{FingerGeometry, finger_ik};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::minimize::nelder_mead;
+use crate::wrist_whole_body::{HandKinematics, whole_body_wrist};
 
 /// Base penalty of the ideal-grasp objective for a finger that cannot reach its target
 /// (out of reach or joint limits; module docs). Every reachable placement costs less, so an
@@ -50,6 +52,18 @@ pub enum WristReach {
     FingerOutOfReach,
     /// The fingers reach, but no whole-robot IK solution in limits reaches the palm pose.
     ArmOutOfReach,
+    /// Whole-body path: no start of the whole-body IK put the tips on their targets with
+    /// the palm facing the plane, inside the limits.
+    WholeBodyOutOfReach,
+}
+
+/// One configuration of a default wrist.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WristSolution {
+    /// Joint values in the model's `q` order, inside the limits (couplings held).
+    pub q: Vec<f64>,
+    /// Euclidean distance to the reference `q`.
+    pub distance: f64,
 }
 
 /// Weights of the ideal-grasp objective (documented in the module docs).
@@ -136,7 +150,7 @@ pub struct DefaultWrist {
     pub reach: WristReach,
     /// Whole-robot IK solutions in limits, nearest the reference first (empty = the arm
     /// cannot reach the palm pose).
-    pub solutions: Vec<ArmHandIkSolution>,
+    pub solutions: Vec<WristSolution>,
 }
 
 /// Problem data of one placement.
@@ -228,11 +242,36 @@ fn distal_direction(q: [f64; 3]) -> Vector3<f64> {
     Vector3::new(rho * t1.cos(), rho * t1.sin(), z)
 }
 
-/// Finds the ideal palm pose for one assignment and side, then solves the whole-robot IK.
+/// Finds the ideal palm pose for one assignment and side, then solves the whole-robot IK:
+/// closed-form fingers by the objective of the module docs, whole-body hands by
+/// [`whole_body_wrist`]. `weights` apply to the closed-form path.
 ///
 /// `q_ref` picks the arm branch order (nearest first).
 #[allow(clippy::too_many_arguments)]
 pub fn default_wrist(
+    kin: &HandKinematics,
+    model: &RobotModel,
+    base_pose: &Isometry3<f64>,
+    grasp: &StableGrasp,
+    tip_radius: f64,
+    assignment: [usize; 3],
+    side: f64,
+    weights: &IdealGraspWeights,
+    q_ref: &[f64],
+) -> Result<DefaultWrist, grasp_robot::Error> {
+    match kin {
+        HandKinematics::ClosedForm(k) => closed_form_wrist(
+            k, base_pose, grasp, tip_radius, assignment, side, weights, q_ref,
+        ),
+        HandKinematics::WholeBody(h) => whole_body_wrist(
+            h, model, base_pose, grasp, tip_radius, assignment, side, q_ref,
+        ),
+    }
+}
+
+/// [`default_wrist`] for closed-form fingers (module docs).
+#[allow(clippy::too_many_arguments)]
+fn closed_form_wrist(
     kin: &ArmHandKinematics,
     base_pose: &Isometry3<f64>,
     grasp: &StableGrasp,
@@ -280,7 +319,14 @@ pub fn default_wrist(
     );
     let palm = problem.palm(&best.x);
     let (solutions, reach) = if best.value < UNREACHABLE_FINGER_COST {
-        let solutions = kin.solve(base_pose, &palm, &tips, q_ref)?;
+        let solutions: Vec<WristSolution> = kin
+            .solve(base_pose, &palm, &tips, q_ref)?
+            .into_iter()
+            .map(|s| WristSolution {
+                q: s.q,
+                distance: s.distance,
+            })
+            .collect();
         let reach = if solutions.is_empty() {
             WristReach::ArmOutOfReach
         } else {

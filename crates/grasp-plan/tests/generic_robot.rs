@@ -195,7 +195,10 @@ pose = { position = [0.55, 0.15, 0.225] }
 fn plan_and_recheck(dir: &Path, table: bool) {
     let scene = Scene::from_text(&scene_text(table), false, dir).unwrap();
     assert!(
-        scene.kinematics.puma.is_none(),
+        scene
+            .kinematics
+            .closed_form()
+            .is_some_and(|k| k.puma.is_none()),
         "the generic IK must be used"
     );
     let p = plan(&scene).unwrap();
@@ -279,7 +282,8 @@ fn generic_ik_success_rate_on_the_generated_arm() {
     let dir = ScratchDir::new("generic-robot-ik");
     write_robot(dir.path());
     let scene = Scene::from_text(&scene_text(false), false, dir.path()).unwrap();
-    let (model, kin) = (&scene.robot, &scene.kinematics);
+    let model = &scene.robot;
+    let kin = scene.kinematics.closed_form().expect("closed-form fingers");
     let q_pref = scene.description.preferred_q(model).unwrap();
     let tips = FingertipSet::new(
         model,

@@ -27,7 +27,7 @@ pub(super) fn adjust(
     let palm_link = scene.robot.link_index(&scene.description.palm_link)?;
     grasp_robot::forward_kinematics(&scene.robot, &mut ctx.data, q_end)?;
     // The palm frame of the ideal grasp (approach axis = z), not the link's own axes.
-    let palm_now = *ctx.data.link_pose(palm_link) * scene.kinematics.palm_frame;
+    let palm_now = *ctx.data.link_pose(palm_link) * scene.kinematics.palm_frame();
     if default_palm.rotation.angle_to(&palm_now.rotation) < settings.min_orientation_change {
         return Ok(None);
     }
@@ -67,6 +67,7 @@ pub(super) fn adjust(
     };
     let new_wrist = default_wrist(
         &scene.kinematics,
+        &scene.robot,
         &scene.base_pose,
         &new_grasp,
         scene.tip_radius(),

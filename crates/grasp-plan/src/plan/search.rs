@@ -4,7 +4,6 @@
 //! (§4.3) until a candidate is feasible or `settings.search.max_candidates` ran.
 
 use grasp_core::{StabilitySettings, StableGrasp};
-use grasp_robot::ik::arm_hand::ArmHandIkSolution;
 use grasp_robot::{FingertipSet, RobotData};
 use nalgebra::{Isometry3, Vector3};
 
@@ -16,8 +15,8 @@ use crate::report::CandidateReport;
 use crate::scene::Scene;
 use crate::trace::{IterationRecord, RoundRecord};
 use crate::wrist::{
-    DefaultWrist, IdealGraspWeights, WristReach, approach_side, default_wrist, finger_assignments,
-    tip_targets,
+    DefaultWrist, IdealGraspWeights, WristReach, WristSolution, approach_side, default_wrist,
+    finger_assignments, tip_targets,
 };
 
 /// One candidate's whole run (rounds 0…).
@@ -159,6 +158,7 @@ impl<'a> SearchContext<'a> {
             wrists.push(
                 default_wrist(
                     &scene.kinematics,
+                    &scene.robot,
                     &scene.base_pose,
                     grasp,
                     scene.tip_radius(),
@@ -195,6 +195,9 @@ impl<'a> SearchContext<'a> {
                 Some("a finger cannot reach its contact from any palm pose found")
             }
             WristReach::ArmOutOfReach => Some("the arm cannot reach the default palm pose"),
+            WristReach::WholeBodyOutOfReach => {
+                Some("the whole-body IK found no configuration reaching the contacts")
+            }
         };
         if let Some(why) = unreachable {
             found.tried.push(CandidateReport {
@@ -248,7 +251,7 @@ impl<'a> SearchContext<'a> {
         &mut self,
         grasp: &StableGrasp,
         wrist: &DefaultWrist,
-        solution: &ArmHandIkSolution,
+        solution: &WristSolution,
     ) -> Result<Attempt, PlanError> {
         let scene = self.scene;
         let settings = &scene.file.settings;
@@ -319,7 +322,8 @@ impl<'a> SearchContext<'a> {
             settings: &scene.file.settings.feasibility,
             allowed_pairs: &[],
             wrist_link: self.wrist_link,
-            finger_dofs: scene.kinematics.finger_dofs,
+            finger_dofs: scene.kinematics.finger_dofs(),
+            couplings: scene.kinematics.couplings(),
         };
         let result = eliminate(&problem, &mut self.data, q0, round, &mut attempt.trace)
             .map_err(|e| robot_error(scene, e))?;
@@ -336,10 +340,10 @@ impl<'a> SearchContext<'a> {
 }
 
 /// The nearest solution of each distinct arm branch, at most [`BRANCHES_PER_WRIST`].
-fn distinct_arm_branches(solutions: &[ArmHandIkSolution]) -> Vec<&ArmHandIkSolution> {
-    let mut out: Vec<&ArmHandIkSolution> = Vec::new();
+fn distinct_arm_branches(solutions: &[WristSolution]) -> Vec<&WristSolution> {
+    let mut out: Vec<&WristSolution> = Vec::new();
     for s in solutions {
-        let same = |o: &&ArmHandIkSolution| {
+        let same = |o: &&WristSolution| {
             o.q[..6]
                 .iter()
                 .zip(&s.q[..6])
