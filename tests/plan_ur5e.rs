@@ -78,3 +78,30 @@ fn ur5e_obstacle() {
     let (report, _) = plan_and_recheck("ur5e_obstacle.toml");
     assert_eq!(report.status, PlanStatus::Feasible, "{:?}", report.reason);
 }
+
+/// A report whose `q` breaks a coupling (the F2 spread moved off the F1 spread it mimics,
+/// by less than the fingertip tolerance's worth of tip motion) fails the re-check, naming
+/// the coupling.
+#[test]
+fn report_breaking_a_coupling_fails_the_recheck() {
+    let (mut report, json) = plan_and_recheck("ur5e_rotated_box.toml");
+    assert_eq!(report.status, PlanStatus::Feasible, "{:?}", report.reason);
+    let rebuilt = common::rebuilt_scene(&json);
+    let follower = rebuilt.robot.dof_index("bh_f2_spread").unwrap();
+    report.q[follower] += 1e-4;
+    let v = recheck_configuration(&rebuilt, &report)
+        .unwrap()
+        .expect("a grasp");
+    assert!(!v.report.passed, "a broken coupling passed the re-check");
+    assert!(
+        v.summary.contains("coupling broken") && v.summary.contains("bh_f2_spread"),
+        "{}",
+        v.summary
+    );
+    // The same q with the coupling restored passes again.
+    report.q[follower] -= 1e-4;
+    let v = recheck_configuration(&rebuilt, &report)
+        .unwrap()
+        .expect("a grasp");
+    assert!(v.report.passed, "{}", v.summary);
+}
