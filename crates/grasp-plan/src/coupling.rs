@@ -105,7 +105,7 @@ impl CoupledJoints {
                     (q[c.follower] - (c.multiplier * q[c.leader] + c.offset)).abs(),
                 )
             })
-            .filter(|(_, e)| !(*e <= COUPLING_SLACK))
+            .filter(|(_, e)| e.is_nan() || *e > COUPLING_SLACK)
             .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 }
