@@ -28,7 +28,7 @@ use crate::wrist::{DefaultWrist, WristReach, WristSolution, tip_targets};
 #[derive(Debug, Clone)]
 pub enum HandKinematics {
     /// Closed-form fingers (and the Puma closed form or the generic arm IK for the palm).
-    ClosedForm(ArmHandKinematics),
+    ClosedForm(Box<ArmHandKinematics>),
     /// Arm and hand solved together by the whole-body IK.
     WholeBody(Box<WholeBodyHand>),
 }
@@ -41,9 +41,9 @@ impl HandKinematics {
         description: &RobotDescription,
     ) -> Result<Self, grasp_robot::Error> {
         Ok(match ik_path(model, description)? {
-            IkPath::ClosedFormFingers => {
-                HandKinematics::ClosedForm(ArmHandKinematics::from_description(model, description)?)
-            }
+            IkPath::ClosedFormFingers => HandKinematics::ClosedForm(Box::new(
+                ArmHandKinematics::from_description(model, description)?,
+            )),
             IkPath::WholeBody => {
                 HandKinematics::WholeBody(Box::new(WholeBodyHand::new(model, description)?))
             }
