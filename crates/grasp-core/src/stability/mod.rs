@@ -8,7 +8,9 @@
 //!   common tie-break;
 //! * `triple` — one face triple end to end: offset, focus (§3.2), contacts (§3.3–3.4)
 //!   and quality;
-//! * `rank` — the ranking of all triples of an object;
+//! * `rank` — the ranking of all triples of an object (and the exhaustive reference);
+//! * `search` — its best-first branch-and-bound over faces and triples;
+//! * `regions` — contact regions cut by [`ContactClip`]s (before the edge-margin inset);
 //! * [`outcome`] — the typed results ([`StableGrasp`], [`StabilityOutcome`]) and their
 //!   JSON contract (serde).
 //!
@@ -23,6 +25,8 @@ mod offset;
 mod orientation;
 pub mod outcome;
 mod rank;
+mod regions;
+mod search;
 pub mod settings;
 mod triple;
 
@@ -31,7 +35,8 @@ pub use outcome::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     SCHEMA_VERSION, StabilityOutcome, StableGrasp,
 };
-pub use rank::{rank_triples, rank_triples_with_progress, triple_filter};
+pub use regions::ContactClip;
+pub use rank::{rank_triples, rank_triples_exhaustive, rank_triples_with_progress, triple_filter};
 pub use settings::StabilitySettings;
 pub use triple::{grasp_for_orientation, grasp_quality, stable_grasp};
 

@@ -33,7 +33,7 @@ pub fn candidate_orientations(
     settings: &StabilitySettings,
 ) -> Result<Vec<CandidateOrientation>, Error> {
     settings.validate()?;
-    let tr = Triple::new(poly, faces, mu, settings.edge_margin)?;
+    let tr = Triple::new(poly, faces, mu, settings)?;
     Ok(candidates(&tr, settings))
 }
 
@@ -202,7 +202,7 @@ mod tests {
             for i in 0..nf {
                 for j in i + 1..nf {
                     for k in j + 1..nf {
-                        let tr = Triple::new(poly, [i, j, k], 0.6, 0.0).unwrap();
+                        let tr = Triple::new(poly, [i, j, k], 0.6, &s).unwrap();
                         for c in candidates(&tr, &s) {
                             let b = orientation_bound(&tr, &c.normal, &s);
                             if let Ok(g) = plan_orientation(&tr, &c.normal, c.source, &s) {

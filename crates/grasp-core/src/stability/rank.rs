@@ -5,12 +5,13 @@
 use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::settings::StabilitySettings;
+use super::regions::{ContactClip, contact_polygon_with};
 use super::triple::{Triple, check_mu, grasp_quality, plan_triple};
 use crate::Error;
 use crate::friction::critical_sine;
 use crate::plane::max_min_orientation;
 use crate::polyhedron::Polyhedron;
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -49,18 +50,23 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
 
 /// Ranks the unordered face triples of an object: the [`triple_filter`] first, then a
 /// screening plan of the survivors with the natural and max–min orientations only, a
-/// bounded top-K by margin (plus ties with the K-th) — survivors are planned in parallel
-/// (rayon) in order of decreasing margin bound (the offset LP's optimum by an exact dual
-/// simplex) and the search stops once no bound reaches the K-th margin — then the kept
-/// triples re-planned with every candidate orientation of `settings` and their quality;
-/// order: margin (ties within `margin_tie_tolerance`), then ε, then face indices —
-/// deterministic. Finger assignments are the same geometry, so triples, not
-/// permutations, are ranked.
+/// bounded top-K by margin (plus ties with the K-th), then the kept triples re-planned with
+/// every candidate orientation of `settings` and their quality; order: margin (ties within
+/// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger assignments
+/// are the same geometry, so triples, not permutations, are ranked.
 ///
-/// Scale: time is cubic in the face count (C(n, 3) filter tests), so objects with more
-/// than `settings.max_rank_faces` faces are refused with [`Error::TooManyFaces`]. Memory
-/// does not grow with the number of triples: they are enumerated in blocks of about 2¹⁶
-/// and only a block's survivors and the top-K (plus ties with the K-th) are held.
+/// The search is best-first branch-and-bound (see [`super::search`]): faces in order of
+/// decreasing contact-polygon diameter (every contact segment lies on a chord of its
+/// face, so a triple's margin is at most its smallest face's diameter), triples by their
+/// smallest face, each survivor of the filter bounded by the chord widths along its
+/// candidate orientations and the offset LP's optimum, planned in order of decreasing
+/// bound; it stops once no unvisited triple can reach the K-th margin. The result equals
+/// [`rank_triples_exhaustive`] (same grasps, same order). Memory does not grow with the
+/// number of triples: they are enumerated in blocks of about 2¹⁶ and only a block's
+/// survivors and the top-K (plus ties with the K-th) are held.
+///
+/// Objects with more than `settings.max_rank_faces` faces (a safety limit, default 10⁵)
+/// are refused with [`Error::TooManyFaces`].
 pub fn rank_triples(
     poly: &Polyhedron,
     mu: f64,
@@ -70,12 +76,9 @@ pub fn rank_triples(
     rank_triples_with_progress(poly, mu, settings, top_k, &|_, _| {})
 }
 
-/// [`rank_triples`] with a progress callback `(done, total)` over triples (called from
-/// worker threads, every 256 triples and at the end).
-///
-/// The steps: validation, then per block of first faces the parallel screening
-/// (filter and margin bound) and the bounded planning of the survivors, then the kept
-/// grasps re-planned with every candidate orientation and sorted.
+/// [`rank_triples`] with a progress callback `(done, total)` over triples visited out of
+/// C(n, 3) (called from worker threads, every 256 triples, and `(total, total)` at the
+/// end: the search usually stops long before visiting them all).
 pub fn rank_triples_with_progress(
     poly: &Polyhedron,
     mu: f64,
@@ -83,38 +86,28 @@ pub fn rank_triples_with_progress(
     top_k: usize,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Vec<StableGrasp>, Error> {
-    settings.validate()?;
-    check_mu(mu)?;
-    let nf = poly.face_count();
-    if nf > settings.max_rank_faces {
-        return Err(Error::TooManyFaces {
-            faces: nf,
-            limit: settings.max_rank_faces,
-        });
-    }
-    let total: u64 = (0..nf).map(|i| pairs_after(nf, i)).sum();
-    if top_k == 0 || total == 0 {
-        progress(total, total);
+    let Some(run) = Ranking::new(poly, mu, settings, top_k, progress)? else {
         return Ok(Vec::new());
-    }
-    let run = Ranking {
-        poly,
-        mu,
-        // Screening pass: natural (+ max–min) orientations only; the kept grasps are then
-        // re-planned with every candidate of `settings` (leeway samples) and re-sorted.
-        screening: StabilitySettings {
-            compute_quality: false,
-            leeway_fractions: Vec::new(),
-            ..settings.clone()
-        },
-        quant: MarginQuantizer {
-            unit: settings.margin_tie_tolerance * poly.max_radius(),
-        },
-        floor: settings.min_margin * poly.max_radius(),
-        done: AtomicU64::new(0),
-        total,
-        progress,
     };
+    let keep = super::search::best_first(&run, top_k);
+    (run.progress)(run.total, run.total);
+    Ok(run.finish(keep, settings, top_k))
+}
+
+/// The reference ranking: the same result as [`rank_triples`] by visiting every triple
+/// (i < j < k) in index order, the filter and the offset LP's bound on each, and the
+/// bounded planning of the survivors. Time is cubic in the face count; kept for tests and
+/// comparisons.
+pub fn rank_triples_exhaustive(
+    poly: &Polyhedron,
+    mu: f64,
+    settings: &StabilitySettings,
+    top_k: usize,
+) -> Result<Vec<StableGrasp>, Error> {
+    let Some(run) = Ranking::new(poly, mu, settings, top_k, &|_, _| {})? else {
+        return Ok(Vec::new());
+    };
+    let nf = poly.face_count();
     let mut keep = TopK::new(top_k);
     // Triples (i < j < k) are enumerated, never stored: memory is bounded by one block
     // of consecutive first faces i with about `RANK_BLOCK` triples.
@@ -130,7 +123,6 @@ pub fn rank_triples_with_progress(
         run.plan_block(&bounded, &mut keep);
         i0 = i1;
     }
-    progress(total, total);
     Ok(run.finish(keep, settings, top_k))
 }
 
@@ -144,12 +136,12 @@ fn pairs_after(nf: usize, i: usize) -> u64 {
 }
 
 /// Margins in units of `margin_tie_tolerance` × max radius: equal quanta are ties.
-struct MarginQuantizer {
-    unit: f64,
+pub(super) struct MarginQuantizer {
+    pub(super) unit: f64,
 }
 
 impl MarginQuantizer {
-    fn of(&self, m: f64) -> i64 {
+    pub(super) fn of(&self, m: f64) -> i64 {
         if self.unit > 0.0 {
             (m / self.unit).round() as i64
         } else {
@@ -158,19 +150,194 @@ impl MarginQuantizer {
     }
 }
 
-/// One run of [`rank_triples_with_progress`]: the object, the screening settings and the
-/// progress count.
-struct Ranking<'a> {
-    poly: &'a Polyhedron,
-    mu: f64,
+/// One run of a ranking: the object, the screening settings, the contact polygons and
+/// their diameters, and the progress count.
+pub(super) struct Ranking<'a> {
+    pub(super) poly: &'a Polyhedron,
+    pub(super) mu: f64,
     /// The settings of the screening pass (no quality, no leeway samples).
-    screening: StabilitySettings,
-    quant: MarginQuantizer,
+    pub(super) screening: StabilitySettings,
+    pub(super) quant: MarginQuantizer,
     /// A grasp needs margin > `floor`.
-    floor: f64,
-    done: AtomicU64,
-    total: u64,
-    progress: &'a (dyn Fn(u64, u64) + Sync),
+    pub(super) floor: f64,
+    /// Per face, the polygon contacts may use (as in [`Triple::new`]: clips, then inset).
+    pub(super) contact_polys: Vec<Vec<Point3<f64>>>,
+    /// Per face, an upper bound on any chord of its contact polygon (its diameter,
+    /// slightly inflated against round-off; −∞ when the polygon is empty).
+    pub(super) reach: Vec<f64>,
+    pub(super) done: AtomicU64,
+    pub(super) total: u64,
+    pub(super) progress: &'a (dyn Fn(u64, u64) + Sync),
+}
+
+impl<'a> Ranking<'a> {
+    /// Validates the input and prepares a run; `None` (after reporting completion) when
+    /// there is nothing to rank (`top_k` = 0 or fewer than 3 faces).
+    fn new(
+        poly: &'a Polyhedron,
+        mu: f64,
+        settings: &StabilitySettings,
+        top_k: usize,
+        progress: &'a (dyn Fn(u64, u64) + Sync),
+    ) -> Result<Option<Self>, Error> {
+        settings.validate()?;
+        check_mu(mu)?;
+        let nf = poly.face_count();
+        if nf > settings.max_rank_faces {
+            return Err(Error::TooManyFaces {
+                faces: nf,
+                limit: settings.max_rank_faces,
+            });
+        }
+        let total: u64 = (0..nf).map(|i| pairs_after(nf, i)).sum();
+        if top_k == 0 || total == 0 {
+            progress(total, total);
+            return Ok(None);
+        }
+        let mut clips_of: Vec<Vec<&ContactClip>> = vec![Vec::new(); nf];
+        for c in settings.contact_clips.iter().filter(|c| c.face < nf) {
+            clips_of[c.face].push(c);
+        }
+        let contact_polys: Vec<Vec<Point3<f64>>> = (0..nf)
+            .into_par_iter()
+            .map(|f| contact_polygon_with(poly, f, clips_of[f].iter().copied(), settings.edge_margin))
+            .collect();
+        let reach = contact_polys.par_iter().map(|p| chord_bound(p)).collect();
+        Ok(Some(Ranking {
+            poly,
+            mu,
+            // Screening pass: natural (+ max–min) orientations only; the kept grasps are
+            // then re-planned with every candidate of `settings` (leeway samples) and
+            // re-sorted.
+            screening: StabilitySettings {
+                compute_quality: false,
+                leeway_fractions: Vec::new(),
+                ..settings.clone()
+            },
+            quant: MarginQuantizer {
+                unit: settings.margin_tie_tolerance * poly.max_radius(),
+            },
+            floor: settings.min_margin * poly.max_radius(),
+            contact_polys,
+            reach,
+            done: AtomicU64::new(0),
+            total,
+            progress,
+        }))
+    }
+
+    /// The triple `faces` (distinct, in range) with the precomputed contact polygons: the
+    /// same as [`Triple::new`].
+    pub(super) fn triple(&self, faces: [usize; 3]) -> Triple<'a> {
+        let poly = self.poly;
+        let p0 = Point3::from(
+            faces
+                .iter()
+                .map(|&f| poly.faces()[f].centroid.coords)
+                .sum::<Vector3<f64>>()
+                / 3.0,
+        );
+        let scale = faces
+            .iter()
+            .flat_map(|&f| poly.face_points(f))
+            .map(|p| (p - p0).norm())
+            .fold(0.0, f64::max);
+        Triple {
+            poly,
+            faces,
+            normals: faces.map(|f| poly.faces()[f].normal),
+            mu: self.mu,
+            p0,
+            scale,
+            contact_polys: faces.map(|f| self.contact_polys[f].clone()),
+            edge_margin: self.screening.edge_margin,
+        }
+    }
+
+    /// Counts one visited triple and reports progress every [`PROGRESS_EVERY`].
+    pub(super) fn tick(&self) {
+        let c = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if c.is_multiple_of(PROGRESS_EVERY) {
+            (self.progress)(c, self.total);
+        }
+    }
+
+    /// The best-first screening of one triple (sorted faces): `None` when the filter
+    /// rejects it or its bound cannot beat the floor or the quantised K-th margin `kth`;
+    /// else an upper bound on its screening margin: the maximum over its screening
+    /// orientations of the smallest chord width ([`chord_widths_bound`]), tightened by
+    /// the offset LP's optimum ([`orientation_bound`]) where the width passes.
+    pub(super) fn screen_triple(&self, faces: [usize; 3], kth: Option<i64>) -> Option<f64> {
+        self.tick();
+        let normals = faces.map(|f| self.poly.faces()[f].normal);
+        if triple_filter(&normals, self.mu).is_some() {
+            return None;
+        }
+        let passes = |b: f64| b > self.floor && kth.is_none_or(|k| self.quant.of(b) >= k);
+        let tr = self.triple(faces);
+        let b = candidates(&tr, &self.screening)
+            .iter()
+            .map(|c| {
+                let w = chord_widths_bound(&tr, &c.normal);
+                if passes(w) {
+                    w.min(orientation_bound(&tr, &c.normal, &self.screening))
+                } else {
+                    w
+                }
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        passes(b).then_some(b)
+    }
+}
+
+/// Relative inflation of the chord bounds against round-off.
+const BOUND_SLACK: f64 = 1e-9;
+
+/// An upper bound on the length of any chord of the polygon `pts` (a contact edge lies on
+/// one, so it bounds the margin of any triple using the face): its diameter (exact for up
+/// to [`EXACT_DIAMETER_VERTICES`] vertices, else twice the largest distance from the first
+/// vertex), inflated by [`BOUND_SLACK`]; −∞ for an empty polygon (no contact fits).
+fn chord_bound(pts: &[Point3<f64>]) -> f64 {
+    if pts.is_empty() {
+        return f64::NEG_INFINITY;
+    }
+    let d = if pts.len() <= EXACT_DIAMETER_VERTICES {
+        let mut d2: f64 = 0.0;
+        for (i, p) in pts.iter().enumerate() {
+            for q in &pts[i + 1..] {
+                d2 = d2.max((q - p).norm_squared());
+            }
+        }
+        d2.sqrt()
+    } else {
+        2.0 * pts.iter().map(|q| (q - pts[0]).norm()).fold(0.0, f64::max)
+    };
+    d * (1.0 + BOUND_SLACK)
+}
+
+/// Polygons up to this many vertices get their exact diameter in [`chord_bound`].
+const EXACT_DIAMETER_VERTICES: usize = 256;
+
+/// An upper bound on the margin of the triple in the plane of normal **m**: each contact
+/// segment lies on the chord of face i along **t**ᵢ = **m** × **n**ᵢ, no longer than the
+/// contact polygon's extent along **t**ᵢ; the smallest of the three, inflated by
+/// [`BOUND_SLACK`].
+pub(super) fn chord_widths_bound(tr: &Triple, m: &Vector3<f64>) -> f64 {
+    let mut w = f64::INFINITY;
+    for (pts, n) in tr.contact_polys.iter().zip(&tr.normals) {
+        let t = m.cross(n);
+        let len = t.norm();
+        if !(len > 1e-12) || pts.is_empty() {
+            return f64::NEG_INFINITY;
+        }
+        let t = t / len;
+        let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            let x = t.dot(&p.coords);
+            (lo.min(x), hi.max(x))
+        });
+        w = w.min(hi - lo);
+    }
+    w * (1.0 + BOUND_SLACK) + f64::EPSILON * tr.scale
 }
 
 impl Ranking<'_> {
@@ -178,7 +345,7 @@ impl Ranking<'_> {
     /// an upper bound on each survivor's screening margin (max over its screening
     /// orientations of [`orientation_bound`]); survivors whose bound cannot reach the
     /// quantised K-th margin `kth` are dropped. Sorted by decreasing bound, then faces.
-    fn screen_block(&self, first: Range<usize>, kth: Option<i64>) -> Vec<(f64, [usize; 3])> {
+    pub(super) fn screen_block(&self, first: Range<usize>, kth: Option<i64>) -> Vec<(f64, [usize; 3])> {
         let nf = self.poly.face_count();
         let (poly, mu, plain) = (self.poly, self.mu, &self.screening);
         let mut bounded: Vec<(f64, [usize; 3])> = first
@@ -193,7 +360,7 @@ impl Ranking<'_> {
                 if triple_filter(&normals, mu).is_some() {
                     return None;
                 }
-                let tr = Triple::new(poly, faces, mu, plain.edge_margin).ok()?;
+                let tr = Triple::new(poly, faces, mu, plain).ok()?;
                 let b = candidates(&tr, plain)
                     .iter()
                     .map(|c| orientation_bound(&tr, &c.normal, plain))
@@ -211,7 +378,7 @@ impl Ranking<'_> {
     /// margin. A skipped triple has quant(margin) ≤ quant(bound) < K-th, so the bounded
     /// top-K (plus ties) holds the same grasps as planning every triple — in any block
     /// order.
-    fn plan_block(&self, bounded: &[(f64, [usize; 3])], keep: &mut TopK) {
+    pub(super) fn plan_block(&self, bounded: &[(f64, [usize; 3])], keep: &mut TopK) {
         let chunk = (4 * rayon::current_num_threads()).max(8);
         for part in bounded.chunks(chunk) {
             let kth = keep.full().then(|| keep.kth());
@@ -223,7 +390,7 @@ impl Ranking<'_> {
                 .filter(|(b, _)| kth.is_none_or(|k| self.quant.of(*b) >= k))
                 .filter_map(|&(_, faces)| {
                     let tr =
-                        Triple::new(self.poly, faces, self.mu, self.screening.edge_margin).ok()?;
+                        Triple::new(self.poly, faces, self.mu, &self.screening).ok()?;
                     plan_triple(&tr, &self.screening).into_grasp()
                 })
                 .collect();
@@ -236,7 +403,7 @@ impl Ranking<'_> {
     /// The kept grasps re-planned with every candidate orientation of `settings` (kept
     /// when not worse), with their quality, sorted by quantised margin, then ε, then
     /// faces, and cut to `top_k`.
-    fn finish(&self, keep: TopK, settings: &StabilitySettings, top_k: usize) -> Vec<StableGrasp> {
+    pub(super) fn finish(&self, keep: TopK, settings: &StabilitySettings, top_k: usize) -> Vec<StableGrasp> {
         let full = StabilitySettings {
             compute_quality: false,
             ..settings.clone()
@@ -245,7 +412,7 @@ impl Ranking<'_> {
             .items
             .into_iter()
             .map(|(_, g)| {
-                let mut g = match Triple::new(self.poly, g.faces, self.mu, full.edge_margin) {
+                let mut g = match Triple::new(self.poly, g.faces, self.mu, &full) {
                     Ok(tr) => plan_triple(&tr, &full)
                         .into_grasp()
                         .filter(|h| h.margin >= g.margin)
@@ -281,22 +448,22 @@ impl Ranking<'_> {
 
 /// Triples per block of [`rank_triples`]: the survivors of one block (≤ 32 bytes each)
 /// are the only per-triple memory.
-const RANK_BLOCK: u64 = 1 << 16;
+pub(super) const RANK_BLOCK: u64 = 1 << 16;
 
 /// The best `k` by quantised margin, plus everything tied with the k-th (ε decides later).
-struct TopK {
+pub(super) struct TopK {
     k: usize,
     items: Vec<(i64, StableGrasp)>,
 }
 
 impl TopK {
-    fn new(k: usize) -> Self {
+    pub(super) fn new(k: usize) -> Self {
         Self {
             k,
             items: Vec::new(),
         }
     }
-    fn insert(&mut self, x: (i64, StableGrasp)) {
+    pub(super) fn insert(&mut self, x: (i64, StableGrasp)) {
         if self.items.len() >= self.k {
             let kth = self.kth();
             if x.0 < kth {
@@ -310,11 +477,11 @@ impl TopK {
         }
     }
     /// Holds at least k grasps (the k-th is defined).
-    fn full(&self) -> bool {
+    pub(super) fn full(&self) -> bool {
         self.items.len() >= self.k
     }
     /// The k-th largest quantised margin.
-    fn kth(&self) -> i64 {
+    pub(super) fn kth(&self) -> i64 {
         let mut qs: Vec<i64> = self.items.iter().map(|(q, _)| *q).collect();
         qs.sort_unstable_by(|a, b| b.cmp(a));
         qs[self.k.min(qs.len()) - 1]

@@ -50,9 +50,10 @@ pub struct StabilitySettings {
     /// Ranking: margins closer than this × max radius are ties, decided by ε, then by
     /// face indices (default: 1e-9).
     pub margin_tie_tolerance: f64,
-    /// [`super::rank_triples`] refuses objects with more faces than this with
-    /// [`Error::TooManyFaces`] (default: 256, ≥ 3). Ranking is cubic in the face count:
-    /// 256 faces are C(256, 3) ≈ 2.8 × 10⁶ triples, a few seconds on two cores.
+    /// Safety limit: [`super::rank_triples`] refuses objects with more faces than this
+    /// with [`Error::TooManyFaces`] (default: 100 000, ≥ 3). The best-first search
+    /// usually visits few triples, but its worst case (many faces of nearly equal size
+    /// and margin) is still cubic in the face count.
     pub max_rank_faces: usize,
     /// Edge margin e (m, default 0 = the paper's geometry): contacts keep at least e from
     /// every edge of their face. On a convex face the contact polygon is the face inset
@@ -64,7 +65,14 @@ pub struct StabilitySettings {
     /// ball through the whole cone moves the contact by up to that much, so
     /// e = r·μ/√(1 + μ²) keeps the contact on the face (grasp-plan's default).
     pub edge_margin: f64,
+    /// Half-spaces cutting the contact polygons of single faces before the edge-margin
+    /// inset (default: none), e.g. the parts of faces a fingertip can touch without
+    /// entering an obstacle; see [`super::ContactClip`].
+    pub contact_clips: Vec<super::ContactClip>,
 }
+
+/// Default of [`StabilitySettings::max_rank_faces`].
+pub const DEFAULT_MAX_RANK_FACES: usize = 100_000;
 
 impl Default for StabilitySettings {
     fn default() -> Self {
@@ -84,8 +92,9 @@ impl Default for StabilitySettings {
             gravity: Vector3::new(0.0, 0.0, -9.81),
             mass: 1.0,
             margin_tie_tolerance: 1e-9,
-            max_rank_faces: 256,
+            max_rank_faces: DEFAULT_MAX_RANK_FACES,
             edge_margin: 0.0,
+            contact_clips: Vec::new(),
         }
     }
 }
@@ -168,6 +177,9 @@ impl StabilitySettings {
                 "edge_margin",
                 format!("{} is not finite and ≥ 0", self.edge_margin),
             ));
+        }
+        for (k, clip) in self.contact_clips.iter().enumerate() {
+            clip.validate(k)?;
         }
         if self.max_rank_faces < 3 {
             return Err(bad("max_rank_faces", "must be ≥ 3".into()));

@@ -12,6 +12,7 @@ use super::outcome::{
     Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource, StabilityOutcome,
     StableGrasp,
 };
+use super::regions::contact_polygon;
 use super::settings::StabilitySettings;
 use crate::Error;
 use crate::contacts::{contact_segments, equilibrium_forces, repair_contacts};
@@ -36,9 +37,9 @@ pub(super) struct Triple<'a> {
     pub(super) p0: Point3<f64>,
     /// Scale of the three faces about `p0` (for scaled LPs and tolerances).
     pub(super) scale: f64,
-    /// The polygons the contacts may use, per face: the face polygon itself, or for a
-    /// convex face with an edge margin e > 0 the face polygon inset by e
-    /// ([`inset_polygon`]); empty when the face is narrower than 2e.
+    /// The polygons the contacts may use, per face: the face polygon cut by the
+    /// settings' contact clips, and for a convex face with an edge margin e > 0 inset by
+    /// e ([`inset_polygon`]); empty when nothing is left (e.g. narrower than 2e).
     pub(super) contact_polys: [Vec<Point3<f64>>; 3],
     /// The edge margin e (m) of [`StabilitySettings::edge_margin`]; on non-convex faces
     /// each chord is shrunk by e at both ends instead of insetting the polygon.
@@ -60,13 +61,13 @@ pub(super) fn check_mu(mu: f64) -> Result<(), Error> {
 }
 
 impl<'a> Triple<'a> {
-    /// Checks μ and the face indices (in range, distinct); `edge_margin` (validated with
-    /// the settings) gives the contact polygons.
+    /// Checks μ and the face indices (in range, distinct); the settings (validated) give
+    /// the contact polygons ([`contact_polygon`]: clips, then the edge-margin inset).
     pub(super) fn new(
         poly: &'a Polyhedron,
         faces: [usize; 3],
         mu: f64,
-        edge_margin: f64,
+        s: &StabilitySettings,
     ) -> Result<Self, Error> {
         check_mu(mu)?;
         for (k, &f) in faces.iter().enumerate() {
@@ -96,15 +97,8 @@ impl<'a> Triple<'a> {
             .flat_map(|&f| poly.face_points(f))
             .map(|p| (p - p0).norm())
             .fold(0.0, f64::max);
-        let contact_polys = faces.map(|f| {
-            let face = &poly.faces()[f];
-            let pts: Vec<Point3<f64>> = poly.face_points(f).collect();
-            if edge_margin > 0.0 && face.convex {
-                inset_polygon(&pts, &face.normal, edge_margin)
-            } else {
-                pts
-            }
-        });
+        let contact_polys = faces.map(|f| contact_polygon(poly, f, s));
+        let edge_margin = s.edge_margin;
         Ok(Self {
             poly,
             faces,
@@ -178,7 +172,7 @@ pub fn stable_grasp(
     settings: &StabilitySettings,
 ) -> Result<StabilityOutcome, Error> {
     settings.validate()?;
-    let tr = Triple::new(poly, faces, mu, settings.edge_margin)?;
+    let tr = Triple::new(poly, faces, mu, settings)?;
     let mut out = plan_triple(&tr, settings);
     if let StabilityOutcome::Stable(g) = &mut out
         && settings.compute_quality
@@ -258,7 +252,7 @@ pub fn grasp_for_orientation(
             reason: "zero vector".into(),
         });
     }
-    let tr = Triple::new(poly, faces, mu, settings.edge_margin)?;
+    let tr = Triple::new(poly, faces, mu, settings)?;
     let m = m / len;
     let mut out = match plan_orientation(&tr, &m, OrientationSource::Given, settings) {
         Ok(g) => StabilityOutcome::Stable(Box::new(g)),

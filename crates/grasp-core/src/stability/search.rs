@@ -1,0 +1,98 @@
+//! The best-first branch-and-bound triple search of [`super::rank_triples`].
+//!
+//! Every contact segment lies on a chord of its face's contact polygon, so a triple's
+//! margin (its smallest segment, `docs/design.md` §2.7) is at most the smallest of its
+//! faces' diameters ([`Ranking::reach`]). Faces are sorted by decreasing diameter; the
+//! triples whose smallest face (the last in that order) is at position r all share the
+//! bound `reach[order[r]]`, so the search visits r = 2, 3, … and stops at the first r
+//! whose bound cannot reach the quantised K-th margin found so far: no triple after it
+//! can enter the top K (plus ties). Inside, each triple passes the necessary-condition
+//! filter, then a bound per screening orientation (chord widths, then the offset LP's
+//! optimum), and the survivors are planned in order of decreasing bound, as in the
+//! exhaustive ranking. The kept set is the same as the exhaustive one: a skipped
+//! triple's quantised margin is at most its quantised bound, below the K-th at the time,
+//! and the K-th only grows.
+
+use super::rank::{RANK_BLOCK, Ranking, TopK};
+use rayon::prelude::*;
+
+/// The top-K (plus ties with the K-th) by screening margin, best-first; see the module
+/// documentation.
+pub(super) fn best_first(run: &Ranking, top_k: usize) -> TopK {
+    let nf = run.poly.face_count();
+    let mut order: Vec<usize> = (0..nf).collect();
+    order.sort_by(|&a, &b| run.reach[b].total_cmp(&run.reach[a]).then(a.cmp(&b)));
+    // Faces whose bound is at most the floor are in no grasp.
+    let usable = order
+        .iter()
+        .take_while(|&&f| run.reach[f] > run.floor)
+        .count();
+    let mut keep = TopK::new(top_k);
+    let mut next = Some((2usize, 1usize));
+    while let Some((r, b)) = next {
+        if r >= usable {
+            break;
+        }
+        let kth = keep.full().then(|| keep.kth());
+        if kth.is_some_and(|k| run.quant.of(run.reach[order[r]]) < k) {
+            break;
+        }
+        let (block, after) = block_from(r, b, usable);
+        let bounded = screen(run, &order, &block, kth);
+        run.plan_block(&bounded, &mut keep);
+        next = after;
+    }
+    keep
+}
+
+/// One block of work from position pair (r, b): the pairs (r, b′) in search order (r
+/// ascending, then b′ < r ascending), each standing for the triples (a, b′, r), a < b′,
+/// with about [`RANK_BLOCK`] triples in all (at least one pair), and where the next
+/// block starts (`None` at the end).
+#[allow(clippy::type_complexity)]
+fn block_from(
+    mut r: usize,
+    mut b: usize,
+    usable: usize,
+) -> (Vec<(usize, usize)>, Option<(usize, usize)>) {
+    let mut block = Vec::new();
+    let mut count = 0u64;
+    loop {
+        block.push((r, b));
+        count += b as u64;
+        b += 1;
+        if b == r {
+            r += 1;
+            b = 1;
+        }
+        if r >= usable {
+            return (block, None);
+        }
+        if count + b as u64 > RANK_BLOCK {
+            return (block, Some((r, b)));
+        }
+    }
+}
+
+/// The triples of `block` (positions in `order`) screened in parallel
+/// ([`Ranking::screen_triple`]) against the quantised K-th margin `kth`, as (bound, sorted
+/// faces), sorted by decreasing bound, then faces.
+fn screen(
+    run: &Ranking,
+    order: &[usize],
+    block: &[(usize, usize)],
+    kth: Option<i64>,
+) -> Vec<(f64, [usize; 3])> {
+    let mut bounded: Vec<(f64, [usize; 3])> = block
+        .par_iter()
+        .flat_map_iter(|&(r, b)| {
+            (0..b).filter_map(move |a| {
+                let mut faces = [order[a], order[b], order[r]];
+                faces.sort_unstable();
+                run.screen_triple(faces, kth).map(|bound| (bound, faces))
+            })
+        })
+        .collect();
+    bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    bounded
+}
