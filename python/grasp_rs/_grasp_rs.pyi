@@ -242,6 +242,13 @@ class _Candidate(TypedDict):
     outcome: str
     iterations: int
 
+class _ContactRegions(TypedDict):
+    faces_clipped: int
+    faces_dropped: int
+    area_removed_m2: float
+    area_total_m2: float
+    obstacles: list[str]
+
 class _FileHash(TypedDict):
     path: str
     sha256: str
@@ -302,6 +309,7 @@ class _PlanReport(TypedDict):
     fingertip_error: float
     verification: _Verification
     candidates: list[_Candidate]
+    candidate_regions: _ContactRegions
     scene: _SceneReport
     timings: _Timings
 

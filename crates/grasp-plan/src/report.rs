@@ -125,6 +125,23 @@ impl SceneReport {
     }
 }
 
+/// The parts of the object's faces a fingertip cannot touch without coming closer than
+/// the feasibility clearance to an obstacle, removed from the contact regions before
+/// ranking (beyond the paper).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ContactRegionsReport {
+    /// Faces whose contact region was cut but not emptied.
+    pub faces_clipped: usize,
+    /// Faces left with no contact region.
+    pub faces_dropped: usize,
+    /// Face area removed (m²).
+    pub area_removed_m2: f64,
+    /// Total face area of the object (m²).
+    pub area_total_m2: f64,
+    /// Obstacles that cut a region, in scene order.
+    pub obstacles: Vec<String>,
+}
+
 /// One candidate that was tried (the search beyond the paper).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CandidateReport {
@@ -211,6 +228,10 @@ pub struct PlanReport {
     pub verification: VerificationReport,
     /// Candidates tried, in order.
     pub candidates: Vec<CandidateReport>,
+    /// What the obstacles cut from the object's contact regions before ranking (empty
+    /// when the scene names the face triple).
+    #[serde(default)]
+    pub candidate_regions: ContactRegionsReport,
     /// The resolved scene.
     pub scene: SceneReport,
     /// Stage times.

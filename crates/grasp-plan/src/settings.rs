@@ -105,9 +105,15 @@ pub struct SearchSettings {
     /// elimination before giving up (default 60).
     pub max_candidates: usize,
     /// Largest object face count whose triples are ranked when the scene names no face
-    /// triple (default 256, ≥ 3; ranking is cubic in it). A larger object is an error
+    /// triple (default 100 000, ≥ 3: a safety limit, see
+    /// [`grasp_core::StabilitySettings::max_rank_faces`]). A larger object is an error
     /// naming the object and this limit.
     pub max_faces: usize,
+    /// Before ranking, cut from the faces' contact regions the parts a fingertip cannot
+    /// touch without coming closer than `settings.feasibility.clearance` to an obstacle
+    /// (default true; the report's `candidate_regions` says what was cut). False ranks
+    /// whole faces and rejects blocked grasps afterwards.
+    pub reachable_regions: bool,
 }
 
 impl Default for SearchSettings {
@@ -116,7 +122,8 @@ impl Default for SearchSettings {
             max_triples: 12,
             max_planes: 5,
             max_candidates: 60,
-            max_faces: 256,
+            max_faces: grasp_core::stability::settings::DEFAULT_MAX_RANK_FACES,
+            reachable_regions: true,
         }
     }
 }

@@ -9,6 +9,7 @@
 
 mod adjust;
 mod outcome;
+mod reachable;
 mod search;
 
 use std::time::Instant;
@@ -61,7 +62,7 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let start = Instant::now();
     let settings = &scene.file.settings;
     settings.validate()?;
-    let stab = stability_settings(scene);
+    let (stab, regions) = reachable_settings(scene);
     // §3: the stable grasps to try, in order.
     let triples = candidate_triples(scene, &stab)?;
     let found = stable_grasps(scene, &triples, &stab)?;
@@ -69,13 +70,34 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         start,
         stability_ms: ms(start),
     };
-    if found.grasps.is_empty() {
-        return outcome::no_grasp_plan(scene, &stab, found, clock);
+    let mut plan = if found.grasps.is_empty() {
+        outcome::no_grasp_plan(scene, &stab, found, clock)?
+    } else {
+        // §4: walk the candidates.
+        let mut ctx = SearchContext::new(scene, &stab)?;
+        let result = ctx.search(&found.grasps)?;
+        outcome::search_plan(scene, &ctx.tips, &found.grasps, result, clock)?
+    };
+    plan.report.candidate_regions = regions;
+    Ok(plan)
+}
+
+/// The stability settings of the scene: when the ranking chooses the triples (and
+/// `settings.search.reachable_regions`), with the
+/// contact regions cut to what a fingertip can touch clear of the obstacles
+/// ([`reachable::restrict_to_reachable`]) and what that removed.
+fn reachable_settings(scene: &Scene) -> (StabilitySettings, crate::report::ContactRegionsReport) {
+    let stab = stability_settings(scene);
+    if scene.file.object.faces.is_some() || !scene.file.settings.search.reachable_regions {
+        return (stab, Default::default());
     }
-    // §4: walk the candidates.
-    let mut ctx = SearchContext::new(scene, &stab)?;
-    let result = ctx.search(&found.grasps)?;
-    outcome::search_plan(scene, &ctx.tips, &found.grasps, result, clock)
+    reachable::restrict_to_reachable(
+        &scene.object,
+        &scene.world,
+        scene.tip_radius(),
+        scene.file.settings.feasibility.clearance,
+        stab,
+    )
 }
 
 /// The stability stage's settings from the planner's (the edge margin resolved for the

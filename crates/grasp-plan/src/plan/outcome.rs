@@ -177,6 +177,7 @@ fn base_report(
             passed: false,
         },
         candidates: Vec::new(),
+        candidate_regions: Default::default(),
         scene: scene_report(scene),
         timings: Timings {
             load_ms: 0.0,
@@ -298,6 +299,7 @@ fn finish(
         collisions: verification.collisions.clone(),
         verification: verification.report,
         candidates: tried,
+        candidate_regions: Default::default(),
         scene: scene_report(scene),
         timings: Timings {
             load_ms: 0.0,

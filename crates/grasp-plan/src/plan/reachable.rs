@@ -1,0 +1,188 @@
+//! Environment-aware candidates (beyond the paper): before ranking, the parts of object
+//! faces where a fingertip sphere touching the face would come closer than the
+//! feasibility clearance to an obstacle (the support table, a wall) are cut from the
+//! faces' contact regions ([`ContactClip`]s), so the ranking sees only what the robot can
+//! touch.
+//!
+//! A fingertip of radius ρ touching face f (outward normal **n**) at **p** has its centre
+//! at **c** = **p** + ρ**n**; it is clear of a convex obstacle O when dist(**c**, O) ≥ ρ + the
+//! clearance =: R. For a reference centre outside O with nearest point **q** on O and unit
+//! direction **u** from **q** to it, O lies in {x : (x − **q**)·**u** ≤ 0}, so every contact
+//! with (**p** + ρ**n** − **q**)·**u** ≥ R is clear: a half-space of **p**, exact when the
+//! reference faces a flat side (a table top), conservative at edges and corners. Among
+//! the reference centres of the face's vertices and centroid, the half-space keeping the
+//! largest area is used. A face no reference centre of which is outside O, and a face near
+//! a non-convex (triangle-mesh) obstacle, loses its whole region (conservative).
+
+use grasp_core::stability::ContactClip;
+use grasp_core::{Polyhedron, StabilitySettings};
+use grasp_robot::collision::World;
+use nalgebra::{Point3, Vector3};
+
+use crate::report::ContactRegionsReport;
+
+/// Slack (m) added to the required distance against round-off, so that a contact on the
+/// boundary of its clipped region is not reported blocked.
+const DISTANCE_SLACK: f64 = 1e-9;
+
+/// `stab` with the contact clips for the obstacles of `world` (fingertip radius
+/// `tip_radius`, required gap `clearance`), and what they removed.
+pub(super) fn restrict_to_reachable(
+    object: &Polyhedron,
+    world: &World,
+    tip_radius: f64,
+    clearance: f64,
+    stab: StabilitySettings,
+) -> (StabilitySettings, ContactRegionsReport) {
+    let reach = tip_radius + clearance + DISTANCE_SLACK;
+    let mut report = ContactRegionsReport::default();
+    let mut clips = stab.contact_clips.clone();
+    for f in 0..object.face_count() {
+        let pts: Vec<Point3<f64>> = object.face_points(f).collect();
+        let face = &object.faces()[f];
+        report.area_total_m2 += face.area;
+        let mut kept = pts.clone();
+        let mut touched = false;
+        for (i, body) in world.obstacles().iter().enumerate() {
+            if !near(
+                world,
+                i,
+                &pts,
+                &face.centroid,
+                &face.normal,
+                tip_radius,
+                reach,
+            ) {
+                continue;
+            }
+            touched = true;
+            let clip = best_clip(world, i, f, &pts, face, tip_radius, reach);
+            if !report.obstacles.contains(&body.name) {
+                report.obstacles.push(body.name.clone());
+            }
+            kept = if face.convex {
+                clip_convex(&kept, &clip)
+            } else if kept
+                .iter()
+                .all(|p| clip.normal.dot(&p.coords) >= clip.offset)
+            {
+                kept
+            } else {
+                Vec::new()
+            };
+            clips.push(clip);
+        }
+        if touched {
+            let left = if kept.len() >= 3 {
+                polygon_area(&kept, &face.normal)
+            } else {
+                0.0
+            };
+            if left <= 0.0 {
+                report.faces_dropped += 1;
+            } else if left < face.area * (1.0 - 1e-12) {
+                report.faces_clipped += 1;
+            }
+            report.area_removed_m2 += (face.area - left).max(0.0);
+        }
+    }
+    let stab = StabilitySettings {
+        contact_clips: clips,
+        ..stab
+    };
+    (stab, report)
+}
+
+/// Whether a fingertip touching the face (vertices `pts`) anywhere could come within
+/// `reach` of obstacle `i`'s centre distance: the sphere of the face's fingertip centres
+/// (about the centroid's, radius the face's radius) grown by `reach` meets it.
+fn near(
+    world: &World,
+    i: usize,
+    pts: &[Point3<f64>],
+    centroid: &Point3<f64>,
+    n: &Vector3<f64>,
+    tip_radius: f64,
+    reach: f64,
+) -> bool {
+    let radius = pts
+        .iter()
+        .map(|p| (p - centroid).norm())
+        .fold(0.0, f64::max);
+    let centre = centroid + n * tip_radius;
+    world
+        .obstacle_clearance(i, &centre, radius + reach)
+        .is_some_and(|gap| gap < 0.0)
+}
+
+/// The half-space of contacts on face `f` clear of obstacle `i` that keeps the largest
+/// area (see the module documentation); one that keeps nothing when the obstacle is not
+/// convex or no reference centre is outside it.
+fn best_clip(
+    world: &World,
+    i: usize,
+    f: usize,
+    pts: &[Point3<f64>],
+    face: &grasp_core::Face,
+    tip_radius: f64,
+    reach: f64,
+) -> ContactClip {
+    let n = face.normal;
+    // Keeps nothing: n·p ≥ h + 1 m on a face in n·p = h.
+    let nothing = ContactClip {
+        face: f,
+        normal: n,
+        offset: face.offset + 1.0,
+    };
+    let mut best: Option<(f64, ContactClip)> = None;
+    for p in pts.iter().chain(std::iter::once(&face.centroid)) {
+        let Some((q, u)) = world.separating_plane(i, &(p + n * tip_radius)) else {
+            continue;
+        };
+        let clip = ContactClip {
+            face: f,
+            normal: u,
+            offset: u.dot(&q.coords) + reach - tip_radius * u.dot(&n),
+        };
+        let kept = clip_convex(pts, &clip);
+        let area = if kept.len() >= 3 {
+            polygon_area(&kept, &n)
+        } else {
+            0.0
+        };
+        if best.as_ref().is_none_or(|(a, _)| area > *a) {
+            best = Some((area, clip));
+        }
+    }
+    match best {
+        Some((area, clip)) if area > 0.0 => clip,
+        _ => nothing,
+    }
+}
+
+/// The convex polygon `pts` cut by the half-space of `clip` (Sutherland–Hodgman), as the
+/// stability stage does for convex faces.
+fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> Vec<Point3<f64>> {
+    let h = |p: &Point3<f64>| clip.normal.dot(&p.coords) - clip.offset;
+    let mut out = Vec::with_capacity(pts.len() + 1);
+    for j in 0..pts.len() {
+        let (p, q) = (pts[j], pts[(j + 1) % pts.len()]);
+        let (hp, hq) = (h(&p), h(&q));
+        if hp >= 0.0 {
+            out.push(p);
+        }
+        if (hp >= 0.0) != (hq >= 0.0) {
+            out.push(p + (q - p) * (hp / (hp - hq)));
+        }
+    }
+    if out.len() < 3 { Vec::new() } else { out }
+}
+
+/// Area of the planar polygon `pts` with unit normal `n`.
+fn polygon_area(pts: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
+    let mut s = Vector3::zeros();
+    for j in 0..pts.len() {
+        s += pts[j].coords.cross(&pts[(j + 1) % pts.len()].coords);
+    }
+    (s.dot(n) / 2.0).abs()
+}
