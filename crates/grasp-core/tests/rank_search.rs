@@ -67,8 +67,7 @@ fn best_first_equals_exhaustive_with_coarse_ties_and_regions() {
         ..StabilitySettings::default()
     };
     assert_same_ranking("coarse ties", &poly, 0.6, &coarse, 6);
-    let regions =
-        StabilitySettings::default().with_method(grasp_core::focus::FocusMethod::Regions);
+    let regions = StabilitySettings::default().with_method(grasp_core::focus::FocusMethod::Regions);
     assert_same_ranking("regions", &small, 0.6, &regions, 4);
 }
 
@@ -76,8 +75,9 @@ fn best_first_equals_exhaustive_with_coarse_ties_and_regions() {
 fn best_first_equals_exhaustive_on_the_repository_meshes() {
     let settings = MeshSettings::default();
     for name in ["box.obj", "lshape.obj", "prism.obj"] {
-        let poly = Polyhedron::from_mesh_file(grasp_testkit::asset(&format!("meshes/{name}")), &settings)
-            .unwrap();
+        let poly =
+            Polyhedron::from_mesh_file(grasp_testkit::asset(&format!("meshes/{name}")), &settings)
+                .unwrap();
         for (mu, k) in [(0.3, 3), (0.6, 10), (1.2, 40)] {
             for e in [0.0, 0.003] {
                 let s = StabilitySettings::default().with_edge_margin(e);

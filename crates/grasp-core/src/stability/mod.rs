@@ -35,8 +35,8 @@ pub use outcome::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     SCHEMA_VERSION, StabilityOutcome, StableGrasp,
 };
-pub use regions::ContactClip;
 pub use rank::{rank_triples, rank_triples_exhaustive, rank_triples_with_progress, triple_filter};
+pub use regions::ContactClip;
 pub use settings::StabilitySettings;
 pub use triple::{grasp_for_orientation, grasp_quality, stable_grasp};
 

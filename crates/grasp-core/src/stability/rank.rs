@@ -4,8 +4,8 @@
 
 use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
-use super::settings::StabilitySettings;
 use super::regions::{ContactClip, contact_polygon_with};
+use super::settings::StabilitySettings;
 use super::triple::{Triple, check_mu, grasp_quality, plan_triple};
 use crate::Error;
 use crate::friction::critical_sine;
@@ -200,7 +200,9 @@ impl<'a> Ranking<'a> {
         }
         let contact_polys: Vec<Vec<Point3<f64>>> = (0..nf)
             .into_par_iter()
-            .map(|f| contact_polygon_with(poly, f, clips_of[f].iter().copied(), settings.edge_margin))
+            .map(|f| {
+                contact_polygon_with(poly, f, clips_of[f].iter().copied(), settings.edge_margin)
+            })
             .collect();
         let reach = contact_polys.par_iter().map(|p| chord_bound(p)).collect();
         Ok(Some(Ranking {
@@ -331,10 +333,12 @@ pub(super) fn chord_widths_bound(tr: &Triple, m: &Vector3<f64>) -> f64 {
             return f64::NEG_INFINITY;
         }
         let t = t / len;
-        let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            let x = t.dot(&p.coords);
-            (lo.min(x), hi.max(x))
-        });
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let x = t.dot(&p.coords);
+                (lo.min(x), hi.max(x))
+            });
         w = w.min(hi - lo);
     }
     w * (1.0 + BOUND_SLACK) + f64::EPSILON * tr.scale
@@ -345,7 +349,11 @@ impl Ranking<'_> {
     /// an upper bound on each survivor's screening margin (max over its screening
     /// orientations of [`orientation_bound`]); survivors whose bound cannot reach the
     /// quantised K-th margin `kth` are dropped. Sorted by decreasing bound, then faces.
-    pub(super) fn screen_block(&self, first: Range<usize>, kth: Option<i64>) -> Vec<(f64, [usize; 3])> {
+    pub(super) fn screen_block(
+        &self,
+        first: Range<usize>,
+        kth: Option<i64>,
+    ) -> Vec<(f64, [usize; 3])> {
         let nf = self.poly.face_count();
         let (poly, mu, plain) = (self.poly, self.mu, &self.screening);
         let mut bounded: Vec<(f64, [usize; 3])> = first
@@ -389,8 +397,7 @@ impl Ranking<'_> {
                 .par_iter()
                 .filter(|(b, _)| kth.is_none_or(|k| self.quant.of(*b) >= k))
                 .filter_map(|&(_, faces)| {
-                    let tr =
-                        Triple::new(self.poly, faces, self.mu, &self.screening).ok()?;
+                    let tr = Triple::new(self.poly, faces, self.mu, &self.screening).ok()?;
                     plan_triple(&tr, &self.screening).into_grasp()
                 })
                 .collect();
@@ -403,7 +410,12 @@ impl Ranking<'_> {
     /// The kept grasps re-planned with every candidate orientation of `settings` (kept
     /// when not worse), with their quality, sorted by quantised margin, then ε, then
     /// faces, and cut to `top_k`.
-    pub(super) fn finish(&self, keep: TopK, settings: &StabilitySettings, top_k: usize) -> Vec<StableGrasp> {
+    pub(super) fn finish(
+        &self,
+        keep: TopK,
+        settings: &StabilitySettings,
+        top_k: usize,
+    ) -> Vec<StableGrasp> {
         let full = StabilitySettings {
             compute_quality: false,
             ..settings.clone()

@@ -52,8 +52,17 @@ impl ContactClip {
 /// The polygon contacts may use on face `f`: the face polygon cut by the settings'
 /// [`ContactClip`]s of that face, then — convex faces, e > 0 — inset by the edge margin
 /// ([`inset_polygon`]); empty when nothing is left.
-pub(super) fn contact_polygon(poly: &Polyhedron, f: usize, s: &StabilitySettings) -> Vec<Point3<f64>> {
-    contact_polygon_with(poly, f, s.contact_clips.iter().filter(|c| c.face == f), s.edge_margin)
+pub(super) fn contact_polygon(
+    poly: &Polyhedron,
+    f: usize,
+    s: &StabilitySettings,
+) -> Vec<Point3<f64>> {
+    contact_polygon_with(
+        poly,
+        f,
+        s.contact_clips.iter().filter(|c| c.face == f),
+        s.edge_margin,
+    )
 }
 
 /// [`contact_polygon`] with the clips of face `f` given and edge margin `e`.
@@ -126,7 +135,10 @@ mod tests {
         assert!((zmax - 0.02).abs() < 1e-12);
         // Another face is untouched; a clip above the face empties it.
         let other = (f + 1) % b.face_count();
-        assert_eq!(contact_polygon(&b, other, &s).len(), b.faces()[other].vertices.len());
+        assert_eq!(
+            contact_polygon(&b, other, &s).len(),
+            b.faces()[other].vertices.len()
+        );
         let gone = StabilitySettings {
             contact_clips: vec![ContactClip {
                 face: f,
