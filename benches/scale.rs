@@ -1,13 +1,17 @@
 //! Scale (README "Scale limits"): loading + merging 10⁴ / 10⁵ / 10⁶-triangle
-//! meshes, and the triple ranking on increasing face counts. The meshes are generated here
+//! meshes, and the triple ranking on increasing face counts (best-first against the
+//! exhaustive reference). The meshes are generated here
 //! (`grasp_testkit::meshes`); memory is measured by `tests/scale_limits.rs`, not here.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use grasp_rs::grasp_core::stability::rank_triples_exhaustive;
 use grasp_rs::grasp_core::{MeshSettings, Polyhedron, StabilitySettings, rank_triples};
 use grasp_testkit::ScratchDir;
 use grasp_testkit::meshes::{box_grid_for, noisy_ellipsoid, tessellated_box, write_binary_stl};
+use nalgebra::Point3;
+use rand::{Rng, SeedableRng, rngs::StdRng};
 
 fn load_and_merge(c: &mut Criterion) {
     let dir = ScratchDir::new("bench-scale");
@@ -63,5 +67,46 @@ fn ranking(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, load_and_merge, ranking);
+/// The convex hull of `n` random points near an ellipsoid of semi-axes 5 × 3 × 4 cm
+/// (radii jittered by up to 15 %), seeded.
+fn random_hull(n: usize, seed: u64) -> Polyhedron {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let pts: Vec<Point3<f64>> = (0..n)
+        .map(|_| {
+            let z: f64 = rng.random_range(-1.0..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let s = (1.0 - z * z).sqrt() * rng.random_range(0.85..1.0);
+            Point3::new(0.05 * s * phi.cos(), 0.03 * s * phi.sin(), 0.04 * z)
+        })
+        .collect();
+    Polyhedron::convex_hull(&pts, &MeshSettings::default()).unwrap()
+}
+
+/// The best-first search (top 12) against the exhaustive reference on random hulls of
+/// about 100–650 faces (the exhaustive one up to about 200). Nearly uniform meshes of
+/// 10³–10⁴ faces (a Fibonacci hull, a noisy UV ellipsoid) are not benchmarked: the
+/// diameter bound prunes little there and the search takes seconds to minutes.
+fn ranking_large(c: &mut Criterion) {
+    let settings = StabilitySettings::default();
+    let mut g = c.benchmark_group("rank_best_first");
+    g.sample_size(10);
+    for (points, exhaustive) in [(52, true), (132, true), (260, false), (520, false)] {
+        let poly = random_hull(points, 3);
+        g.bench_with_input(
+            BenchmarkId::new("best_first", poly.face_count()),
+            &poly,
+            |b, p| b.iter(|| rank_triples(p, 0.5, &settings, 12).unwrap()),
+        );
+        if exhaustive {
+            g.bench_with_input(
+                BenchmarkId::new("exhaustive", poly.face_count()),
+                &poly,
+                |b, p| b.iter(|| rank_triples_exhaustive(p, 0.5, &settings, 12).unwrap()),
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, load_and_merge, ranking, ranking_large);
 criterion_main!(benches);

@@ -116,7 +116,8 @@ fn million_face_ellipsoid_loads_but_ranking_refuses_it_with_the_limit() {
         Err(Error::TooManyFaces { faces, limit }) => {
             assert_eq!(faces, poly.face_count());
             assert_eq!(limit, settings.max_rank_faces);
-            assert_eq!(limit, 256);
+            // The default is a safety limit far above 10⁴ faces (the search is best-first).
+            assert_eq!(limit, 100_000);
         }
         other => panic!("expected TooManyFaces, got {other:?}"),
     }
@@ -186,7 +187,8 @@ fn plan_names_the_object_file_and_the_face_limit() {
         )
     };
     let path = dir.join("scene.toml");
-    std::fs::write(&path, scene_text("")).unwrap();
+    // The default limit (10⁵) is far above this object's faces: a limit of 256 is set.
+    std::fs::write(&path, scene_text("[settings.search]\nmax_faces = 256\n")).unwrap();
     let scene = Scene::load(&path).unwrap();
     let err = plan(&scene).unwrap_err();
     assert!(matches!(

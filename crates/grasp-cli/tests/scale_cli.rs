@@ -142,7 +142,7 @@ fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
     assert!(
         lines[0].starts_with("error: ")
             && lines[0].contains("fine_ellipsoid.stl")
-            && lines[0].contains("256")
+            && lines[0].contains("100000")
             && lines[0].contains("max_faces"),
         "{}",
         lines[0]
@@ -156,7 +156,7 @@ fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
     let lines: Vec<&str> = run.stderr.lines().collect();
     assert_eq!(lines.len(), 1, "{}", run.stderr);
     assert!(
-        lines[0].contains("256") && lines[0].contains("max_rank_faces"),
+        lines[0].contains("100000") && lines[0].contains("max_rank_faces"),
         "{}",
         lines[0]
     );

@@ -264,31 +264,49 @@ impl<'a> Ranking<'a> {
         }
     }
 
+    /// Whether a margin bound `b` can still matter: above the floor and, when the K-th
+    /// is known, at least the quantised K-th margin `kth`.
+    pub(super) fn passes(&self, b: f64, kth: Option<i64>) -> bool {
+        b > self.floor && kth.is_none_or(|k| self.quant.of(b) >= k)
+    }
+
     /// The best-first screening of one triple (sorted faces): `None` when the filter
-    /// rejects it or its bound cannot beat the floor or the quantised K-th margin `kth`;
-    /// else an upper bound on its screening margin: the maximum over its screening
-    /// orientations of the smallest chord width ([`chord_widths_bound`]), tightened by
-    /// the offset LP's optimum ([`orientation_bound`]) where the width passes.
+    /// rejects it or its chord-width bound ([`Self::width_bound`]) cannot pass
+    /// ([`Self::passes`]) against `kth`; else that bound.
     pub(super) fn screen_triple(&self, faces: [usize; 3], kth: Option<i64>) -> Option<f64> {
         self.tick();
         let normals = faces.map(|f| self.poly.faces()[f].normal);
         if triple_filter(&normals, self.mu).is_some() {
             return None;
         }
-        let passes = |b: f64| b > self.floor && kth.is_none_or(|k| self.quant.of(b) >= k);
-        let tr = self.triple(faces);
-        let b = candidates(&tr, &self.screening)
+        let b = self.width_bound(&self.triple(faces));
+        self.passes(b, kth).then_some(b)
+    }
+
+    /// An upper bound on the screening margin of `tr`: the maximum over its screening
+    /// orientations of the smallest chord width ([`chord_widths_bound`]).
+    fn width_bound(&self, tr: &Triple) -> f64 {
+        candidates(tr, &self.screening)
+            .iter()
+            .map(|c| chord_widths_bound(tr, &c.normal))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// A tighter upper bound on the screening margin of `tr`: per screening orientation,
+    /// the chord-width bound, lowered to the offset LP's optimum ([`orientation_bound`])
+    /// where the width passes against `kth`; the maximum over the orientations.
+    pub(super) fn lp_bound(&self, tr: &Triple, kth: Option<i64>) -> f64 {
+        candidates(tr, &self.screening)
             .iter()
             .map(|c| {
-                let w = chord_widths_bound(&tr, &c.normal);
-                if passes(w) {
-                    w.min(orientation_bound(&tr, &c.normal, &self.screening))
+                let w = chord_widths_bound(tr, &c.normal);
+                if self.passes(w, kth) {
+                    w.min(orientation_bound(tr, &c.normal, &self.screening))
                 } else {
                     w
                 }
             })
-            .fold(f64::NEG_INFINITY, f64::max);
-        passes(b).then_some(b)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 

@@ -6,14 +6,16 @@
 //! triples whose smallest face (the last in that order) is at position r all share the
 //! bound `reach[order[r]]`, so the search visits r = 2, 3, … and stops at the first r
 //! whose bound cannot reach the quantised K-th margin found so far: no triple after it
-//! can enter the top K (plus ties). Inside, each triple passes the necessary-condition
-//! filter, then a bound per screening orientation (chord widths, then the offset LP's
-//! optimum), and the survivors are planned in order of decreasing bound, as in the
-//! exhaustive ranking. The kept set is the same as the exhaustive one: a skipped
+//! can enter the top K (plus ties). Inside a block, each triple passes the
+//! necessary-condition filter and a chord-width bound; the survivors, in order of
+//! decreasing width bound, get the offset LP's bound and, if it still passes, are
+//! planned, a chunk at a time, against the K-th margin of the moment. The kept set is the same as the exhaustive one: a skipped
 //! triple's quantised margin is at most its quantised bound, below the K-th at the time,
 //! and the K-th only grows.
 
+use super::outcome::StableGrasp;
 use super::rank::{RANK_BLOCK, Ranking, TopK};
+use super::triple::plan_triple;
 use rayon::prelude::*;
 
 /// The top-K (plus ties with the K-th) by screening margin, best-first; see the module
@@ -39,7 +41,7 @@ pub(super) fn best_first(run: &Ranking, top_k: usize) -> TopK {
         }
         let (block, after) = block_from(r, b, usable);
         let bounded = screen(run, &order, &block, kth);
-        run.plan_block(&bounded, &mut keep);
+        bound_and_plan(run, &bounded, &mut keep);
         next = after;
     }
     keep
@@ -95,4 +97,33 @@ fn screen(
         .collect();
     bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     bounded
+}
+
+/// Phase 2 of a block: the screened triples (sorted by decreasing width bound) a chunk at
+/// a time in parallel: each gets the LP bound ([`Ranking::lp_bound`]) and is planned when
+/// that passes against the K-th margin of the moment; stops at the first chunk whose
+/// largest width bound cannot pass (the rest are smaller). Skipped triples have
+/// quant(margin) ≤ quant(bound) < the K-th at the time ≤ the final K-th.
+fn bound_and_plan(run: &Ranking, bounded: &[(f64, [usize; 3])], keep: &mut TopK) {
+    let chunk = (4 * rayon::current_num_threads()).max(8);
+    for part in bounded.chunks(chunk) {
+        let kth = keep.full().then(|| keep.kth());
+        if !run.passes(part[0].0, kth) {
+            break;
+        }
+        let found: Vec<StableGrasp> = part
+            .par_iter()
+            .filter(|(b, _)| run.passes(*b, kth))
+            .filter_map(|&(_, faces)| {
+                let tr = run.triple(faces);
+                if !run.passes(run.lp_bound(&tr, kth), kth) {
+                    return None;
+                }
+                plan_triple(&tr, &run.screening).into_grasp()
+            })
+            .collect();
+        for g in found {
+            keep.insert((run.quant.of(g.margin), g));
+        }
+    }
 }
