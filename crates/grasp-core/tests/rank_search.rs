@@ -76,7 +76,7 @@ fn best_first_equals_exhaustive_on_the_repository_meshes() {
     let settings = MeshSettings::default();
     for name in ["box.obj", "lshape.obj", "prism.obj"] {
         let poly =
-            Polyhedron::from_mesh_file(grasp_testkit::asset(&format!("meshes/{name}")), &settings)
+            Polyhedron::from_mesh_file(grasp_testkit::asset(format!("meshes/{name}")), &settings)
                 .unwrap();
         for (mu, k) in [(0.3, 3), (0.6, 10), (1.2, 40)] {
             for e in [0.0, 0.003] {

@@ -2,6 +2,9 @@
 //! ([`triple_filter`]), a bounded screening pass in parallel, then the kept triples
 //! re-planned in full ([`rank_triples`]).
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::regions::{ContactClip, contact_polygon_with};
@@ -55,7 +58,7 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
 /// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger assignments
 /// are the same geometry, so triples, not permutations, are ranked.
 ///
-/// The search is best-first branch-and-bound (see [`super::search`]): faces in order of
+/// The search is best-first branch-and-bound (module `stability::search`): faces in order of
 /// decreasing contact-polygon diameter (every contact segment lies on a chord of its
 /// face, so a triple's margin is at most its smallest face's diameter), triples by their
 /// smallest face, each survivor of the filter bounded by the chord widths along its
