@@ -11,6 +11,7 @@
 //! stage): [`stable_grasp`], [`grasp_for_orientation`], [`candidate_orientations`] and
 //! [`rank_triples`].
 
+pub mod approx;
 pub mod contacts;
 pub mod error;
 pub mod focus;
@@ -23,6 +24,7 @@ pub mod quality;
 pub mod repair;
 pub mod stability;
 
+pub use approx::{Approximation, SurfaceCheck, SurfaceMesh, surface_check};
 pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
 pub use plane::{RankCase, admissible};

@@ -14,7 +14,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::Error;
+use crate::approx::{Approximation, SurfaceMesh};
 use crate::repair::MeshRepair;
+use std::sync::Arc;
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -38,6 +40,18 @@ pub struct MeshSettings {
     /// diagonal (default: 1e-7, i.e. 10 nm on a 10 cm object: float rounding of exported
     /// texture seams, never two distinct features).
     pub weld_distance: f64,
+    /// Planar approximation of curved meshes ([`crate::approx`]): the largest distance of a
+    /// facet point from the true surface, relative to the bounding-box diagonal (default
+    /// 0.00625: 0.5 mm on an 8 cm diagonal). Facets are grown in a slab of half this width.
+    pub deviation: f64,
+    /// A mesh is approximated by planar facets only when its exact faces of at least this
+    /// fraction of the surface area cover less than half of the surface (default 0.01): a
+    /// box, a prism or a coarse cylinder keeps its exact faces.
+    pub useful_face_fraction: f64,
+    /// Mesh intake fills a boundary loop (a missing scan patch) when the loop's extent is at
+    /// most this fraction of the bounding-box diagonal (default 0.1); larger openings (a
+    /// cup's rim) keep the convex-hull stand-in.
+    pub max_hole_fraction: f64,
 }
 
 impl Default for MeshSettings {
@@ -48,12 +62,15 @@ impl Default for MeshSettings {
             planarity_tolerance: 1e-6,
             area_tolerance: 1e-14,
             weld_distance: 1e-7,
+            deviation: 0.00625,
+            useful_face_fraction: 0.01,
+            max_hole_fraction: 0.1,
         }
     }
 }
 
 impl MeshSettings {
-    /// Checks every field (finite, positive, angle below π/2).
+    /// Checks every field (finite, positive, angle below π/2, relative values below 1).
     pub fn validate(&self) -> Result<(), Error> {
         let check = |field: &str, v: f64, hi: f64| {
             if v.is_finite() && v > 0.0 && v < hi {
@@ -69,7 +86,10 @@ impl MeshSettings {
         check("merge_distance", self.merge_distance, 1.0)?;
         check("planarity_tolerance", self.planarity_tolerance, 1.0)?;
         check("area_tolerance", self.area_tolerance, 1.0)?;
-        check("weld_distance", self.weld_distance, 1.0)
+        check("weld_distance", self.weld_distance, 1.0)?;
+        check("deviation", self.deviation, 1.0)?;
+        check("useful_face_fraction", self.useful_face_fraction, 1.0)?;
+        check("max_hole_fraction", self.max_hole_fraction, 1.0)
     }
 }
 
@@ -98,6 +118,10 @@ pub struct Polyhedron {
     volume: f64,
     centroid: Point3<f64>,
     repair: MeshRepair,
+    /// Set when the faces are planar facets approximating a curved mesh.
+    approximation: Option<Approximation>,
+    /// The true surface the facets approximate (same frame as the vertices).
+    surface: Option<Arc<SurfaceMesh>>,
 }
 
 impl Polyhedron {
@@ -115,6 +139,18 @@ impl Polyhedron {
     pub fn new_with(
         vertices: Vec<Point3<f64>>,
         faces: Vec<Vec<usize>>,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        Self::build(vertices, faces, None, settings)
+    }
+
+    /// [`Polyhedron::new_with`], with each face's plane given (`planes[i]` = (**n**, h) of
+    /// face `i`, outward) instead of Newell's plane of its loop: the loop's vertices must be
+    /// within `planarity_tolerance` of it. Used for approximating facets.
+    pub(crate) fn build(
+        vertices: Vec<Point3<f64>>,
+        faces: Vec<Vec<usize>>,
+        mut planes: Option<Vec<FacePlane>>,
         settings: &MeshSettings,
     ) -> Result<Self, Error> {
         settings.validate()?;
@@ -173,13 +209,18 @@ impl Polyhedron {
             for f in &mut faces {
                 f.reverse();
             }
+            for (n, h) in planes.iter_mut().flatten() {
+                *n = -*n;
+                *h = -*h;
+            }
             volume = -volume;
             moment = -moment;
         }
         let centroid = o + moment / (6.0 * volume);
         let mut out = Vec::with_capacity(faces.len());
         for (fi, loop_) in faces.into_iter().enumerate() {
-            out.push(make_face(fi, loop_, &vertices, diag, settings)?);
+            let plane = planes.as_ref().map(|p| p[fi]);
+            out.push(make_face(fi, loop_, plane, &vertices, diag, settings)?);
         }
         Ok(Self {
             vertices,
@@ -187,6 +228,8 @@ impl Polyhedron {
             volume,
             centroid,
             repair: MeshRepair::default(),
+            approximation: None,
+            surface: None,
         })
     }
 
@@ -205,27 +248,8 @@ impl Polyhedron {
         triangles: &[[usize; 3]],
         settings: &MeshSettings,
     ) -> Result<Self, Error> {
-        settings.validate()?;
-        check_finite(&vertices)?;
-        let loops: Vec<Vec<usize>> = triangles.iter().map(|t| t.to_vec()).collect();
-        check_indices(&loops, vertices.len())?;
+        let (normals, edge_owner) = triangle_normals(&vertices, triangles, settings)?;
         let diag = bbox_diagonal(&vertices);
-        let mut normals = Vec::with_capacity(triangles.len());
-        for (ti, t) in triangles.iter().enumerate() {
-            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
-                return Err(Error::BadFaceLoop {
-                    face: ti,
-                    reason: "a vertex is repeated".into(),
-                });
-            }
-            let c = (vertices[t[1]] - vertices[t[0]]).cross(&(vertices[t[2]] - vertices[t[0]]));
-            let area = 0.5 * c.norm();
-            if !(area > settings.area_tolerance * diag * diag) {
-                return Err(Error::ZeroAreaFace { face: ti, area });
-            }
-            normals.push(c / (2.0 * area));
-        }
-        let edge_owner = check_edges(&loops, |i| i)?;
         // Region growing.
         let n = triangles.len();
         let mut group = vec![usize::MAX; n];
@@ -264,24 +288,46 @@ impl Polyhedron {
             members.sort_unstable();
             groups.push(members);
         }
-        // Boundary loop of each group; a group with a hole (a washer's flat side) or a
-        // pinched boundary is split into simple polygons.
+        Self::from_groups(vertices, triangles, &edge_owner, &groups, None, settings)
+    }
+
+    /// The polyhedron whose faces are the boundary loops of `groups` (edge-connected sets of
+    /// triangles of a closed, consistently oriented mesh; `edge_owner` maps each directed
+    /// edge to its triangle). A group with a hole or a pinched boundary (a washer's flat
+    /// side) is split into simple polygons, counted in [`MeshRepair::split_faces`]. With
+    /// `planes`, each group's faces get its plane (see [`Polyhedron::build`]).
+    pub(crate) fn from_groups(
+        vertices: Vec<Point3<f64>>,
+        triangles: &[[usize; 3]],
+        edge_owner: &HashMap<(usize, usize), usize>,
+        groups: &[Vec<usize>],
+        planes: Option<&[FacePlane]>,
+        settings: &MeshSettings,
+    ) -> Result<Self, Error> {
+        let mut group = vec![usize::MAX; triangles.len()];
+        for (gi, members) in groups.iter().enumerate() {
+            members.iter().for_each(|&t| group[t] = gi);
+        }
         let mut faces = Vec::with_capacity(groups.len());
+        let mut face_planes = Vec::new();
         let mut split_faces = 0;
         for (gi, members) in groups.iter().enumerate() {
-            if let Some(l) = boundary_loop(members, |t| group[t] == gi, triangles, &edge_owner) {
+            if let Some(l) = boundary_loop(members, |t| group[t] == gi, triangles, edge_owner) {
                 faces.push(l);
+                face_planes.extend(planes.map(|p| p[gi]));
                 continue;
             }
             split_faces += 1;
-            for disk in split_into_disks(members, triangles, &edge_owner) {
+            for disk in split_into_disks(members, triangles, edge_owner) {
                 let inside: std::collections::HashSet<usize> = disk.iter().copied().collect();
-                let l = boundary_loop(&disk, |t| inside.contains(&t), triangles, &edge_owner)
+                let l = boundary_loop(&disk, |t| inside.contains(&t), triangles, edge_owner)
                     .ok_or(Error::FaceWithHole { face: faces.len() })?;
                 faces.push(l);
+                face_planes.extend(planes.map(|p| p[gi]));
             }
         }
-        let mut poly = Self::new_with(vertices, faces, settings)?;
+        let planes = planes.map(|_| face_planes);
+        let mut poly = Self::build(vertices, faces, planes, settings)?;
         poly.repair.split_faces = split_faces;
         Ok(poly)
     }
@@ -379,9 +425,12 @@ impl Polyhedron {
     }
 
     /// Builds a polyhedron from any triangle soup, as the file loaders do: the mesh is
-    /// welded, cleaned, oriented and, when still open or non-manifold, replaced by its
-    /// convex hull (see [`crate::repair`]); then coplanar triangles are merged as in
-    /// [`Polyhedron::from_triangles`]. [`Polyhedron::repair`] says what was changed.
+    /// welded, cleaned, oriented, small holes filled and, when still open or non-manifold,
+    /// replaced by its convex hull (see [`crate::repair`]); then coplanar triangles are
+    /// merged as in [`Polyhedron::from_triangles`]. A curved mesh (no exact faces of useful
+    /// size, [`MeshSettings::useful_face_fraction`]) is replaced by planar facets within
+    /// [`MeshSettings::deviation`] of it ([`crate::approx`]). [`Polyhedron::repair`] says
+    /// what was changed, [`Polyhedron::approximation`] what was approximated.
     ///
     /// Errors only for what cannot be an object: non-finite coordinates, bad indices, no
     /// volume.
@@ -391,7 +440,16 @@ impl Polyhedron {
         settings: &MeshSettings,
     ) -> Result<Self, Error> {
         let fixed = crate::repair::repair_soup(vertices, triangles, settings)?;
-        let mut poly = Self::from_triangles(fixed.vertices, &fixed.triangles, settings)?;
+        let mut poly = Self::from_triangles(fixed.vertices.clone(), &fixed.triangles, settings)?;
+        if crate::approx::wants_approximation(&poly, settings) {
+            // A failed approximation keeps the exact faces (the ranking then says whether
+            // there are too many of them).
+            if let Ok(approx) =
+                crate::approx::approximate(fixed.vertices, &fixed.triangles, settings)
+            {
+                poly = approx;
+            }
+        }
         let split = poly.repair.split_faces;
         poly.repair = fixed.repair;
         poly.repair.split_faces = split;
@@ -474,6 +532,23 @@ impl Polyhedron {
         &self.repair
     }
 
+    /// The planar approximation, when the faces are facets approximating a curved mesh
+    /// (`None`: the faces are the mesh's exact planar faces).
+    pub fn approximation(&self) -> Option<&Approximation> {
+        self.approximation.as_ref()
+    }
+
+    /// The true surface the facets approximate (`None` when the faces are exact).
+    pub fn surface(&self) -> Option<&SurfaceMesh> {
+        self.surface.as_deref()
+    }
+
+    /// Attaches the approximation record and the true surface (see [`crate::approx`]).
+    pub(crate) fn set_approximation(&mut self, record: Approximation, surface: SurfaceMesh) {
+        self.approximation = Some(record);
+        self.surface = Some(Arc::new(surface));
+    }
+
     /// The vertices.
     pub fn vertices(&self) -> &[Point3<f64>] {
         &self.vertices
@@ -529,6 +604,9 @@ impl Polyhedron {
             f.offset = f.normal.dot(&f.centroid.coords);
         }
         out.centroid = iso * self.centroid;
+        if let Some(surface) = &self.surface {
+            out.surface = Some(Arc::new(surface.map_points(|p| iso * p)));
+        }
         out
     }
 
@@ -556,6 +634,13 @@ impl Polyhedron {
         }
         out.centroid *= s;
         out.volume *= s * s * s;
+        if let Some(surface) = &self.surface {
+            out.surface = Some(Arc::new(surface.map_points(|p| p * s)));
+        }
+        if let Some(a) = &mut out.approximation {
+            a.deviation_bound *= s;
+            a.max_plane_distance *= s;
+        }
         Ok(out)
     }
 }
@@ -766,6 +851,42 @@ fn split_into_disks(
     out
 }
 
+/// A face plane (outward unit normal **n**, offset h: **n**·x = h).
+pub(crate) type FacePlane = (Vector3<f64>, f64);
+
+/// Checks a triangle mesh (settings, finite coordinates, indices, no repeated vertex, no
+/// zero-area triangle, closed and consistently oriented) and returns each triangle's unit
+/// normal and the owner triangle of each directed edge.
+#[allow(clippy::type_complexity)]
+pub(crate) fn triangle_normals(
+    vertices: &[Point3<f64>],
+    triangles: &[[usize; 3]],
+    settings: &MeshSettings,
+) -> Result<(Vec<Vector3<f64>>, HashMap<(usize, usize), usize>), Error> {
+    settings.validate()?;
+    check_finite(vertices)?;
+    let loops: Vec<Vec<usize>> = triangles.iter().map(|t| t.to_vec()).collect();
+    check_indices(&loops, vertices.len())?;
+    let diag = bbox_diagonal(vertices);
+    let mut normals = Vec::with_capacity(triangles.len());
+    for (ti, t) in triangles.iter().enumerate() {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            return Err(Error::BadFaceLoop {
+                face: ti,
+                reason: "a vertex is repeated".into(),
+            });
+        }
+        let c = (vertices[t[1]] - vertices[t[0]]).cross(&(vertices[t[2]] - vertices[t[0]]));
+        let area = 0.5 * c.norm();
+        if !(area > settings.area_tolerance * diag * diag) {
+            return Err(Error::ZeroAreaFace { face: ti, area });
+        }
+        normals.push(c / (2.0 * area));
+    }
+    let edge_owner = check_edges(&loops, |i| i)?;
+    Ok((normals, edge_owner))
+}
+
 /// Checks that every directed edge appears once and its reverse once; returns the owner
 /// face of each directed edge.
 fn check_edges(
@@ -801,9 +922,12 @@ fn check_edges(
     Ok(owner)
 }
 
+/// Face `fi` on its loop: Newell's plane of the loop, or `plane` when given (then the area
+/// is that of the loop projected on it).
 fn make_face(
     fi: usize,
     loop_: Vec<usize>,
+    plane: Option<FacePlane>,
     vertices: &[Point3<f64>],
     diag: f64,
     settings: &MeshSettings,
@@ -815,11 +939,13 @@ fn make_face(
     for k in 1..pts.len() - 1 {
         nv += (pts[k] - o).cross(&(pts[k + 1] - o));
     }
-    let area = 0.5 * nv.norm();
+    let (normal, area) = match plane {
+        Some((n, _)) => (n, 0.5 * nv.dot(&n)),
+        None => (nv / nv.norm(), 0.5 * nv.norm()),
+    };
     if !(area > settings.area_tolerance * diag * diag) {
         return Err(Error::ZeroAreaFace { face: fi, area });
     }
-    let normal = nv / nv.norm();
     // Signed fan areas along the normal give the exact centroid of non-convex polygons.
     let mut cen = Vector3::zeros();
     let mut wsum = 0.0;
@@ -828,8 +954,14 @@ fn make_face(
         cen += w * ((pts[k] - o) + (pts[k + 1] - o)) / 3.0;
         wsum += w;
     }
-    let centroid = o + cen / wsum;
-    let offset = normal.dot(&centroid.coords);
+    let mut centroid = o + cen / wsum;
+    let offset = match plane {
+        Some((_, h)) => {
+            centroid -= normal * (normal.dot(&centroid.coords) - h);
+            h
+        }
+        None => normal.dot(&centroid.coords),
+    };
     let deviation = pts
         .iter()
         .map(|p| (normal.dot(&p.coords) - offset).abs())

@@ -1,0 +1,395 @@
+//! Planar approximation of curved triangle meshes, and the check of grasp contacts on the
+//! true surface (`docs/design.md` §2.1: the paper's method needs planar faces whose chords
+//! have useful length; a tessellated sphere has hundreds of slivers).
+//!
+//! **Facets.** Triangles of the closed, consistently oriented mesh are grouped by region
+//! growing: a facet grows breadth-first from its lowest-index free triangle with a fixed
+//! normal **n**; a neighbour joins when its normal is within [`MAX_FACET_ANGLE`] of **n** and
+//! the signed heights **n**·v of all the facet's vertices then span at most `deviation`
+//! ([`MeshSettings::deviation`] × the bounding-box diagonal). The facet's plane is **n**·x =
+//! h at the middle of that span, so every true-surface vertex of the facet is within
+//! `deviation / 2` of it. The growth is redone (at most twice) with **n** refitted as the
+//! area-weighted mean normal of the facet when that makes it larger (noisy scans).
+//!
+//! **Polyhedron.** The faces are the facets' boundary loops (true-mesh vertices and edges,
+//! shared by neighbouring facets, so the polyhedron is closed and consistently oriented by
+//! construction) with the facets' planes; loops that are not simple are split as in
+//! [`Polyhedron::from_triangles`]. Non-convex meshes stay non-convex (a face may be a
+//! non-convex polygon; nothing here needs convex pieces).
+//!
+//! **The bound, checked.** After building, every facet is checked (not assumed): each of its
+//! triangles' vertices within `deviation / 2` of its plane, and each triangle's normal
+//! within [`MAX_FACET_ANGLE`] of the plane's (so the triangles project one-to-one onto the
+//! facet). Then a point of the facet within `deviation / 2` of its plane lies within
+//! `deviation` of the true surface; contacts are re-checked individually by
+//! [`surface_check`] all the same.
+
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::polyhedron::{FacePlane, bbox_diagonal, triangle_normals};
+use crate::{Error, MeshSettings, Polyhedron, StableGrasp};
+use nalgebra::{Point3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::collections::{HashMap, VecDeque};
+
+/// Largest angle between a triangle's normal and its facet's normal (30°).
+pub const MAX_FACET_ANGLE: f64 = std::f64::consts::FRAC_PI_6;
+
+/// What the planar approximation did (the object record of a report).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Approximation {
+    /// Guaranteed largest distance (m) of a facet point from the true surface.
+    pub deviation_bound: f64,
+    /// Measured largest distance (m) of a true-surface vertex from its facet's plane
+    /// (checked ≤ `deviation_bound / 2`).
+    pub max_plane_distance: f64,
+    /// Planar facets (the polyhedron's faces).
+    pub facets: usize,
+    /// Triangles of the true surface.
+    pub surface_triangles: usize,
+}
+
+/// A closed triangle mesh: the true surface of an approximated object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceMesh {
+    /// Vertex positions.
+    pub vertices: Vec<Point3<f64>>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub triangles: Vec<[usize; 3]>,
+}
+
+impl SurfaceMesh {
+    /// The mesh with every vertex mapped by `f` (a rigid motion or a scale).
+    pub fn map_points(&self, f: impl Fn(Point3<f64>) -> Point3<f64>) -> Self {
+        Self {
+            vertices: self.vertices.iter().map(|&p| f(p)).collect(),
+            triangles: self.triangles.clone(),
+        }
+    }
+
+    /// The closest point of the surface to `p`, with its triangle's outward unit normal
+    /// and the distance (exhaustive over the triangles: O(F), done for a grasp's three
+    /// contacts only).
+    pub fn closest_point(&self, p: &Point3<f64>) -> Option<(Point3<f64>, Vector3<f64>, f64)> {
+        let mut best: Option<(Point3<f64>, usize, f64)> = None;
+        for (ti, t) in self.triangles.iter().enumerate() {
+            let [a, b, c] = t.map(|i| self.vertices[i]);
+            let q = closest_on_triangle(p, &a, &b, &c);
+            let d = (q - p).norm_squared();
+            if best.is_none_or(|(_, _, bd)| d < bd) {
+                best = Some((q, ti, d));
+            }
+        }
+        let (q, ti, d) = best?;
+        let [a, b, c] = self.triangles[ti].map(|i| self.vertices[i]);
+        let normal = (b - a).cross(&(c - a)).normalize();
+        Some((q, normal, d.sqrt()))
+    }
+}
+
+/// Whether a polyhedron built from a mesh should be approximated: its exact faces of at
+/// least [`MeshSettings::useful_face_fraction`] of the area cover less than half of it.
+pub(crate) fn wants_approximation(poly: &Polyhedron, settings: &MeshSettings) -> bool {
+    let total: f64 = poly.faces().iter().map(|f| f.area).sum();
+    let useful: f64 = poly
+        .faces()
+        .iter()
+        .filter(|f| f.area >= settings.useful_face_fraction * total)
+        .map(|f| f.area)
+        .sum();
+    useful < 0.5 * total
+}
+
+/// The planar-facet polyhedron of a closed, consistently oriented triangle mesh (see the
+/// module docs), with its [`Approximation`] record and the mesh as its true surface.
+pub(crate) fn approximate(
+    vertices: Vec<Point3<f64>>,
+    triangles: &[[usize; 3]],
+    settings: &MeshSettings,
+) -> Result<Polyhedron, Error> {
+    let (normals, edge_owner) = triangle_normals(&vertices, triangles, settings)?;
+    let diag = bbox_diagonal(&vertices);
+    let bound = settings.deviation * diag;
+    let half = 0.5 * bound;
+    let (groups, planes) = grow_facets(&vertices, triangles, &normals, &edge_owner, bound);
+    let max_plane_distance = check_facets(&vertices, triangles, &normals, &groups, &planes, half)?;
+    // Loop vertices are true-surface vertices within `half` of their plane.
+    let relaxed = MeshSettings {
+        planarity_tolerance: settings.planarity_tolerance.max(settings.deviation),
+        ..settings.clone()
+    };
+    let surface = SurfaceMesh {
+        vertices: vertices.clone(),
+        triangles: triangles.to_vec(),
+    };
+    let mut poly = Polyhedron::from_groups(
+        vertices,
+        triangles,
+        &edge_owner,
+        &groups,
+        Some(&planes),
+        &relaxed,
+    )?;
+    let record = Approximation {
+        deviation_bound: bound,
+        max_plane_distance,
+        facets: poly.face_count(),
+        surface_triangles: triangles.len(),
+    };
+    poly.set_approximation(record, surface);
+    Ok(poly)
+}
+
+/// Region growing of facets (module docs): the triangle groups and their planes.
+fn grow_facets(
+    vertices: &[Point3<f64>],
+    triangles: &[[usize; 3]],
+    normals: &[Vector3<f64>],
+    edge_owner: &HashMap<(usize, usize), usize>,
+    span: f64,
+) -> (Vec<Vec<usize>>, Vec<FacePlane>) {
+    let n = triangles.len();
+    let mut taken = vec![false; n];
+    let mut stamp = vec![usize::MAX; n];
+    let mut round = 0;
+    let mut groups = Vec::new();
+    let mut planes = Vec::new();
+    for seed in 0..n {
+        if taken[seed] {
+            continue;
+        }
+        let mut normal = normals[seed];
+        let mut best: Option<(Vec<usize>, FacePlane)> = None;
+        for _ in 0..3 {
+            let grown = grow_one(
+                seed,
+                &normal,
+                (vertices, triangles, normals, edge_owner),
+                &taken,
+                &mut stamp,
+                round,
+                span,
+            );
+            round += 1;
+            if best.as_ref().is_some_and(|b| b.0.len() >= grown.0.len()) {
+                break;
+            }
+            let refit: Vector3<f64> = grown
+                .0
+                .iter()
+                .map(|&t| {
+                    let [a, b, c] = triangles[t].map(|i| vertices[i]);
+                    (b - a).cross(&(c - a))
+                })
+                .sum();
+            best = Some(grown);
+            match refit.try_normalize(0.0) {
+                Some(r) if r.dot(&normals[seed]) > MAX_FACET_ANGLE.cos() => normal = r,
+                _ => break,
+            }
+        }
+        let (mut members, plane) = best.expect("one growth at least");
+        members.sort_unstable();
+        members.iter().for_each(|&t| taken[t] = true);
+        groups.push(members);
+        planes.push(plane);
+    }
+    (groups, planes)
+}
+
+/// One breadth-first growth from `seed` with the fixed normal `normal` over free
+/// triangles; `stamp`/`round` mark this growth's visits. Returns the members and the plane.
+fn grow_one(
+    seed: usize,
+    normal: &Vector3<f64>,
+    mesh: (
+        &[Point3<f64>],
+        &[[usize; 3]],
+        &[Vector3<f64>],
+        &HashMap<(usize, usize), usize>,
+    ),
+    taken: &[bool],
+    stamp: &mut [usize],
+    round: usize,
+    span: f64,
+) -> (Vec<usize>, FacePlane) {
+    let (vertices, triangles, normals, edge_owner) = mesh;
+    let cos_max = MAX_FACET_ANGLE.cos();
+    let height = |v: usize| normal.dot(&vertices[v].coords);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in &triangles[seed] {
+        lo = lo.min(height(v));
+        hi = hi.max(height(v));
+    }
+    let mut members = vec![seed];
+    stamp[seed] = round;
+    let mut queue = VecDeque::from([seed]);
+    while let Some(t) = queue.pop_front() {
+        for k in 0..3 {
+            let (a, b) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+            let Some(&nb) = edge_owner.get(&(b, a)) else {
+                continue;
+            };
+            if taken[nb] || stamp[nb] == round || normals[nb].dot(normal) < cos_max {
+                continue;
+            }
+            let (mut l, mut h) = (lo, hi);
+            for &v in &triangles[nb] {
+                l = l.min(height(v));
+                h = h.max(height(v));
+            }
+            if h - l <= span {
+                (lo, hi) = (l, h);
+                stamp[nb] = round;
+                members.push(nb);
+                queue.push_back(nb);
+            }
+        }
+    }
+    (members, (*normal, 0.5 * (lo + hi)))
+}
+
+/// The proof of the bound (module docs): every facet triangle's vertices within `half` of
+/// the facet plane and its normal within [`MAX_FACET_ANGLE`]. Returns the largest vertex
+/// distance; an error names the first facet that fails (never expected).
+fn check_facets(
+    vertices: &[Point3<f64>],
+    triangles: &[[usize; 3]],
+    normals: &[Vector3<f64>],
+    groups: &[Vec<usize>],
+    planes: &[FacePlane],
+    half: f64,
+) -> Result<f64, Error> {
+    let cos_max = MAX_FACET_ANGLE.cos();
+    let mut worst: f64 = 0.0;
+    for (gi, (members, (n, h))) in groups.iter().zip(planes).enumerate() {
+        for &t in members {
+            let d = triangles[t]
+                .iter()
+                .map(|&v| (n.dot(&vertices[v].coords) - h).abs())
+                .fold(0.0, f64::max);
+            worst = worst.max(d);
+            // Relative slack for the rounding of the mid-span offset.
+            if !(d <= half * (1.0 + 1e-9)) || !(normals[t].dot(n) >= cos_max - 1e-12) {
+                return Err(Error::NonPlanarFace {
+                    face: gi,
+                    deviation: d,
+                });
+            }
+        }
+    }
+    Ok(worst)
+}
+
+/// One contact re-checked on the true surface ([`surface_check`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSurfaceCheck {
+    /// Distance (m) from the contact point to the true surface.
+    pub distance: f64,
+    /// Outward unit normal of the true surface at the closest point.
+    pub true_normal: [f64; 3],
+    /// Friction-cone margin (rad): atan μ minus the angle between the contact force and
+    /// the true inward normal; ≥ 0 when the force is inside the true cone.
+    pub cone_margin: f64,
+    /// Distance within the bound and the force inside the true cone.
+    pub ok: bool,
+}
+
+/// The true-surface check of a grasp (see [`surface_check`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceCheck {
+    /// Distance bound (m): the approximation's `deviation_bound`, or for exact faces the
+    /// default planarity tolerance (10⁻⁶ × the bounding-box diagonal).
+    pub deviation_bound: f64,
+    /// Whether the faces were approximating facets (else the check is against the exact
+    /// faces themselves).
+    pub approximated: bool,
+    /// Per contact, contact order.
+    pub contacts: Vec<ContactSurfaceCheck>,
+    /// Every contact ok.
+    pub passed: bool,
+}
+
+/// Re-checks each contact of `grasp` on the true surface of `poly` (§3's Coulomb cone,
+/// `docs/design.md` §2.2): the closest point of the true surface must be within the
+/// deviation bound, and the contact force must lie inside the friction cone of half-angle
+/// atan μ about the **true** inward normal. For exact faces (no approximation) the true
+/// surface is the contact's own face.
+pub fn surface_check(poly: &Polyhedron, grasp: &StableGrasp, mu: f64) -> SurfaceCheck {
+    let half_angle = mu.atan();
+    let (bound, approximated) = match poly.approximation() {
+        Some(a) => (a.deviation_bound, true),
+        None => (1e-6 * bbox_diagonal(poly.vertices()), false),
+    };
+    let contacts: Vec<ContactSurfaceCheck> = grasp
+        .contacts
+        .iter()
+        .map(|c| {
+            let (distance, normal) = match (poly.surface(), poly.face(c.face)) {
+                (Some(s), _) => match s.closest_point(&c.point) {
+                    Some((_, n, d)) => (d, n),
+                    None => (f64::INFINITY, c.normal),
+                },
+                (None, Some(f)) => ((f.normal.dot(&c.point.coords) - f.offset).abs(), f.normal),
+                (None, None) => (f64::INFINITY, c.normal),
+            };
+            let cos = c.force_direction.dot(&-normal).clamp(-1.0, 1.0);
+            let cone_margin = half_angle - cos.acos();
+            ContactSurfaceCheck {
+                distance,
+                true_normal: normal.into(),
+                cone_margin,
+                ok: distance <= bound && cone_margin >= 0.0,
+            }
+        })
+        .collect();
+    let passed = contacts.iter().all(|c| c.ok);
+    SurfaceCheck {
+        deviation_bound: bound,
+        approximated,
+        contacts,
+        passed,
+    }
+}
+
+/// The closest point of triangle abc to p (Ericson, *Real-Time Collision Detection*, §5.1.5).
+fn closest_on_triangle(
+    p: &Point3<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    c: &Point3<f64>,
+) -> Point3<f64> {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return *a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(&bp), ac.dot(&bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return *b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(&cp), ac.dot(&cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return *c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
