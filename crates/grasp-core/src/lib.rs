@@ -29,7 +29,7 @@ pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
 pub use plane::{RankCase, admissible};
 pub use polyhedron::{Face, MeshSettings, Polyhedron};
-pub use repair::{MeshRepair, StandIn};
+pub use repair::{FilledHole, MeshRepair, StandIn};
 pub use stability::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,

@@ -16,10 +16,10 @@
 use crate::Error;
 use crate::approx::{Approximation, SurfaceMesh};
 use crate::repair::MeshRepair;
-use std::sync::Arc;
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 /// Tolerances used when building a polyhedron from a triangle mesh or a point cloud.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,7 +49,7 @@ pub struct MeshSettings {
     /// box, a prism or a coarse cylinder keeps its exact faces.
     pub useful_face_fraction: f64,
     /// Mesh intake fills a boundary loop (a missing scan patch) when the loop's extent is at
-    /// most this fraction of the bounding-box diagonal (default 0.1); larger openings (a
+    /// most this fraction of the bounding-box diagonal (default 0.4); larger openings (a
     /// cup's rim) keep the convex-hull stand-in.
     pub max_hole_fraction: f64,
 }
@@ -64,7 +64,7 @@ impl Default for MeshSettings {
             weld_distance: 1e-7,
             deviation: 0.00625,
             useful_face_fraction: 0.01,
-            max_hole_fraction: 0.1,
+            max_hole_fraction: 0.4,
         }
     }
 }

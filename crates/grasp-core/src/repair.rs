@@ -15,7 +15,11 @@
 //!    the majority winding of the component is kept), and flip whole components whose signed volume has the other sign than the largest.
 //!    A mesh that is consistently inward as a whole is reversed later by
 //!    [`Polyhedron::new`](crate::Polyhedron::new), as before (not counted here).
-//! 4. **Stand-in**: an open or non-manifold mesh (an edge used by one or by more than two
+//! 4. **Fill** small holes: when the only defects are boundary loops no larger than
+//!    [`MeshSettings::max_hole_fraction`] × the diagonal (a missing scan patch), each loop
+//!    is closed by a fan about a new vertex at its centroid ([`MeshRepair::filled_holes`]);
+//!    the mesh stays non-convex.
+//! 5. **Stand-in**: any other open or non-manifold mesh (an edge used by one or by more than two
 //!    triangles, or orientation that cannot be made consistent) is replaced by its
 //!    **convex hull** — a closed object that contains the true surface. Grasps planned on
 //!    the hull touch the true object only where the hull and the mesh agree; the report
@@ -63,6 +67,20 @@ pub struct MeshRepair {
     /// Merged planar faces with a hole or a pinched boundary (a washer's flat side) that
     /// were split into simple polygons.
     pub split_faces: usize,
+    /// Small holes (boundary loops) closed by a fan of triangles about a new vertex at the
+    /// loop's centroid, in the order found; omitted when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub filled_holes: Vec<FilledHole>,
+}
+
+/// One hole closed by mesh intake ([`MeshSettings::max_hole_fraction`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilledHole {
+    /// Edges of the boundary loop (= triangles added).
+    pub edges: usize,
+    /// Bounding-box diagonal of the loop relative to the mesh's.
+    pub relative_extent: f64,
 }
 
 impl MeshRepair {
@@ -102,6 +120,18 @@ impl std::fmt::Display for MeshRepair {
             parts.push(format!(
                 "split {} with holes",
                 plural(self.split_faces, "face")
+            ));
+        }
+        if !self.filled_holes.is_empty() {
+            let edges: Vec<String> = self
+                .filled_holes
+                .iter()
+                .map(|h| h.edges.to_string())
+                .collect();
+            parts.push(format!(
+                "filled {} ({} edges)",
+                plural(self.filled_holes.len(), "hole"),
+                edges.join(", ")
             ));
         }
         let mut line = parts.join(", ").replace("vertexs", "vertices");
@@ -182,6 +212,23 @@ pub(crate) fn repair_soup(
     repair.flipped_triangles = flipped;
     repair.open_edges = open;
     repair.non_manifold_edges = non_manifold;
+    let mut vertices = vertices;
+    if open > 0
+        && non_manifold == 0
+        && let Some(holes) = fill_small_holes(
+            &mut vertices,
+            &mut tris,
+            settings.max_hole_fraction * diag,
+            diag,
+        )
+    {
+        repair.filled_holes = holes;
+        return Ok(Repaired {
+            vertices,
+            triangles: tris,
+            repair,
+        });
+    }
     if open > 0 || non_manifold > 0 {
         repair.stand_in = Some(StandIn::ConvexHull);
         let used: Vec<usize> = {
@@ -210,6 +257,88 @@ pub(crate) fn repair_soup(
         triangles: tris,
         repair,
     })
+}
+
+/// Closes every boundary loop of a consistently oriented mesh whose only defects are holes,
+/// when each loop's bounding-box diagonal is at most `max_extent`: a fan of triangles about
+/// a new vertex at the loop's vertex centroid, wound against the loop's edges. `None` (and
+/// nothing changed) when a loop is too big, the boundary is not made of simple loops, or
+/// the filled mesh is still not closed.
+fn fill_small_holes(
+    vertices: &mut Vec<Point3<f64>>,
+    tris: &mut Vec<[usize; 3]>,
+    max_extent: f64,
+    diag: f64,
+) -> Option<Vec<FilledHole>> {
+    let mut directed: HashSet<(usize, usize)> = HashSet::new();
+    for t in tris.iter() {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    // Boundary edges a → b (no triangle traverses b → a), in triangle order.
+    let mut next: HashMap<usize, usize> = HashMap::new();
+    let mut starts = Vec::new();
+    for t in tris.iter() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if !directed.contains(&(b, a)) {
+                if next.insert(a, b).is_some() {
+                    return None; // two boundary edges leave one vertex: not simple loops
+                }
+                starts.push(a);
+            }
+        }
+    }
+    let mut seen: HashSet<usize> = HashSet::new();
+    let mut loops: Vec<Vec<usize>> = Vec::new();
+    for s in starts {
+        if seen.contains(&s) {
+            continue;
+        }
+        let mut l = vec![s];
+        seen.insert(s);
+        let mut v = *next.get(&s)?;
+        while v != s {
+            if !seen.insert(v) {
+                return None;
+            }
+            l.push(v);
+            v = *next.get(&v)?;
+        }
+        loops.push(l);
+    }
+    let extent = |l: &[usize]| {
+        let pts: Vec<Point3<f64>> = l.iter().map(|&i| vertices[i]).collect();
+        crate::polyhedron::bbox_diagonal(&pts)
+    };
+    if loops.iter().any(|l| l.len() < 3 || extent(l) > max_extent) {
+        return None;
+    }
+    let (mut new_vertices, mut new_tris) = (vertices.clone(), tris.clone());
+    let mut holes = Vec::with_capacity(loops.len());
+    for l in &loops {
+        let c = l.iter().fold(nalgebra::Vector3::zeros(), |acc, &i| {
+            acc + vertices[i].coords
+        }) / l.len() as f64;
+        new_vertices.push(Point3::from(c));
+        let ci = new_vertices.len() - 1;
+        for k in 0..l.len() {
+            let (a, b) = (l[k], l[(k + 1) % l.len()]);
+            new_tris.push([b, a, ci]);
+        }
+        holes.push(FilledHole {
+            edges: l.len(),
+            relative_extent: extent(l) / diag,
+        });
+    }
+    let (_, open, non_manifold) = orient(&new_vertices, &mut new_tris.clone());
+    if open > 0 || non_manifold > 0 {
+        return None;
+    }
+    *vertices = new_vertices;
+    *tris = new_tris;
+    Some(holes)
 }
 
 /// For each vertex, the index of its representative: the first earlier vertex within

@@ -4,7 +4,9 @@
 
 use grasp_core::plane::face_chords;
 use grasp_core::{MeshSettings, Polyhedron};
-use grasp_testkit::meshes::{TriMesh, capsule, cylinder, noisy_box_scan, tessellated_box, uv_sphere};
+use grasp_testkit::meshes::{
+    TriMesh, capsule, cylinder, noisy_box_scan, tessellated_box, uv_sphere,
+};
 use nalgebra::Vector3;
 
 fn load(mesh: &TriMesh) -> Polyhedron {
@@ -23,7 +25,13 @@ fn explore() {
     ] {
         let t = std::time::Instant::now();
         let p = load(&m);
-        eprintln!("{name}: {} tris -> {} faces {:?} {:.1} ms", m.1.len(), p.face_count(), p.approximation(), t.elapsed().as_secs_f64()*1e3);
+        eprintln!(
+            "{name}: {} tris -> {} faces {:?} {:.1} ms",
+            m.1.len(),
+            p.face_count(),
+            p.approximation(),
+            t.elapsed().as_secs_f64() * 1e3
+        );
     }
     let _ = (face_chords, Vector3::<f64>::zeros());
 }

@@ -97,14 +97,57 @@ fn seams_slivers_and_flips_are_repaired() {
     assert_eq!(slivers.faces(), clean.faces());
 }
 
+/// A small missing patch is filled (no hull stand-in), so the mesh keeps its own shape.
 #[test]
-fn missing_patch_is_planned_on_its_hull() {
+fn missing_patch_is_filled() {
     let sphere = uv_sphere(0.04, 12, 24);
     let full = load(&sphere);
     let holed = load(&with_missing_patch(&sphere, 100, 110));
-    assert_eq!(holed.repair().stand_in, Some(StandIn::ConvexHull));
+    assert_eq!(holed.repair().stand_in, None, "{}", holed.repair());
     assert!(holed.repair().open_edges > 0);
-    assert!((holed.volume() - full.volume()).abs() < 1e-9 * full.volume());
+    assert_eq!(holed.repair().filled_holes.len(), 1, "{}", holed.repair());
+    let hole = &holed.repair().filled_holes[0];
+    assert_eq!(hole.edges, holed.repair().open_edges);
+    assert!(hole.relative_extent > 0.0 && hole.relative_extent <= 0.4);
+    // The fan sits within the hole: the volume changes by less than the patch's share.
+    assert!((holed.volume() - full.volume()).abs() < 0.02 * full.volume());
+    assert!(holed.repair().to_string().contains("filled 1 hole"));
+}
+
+/// A non-convex mesh with a missing patch stays non-convex (the hull would fill the notch).
+#[test]
+fn filled_hole_keeps_a_notched_mesh_non_convex() {
+    use grasp_testkit::meshes::revolved;
+    // A spool: wide flanges, a narrow waist; a patch of the waist removed.
+    let profile = [
+        (0.0, 0.0),
+        (0.03, 0.0),
+        (0.03, 0.01),
+        (0.015, 0.012),
+        (0.015, 0.048),
+        (0.03, 0.05),
+        (0.03, 0.06),
+        (0.0, 0.06),
+    ];
+    let spool = revolved(&profile, 24, false, false);
+    let band = 24 * 2 * 3; // the triangles of the first three profile bands
+    let holed = load(&with_missing_patch(&spool, band + 4, band + 6));
+    assert_eq!(holed.repair().stand_in, None, "{}", holed.repair());
+    assert_eq!(holed.repair().filled_holes.len(), 1);
+    assert!(
+        holed
+            .faces()
+            .iter()
+            .any(|f| f.normal.z.abs() < 0.9 && (f.centroid.x.hypot(f.centroid.y)) < 0.02)
+    );
+}
+
+/// A cup's rim is a big opening: still the documented convex-hull stand-in.
+#[test]
+fn big_openings_keep_the_hull_stand_in() {
+    let cup = load(&open_cup(0.04, 0.1, 24));
+    assert_eq!(cup.repair().stand_in, Some(StandIn::ConvexHull));
+    assert!(cup.repair().filled_holes.is_empty());
 }
 
 #[test]
