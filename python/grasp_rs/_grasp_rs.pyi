@@ -234,6 +234,20 @@ class _Verification(TypedDict):
     collisions: int
     passed: bool
 
+class _ContactSurfaceCheck(TypedDict):
+    distance: float
+    true_normal: list[float]
+    cone_margin: float
+    ok: bool
+
+class _SurfaceCheck(TypedDict):
+    """Each contact re-checked on the object's true surface."""
+
+    deviation_bound: float
+    approximated: bool
+    contacts: list[_ContactSurfaceCheck]
+    passed: bool
+
 class _Candidate(TypedDict):
     faces: list[int]
     plane: int
@@ -273,6 +287,7 @@ class _SceneReport(TypedDict):
     object: _SceneObject
     object_face_count: int
     object_repair: NotRequired[dict[str, Any]]
+    object_approximation: NotRequired[dict[str, Any]]
     obstacles: list[dict[str, Any]]
     settings: dict[str, dict[str, Any]]
 
@@ -301,6 +316,7 @@ class _PlanReport(TypedDict):
     max_penetration: float
     fingertip_error: float
     verification: _Verification
+    surface_check: _SurfaceCheck | None
     candidates: list[_Candidate]
     scene: _SceneReport
     timings: _Timings

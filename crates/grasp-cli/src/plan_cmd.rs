@@ -102,6 +102,28 @@ fn print_summary(scene: &Scene, plan: &Plan) {
     if !r.scene.object_repair.is_clean() {
         eprintln!("repaired {}", r.scene.object_repair);
     }
+    if let Some(a) = &r.scene.object_approximation {
+        eprintln!(
+            "facets   {} planar facets within {:.2} mm of the {}-triangle surface",
+            a.facets,
+            a.deviation_bound * 1e3,
+            a.surface_triangles
+        );
+    }
+    if let Some(s) = &r.surface_check {
+        let worst = s.contacts.iter().map(|c| c.distance).fold(0.0, f64::max);
+        let margin = s
+            .contacts
+            .iter()
+            .map(|c| c.cone_margin)
+            .fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "surface  {} (contacts ≤ {:.3} mm from the true surface, cone margin ≥ {:.1}°)",
+            if s.passed { "passed" } else { "FAILED" },
+            worst * 1e3,
+            margin.to_degrees()
+        );
+    }
     eprintln!("status   {}", r.status);
     if let Some(reason) = &r.reason {
         eprintln!("reason   {reason}");

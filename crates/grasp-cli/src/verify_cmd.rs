@@ -73,6 +73,13 @@ impl VerifyArgs {
                 .as_object_mut()
                 .context("the report is not a JSON object")?;
             obj.insert("recheck".into(), serde_json::to_value(&recheck.report)?);
+            if let Some(surface) = &recheck.surface {
+                eprintln!(
+                    "surface  {} (true-surface check redone on the rebuilt object)",
+                    if surface.passed { "passed" } else { "FAILED" }
+                );
+                obj.insert("surface_recheck".into(), serde_json::to_value(surface)?);
+            }
         }
         let mut settings = PhysicsSettings::default();
         if let Some(x) = self.friction_scale {

@@ -80,6 +80,10 @@ pub struct SceneReport {
     /// windings, split faces, the closed stand-in used); omitted when nothing was.
     #[serde(default, skip_serializing_if = "grasp_core::MeshRepair::is_clean")]
     pub object_repair: grasp_core::MeshRepair,
+    /// The planar approximation of a curved object (deviation bound, measured plane
+    /// distance, facet count, true-surface triangles); omitted when its faces are exact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object_approximation: Option<grasp_core::Approximation>,
     /// Obstacles with absolute mesh paths and their SHA-256.
     pub obstacles: Vec<ObstacleSpec>,
     /// Every planner setting of the run.
@@ -209,6 +213,11 @@ pub struct PlanReport {
     pub fingertip_error: f64,
     /// The independent re-check.
     pub verification: VerificationReport,
+    /// Each contact of the grasp re-checked on the object's true surface (distance within
+    /// the deviation bound, force inside the friction cone about the true normal); `null`
+    /// when there is no grasp. A `feasible` report passed it.
+    #[serde(default)]
+    pub surface_check: Option<grasp_core::SurfaceCheck>,
     /// Candidates tried, in order.
     pub candidates: Vec<CandidateReport>,
     /// The resolved scene.

@@ -663,8 +663,13 @@ impl Scene {
         for (i, ob) in file.obstacles.iter().enumerate() {
             obstacles.push(add_obstacle(&mut world, i, ob, &source, &mut check)?);
         }
+        // An approximated object collides with the hull of its true surface (parry's hull:
+        // O(n log n) in the vertices, also for 10⁵-triangle scans).
+        let target_points = world_object
+            .surface()
+            .map_or(world_object.vertices(), |s| s.vertices.as_slice());
         world
-            .set_target_convex_hull("object", world_object.vertices(), Isometry3::identity())
+            .set_target_convex_hull("object", target_points, Isometry3::identity())
             .map_err(|e| invalid("object", e.to_string()))?;
         let robot_files = robot_mesh_hashes(&robot.robot)?;
         let resolved = SceneFile {
@@ -715,6 +720,7 @@ impl Scene {
             object: self.resolved.object.clone(),
             object_face_count: self.object.face_count(),
             object_repair: self.object.repair().clone(),
+            object_approximation: self.object.approximation().cloned(),
             obstacles: self.resolved.obstacles.clone(),
             settings: self.file.settings.clone(),
         }
@@ -1016,6 +1022,14 @@ fn add_obstacle(
         resolved.sha256 = Some(sha256);
         if ob.convex {
             world.add_convex_hull(&ob.name, poly.vertices(), pose)
+        } else if let Some(surface) = poly.surface() {
+            // A curved obstacle collides with its true surface, not with its facets.
+            let triangles: Vec<[u32; 3]> = surface
+                .triangles
+                .iter()
+                .map(|t| t.map(|i| i as u32))
+                .collect();
+            world.add_trimesh(&ob.name, &surface.vertices, &triangles, pose)
         } else {
             let (vertices, triangles) = triangulate(&poly);
             world.add_trimesh(&ob.name, &vertices, &triangles, pose)

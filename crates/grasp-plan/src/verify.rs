@@ -8,6 +8,7 @@ use grasp_robot::collision::{CollisionChecker, CollisionSettings, Proximity, Tip
 use grasp_robot::{FingertipSet, RobotData, check_joint_limits, forward_kinematics};
 use std::path::Path;
 
+use grasp_core::{StableGrasp, SurfaceCheck};
 use nalgebra::{Point3, Vector3};
 use serde::Deserialize;
 
@@ -29,6 +30,39 @@ pub struct Verification {
     pub collisions: Vec<CollisionRecord>,
     /// One line describing what failed ("" when it passed).
     pub summary: String,
+    /// The grasp's contacts re-checked on the object's true surface
+    /// ([`Verification::with_surface_check`]); `None` until then.
+    pub surface: Option<SurfaceCheck>,
+}
+
+impl Verification {
+    /// Adds the true-surface check of `grasp`'s contacts on the scene's object
+    /// ([`grasp_core::surface_check`]); a contact off the surface or outside its true
+    /// friction cone fails the verification, and the summary names it.
+    pub fn with_surface_check(mut self, scene: &Scene, grasp: &StableGrasp) -> Self {
+        let check = grasp_core::surface_check(&scene.object, grasp, scene.mu());
+        for (c, contact) in check.contacts.iter().enumerate() {
+            if contact.ok {
+                continue;
+            }
+            self.report.passed = false;
+            let problem = format!(
+                "contact {c} (face {}) on the true surface: {:.2e} m away (bound {:.2e} m), \
+                 friction-cone margin {:.1}°",
+                grasp.contacts[c].face,
+                contact.distance,
+                check.deviation_bound,
+                contact.cone_margin.to_degrees()
+            );
+            if self.summary.is_empty() {
+                self.summary = problem;
+            } else {
+                self.summary = format!("{}; {problem}", self.summary);
+            }
+        }
+        self.surface = Some(check);
+        self
+    }
 }
 
 /// Re-checks `q` for the scene: `targets` are the fingertip sphere centres and `contacts`
@@ -96,6 +130,7 @@ pub fn verify_configuration(
         },
         collisions,
         summary: problems.join("; "),
+        surface: None,
     })
 }
 
@@ -121,8 +156,10 @@ pub fn read_report(report: &serde_json::Value) -> Result<PlanReport, PlanError> 
 
 /// Re-checks a report's final configuration in `scene` (the scene rebuilt from the report,
 /// [`scene_of_report`]) exactly as planning did ([`verify_configuration`]): joint limits,
-/// fingertip error against the contacts pushed out by the tip radius, and a fresh collision
-/// query. `None` when the report has no grasp (status `no_stable_grasp`).
+/// fingertip error against the contacts pushed out by the tip radius, a fresh collision
+/// query, and the contacts on the rebuilt object's true surface
+/// ([`Verification::with_surface_check`]). `None` when the report has no grasp (status
+/// `no_stable_grasp`).
 pub fn recheck_configuration(
     scene: &Scene,
     report: &PlanReport,
@@ -162,7 +199,7 @@ pub fn recheck_configuration(
     )
     .map_err(|source| robot_error(scene, source))?;
     verify_configuration(scene, &tips, &report.q, &targets, &contacts)
-        .map(Some)
+        .map(|v| Some(v.with_surface_check(scene, grasp)))
         .map_err(|source| robot_error(scene, source))
 }
 

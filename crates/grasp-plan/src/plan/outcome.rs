@@ -176,6 +176,7 @@ fn base_report(
             collisions: 0,
             passed: false,
         },
+        surface_check: None,
         candidates: Vec::new(),
         scene: scene_report(scene),
         timings: Timings {
@@ -269,7 +270,8 @@ fn finish(
         std::array::from_fn(|c| grasp.contacts[c].point),
     );
     let verification = verify_configuration(scene, tips, &q, &targets, &contacts)
-        .map_err(|e| robot_error(scene, e))?;
+        .map_err(|e| robot_error(scene, e))?
+        .with_surface_check(scene, grasp);
     let (wrist, palm) = wrist_and_palm(scene, &q).map_err(|e| robot_error(scene, e))?;
     let (status, reason) = final_status(&attempt, &verification, tried.len());
     let assignment = attempt.assignment;
@@ -297,6 +299,7 @@ fn finish(
         max_penetration,
         collisions: verification.collisions.clone(),
         verification: verification.report,
+        surface_check: verification.surface,
         candidates: tried,
         scene: scene_report(scene),
         timings: Timings {
