@@ -569,9 +569,21 @@ impl Polyhedron {
         self.faces.len()
     }
 
-    /// The vertex positions of face `i`'s loop (panics if `i` is out of range).
+    /// The vertex positions of face `i`'s loop (panics if `i` is out of range). For an
+    /// approximated object ([`Polyhedron::approximation`]) the loop's vertices (points of the
+    /// true surface within half the deviation bound of the facet's plane) are projected onto
+    /// the facet's plane, so each facet is an exactly planar polygon.
     pub fn face_points(&self, i: usize) -> impl Iterator<Item = Point3<f64>> + '_ {
-        self.faces[i].vertices.iter().map(|&v| self.vertices[v])
+        let f = &self.faces[i];
+        let project = self.approximation.is_some();
+        f.vertices.iter().map(move |&v| {
+            let p = self.vertices[v];
+            if project {
+                p - f.normal * (f.normal.dot(&p.coords) - f.offset)
+            } else {
+                p
+            }
+        })
     }
 
     /// Enclosed volume (m³), positive.

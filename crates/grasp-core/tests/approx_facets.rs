@@ -35,3 +35,24 @@ fn explore() {
     }
     let _ = (face_chords, Vector3::<f64>::zeros());
 }
+
+#[test]
+fn explore2() {
+    use grasp_testkit::meshes::*;
+    for (name, m) in [
+        ("mug", mug_with_handle(0.04, 0.1, 48, 24, 12)),
+        ("sq", superquadric([0.03, 0.04, 0.05], 0.5, 0.5, 24, 48)),
+        ("cylscan", noisy_cylinder_scan(0.035, 0.1, 200, 40, 5e-5)),
+    ] {
+        let t = std::time::Instant::now();
+        let p = load(&m);
+        eprintln!(
+            "{name}: {} tris -> {} faces {} {:?} {:.1} ms",
+            m.1.len(),
+            p.face_count(),
+            p.repair(),
+            p.approximation(),
+            t.elapsed().as_secs_f64() * 1e3
+        );
+    }
+}

@@ -345,3 +345,219 @@ pub fn noisy_box_scan(n: usize, size: [f64; 3], noise: f64) -> TriMesh {
     }
     (verts, tris)
 }
+
+/// |x|^e with the sign of x (superquadric exponents).
+fn signed_pow(x: f64, e: f64) -> f64 {
+    x.signum() * x.abs().powf(e)
+}
+
+/// A closed surface over a latitude/longitude grid: `point(u, v)` with latitude u in
+/// (−π/2, π/2) on `stacks − 1` rings and longitude v in [0, 2π) on `segments`, plus the
+/// poles `point(∓π/2, 0)`; wound outward like [`uv_sphere`].
+pub fn uv_surface(
+    stacks: usize,
+    segments: usize,
+    point: impl Fn(f64, f64) -> Point3<f64>,
+) -> TriMesh {
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    let mut verts = vec![point(-FRAC_PI_2, 0.0)];
+    let mut rings: Vec<Vec<usize>> = vec![vec![0; segments]];
+    for i in 1..stacks {
+        let u = -FRAC_PI_2 + PI * i as f64 / stacks as f64;
+        let ring = (0..segments)
+            .map(|k| {
+                verts.push(point(u, TAU * k as f64 / segments as f64));
+                verts.len() - 1
+            })
+            .collect();
+        rings.push(ring);
+    }
+    verts.push(point(FRAC_PI_2, 0.0));
+    rings.push(vec![verts.len() - 1; segments]);
+    let mut tris = Vec::new();
+    for w in rings.windows(2) {
+        let (lo, hi) = (&w[0], &w[1]);
+        for k in 0..segments {
+            let k1 = (k + 1) % segments;
+            if lo[k] != lo[k1] {
+                tris.push([lo[k], lo[k1], hi[k1]]);
+            }
+            if hi[k] != hi[k1] {
+                tris.push([lo[k], hi[k1], hi[k]]);
+            }
+        }
+    }
+    (verts, tris)
+}
+
+/// A superquadric with semi-axes `radii` and shape exponents `e1` (latitude) and `e2`
+/// (longitude): 1, 1 is an ellipsoid, small exponents a rounded box, 2 an octahedron-like
+/// shape.
+pub fn superquadric(radii: [f64; 3], e1: f64, e2: f64, stacks: usize, segments: usize) -> TriMesh {
+    uv_surface(stacks, segments, |u, v| {
+        let (cu, su) = (u.cos(), u.sin());
+        Point3::new(
+            radii[0] * signed_pow(cu, e1) * signed_pow(v.cos(), e2),
+            radii[1] * signed_pow(cu, e1) * signed_pow(v.sin(), e2),
+            radii[2] * signed_pow(su, e1),
+        )
+    })
+}
+
+/// Moves every vertex by a deterministic pseudo-random offset of up to `noise` per axis.
+pub fn jittered(mesh: &TriMesh, noise: f64, seed: u64) -> TriMesh {
+    let (mut verts, tris) = mesh.clone();
+    let mut s: u64 = seed | 1;
+    let mut r = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for v in &mut verts {
+        *v += nalgebra::Vector3::new(r(), r(), r()) * noise;
+    }
+    (verts, tris)
+}
+
+/// A noisy scan of a closed cylinder (radius `r`, height `h`, base at z = 0): `rings`
+/// bands of `segments` quads on the side, fan caps, every vertex jittered by up to
+/// `noise`: 2·segments·(rings + 1) triangles.
+pub fn noisy_cylinder_scan(r: f64, h: f64, segments: usize, rings: usize, noise: f64) -> TriMesh {
+    let profile: Vec<(f64, f64)> = (0..=rings)
+        .map(|i| (r, h * i as f64 / rings as f64))
+        .collect();
+    jittered(
+        &revolved(&profile, segments, true, true),
+        noise,
+        0x2545_f491_4f6c_dd1d,
+    )
+}
+
+/// A solid mug with a handle (non-convex, genus 1): a closed cylinder of radius `r` and
+/// height `h` (base at z = 0, `segments` around, `rings` bands) with a square-section handle
+/// on the +x side, a half ring in the xz plane joining the side quads of bands `rings / 4`
+/// and `3 rings / 4` at longitude index 0, `steps` sections along it.
+pub fn mug_with_handle(r: f64, h: f64, segments: usize, rings: usize, steps: usize) -> TriMesh {
+    let dz = h / rings as f64;
+    let (j1, j2) = (rings / 4, 3 * rings / 4);
+    let at = |i: usize, k: usize| i * segments + k % segments;
+    let mut verts = Vec::new();
+    for i in 0..=rings {
+        for k in 0..segments {
+            let a = std::f64::consts::TAU * k as f64 / segments as f64;
+            verts.push(Point3::new(r * a.cos(), r * a.sin(), dz * i as f64));
+        }
+    }
+    let mut tris = Vec::new();
+    for i in 0..rings {
+        for k in 0..segments {
+            if k == 0 && (i == j1 || i == j2) {
+                continue; // the handle's ends
+            }
+            let (a, b, c, d) = (at(i, k), at(i, k + 1), at(i + 1, k + 1), at(i + 1, k));
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+        }
+    }
+    for (ring, z, up) in [(0, 0.0, false), (rings, h, true)] {
+        verts.push(Point3::new(0.0, 0.0, z));
+        let c = verts.len() - 1;
+        for k in 0..segments {
+            let (a, b) = (at(ring, k), at(ring, k + 1));
+            tris.push(if up { [c, a, b] } else { [c, b, a] });
+        }
+    }
+    // Handle sections: corners (s, t) ∈ [(−,−), (+,−), (+,+), (−,+)] along y and along
+    // the path's outward normal N; the end sections are the body's quads.
+    let wy = 0.5 * r * (std::f64::consts::TAU / segments as f64).sin();
+    let wn = 0.5 * dz;
+    let (z_lo, z_hi) = (dz * (j1 as f64 + 0.5), dz * (j2 as f64 + 0.5));
+    let (zc, rho) = (0.5 * (z_lo + z_hi), 0.5 * (z_hi - z_lo));
+    let signs = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    let mut sections: Vec<[usize; 4]> = vec![[at(j1 + 1, 0), at(j1 + 1, 1), at(j1, 1), at(j1, 0)]];
+    for step in 1..steps {
+        let th = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * step as f64 / steps as f64;
+        let p = Point3::new(r + rho * th.cos(), wy, zc + rho * th.sin());
+        let n = nalgebra::Vector3::new(th.cos(), 0.0, th.sin());
+        sections.push(signs.map(|(s, t)| {
+            verts.push(p + nalgebra::Vector3::y() * (s * wy) + n * (t * wn));
+            verts.len() - 1
+        }));
+    }
+    sections.push([at(j2, 0), at(j2, 1), at(j2 + 1, 1), at(j2 + 1, 0)]);
+    for w in sections.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        for k in 0..4 {
+            let k1 = (k + 1) % 4;
+            tris.push([a[k], b[k1], a[k1]]);
+            tris.push([a[k], b[k], b[k1]]);
+        }
+    }
+    (verts, tris)
+}
+
+/// The generated corpus of realistic meshes (no downloads) for the table-scene test and
+/// benchmark: `(name, mesh)`, sizes 5–10 cm, bases near z = 0 or centred (see
+/// [`corpus_scene_toml`], which sets every one on the table).
+pub fn corpus() -> Vec<(&'static str, TriMesh)> {
+    let cyl = cylinder(0.03, 0.09, 24);
+    let bottle = [
+        (0.0, 0.0),
+        (0.032, 0.0),
+        (0.033, 0.06),
+        (0.028, 0.085),
+        (0.013, 0.1),
+        (0.013, 0.12),
+        (0.0, 0.12),
+    ];
+    let cup_profile = [(0.0, 0.0), (0.028, 0.0), (0.036, 0.09), (0.0, 0.09)];
+    vec![
+        ("sphere_16x32", uv_sphere(0.035, 16, 32)),
+        ("sphere_32x64", uv_sphere(0.035, 32, 64)),
+        ("cylinder_24", cyl.clone()),
+        ("cylinder_128", cylinder(0.03, 0.09, 128)),
+        ("capsule_16x32", capsule(0.025, 0.05, 16, 32)),
+        ("capsule_32x64", capsule(0.025, 0.05, 32, 64)),
+        (
+            "superquadric_box",
+            superquadric([0.03, 0.025, 0.04], 0.3, 0.3, 24, 48),
+        ),
+        (
+            "superquadric_ellipsoid",
+            superquadric([0.035, 0.028, 0.045], 1.0, 1.0, 24, 48),
+        ),
+        ("bottle", revolved(&bottle, 48, false, false)),
+        ("cup_closed", revolved(&cup_profile, 48, false, false)),
+        ("cup_open", open_cup(0.035, 0.09, 48)),
+        ("mug_with_handle", mug_with_handle(0.035, 0.09, 48, 24, 12)),
+        ("washer", washer(0.012, 0.035, 0.012, 48)),
+        ("seams", unwelded(&cyl, 1e-9)),
+        ("slivers", with_slivers(&cyl, 5)),
+        (
+            "missing_patch",
+            with_missing_patch(&uv_sphere(0.035, 32, 64), 900, 910),
+        ),
+        (
+            "noisy_box_scan",
+            noisy_box_scan(30, [0.06, 0.05, 0.08], 2e-5),
+        ),
+        (
+            "noisy_cylinder_scan",
+            noisy_cylinder_scan(0.032, 0.09, 200, 40, 5e-5),
+        ),
+    ]
+}
+
+/// A scene (TOML) with the Puma + Salisbury hand and `mesh_path` standing on a table in
+/// front of it: the mesh's lowest point `min_z` (mesh frame) is set on the table top.
+pub fn corpus_scene_toml(urdf: &Path, mesh_path: &Path, min_z: f64, mu: f64) -> String {
+    let z = 0.45 - min_z;
+    format!(
+        "[robot]\nurdf = {:?}\n\n[object]\nmesh = {:?}\npose = {{ position = [0.35, 0.45, {z}] }}\n\
+         mu = {mu}\n\n[[obstacles]]\nname = \"table\"\nbox = [1.0, 0.7, 0.45]\n\
+         pose = {{ position = [0.35, 0.60, 0.225] }}\n",
+        urdf.display().to_string(),
+        mesh_path.display().to_string()
+    )
+}
