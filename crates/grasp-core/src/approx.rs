@@ -69,6 +69,41 @@ impl SurfaceMesh {
         }
     }
 
+    /// Where the line through `p` along the unit direction `n` meets the surface nearest to
+    /// `p`, among triangles facing the same way (normal · `n` > 0): the point, that
+    /// triangle's outward unit normal and the distance. The true-surface point of a facet
+    /// point is found so (the facet's triangles project one-to-one onto it, module docs).
+    /// O(F), like [`SurfaceMesh::closest_point`].
+    pub fn project_along(
+        &self,
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+    ) -> Option<(Point3<f64>, Vector3<f64>, f64)> {
+        let mut best: Option<(Point3<f64>, Vector3<f64>, f64)> = None;
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.vertices[i]);
+            let nt = (b - a).cross(&(c - a));
+            let along = nt.dot(n);
+            if !(along > 0.0) {
+                continue;
+            }
+            let s = nt.dot(&(a - p)) / along;
+            if best.is_some_and(|(_, _, d)| s.abs() >= d) {
+                continue;
+            }
+            let q = p + n * s;
+            // Inside (boundary included, with round-off slack) by the signed sub-areas.
+            let slack = -1e-12 * nt.norm_squared();
+            let inside = [(a, b), (b, c), (c, a)]
+                .iter()
+                .all(|(u, v)| (v - u).cross(&(q - u)).dot(&nt) >= slack);
+            if inside {
+                best = Some((q, nt.normalize(), s.abs()));
+            }
+        }
+        best
+    }
+
     /// The closest point of the surface to `p`, with its triangle's outward unit normal
     /// and the distance (exhaustive over the triangles: O(F), done for a grasp's three
     /// contacts only).
@@ -87,19 +122,6 @@ impl SurfaceMesh {
         let normal = (b - a).cross(&(c - a)).normalize();
         Some((q, normal, d.sqrt()))
     }
-}
-
-/// Whether a polyhedron built from a mesh should be approximated: its exact faces of at
-/// least [`MeshSettings::useful_face_fraction`] of the area cover less than half of it.
-pub(crate) fn wants_approximation(poly: &Polyhedron, settings: &MeshSettings) -> bool {
-    let total: f64 = poly.faces().iter().map(|f| f.area).sum();
-    let useful: f64 = poly
-        .faces()
-        .iter()
-        .filter(|f| f.area >= settings.useful_face_fraction * total)
-        .map(|f| f.area)
-        .sum();
-    useful < 0.5 * total
 }
 
 /// The planar-facet polyhedron of a closed, consistently oriented triangle mesh (see the
@@ -315,10 +337,12 @@ pub struct SurfaceCheck {
 }
 
 /// Re-checks each contact of `grasp` on the true surface of `poly` (§3's Coulomb cone,
-/// `docs/design.md` §2.2): the closest point of the true surface must be within the
-/// deviation bound, and the contact force must lie inside the friction cone of half-angle
-/// atan μ about the **true** inward normal. For exact faces (no approximation) the true
-/// surface is the contact's own face.
+/// `docs/design.md` §2.2). A contact's true-surface point is where the line through it
+/// along its facet's normal meets the true surface ([`SurfaceMesh::project_along`]; the
+/// closest point when the line misses, which the facet construction excludes): it must be
+/// within the deviation bound, and the contact force must lie inside the friction cone of
+/// half-angle atan μ about the **true** inward normal there. For exact faces (no
+/// approximation) the true surface is the contact's own face.
 pub fn surface_check(poly: &Polyhedron, grasp: &StableGrasp, mu: f64) -> SurfaceCheck {
     let half_angle = mu.atan();
     let (bound, approximated) = match poly.approximation() {
@@ -330,10 +354,16 @@ pub fn surface_check(poly: &Polyhedron, grasp: &StableGrasp, mu: f64) -> Surface
         .iter()
         .map(|c| {
             let (distance, normal) = match (poly.surface(), poly.face(c.face)) {
-                (Some(s), _) => match s.closest_point(&c.point) {
-                    Some((_, n, d)) => (d, n),
-                    None => (f64::INFINITY, c.normal),
-                },
+                (Some(s), facet) => {
+                    let axis = facet.map_or(c.normal, |f| f.normal);
+                    match s
+                        .project_along(&c.point, &axis)
+                        .or_else(|| s.closest_point(&c.point))
+                    {
+                        Some((_, n, d)) => (d, n),
+                        None => (f64::INFINITY, c.normal),
+                    }
+                }
                 (None, Some(f)) => ((f.normal.dot(&c.point.coords) - f.offset).abs(), f.normal),
                 (None, None) => (f64::INFINITY, c.normal),
             };

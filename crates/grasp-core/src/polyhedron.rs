@@ -44,10 +44,11 @@ pub struct MeshSettings {
     /// facet point from the true surface, relative to the bounding-box diagonal (default
     /// 0.00625: 0.5 mm on an 8 cm diagonal). Facets are grown in a slab of half this width.
     pub deviation: f64,
-    /// A mesh is approximated by planar facets only when its exact faces of at least this
-    /// fraction of the surface area cover less than half of the surface (default 0.01): a
-    /// box, a prism or a coarse cylinder keeps its exact faces.
-    pub useful_face_fraction: f64,
+    /// The planar facets replace a mesh's exact faces only when there are at most this
+    /// fraction as many of them (default 0.75): a box, a prism or a coarse cylinder (whose
+    /// sides cannot be merged within the deviation) keeps its exact faces unchanged; the
+    /// narrow strips of a finely tessellated curved surface are merged.
+    pub approximation_gain: f64,
     /// Mesh intake fills a boundary loop (a missing scan patch) when the loop's extent is at
     /// most this fraction of the bounding-box diagonal (default 0.4); larger openings (a
     /// cup's rim) keep the convex-hull stand-in.
@@ -63,7 +64,7 @@ impl Default for MeshSettings {
             area_tolerance: 1e-14,
             weld_distance: 1e-7,
             deviation: 0.00625,
-            useful_face_fraction: 0.01,
+            approximation_gain: 0.75,
             max_hole_fraction: 0.4,
         }
     }
@@ -88,7 +89,7 @@ impl MeshSettings {
         check("area_tolerance", self.area_tolerance, 1.0)?;
         check("weld_distance", self.weld_distance, 1.0)?;
         check("deviation", self.deviation, 1.0)?;
-        check("useful_face_fraction", self.useful_face_fraction, 1.0)?;
+        check("approximation_gain", self.approximation_gain, 1.0)?;
         check("max_hole_fraction", self.max_hole_fraction, 1.0)
     }
 }
@@ -427,8 +428,8 @@ impl Polyhedron {
     /// Builds a polyhedron from any triangle soup, as the file loaders do: the mesh is
     /// welded, cleaned, oriented, small holes filled and, when still open or non-manifold,
     /// replaced by its convex hull (see [`crate::repair`]); then coplanar triangles are
-    /// merged as in [`Polyhedron::from_triangles`]. A curved mesh (no exact faces of useful
-    /// size, [`MeshSettings::useful_face_fraction`]) is replaced by planar facets within
+    /// merged as in [`Polyhedron::from_triangles`]. A curved mesh (whose exact faces are many
+    /// narrow strips, [`MeshSettings::approximation_gain`]) is replaced by planar facets within
     /// [`MeshSettings::deviation`] of it ([`crate::approx`]). [`Polyhedron::repair`] says
     /// what was changed, [`Polyhedron::approximation`] what was approximated.
     ///
@@ -441,14 +442,13 @@ impl Polyhedron {
     ) -> Result<Self, Error> {
         let fixed = crate::repair::repair_soup(vertices, triangles, settings)?;
         let mut poly = Self::from_triangles(fixed.vertices.clone(), &fixed.triangles, settings)?;
-        if crate::approx::wants_approximation(&poly, settings) {
-            // A failed approximation keeps the exact faces (the ranking then says whether
-            // there are too many of them).
-            if let Ok(approx) =
-                crate::approx::approximate(fixed.vertices, &fixed.triangles, settings)
-            {
-                poly = approx;
-            }
+        // A failed approximation keeps the exact faces (the ranking then says whether
+        // there are too many of them).
+        if let Ok(approx) = crate::approx::approximate(fixed.vertices, &fixed.triangles, settings)
+            && (approx.face_count() as f64)
+                <= settings.approximation_gain * poly.face_count() as f64
+        {
+            poly = approx;
         }
         let split = poly.repair.split_faces;
         poly.repair = fixed.repair;
