@@ -179,6 +179,7 @@ fn every_corpus_mesh_on_a_table_plans_or_says_why() {
                     assert_eq!(Some(&surface), p.report.surface_check.as_ref(), "{name}");
                     check_on_generated_mesh(name, &mesh, &rebuilt, &json);
                 }
+                eprintln!("{name}: planned in {:.0} ms", p.report.timings.total_ms);
                 (
                     p.report.status.to_string(),
                     p.report.reason.clone().unwrap_or_default(),
