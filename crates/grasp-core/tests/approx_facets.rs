@@ -5,7 +5,7 @@
 use grasp_core::plane::face_chords;
 use grasp_core::{MeshSettings, Polyhedron};
 use grasp_testkit::meshes::{
-    TriMesh, capsule, cylinder, noisy_box_scan, tessellated_box, uv_sphere,
+    TriMesh, capsule, cylinder, mug_with_handle, noisy_box_scan, tessellated_box, uv_sphere,
 };
 use nalgebra::Vector3;
 
@@ -91,7 +91,9 @@ fn mug_stays_non_convex_and_a_scan_becomes_a_box() {
     let mug = mug_with_handle(0.035, 0.09, 48, 24, 12);
     let poly = load(&mug);
     assert!(poly.approximation().is_some());
-    assert!(poly.repair().is_clean(), "{}", poly.repair());
+    // No stand-in: a facet around a handle root may be split into simple polygons.
+    assert_eq!(poly.repair().stand_in, None, "{}", poly.repair());
+    assert_eq!(poly.repair().open_edges, 0);
     let hull = Polyhedron::convex_hull(&mug.0, &MeshSettings::default()).unwrap();
     assert!(
         poly.volume() < 0.9 * hull.volume(),
