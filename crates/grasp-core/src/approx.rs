@@ -164,6 +164,15 @@ pub(crate) fn approximate(
     Ok(poly)
 }
 
+/// The triangle mesh being grouped, with its triangle normals and directed-edge owners.
+#[derive(Clone, Copy)]
+struct MeshView<'a> {
+    vertices: &'a [Point3<f64>],
+    triangles: &'a [[usize; 3]],
+    normals: &'a [Vector3<f64>],
+    edge_owner: &'a HashMap<(usize, usize), usize>,
+}
+
 /// Region growing of facets (module docs): the triangle groups and their planes.
 fn grow_facets(
     vertices: &[Point3<f64>],
@@ -188,7 +197,12 @@ fn grow_facets(
             let grown = grow_one(
                 seed,
                 &normal,
-                (vertices, triangles, normals, edge_owner),
+                &MeshView {
+                    vertices,
+                    triangles,
+                    normals,
+                    edge_owner,
+                },
                 &taken,
                 &mut stamp,
                 round,
@@ -226,18 +240,18 @@ fn grow_facets(
 fn grow_one(
     seed: usize,
     normal: &Vector3<f64>,
-    mesh: (
-        &[Point3<f64>],
-        &[[usize; 3]],
-        &[Vector3<f64>],
-        &HashMap<(usize, usize), usize>,
-    ),
+    mesh: &MeshView,
     taken: &[bool],
     stamp: &mut [usize],
     round: usize,
     span: f64,
 ) -> (Vec<usize>, FacePlane) {
-    let (vertices, triangles, normals, edge_owner) = mesh;
+    let MeshView {
+        vertices,
+        triangles,
+        normals,
+        edge_owner,
+    } = *mesh;
     let cos_max = MAX_FACET_ANGLE.cos();
     let height = |v: usize| normal.dot(&vertices[v].coords);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
