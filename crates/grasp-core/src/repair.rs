@@ -220,6 +220,7 @@ pub(crate) fn repair_soup(
             &mut tris,
             settings.max_hole_fraction * diag,
             diag,
+            area_min,
         )
     {
         repair.filled_holes = holes;
@@ -262,13 +263,15 @@ pub(crate) fn repair_soup(
 /// Closes every boundary loop of a consistently oriented mesh whose only defects are holes,
 /// when each loop's bounding-box diagonal is at most `max_extent`: a fan of triangles about
 /// a new vertex at the loop's vertex centroid, wound against the loop's edges. `None` (and
-/// nothing changed) when a loop is too big, the boundary is not made of simple loops, or
-/// the filled mesh is still not closed.
+/// nothing changed) when a loop is too big, the boundary is not made of simple loops, a
+/// fan triangle would have zero area (a T-junction's collinear "hole"), or the filled mesh
+/// is still not closed.
 fn fill_small_holes(
     vertices: &mut Vec<Point3<f64>>,
     tris: &mut Vec<[usize; 3]>,
     max_extent: f64,
     diag: f64,
+    area_min: f64,
 ) -> Option<Vec<FilledHole>> {
     let mut directed: HashSet<(usize, usize)> = HashSet::new();
     for t in tris.iter() {
@@ -325,6 +328,13 @@ fn fill_small_holes(
         let ci = new_vertices.len() - 1;
         for k in 0..l.len() {
             let (a, b) = (l[k], l[(k + 1) % l.len()]);
+            let area = 0.5
+                * (new_vertices[a] - new_vertices[ci])
+                    .cross(&(new_vertices[b] - new_vertices[ci]))
+                    .norm();
+            if !(area > area_min) {
+                return None;
+            }
             new_tris.push([b, a, ci]);
         }
         holes.push(FilledHole {
