@@ -171,7 +171,9 @@ fn ranking_memory_does_not_grow_with_the_number_of_triples() {
 #[test]
 fn plan_names_the_object_file_and_the_face_limit() {
     let dir = ScratchDir::new("scale-limits");
-    let (v, t) = noisy_ellipsoid(16, 11, [0.025, 0.02, 0.03]);
+    // A coarse sphere: its 11°–22° quads cannot merge within the planar approximation's
+    // bound, so it still has more than 256 faces as loaded (311 facets).
+    let (v, t) = grasp_testkit::meshes::uv_sphere(0.035, 16, 32);
     let poly = Polyhedron::from_triangles(v, &t, &MeshSettings::default()).unwrap();
     assert!(poly.face_count() > 256);
     let mesh = dir.join("many_faces.obj");
