@@ -11,6 +11,7 @@
 //! stage): [`stable_grasp`], [`grasp_for_orientation`], [`candidate_orientations`] and
 //! [`rank_triples`].
 
+pub mod approx;
 pub mod contacts;
 pub mod error;
 pub mod focus;
@@ -23,11 +24,12 @@ pub mod quality;
 pub mod repair;
 pub mod stability;
 
+pub use approx::{Approximation, SurfaceCheck, SurfaceMesh, surface_check};
 pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
 pub use plane::{RankCase, admissible};
 pub use polyhedron::{Face, MeshSettings, Polyhedron};
-pub use repair::{MeshRepair, StandIn};
+pub use repair::{FilledHole, MeshRepair, StandIn};
 pub use stability::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,

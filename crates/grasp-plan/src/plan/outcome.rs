@@ -181,6 +181,7 @@ fn base_report(
             collisions: 0,
             passed: false,
         },
+        surface_check: None,
         candidates: Vec::new(),
         candidate_regions: Default::default(),
         scene: scene_report(scene),
@@ -276,7 +277,8 @@ fn finish(
         std::array::from_fn(|c| grasp.contacts[c].point),
     );
     let verification = verify_configuration(scene, tips, &q, &targets, &contacts)
-        .map_err(|e| robot_error(scene, e))?;
+        .map_err(|e| robot_error(scene, e))?
+        .with_surface_check(scene, grasp);
     let (wrist, palm) = wrist_and_palm(scene, &q).map_err(|e| robot_error(scene, e))?;
     let (status, reason) = final_status(&attempt, &verification, tried.len());
     let assignment = attempt.assignment;
@@ -304,6 +306,7 @@ fn finish(
         max_penetration,
         collisions: verification.collisions.clone(),
         verification: verification.report,
+        surface_check: verification.surface,
         candidates: tried,
         candidate_regions: Default::default(),
         scene: scene_report(scene),
