@@ -72,6 +72,49 @@ fn wrist_rises_first_then_moves_away_from_the_block() {
     assert!(turn < 15.0, "wrist orientation changed {turn}°");
 }
 
+/// The report's `wrist_trajectory`, read back from its JSON, is Figure 8's data: one sample
+/// per iteration of every round in order plus the state each round stopped at, and in it the wrist rises and moves away from the
+/// block in round 0.
+#[test]
+fn report_records_the_wrist_trajectory_of_figure_8() {
+    let (_, plan) = default_plan();
+    let json: serde_json::Value = serde_json::from_str(&plan.report.to_json_pretty()).unwrap();
+    let samples = json["wrist_trajectory"].as_array().expect("an array");
+    assert_eq!(samples.len(), plan.report.iterations + plan.report.rounds);
+    let mut expected = (0, 0);
+    let mut round0 = Vec::new();
+    for s in samples {
+        let round = s["round"].as_u64().unwrap() as usize;
+        let iteration = s["iteration"].as_u64().unwrap() as usize;
+        if round != expected.0 {
+            assert_eq!((round, iteration), (expected.0 + 1, 0), "rounds in order");
+        } else {
+            assert_eq!(iteration, expected.1, "iterations in order");
+        }
+        expected = (round, iteration + 1);
+        let p: Vec<f64> = s["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(p.len(), 3);
+        if round == 0 {
+            round0.push(p);
+        }
+    }
+    assert_eq!(expected.0 + 1, plan.report.rounds);
+    let (first, last) = (&round0[0], round0.last().unwrap());
+    assert!(
+        last[2] - first[2] > 0.005,
+        "{first:?} → {last:?}: the wrist rises"
+    );
+    assert!(
+        last[1] - first[1] > 0.005,
+        "{first:?} → {last:?}: away from the block"
+    );
+}
+
 /// The end state is feasible and passes the independent re-check.
 #[test]
 fn default_plan_is_feasible_and_rechecks() {

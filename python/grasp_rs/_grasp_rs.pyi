@@ -242,6 +242,11 @@ class _Candidate(TypedDict):
     outcome: str
     iterations: int
 
+class _WristSample(TypedDict):
+    round: int
+    iteration: int
+    position: list[float]
+
 class _FileHash(TypedDict):
     path: str
     sha256: str
@@ -302,6 +307,7 @@ class _PlanReport(TypedDict):
     fingertip_error: float
     verification: _Verification
     candidates: list[_Candidate]
+    wrist_trajectory: list[_WristSample]
     scene: _SceneReport
     timings: _Timings
 

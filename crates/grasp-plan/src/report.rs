@@ -159,6 +159,19 @@ pub struct VerificationReport {
     pub passed: bool,
 }
 
+/// One point of the wrist trajectory: where the wrist was at the start of one
+/// collision-elimination iteration (§4.2), or when the round stopped — the paper's Figure 8
+/// plots these against the iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WristSample {
+    /// Round: 0 for the first loop, 1… for each grasp adjustment (§4.3).
+    pub round: usize,
+    /// Iteration within the round.
+    pub iteration: usize,
+    /// Position of the wrist (DH frame {6}) in the world (m).
+    pub position: [f64; 3],
+}
+
 /// Wall-clock times of the stages (ms); excluded from determinism checks.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
@@ -211,6 +224,12 @@ pub struct PlanReport {
     pub verification: VerificationReport,
     /// Candidates tried, in order.
     pub candidates: Vec<CandidateReport>,
+    /// The wrist position at the start of every collision-elimination iteration of the
+    /// reported candidate and where each round stopped (`iterations + rounds` samples), all
+    /// rounds in order — the paper's Figure 8; `grasp render` plots it. Empty when no
+    /// candidate ran; reports written before it existed read as empty.
+    #[serde(default)]
+    pub wrist_trajectory: Vec<WristSample>,
     /// The resolved scene.
     pub scene: SceneReport,
     /// Stage times.

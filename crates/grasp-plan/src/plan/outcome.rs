@@ -12,7 +12,7 @@ use super::{Plan, StableGrasps, by_finger, finger_names, ms, robot_error};
 use crate::error::PlanError;
 use crate::report::{
     CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport,
-    Timings,
+    Timings, WristSample,
 };
 use crate::scene::Scene;
 use crate::trace::Trace;
@@ -177,6 +177,7 @@ fn base_report(
             passed: false,
         },
         candidates: Vec::new(),
+        wrist_trajectory: Vec::new(),
         scene: scene_report(scene),
         timings: Timings {
             load_ms: 0.0,
@@ -298,6 +299,7 @@ fn finish(
         collisions: verification.collisions.clone(),
         verification: verification.report,
         candidates: tried,
+        wrist_trajectory: attempt.trace.iter().map(wrist_sample).collect(),
         scene: scene_report(scene),
         timings: Timings {
             load_ms: 0.0,
@@ -318,6 +320,14 @@ fn finish(
 }
 
 /// What a link collides with, for the reason text.
+fn wrist_sample(it: &crate::trace::IterationRecord) -> WristSample {
+    WristSample {
+        round: it.round,
+        iteration: it.iteration,
+        position: it.wrist.translation.vector.into(),
+    }
+}
+
 fn describe_other(o: &crate::trace::Contact) -> String {
     match o {
         crate::trace::Contact::Obstacle(n) => n.clone(),
