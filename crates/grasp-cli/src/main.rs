@@ -29,6 +29,7 @@ use clap::{Parser, Subcommand};
 mod batch_cmd;
 mod core_cmds;
 mod plan_cmd;
+mod render_cmd;
 mod replay_cmd;
 mod robot_cmd;
 mod verify_cmd;
@@ -73,6 +74,9 @@ enum Command {
     GenerateObjects(batch_cmd::GenerateObjectsArgs),
     /// Check a planned grasp in a rigid-body simulation (rapier) under disturbances.
     Verify(verify_cmd::VerifyArgs),
+    /// Draw a planned grasp (PNG or SVG): object, robot at the final q, contacts, forces,
+    /// grasp plane, and the wrist trajectory of the paper's Figure 8.
+    Render(render_cmd::RenderArgs),
 }
 
 impl Command {
@@ -107,6 +111,7 @@ impl Command {
             Command::Batch(a) => (("batch", shown(&a.manifest)), false),
             Command::GenerateObjects(a) => (("generate-objects", shown(&a.out)), false),
             Command::Verify(a) => (("verify", shown(&a.report)), true),
+            Command::Render(a) => (("render", shown(&a.report)), true),
         }
     }
 
@@ -121,6 +126,7 @@ impl Command {
             Command::Batch(args) => args.run(),
             Command::GenerateObjects(args) => args.run(),
             Command::Verify(args) => args.run(),
+            Command::Render(args) => args.run(),
         }
     }
 }

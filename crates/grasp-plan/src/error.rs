@@ -105,6 +105,15 @@ pub enum PlanError {
         /// Why.
         reason: String,
     },
+    /// A picture option of `grasp render` is out of range or unknown (view, size, panels,
+    /// output format).
+    #[error("render option `{option}`: {reason}")]
+    InvalidRender {
+        /// The option, e.g. `view` or `size`.
+        option: String,
+        /// Why it is invalid.
+        reason: String,
+    },
     /// Writing an output file failed.
     #[error("cannot write {path}: {reason}")]
     Write {

@@ -19,6 +19,7 @@ pub mod objects;
 pub mod physics;
 pub mod plan;
 pub mod record;
+pub mod render;
 pub mod report;
 pub mod trace;
 pub mod verify;

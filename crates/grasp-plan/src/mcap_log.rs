@@ -139,7 +139,7 @@ fn chord_through(
     })
 }
 
-fn obstacle_geometry(
+pub(crate) fn obstacle_geometry(
     scene: &Scene,
 ) -> Result<Vec<(String, ShapeGeometry, Isometry3<f64>)>, PlanError> {
     let mut out = Vec::new();
