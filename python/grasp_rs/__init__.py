@@ -23,6 +23,7 @@ from grasp_rs._grasp_rs import (
     plan_many,
     rank_triples,
     recheck,
+    render,
     stable_grasp,
     verify,
 )
@@ -41,6 +42,7 @@ __all__ = [
     "plan_many",
     "rank_triples",
     "recheck",
+    "render",
     "stable_grasp",
     "verify",
 ]

@@ -389,3 +389,13 @@ def recheck(
     *,
     accept_changed_files: bool = False,
 ) -> _Verification | None: ...
+def render(
+    report: _PlanReport | dict[str, Any] | str,
+    out: str | os.PathLike[str],
+    *,
+    view: str = "iso",
+    size: tuple[int, int] = (1200, 600),
+    plot: Literal["both", "scene", "wrist"] = "both",
+    frame: Literal["grasp", "scene"] = "grasp",
+    accept_changed_files: bool = False,
+) -> None: ...

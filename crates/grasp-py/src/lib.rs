@@ -11,6 +11,7 @@ mod convert;
 mod errors;
 mod plan;
 mod poly;
+mod render;
 mod robot;
 mod stability;
 
@@ -31,5 +32,6 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::plan_many, m)?)?;
     m.add_function(wrap_pyfunction!(plan::verify, m)?)?;
     m.add_function(wrap_pyfunction!(plan::recheck, m)?)?;
+    m.add_function(wrap_pyfunction!(render::render, m)?)?;
     Ok(())
 }

@@ -338,7 +338,10 @@ pub(crate) fn physics_settings(
 }
 
 /// A report given as a dict or its JSON text; a `grasp batch` record's `report`.
-fn report_value(py: Python<'_>, report: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+pub(crate) fn report_value(
+    py: Python<'_>,
+    report: &Bound<'_, PyAny>,
+) -> PyResult<serde_json::Value> {
     let mut value: serde_json::Value = if let Ok(text) = report.extract::<String>() {
         serde_json::from_str(&text)
             .map_err(|e| invalid_input(py, format!("report is not JSON: {e}")))?

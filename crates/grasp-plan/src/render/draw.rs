@@ -15,6 +15,10 @@ pub const FONT: &str = "sans-serif";
 const MARGIN: f64 = 16.0;
 /// Height of a panel's title line (px).
 const TITLE_HEIGHT: f64 = 24.0;
+/// Facets are cut into pieces no longer than the framed extent over this.
+const PIECES_PER_SPAN: f64 = 14.0;
+/// Most pieces one facet is cut into.
+const MAX_PIECES_PER_FACET: usize = 2048;
 /// Border around the grasp when framing it, as a share of its larger extent.
 const GRASP_PAD: f64 = 0.25;
 /// Shading: the share of a facet's colour lit whatever its orientation.
@@ -35,6 +39,8 @@ struct Fit {
     camera: Camera,
     scale: f64,
     origin: [f64; 2],
+    /// Larger screen extent of the framed points (m, before padding).
+    world_span: f64,
 }
 
 impl Fit {
@@ -54,6 +60,7 @@ impl Fit {
             lo = [-1.0, -1.0];
             hi = [1.0, 1.0];
         }
+        let world_span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
         if framing == Framing::Grasp {
             let pad = GRASP_PAD * (hi[0] - lo[0]).max(hi[1] - lo[1]);
             lo = lo.map(|v| v - pad);
@@ -71,7 +78,56 @@ impl Fit {
             camera,
             scale,
             origin,
+            world_span,
         }
+    }
+
+    /// The part of a convex polygon that projects into the `w × h` panel (plus a few
+    /// pixels): the polygon clipped by the four world planes bounding the view
+    /// (Sutherland–Hodgman; the projection is linear, so clipping in the world is exact).
+    fn clip_to_panel(
+        &self,
+        points: &[nalgebra::Point3<f64>],
+        w: f64,
+        h: f64,
+    ) -> Vec<nalgebra::Point3<f64>> {
+        let slack = 4.0 / self.scale;
+        let (x0, x1) = (
+            -self.origin[0] / self.scale,
+            (w - self.origin[0]) / self.scale,
+        );
+        let (y0, y1) = (
+            (self.origin[1] - h) / self.scale,
+            self.origin[1] / self.scale,
+        );
+        let c = &self.camera;
+        // Keep dir·p ≤ bound for each side.
+        let sides = [
+            (c.right, x1 + slack),
+            (-c.right, -(x0 - slack)),
+            (c.up, y1 + slack),
+            (-c.up, -(y0 - slack)),
+        ];
+        let mut poly = points.to_vec();
+        for (dir, bound) in sides {
+            if poly.is_empty() {
+                break;
+            }
+            let inside = |p: &nalgebra::Point3<f64>| dir.dot(&p.coords) - bound;
+            let mut out = Vec::with_capacity(poly.len() + 1);
+            for k in 0..poly.len() {
+                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                let (fa, fb) = (inside(&a), inside(&b));
+                if fa <= 0.0 {
+                    out.push(a);
+                }
+                if (fa <= 0.0) != (fb <= 0.0) {
+                    out.push(a + (b - a) * (fa / (fa - fb)));
+                }
+            }
+            poly = out;
+        }
+        poly
     }
 
     fn pixel(&self, p: &nalgebra::Point3<f64>) -> (i32, i32) {
@@ -81,6 +137,60 @@ impl Fit {
             (self.origin[1] - s[1] * self.scale).round() as i32,
         )
     }
+}
+
+/// A facet, or a piece of one, ready to draw.
+struct Piece {
+    points: Vec<nalgebra::Point3<f64>>,
+    color: RGBColor,
+    /// Outline it (whole facets only: the cuts inside a facet stay invisible).
+    outline: bool,
+    /// Centroid depth (larger is nearer).
+    depth: f64,
+}
+
+impl Piece {
+    fn new(
+        points: Vec<nalgebra::Point3<f64>>,
+        color: RGBColor,
+        outline: bool,
+        camera: &Camera,
+    ) -> Self {
+        let depth = points.iter().map(|p| camera.depth(p)).sum::<f64>() / points.len() as f64;
+        Self {
+            points,
+            color,
+            outline,
+            depth,
+        }
+    }
+}
+
+/// Splits a triangle at the middle of its longest edge until no edge is over `longest`.
+fn split_triangle(
+    t: [nalgebra::Point3<f64>; 3],
+    longest: f64,
+    out: &mut Vec<[nalgebra::Point3<f64>; 3]>,
+) {
+    let lengths = [
+        (t[1] - t[0]).norm(),
+        (t[2] - t[1]).norm(),
+        (t[0] - t[2]).norm(),
+    ];
+    let (k, max) =
+        lengths.iter().copied().enumerate().fold(
+            (0, 0.0),
+            |best, (i, l)| if l > best.1 { (i, l) } else { best },
+        );
+    // The cap bounds the depth of recursion whatever `longest` is.
+    if max <= longest || out.len() >= MAX_PIECES_PER_FACET {
+        out.push(t);
+        return;
+    }
+    let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+    let m = nalgebra::center(&a, &b);
+    split_triangle([a, m, c], longest, out);
+    split_triangle([m, b, c], longest, out);
 }
 
 /// Lambert shading toward a light above and to the left of the camera.
@@ -104,26 +214,60 @@ pub fn scene_panel<DB: DrawingBackend>(
 ) -> DrawResult {
     let (w, h) = area.dim_in_pixel();
     let fit = Fit::new(camera, drawing, framing, f64::from(w), f64::from(h));
-    let mut visible: Vec<(f64, &Facet)> = drawing
-        .facets
-        .iter()
-        .filter(|f| f.normal.dot(&camera.toward_camera) > 1e-9)
-        .map(|f| {
-            let depth =
-                f.points.iter().map(|p| camera.depth(p)).sum::<f64>() / f.points.len() as f64;
-            (depth, f)
-        })
-        .collect();
-    visible.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for (_, facet) in visible {
-        let px: Vec<(i32, i32)> = facet.points.iter().map(|p| fit.pixel(p)).collect();
+    // Large facets (table tops, arm links) are cut into pieces no longer than a fraction
+    // of the framed extent, so that sorting by centroid depth orders them right.
+    let longest = fit.world_span / PIECES_PER_SPAN;
+    let (pw, ph) = (f64::from(w), f64::from(h));
+    let mut pieces: Vec<Piece> = Vec::new();
+    for (k, facet) in drawing.facets.iter().enumerate() {
+        if facet.normal.dot(&camera.toward_camera) <= 1e-9 {
+            continue; // facing away
+        }
         let color = shade(facet, &camera);
-        area.draw(&Polygon::new(px.clone(), color.filled()))
+        if k < drawing.object_facets || facet.points.len() < 3 {
+            pieces.push(Piece::new(facet.points.clone(), color, true, &camera));
+            continue;
+        }
+        // Only the part inside the panel is cut up (and drawn).
+        let visible = fit.clip_to_panel(&facet.points, pw, ph);
+        if visible.len() < 3 {
+            continue;
+        }
+        let mut triangles = Vec::new();
+        for j in 1..visible.len() - 1 {
+            split_triangle(
+                [visible[0], visible[j], visible[j + 1]],
+                longest,
+                &mut triangles,
+            );
+        }
+        if triangles.len() == visible.len() - 2 {
+            let outline = visible.len() == facet.points.len();
+            pieces.push(Piece::new(visible, color, outline, &camera));
+        } else {
+            pieces.extend(
+                triangles
+                    .into_iter()
+                    .map(|t| Piece::new(t.to_vec(), color, false, &camera)),
+            );
+        }
+    }
+    pieces.sort_by(|a, b| a.depth.total_cmp(&b.depth));
+    for piece in pieces {
+        let px: Vec<(i32, i32)> = piece.points.iter().map(|p| fit.pixel(p)).collect();
+        area.draw(&Polygon::new(px.clone(), piece.color.filled()))
             .map_err(err)?;
-        // A thin darker outline keeps the edges of same-coloured facets readable.
+        // Whole facets get a thin darker outline, which keeps the edges of same-coloured
+        // facets readable; pieces one in their own colour, which closes the seams between
+        // them.
+        let edge = if piece.outline {
+            piece.color.mix(0.9)
+        } else {
+            piece.color.to_rgba()
+        };
         let mut outline = px;
         outline.push(outline[0]);
-        area.draw(&PathElement::new(outline, color.mix(0.9).stroke_width(1)))
+        area.draw(&PathElement::new(outline, edge.stroke_width(1)))
             .map_err(err)?;
     }
     if let Some(plane) = &drawing.plane {
