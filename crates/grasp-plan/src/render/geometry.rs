@@ -227,6 +227,10 @@ fn push_robot(out: &mut Vec<Facet>, scene: &Scene, q: &[f64]) -> Result<(), Plan
     Ok(())
 }
 
+/// A polygon with the centre of the convex part it bounds (`None`: a mesh triangle, which is
+/// counter-clockwise seen from outside already).
+type Part = (Vec<Point3<f64>>, Option<Point3<f64>>);
+
 /// Appends the facets of one shape placed at `pose`.
 pub fn push_shape(
     out: &mut Vec<Facet>,
@@ -234,9 +238,7 @@ pub fn push_shape(
     pose: &Isometry3<f64>,
     color: Rgb,
 ) {
-    // Polygons with the centre of the convex part they bound (`None`: mesh triangles, which
-    // are counter-clockwise seen from outside already).
-    let parts: Vec<(Vec<Point3<f64>>, Option<Point3<f64>>)> = match geometry {
+    let parts: Vec<Part> = match geometry {
         ShapeGeometry::Box { size } => around(box_faces(size), 0.0),
         ShapeGeometry::Sphere { radius } => around(sphere_faces(*radius, 0.0), 0.0),
         ShapeGeometry::Cylinder { radius, length } => around(cylinder_faces(*radius, *length), 0.0),
@@ -274,7 +276,7 @@ pub fn push_shape(
 }
 
 /// Polygons of a convex part centred at `z` on the local z axis.
-fn around(polygons: Vec<Vec<Point3<f64>>>, z: f64) -> Vec<(Vec<Point3<f64>>, Option<Point3<f64>>)> {
+fn around(polygons: Vec<Vec<Point3<f64>>>, z: f64) -> Vec<Part> {
     let c = Point3::new(0.0, 0.0, z);
     polygons.into_iter().map(|p| (p, Some(c))).collect()
 }

@@ -12,7 +12,7 @@ use crate::error::PlanError;
 /// The camera looks at the scene from the direction
 /// `(cos el · cos az, cos el · sin az, sin el)` (world frame, z up); the picture is an
 /// orthographic projection, so only the direction matters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum View {
     /// From −y: x to the right, z up (azimuth −90°, elevation 0°).
     Front,
@@ -21,6 +21,7 @@ pub enum View {
     /// From +z: x to the right, y up (azimuth −90°, elevation 90°).
     Top,
     /// From the front right, above (azimuth −60°, elevation 25°); the default.
+    #[default]
     Iso,
     /// Any direction.
     Angles {
@@ -29,12 +30,6 @@ pub enum View {
         /// Elevation (degrees) above the xy plane, in [−90, 90].
         elevation: f64,
     },
-}
-
-impl Default for View {
-    fn default() -> Self {
-        View::Iso
-    }
 }
 
 impl View {
