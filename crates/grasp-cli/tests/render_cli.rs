@@ -221,3 +221,58 @@ fn bad_arguments_are_one_line_errors_and_write_nothing() {
         "{err}"
     );
 }
+
+/// The README's `grasp render` commands run as written (in a scratch directory) and the
+/// first makes the committed picture: same size, and nearly every pixel the same (a planner
+/// change that moves the grasp a little must not fail this; a stale picture does).
+#[test]
+fn readme_render_commands_make_the_committed_picture() {
+    let readme = std::fs::read_to_string(grasp_testkit::repo_root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Pictures: `grasp render`")
+        .nth(1)
+        .expect("README has the section");
+    let block = section
+        .split("```sh\n")
+        .nth(1)
+        .unwrap()
+        .split("```")
+        .next()
+        .unwrap();
+    let dir = ScratchDir::new("render-readme");
+    std::fs::create_dir_all(dir.join("docs/images")).unwrap();
+    let mut ran = 0;
+    for line in block.lines() {
+        let command = line.split('#').next().unwrap().trim();
+        let words: Vec<&str> = command.split_whitespace().collect();
+        assert_eq!(words.first(), Some(&"grasp"), "{line}");
+        Cli::new(env!("CARGO_BIN_EXE_grasp"))
+            .args(&words[1..])
+            .current_dir(dir.path())
+            .run_ok();
+        ran += 1;
+    }
+    assert_eq!(ran, 3);
+    let made = Image::read(&dir.join("docs/images/grasp-render.png"));
+    let committed = Image::read(&grasp_testkit::repo_root().join("docs/images/grasp-render.png"));
+    assert_eq!(
+        (made.width, made.height),
+        (committed.width, committed.height)
+    );
+    let differing = made
+        .rgb
+        .chunks_exact(3)
+        .zip(committed.rgb.chunks_exact(3))
+        .filter(|(a, b)| a != b)
+        .count();
+    let total = (made.width * made.height) as usize;
+    assert!(
+        differing * 100 < total * 2,
+        "{differing} of {total} pixels differ: regenerate it"
+    );
+    assert!(
+        std::fs::read_to_string(dir.join("grasp.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+}
