@@ -13,13 +13,14 @@ use crate::plan::report_value;
 /// scene rebuilt from the report alone (object, obstacles, robot at the final `q`) with the
 /// grasp plane, contacts, contact forces and wrist path, from `view` (`"front"`, `"side"`,
 /// `"top"`, `"iso"` or `"AZIMUTH,ELEVATION"` in degrees), beside the wrist trajectory of the
-/// paper's Figure 8. `size` is `(width, height)` in pixels (100 to 8192 each), `plot` one of
-/// `"both"`, `"scene"`, `"wrist"`, `frame` `"grasp"` (fit to the grasp) or `"scene"`.
+/// paper's Figure 8. `size` is `(width, height)` in pixels (100 to 8192 each; `None`:
+/// 1200 × 600), `plot` one of `"both"`, `"scene"`, `"wrist"`, `frame` `"grasp"` (fit to
+/// the grasp) or `"scene"`.
 /// `report` is a plan report dict, its JSON text or a `plan_many` record. Bad options raise
 /// `InvalidInputError` naming the option.
 #[pyfunction]
 #[pyo3(signature = (
-    report, out, *, view="iso", size=(1200, 600), plot="both", frame="grasp",
+    report, out, *, view="iso", size=None, plot="both", frame="grasp",
     accept_changed_files=false
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -28,12 +29,14 @@ pub fn render(
     report: &Bound<'_, PyAny>,
     out: PathBuf,
     view: &str,
-    size: (i64, i64),
+    size: Option<(i64, i64)>,
     plot: &str,
     frame: &str,
     accept_changed_files: bool,
 ) -> PyResult<()> {
     let value = report_value(py, report)?;
+    let default = RenderOptions::default().size;
+    let size = size.unwrap_or((i64::from(default.0), i64::from(default.1)));
     let side = |v: i64| {
         u32::try_from(v).map_err(|_| {
             invalid_input(
