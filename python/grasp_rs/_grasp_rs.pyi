@@ -19,6 +19,7 @@ __all__ = [
     "stable_grasp",
     "rank_triples",
     "recheck",
+    "render",
     "Scene",
     "Plan",
     "plan",
@@ -268,6 +269,10 @@ class _ContactRegions(TypedDict):
     area_removed_m2: float
     area_total_m2: float
     obstacles: list[str]
+class _WristSample(TypedDict):
+    round: int
+    iteration: int
+    position: list[float]
 
 class _FileHash(TypedDict):
     path: str
@@ -356,6 +361,7 @@ class _PlanReport(TypedDict):
     surface_check: _SurfaceCheck | None
     candidates: list[_Candidate]
     candidate_regions: _ContactRegions
+    wrist_trajectory: list[_WristSample]
     scene: _SceneReport
     timings: _Timings
     grasps: NotRequired[list[_SetGrasp]]
@@ -439,3 +445,13 @@ def recheck(
     *,
     accept_changed_files: bool = False,
 ) -> _Verification | None: ...
+def render(
+    report: _PlanReport | dict[str, Any] | str,
+    out: str | os.PathLike[str],
+    *,
+    view: str = "iso",
+    size: tuple[int, int] | None = None,
+    plot: Literal["both", "scene", "wrist"] = "both",
+    frame: Literal["grasp", "scene"] = "grasp",
+    accept_changed_files: bool = False,
+) -> None: ...
