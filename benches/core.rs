@@ -36,6 +36,15 @@ mod stability_benches {
         c.bench_function("stable_grasp_box_lp", |b| {
             b.iter(|| stable_grasp(black_box(&boxp), [0, 1, 2], 0.5, &s).unwrap())
         });
+        // One whole triple with quality (plane, offset, focus, contacts, ε, grip force):
+        // the issue's `stable_grasp(box, faces=(0, 1, 4), mu=0.5)`.
+        let with_quality = StabilitySettings::default();
+        c.bench_function("stable_grasp_box_014_quality", |b| {
+            b.iter(|| stable_grasp(black_box(&boxp), [0, 1, 4], 0.5, &with_quality).unwrap())
+        });
+        c.bench_function("stable_grasp_box_014_lp", |b| {
+            b.iter(|| stable_grasp(black_box(&boxp), [0, 1, 4], 0.5, &s).unwrap())
+        });
         c.bench_function("grasp_for_orientation_box_lp", |b| {
             b.iter(|| {
                 grasp_for_orientation(black_box(&boxp), [0, 1, 2], 0.5, &Vector3::z(), &s).unwrap()

@@ -366,6 +366,7 @@ mod col {
     #[cfg(test)]
     pub const R: usize = 2;
     /// Number of columns of either problem.
+    #[cfg(test)]
     pub const COUNT: usize = 3;
 }
 
@@ -394,26 +395,15 @@ fn single_lp_rows(sc: &Scaled) -> [([f64; 3], f64); SINGLE_LP_ROWS] {
     rows
 }
 
-/// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t.
+/// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t; the same rows
+/// as the exact path ([`single_lp_rows`]).
 fn single_lp(sc: &Scaled) -> Problem {
-    let mut p = Problem::new(col::COUNT);
+    let mut p = Problem::from_dense(&single_lp_rows(sc));
     p.set_cost(col::T, -1.0);
-    for e in &sc.edges {
-        let (pc, y) = pieces(e);
-        for a in pc {
-            // t − g·f ≤ g0
-            p.le(
-                vec![(col::F1, -a.g.x), (col::F2, -a.g.y), (col::T, 1.0)],
-                a.g0,
-            );
-        }
-        // −y ≤ 0  ⇔  −g·f ≤ g0
-        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
-    }
-    add_box(&mut p);
     p
 }
 
+#[cfg(test)]
 fn add_box(p: &mut Problem) {
     for k in [col::F1, col::F2] {
         p.le(vec![(k, 1.0)], BOX);
@@ -766,7 +756,7 @@ mod tests {
                 .solve(s.solver_tolerance, s.max_iter)
                 .expect("Clarabel solves the focus LP")[col::T];
             match maximize3([0.0, 0.0, 1.0], &single_lp_rows(&sc)) {
-                Dense3::Optimal { z, value } => {
+                Dense3::Optimal { z, value, .. } => {
                     assert_eq!(value, z[col::T]);
                     assert!(
                         (value - reference).abs() <= 1e-9 * reference.abs().max(1e-3),

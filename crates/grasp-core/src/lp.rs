@@ -53,6 +53,21 @@ impl Problem {
         self.soc.push(rows);
     }
 
+    /// The LP with the dense rows `a·z ≤ b` of [`DenseRows`] (no cost): the Clarabel
+    /// reference of the dense solver is built from the same rows.
+    pub(crate) fn from_dense<const N: usize>(rows: &[([f64; N], f64)]) -> Self {
+        let mut p = Self::new(N);
+        for (a, b) in rows {
+            let sparse = a
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| **v != 0.0)
+                .map(|(k, v)| (k, *v))
+                .collect();
+            p.le(sparse, *b);
+        }
+        p
+    }
     /// Solves with Clarabel; `Some(z)` when solved (also at reduced accuracy).
     pub(crate) fn solve(&self, tol: f64, max_iter: u32) -> Option<Vec<f64>> {
         let m = self.eq.len() + self.ineq.len() + 3 * self.soc.len();
@@ -266,41 +281,96 @@ fn simplex(
     None
 }
 
-/// Rows a [`maximize3`] problem may have (its tableau lives on the stack).
-pub(crate) const DENSE3_MAX_ROWS: usize = 24;
+/// Rows a [`maximize`] problem may have (its tableau lives on the stack).
+pub(crate) const DENSE_MAX_ROWS: usize = 96;
 
-/// Outcome of [`maximize3`].
+/// Variables a [`maximize`] problem may have.
+pub(crate) const DENSE_MAX_VARS: usize = 10;
+
+/// Tableau width bound: rows (dual columns) + artificials + right-hand side.
+const DENSE_WIDTH: usize = DENSE_MAX_ROWS + DENSE_MAX_VARS + 1;
+
+/// Dense rows `a·z ≤ b` of a small LP in `N` variables, in a fixed-capacity stack buffer
+/// of [`DENSE_MAX_ROWS`] rows.
+#[derive(Debug, Clone)]
+pub(crate) struct DenseRows<const N: usize> {
+    rows: [([f64; N], f64); DENSE_MAX_ROWS],
+    len: usize,
+    overflow: bool,
+}
+
+impl<const N: usize> Default for DenseRows<N> {
+    fn default() -> Self {
+        Self {
+            rows: [([0.0; N], 0.0); DENSE_MAX_ROWS],
+            len: 0,
+            overflow: false,
+        }
+    }
+}
+
+impl<const N: usize> DenseRows<N> {
+    /// Appends `a·z ≤ b`; past the capacity the rows are marked overflowed (see
+    /// [`DenseRows::rows`]).
+    pub(crate) fn push(&mut self, a: [f64; N], b: f64) {
+        if self.len < DENSE_MAX_ROWS {
+            self.rows[self.len] = (a, b);
+            self.len += 1;
+        } else {
+            self.overflow = true;
+        }
+    }
+    /// The rows, or `None` when more were pushed than fit.
+    pub(crate) fn rows(&self) -> Option<&[([f64; N], f64)]> {
+        (!self.overflow).then_some(&self.rows[..self.len])
+    }
+}
+
+/// Outcome of [`maximize`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Dense3 {
-    /// The optimum `z` (a vertex: three active rows) and its value `c·z`.
+pub(crate) enum Dense<const N: usize> {
+    /// The optimum `z` (a vertex: `N` active rows) and its value `c·z`.
     Optimal {
         /// Optimal point.
-        z: [f64; 3],
+        z: [f64; N],
         /// `c·z`.
         value: f64,
+        /// The active rows (the optimal dual basis).
+        basis: [usize; N],
+        /// The dual multipliers of the basis rows (yᵣ ≥ 0, Σᵣ yᵣ a_{basis r} = c).
+        y: [f64; N],
     },
     /// Not decided exactly (infeasible, unbounded, a degenerate final basis, or a
     /// re-check that failed): callers fall back to Clarabel.
     Undecided,
 }
 
-/// max c·z over {aⱼ·z ≤ bⱼ} for z ∈ R³ free, solved exactly (up to round-off) and without
-/// allocation, for the focus LP of §3.2 (19 rows).
-///
-/// It solves the dual, min b·y s.t. Σⱼ yⱼ aⱼ = c, y ≥ 0 — three equality rows, so the
-/// tableau is 3 × (m + 4) — with the two-phase simplex of [`Problem::max_upper_bound`]
-/// (Dantzig pricing, Bland's rule after 50 pivots). An optimal dual basis B of three real
-/// columns names three primal rows active at a primal optimum: z solves A_B z = b_B. The
-/// answer is re-checked on the data: every row satisfied to 1e-9 (relative) and
-/// c·z = b·y (strong duality) to 1e-9; otherwise [`Dense3::Undecided`].
+/// [`Dense`] for the 3-variable focus LP.
+pub(crate) type Dense3 = Dense<3>;
+
+/// [`maximize`] in three variables (the focus LP of §3.2, 19 rows).
 pub(crate) fn maximize3(c: [f64; 3], rows: &[([f64; 3], f64)]) -> Dense3 {
-    const N: usize = 3;
+    maximize(c, rows)
+}
+
+/// max c·z over {aⱼ·z ≤ bⱼ} for z ∈ Rᴺ free (N ≤ [`DENSE_MAX_VARS`], at most
+/// [`DENSE_MAX_ROWS`] rows), solved exactly (up to round-off) and without allocation: the
+/// focus LP of §3.2 and the offset LP of §3.1.2.
+///
+/// It solves the dual, min b·y s.t. Σⱼ yⱼ aⱼ = c, y ≥ 0 — N equality rows, so the
+/// tableau is N × (m + N + 1) — with the two-phase simplex of [`Problem::max_upper_bound`]
+/// (Dantzig pricing, Bland's rule after 50 pivots). An optimal dual basis B of N real
+/// columns names N primal rows active at a primal optimum: z solves A_B z = b_B. The
+/// answer is re-checked on the data: every row satisfied to 1e-9 (relative) and
+/// c·z = b·y (strong duality) to 1e-9; otherwise [`Dense::Undecided`].
+pub(crate) fn maximize<const N: usize>(c: [f64; N], rows: &[([f64; N], f64)]) -> Dense<N> {
     let m = rows.len();
-    if !(N..=DENSE3_MAX_ROWS).contains(&m) {
-        return Dense3::Undecided;
+    if N > DENSE_MAX_VARS || !(N..=DENSE_MAX_ROWS).contains(&m) {
+        return Dense::Undecided;
     }
     let w = m + N + 1;
-    let mut tab = [0.0; N * (DENSE3_MAX_ROWS + N + 1)];
+    let mut store = [[0.0; DENSE_WIDTH]; N];
+    let tab = &mut store.as_flattened_mut()[..N * w];
     for (j, (a, _)) in rows.iter().enumerate() {
         for i in 0..N {
             tab[i * w + j] = a[i];
@@ -314,49 +384,87 @@ pub(crate) fn maximize3(c: [f64; 3], rows: &[([f64; 3], f64)]) -> Dense3 {
         tab[i * w + m + i] = 1.0;
         tab[i * w + w - 1] = ci * sgn;
     }
-    let mut basis = [m, m + 1, m + 2];
+    let mut basis = [0; N];
+    for (r, b) in basis.iter_mut().enumerate() {
+        *b = m + r;
+    }
     // Phase 1: minimise the artificials.
-    let mut cost = [0.0; DENSE3_MAX_ROWS + N];
+    let mut cost = [0.0; DENSE_MAX_ROWS + DENSE_MAX_VARS];
     cost[m..m + N].iter_mut().for_each(|v| *v = 1.0);
-    if simplex(&mut tab, &mut basis, &cost[..m + N], N, w, m + N).is_none() {
-        return Dense3::Undecided;
+    if simplex(tab, &mut basis, &cost[..m + N], N, w, m + N).is_none() {
+        return Dense::Undecided;
     }
     let infeasible: f64 = (0..N)
         .filter(|&r| basis[r] >= m)
         .map(|r| tab[r * w + w - 1])
         .sum();
     if !(infeasible <= 1e-12) {
-        return Dense3::Undecided;
+        return Dense::Undecided;
     }
-    drive_out_artificials(&mut tab, &mut basis, N, w, m);
+    drive_out_artificials(tab, &mut basis, N, w, m);
     // Phase 2: minimise b·y over the real columns.
-    let mut cost2 = [0.0; DENSE3_MAX_ROWS + N];
+    let mut cost2 = [0.0; DENSE_MAX_ROWS + DENSE_MAX_VARS];
     for (j, (_, b)) in rows.iter().enumerate() {
         cost2[j] = *b;
     }
-    if simplex(&mut tab, &mut basis, &cost2[..m + N], N, w, m).is_none()
-        || basis.iter().any(|&j| j >= m)
+    if simplex(tab, &mut basis, &cost2[..m + N], N, w, m).is_none() || basis.iter().any(|&j| j >= m)
     {
-        return Dense3::Undecided;
+        return Dense::Undecided;
     }
-    let dual_value: f64 = (0..N)
-        .map(|r| rows[basis[r]].1 * tab[r * w + w - 1].max(0.0))
-        .sum();
-    let a_b = nalgebra::Matrix3::from_fn(|r, k| rows[basis[r]].0[k]);
-    let b_b = nalgebra::Vector3::from_fn(|r, _| rows[basis[r]].1);
-    let Some(z) = a_b.lu().solve(&b_b) else {
-        return Dense3::Undecided;
+    let mut y = [0.0; N];
+    for (r, yr) in y.iter_mut().enumerate() {
+        *yr = tab[r * w + w - 1].max(0.0);
+    }
+    let dual_value: f64 = (0..N).map(|r| rows[basis[r]].1 * y[r]).sum();
+    let a_b: [[f64; N]; N] = std::array::from_fn(|r| rows[basis[r]].0);
+    let b_b: [f64; N] = std::array::from_fn(|r| rows[basis[r]].1);
+    let Some(z) = solve_square(a_b, b_b) else {
+        return Dense::Undecided;
     };
-    let z = [z.x, z.y, z.z];
-    let dot = |a: &[f64; 3]| a[0] * z[0] + a[1] * z[1] + a[2] * z[2];
+    let dot = |a: &[f64; N]| a.iter().zip(&z).map(|(a, z)| a * z).sum::<f64>();
     let feasible = rows
         .iter()
         .all(|(a, b)| dot(a) <= b + 1e-9 * (1.0 + b.abs()));
     let value = dot(&c);
     if !feasible || !((value - dual_value).abs() <= 1e-9 * (1.0 + value.abs())) {
-        return Dense3::Undecided;
+        return Dense::Undecided;
     }
-    Dense3::Optimal { z, value }
+    Dense::Optimal { z, value, basis, y }
+}
+
+/// Solves the square system `a x = b` by Gaussian elimination with partial pivoting;
+/// `None` when `a` is singular (a pivot below 1e-14 of the largest entry).
+pub(crate) fn solve_square<const N: usize>(
+    mut a: [[f64; N]; N],
+    mut b: [f64; N],
+) -> Option<[f64; N]> {
+    let scale = a.iter().flatten().fold(0.0, |m: f64, v| m.max(v.abs()));
+    if !(scale > 0.0) {
+        return None;
+    }
+    for k in 0..N {
+        let p = (k..N).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
+        if !(a[p][k].abs() > 1e-14 * scale) {
+            return None;
+        }
+        a.swap(k, p);
+        b.swap(k, p);
+        for i in k + 1..N {
+            let f = a[i][k] / a[k][k];
+            if f != 0.0 {
+                for j in k..N {
+                    a[i][j] -= f * a[k][j];
+                }
+                b[i] -= f * b[k];
+            }
+        }
+    }
+    let mut x = [0.0; N];
+    for k in (0..N).rev() {
+        let s: f64 = (k + 1..N).map(|j| a[k][j] * x[j]).sum();
+        x[k] = (b[k] - s) / a[k][k];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use super::triple::Triple;
 use crate::focus::{
     ContactEdge2, FocusMethod, FocusResult, FocusStatus, focus_point, regions_optimum,
 };
-use crate::lp::Problem;
+use crate::lp::{Dense, DenseRows, Problem, maximize, solve_square};
 use crate::plane::{PlaneFrame, edge_frame, polygon_chords};
 use nalgebra::{Point2, Vector2, Vector3};
 
@@ -202,50 +202,259 @@ fn offset_lp(
     interval: (f64, f64),
     s: &StabilitySettings,
 ) -> Option<(f64, f64, Point2<f64>)> {
-    let sc = tr.scale;
-    let h0 = frame.normal.dot(&tr.p0.coords);
-    let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
-    let base = offset_lp_base(tr, frame, mu_eff, interval)?;
-    let mut p1 = base.clone();
-    p1.set_cost(col::T, -1.0);
-    let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
-    let f0 = frame.to_plane(&tr.p0);
-    let margin_at =
-        |d: f64, f: Vector2<f64>| exact_margin(tr, frame, mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc;
-    let (d, f) = offset_tie_break(
-        base,
-        z[col::T],
-        (z[col::D], Vector2::new(z[col::F1], z[col::F2])),
-        (dlo, dhi),
-        margin_at,
-        s,
-    );
-    Some((h0 + sc * d.clamp(dlo, dhi), z[col::T] * sc, f0 + f * sc))
+    offset_lp_with(tr, frame, mu_eff, interval, s, FirstStage::Exact)
 }
 
-/// The constraints of the offset LP of [`offset_lp`] (no cost), in coordinates scaled
-/// by the triple's reference point and scale; `None` when a face is parallel to the plane.
+/// How the first stage of the offset LP is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FirstStage {
+    /// The dense dual simplex ([`maximize`]); Clarabel when it cannot decide.
+    Exact,
+    /// Clarabel's interior-point method (the reference of the exact path).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Clarabel,
+}
+
+/// A first-stage optimum of the offset LP (scaled): t*, one optimal (d, f), and whether
+/// that (d, f) is the only optimal one (`None`: not decided by the first stage).
+struct FirstOptimum {
+    t: f64,
+    d: f64,
+    f: Vector2<f64>,
+    unique: Option<bool>,
+}
+
+/// [`offset_lp`] with the first stage solved by `how`, then [`second_stage`].
+fn offset_lp_with(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    s: &StabilitySettings,
+    how: FirstStage,
+) -> Option<(f64, f64, Point2<f64>)> {
+    let lp = OffsetLp::new(tr, frame, mu_eff, interval)?;
+    let exact = match (how, lp.dense.rows()) {
+        (FirstStage::Exact, Some(rows)) => exact_first_stage(rows),
+        _ => None,
+    };
+    let first = match exact {
+        Some(first) => first,
+        None => {
+            let mut p1 = lp.problem()?;
+            p1.set_cost(col::T, -1.0);
+            let z = p1.solve(s.focus.solver_tolerance, s.focus.max_iter)?;
+            FirstOptimum {
+                t: z[col::T],
+                d: z[col::D],
+                f: Vector2::new(z[col::F1], z[col::F2]),
+                unique: Some(false),
+            }
+        }
+    };
+    second_stage(&lp, first, s)
+}
+
+/// The offset LP of one orientation: its rows (built once, [`offset_lp_rows`]) and the
+/// scaling of its coordinates.
+struct OffsetLp<'a> {
+    tr: &'a Triple<'a>,
+    frame: &'a PlaneFrame,
+    mu_eff: &'a [f64; 3],
+    interval: (f64, f64),
+    dense: OffsetRows,
+    /// m·p0: the offset of the scaled origin.
+    h0: f64,
+    /// The scaled offset interval.
+    d_range: (f64, f64),
+}
+
+impl<'a> OffsetLp<'a> {
+    fn new(
+        tr: &'a Triple<'a>,
+        frame: &'a PlaneFrame,
+        mu_eff: &'a [f64; 3],
+        interval: (f64, f64),
+    ) -> Option<Self> {
+        let mut dense = OffsetRows::default();
+        offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| dense.push(a, b))?;
+        let h0 = frame.normal.dot(&tr.p0.coords);
+        let sc = tr.scale;
+        Some(Self {
+            tr,
+            frame,
+            mu_eff,
+            interval,
+            dense,
+            h0,
+            d_range: ((interval.0 - h0) / sc, (interval.1 - h0) / sc),
+        })
+    }
+    /// The rows as a Clarabel problem (no cost).
+    fn problem(&self) -> Option<Problem> {
+        match self.dense.rows() {
+            Some(rows) => Some(Problem::from_dense(rows)),
+            None => offset_lp_base(self.tr, self.frame, self.mu_eff, self.interval),
+        }
+    }
+}
+
+/// Stage 2, common to both focus methods: from a first-stage optimum (scaled), the
+/// chosen (d, f) in world units as (d, t*, focus), t* being the method's own. It starts
+/// from the exact dense-simplex optimum of the offset LP: the LP method's own, and for
+/// the regions method (whose first stage is a search resolving d to 1e-10 of the scale)
+/// the dense solve's, provided the two t* agree to the tie tolerance — so both methods
+/// break ties alike and the regions search stays an independent check of t*. When that optimum's (d, f)
+/// is unique, decided exactly from the optimal basis ([`optimum_is_unique`]), the tie
+/// set is that point to round-off and it is the answer; otherwise the tie-break
+/// [`offset_tie_break`] picks among the ties.
+fn second_stage(
+    lp: &OffsetLp,
+    mut first: FirstOptimum,
+    s: &StabilitySettings,
+) -> Option<(f64, f64, Point2<f64>)> {
+    let (tr, sc, h0) = (lp.tr, lp.tr.scale, lp.h0);
+    let (dlo, dhi) = lp.d_range;
+    let t_own = first.t;
+    if first.unique.is_none()
+        && let Some(exact) = lp.dense.rows().and_then(exact_first_stage)
+        && (exact.t - t_own).abs() <= s.focus.tie_tolerance
+    {
+        first = exact;
+    }
+    let t_star = first.t;
+    let f0 = lp.frame.to_plane(&tr.p0);
+    let (d, f) = if first.unique == Some(true) {
+        (first.d, first.f)
+    } else {
+        let margin_at = |d: f64, f: Vector2<f64>| {
+            exact_margin(tr, lp.frame, lp.mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc
+        };
+        offset_tie_break(
+            lp.problem()?,
+            t_star,
+            (first.d, first.f),
+            (dlo, dhi),
+            margin_at,
+            s,
+        )
+    };
+    Some((h0 + sc * d.clamp(dlo, dhi), t_own * sc, f0 + f * sc))
+}
+
+/// The offset LP's first stage by the dense simplex; `None` when it cannot decide.
+fn exact_first_stage(rows: &[([f64; col::COUNT], f64)]) -> Option<FirstOptimum> {
+    let mut c = [0.0; col::COUNT];
+    c[col::T] = 1.0;
+    match maximize(c, rows) {
+        Dense::Optimal { z, basis, y, .. } => Some(FirstOptimum {
+            t: z[col::T],
+            d: z[col::D],
+            f: Vector2::new(z[col::F1], z[col::F2]),
+            unique: Some(optimum_is_unique(rows, &basis, &y)),
+        }),
+        Dense::Undecided => None,
+    }
+}
+
+/// Dual multipliers at most this fraction of the largest count as zero in
+/// [`optimum_is_unique`] (so a near-flat optimum still goes to the tie-break).
+const ZERO_MULTIPLIER: f64 = 1e-6;
+
+/// Whether the optimal basis (active rows `basis`, multipliers `y`) proves that (f, d) is
+/// the same at every optimum. Every optimum satisfies the rows with yᵣ > 0 with equality
+/// (complementary slackness), and those solutions form the vertex plus the span of the
+/// columns r of A_B⁻¹ with yᵣ = 0; (f, d) is unique when none of these moves f or d.
+/// A sufficient test: `false` sends the problem to the tie-break.
+fn optimum_is_unique(
+    rows: &[([f64; col::COUNT], f64)],
+    basis: &[usize; col::COUNT],
+    y: &[f64; col::COUNT],
+) -> bool {
+    const N: usize = col::COUNT;
+    let y_max = y.iter().copied().fold(0.0, f64::max);
+    if !(y_max > 0.0) {
+        return false;
+    }
+    if y.iter().all(|&v| v > ZERO_MULTIPLIER * y_max) {
+        return true;
+    }
+    let a_b: [[f64; N]; N] = std::array::from_fn(|r| rows[basis[r]].0);
+    (0..N)
+        .filter(|&r| !(y[r] > ZERO_MULTIPLIER * y_max))
+        .all(|r| {
+            // v = A_B⁻¹ eᵣ: the direction that loosens row r alone.
+            let mut e = [0.0; N];
+            e[r] = 1.0;
+            let Some(v) = solve_square(a_b, e) else {
+                return false;
+            };
+            let moved = [col::F1, col::F2, col::D]
+                .iter()
+                .map(|&k| v[k].abs())
+                .fold(0.0, f64::max);
+            let size = v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+            moved <= 1e-9 * size
+        })
+}
+
+/// Dense rows of the offset LP (columns [`col`]).
+type OffsetRows = DenseRows<{ col::COUNT }>;
+
+/// A dense row of the offset LP from `(column, coefficient)` pairs.
+fn dense_row(entries: &[(usize, f64)]) -> [f64; col::COUNT] {
+    let mut a = [0.0; col::COUNT];
+    for &(k, v) in entries {
+        a[k] += v;
+    }
+    a
+}
+
+/// The constraints of the offset LP of [`offset_lp`] (no cost) as a Clarabel problem, in
+/// coordinates scaled by the triple's reference point and scale; `None` when a face is
+/// parallel to the plane. The rows are those of [`offset_lp_rows`].
 pub(super) fn offset_lp_base(
     tr: &Triple,
     frame: &PlaneFrame,
     mu_eff: &[f64; 3],
     interval: (f64, f64),
 ) -> Option<Problem> {
+    let mut base = Problem::new(col::COUNT);
+    offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| {
+        let sparse = (0..col::COUNT)
+            .filter(|&k| a[k] != 0.0)
+            .map(|k| (k, a[k]))
+            .collect();
+        base.le(sparse, b);
+    })?;
+    Some(base)
+}
+
+/// The rows `a·z ≤ b` of the offset LP of [`offset_lp`] (columns [`col`]), each handed
+/// to `push`, in coordinates scaled by the triple's reference point and scale; `None`
+/// when a face is parallel to the plane. The one place these rows are built: the exact
+/// solver, Clarabel, the tie-break and the orientation bound all read them.
+fn offset_lp_rows(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+    push: &mut impl FnMut([f64; col::COUNT], f64),
+) -> Option<()> {
     let sc = tr.scale;
     let h0 = frame.normal.dot(&tr.p0.coords);
     // Scaled coordinates x' = (x − p0)/S: d' = (d − m·p0)/S.
     let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
-    let mut base = Problem::new(col::COUNT);
     for (i, &mu) in mu_eff.iter().enumerate() {
-        add_face_rows(&mut base, tr, frame, i, mu)?;
+        add_face_rows(push, tr, frame, i, mu)?;
     }
-    base.le(vec![(col::D, 1.0)], dhi);
-    base.le(vec![(col::D, -1.0)], -dlo);
+    push(dense_row(&[(col::D, 1.0)]), dhi);
+    push(dense_row(&[(col::D, -1.0)]), -dlo);
     for k in [col::F1, col::F2] {
-        base.le(vec![(k, 1.0)], FOCUS_BOX);
-        base.le(vec![(k, -1.0)], FOCUS_BOX);
+        push(dense_row(&[(k, 1.0)]), FOCUS_BOX);
+        push(dense_row(&[(k, -1.0)]), FOCUS_BOX);
     }
-    Some(base)
+    Some(())
 }
 
 /// Bound on each scaled focus coordinate |fₖ| of the offset LP (the faces lie within 1).
@@ -255,7 +464,7 @@ const FOCUS_BOX: f64 = 4.0;
 /// Uᵢ ≤ Xᵢ + μ'yᵢ and Wᵢ ≥ Xᵢ − μ'yᵢ, yᵢ ≥ 0, and the slice bounds
 /// ([`add_slice_rows`]); `None` when the face is parallel to the plane.
 fn add_face_rows(
-    base: &mut Problem,
+    push: &mut impl FnMut([f64; col::COUNT], f64),
     tr: &Triple,
     frame: &PlaneFrame,
     i: usize,
@@ -273,33 +482,33 @@ fn add_face_rows(
         Vector2::new(frame.e1.dot(&u), frame.e2.dot(&u)),
     );
     let (ui, wi) = (col::u(i), col::w(i));
-    base.le(vec![(col::T, 1.0), (ui, -1.0), (wi, 1.0)], 0.0);
+    push(dense_row(&[(col::T, 1.0), (ui, -1.0), (wi, 1.0)]), 0.0);
     // Uᵢ − t₂·f − μ'u₂·f + μ'(c/ρ) d ≤ μ'h/ρ
-    base.le(
-        vec![
+    push(
+        dense_row(&[
             (ui, 1.0),
             (col::F1, -t2.x - mu * u2.x),
             (col::F2, -t2.y - mu * u2.y),
             (col::D, mu * c / rho),
-        ],
+        ]),
         mu * h / rho,
     );
     // t₂·f − μ'u₂·f + μ'(c/ρ) d − Wᵢ ≤ μ'h/ρ
-    base.le(
-        vec![
+    push(
+        dense_row(&[
             (wi, -1.0),
             (col::F1, t2.x - mu * u2.x),
             (col::F2, t2.y - mu * u2.y),
             (col::D, mu * c / rho),
-        ],
+        ]),
         mu * h / rho,
     );
     // −u₂·f + (c/ρ) d ≤ h/ρ   (yᵢ ≥ 0)
-    base.le(
-        vec![(col::F1, -u2.x), (col::F2, -u2.y), (col::D, c / rho)],
+    push(
+        dense_row(&[(col::F1, -u2.x), (col::F2, -u2.y), (col::D, c / rho)]),
         h / rho,
     );
-    add_slice_rows(base, tr, &m, &t, i);
+    add_slice_rows(push, tr, &m, &t, i);
     Some(())
 }
 
@@ -307,21 +516,28 @@ fn add_face_rows(
 /// per polygon edge not parallel to the plane, the edge's line τ = α + βη in face
 /// coordinates (η, τ) = (**m**·v, **t**·v); the polygon's signed area gives its
 /// orientation, hence which edges bound from below.
-fn add_slice_rows(base: &mut Problem, tr: &Triple, m: &Vector3<f64>, t: &Vector3<f64>, i: usize) {
+fn add_slice_rows(
+    push: &mut impl FnMut([f64; col::COUNT], f64),
+    tr: &Triple,
+    m: &Vector3<f64>,
+    t: &Vector3<f64>,
+    i: usize,
+) {
     let (ui, wi) = (col::u(i), col::w(i));
-    let pts: Vec<(f64, f64)> = tr.contact_polys[i]
-        .iter()
-        .map(|p| {
-            let q = (p - tr.p0) / tr.scale;
-            (m.dot(&q), t.dot(&q))
-        })
-        .collect();
-    let k = pts.len();
+    let poly = &tr.contact_polys[i];
+    let k = poly.len();
+    let at = |j: usize| {
+        let q = (poly[j % k] - tr.p0) / tr.scale;
+        (m.dot(&q), t.dot(&q))
+    };
     let area: f64 = (0..k)
-        .map(|j| pts[j].0 * pts[(j + 1) % k].1 - pts[(j + 1) % k].0 * pts[j].1)
+        .map(|j| {
+            let (a, b) = (at(j), at(j + 1));
+            a.0 * b.1 - b.0 * a.1
+        })
         .sum();
     for j in 0..k {
-        let (a, b) = (pts[j], pts[(j + 1) % k]);
+        let (a, b) = (at(j), at(j + 1));
         let de = b.0 - a.0;
         if de.abs() <= 1e-9 {
             continue; // parallel to the plane: bounded by its neighbours and the d range
@@ -330,9 +546,9 @@ fn add_slice_rows(base: &mut Problem, tr: &Triple, m: &Vector3<f64>, t: &Vector3
         let alpha = a.1 - beta * a.0;
         // Counter-clockwise in (η, τ): edges with η increasing bound from below.
         if (de > 0.0) == (area > 0.0) {
-            base.le(vec![(wi, -1.0), (col::D, beta)], -alpha); // Wᵢ ≥ α + βd
+            push(dense_row(&[(wi, -1.0), (col::D, beta)]), -alpha); // Wᵢ ≥ α + βd
         } else {
-            base.le(vec![(ui, 1.0), (col::D, -beta)], alpha); // Uᵢ ≤ α + βd
+            push(dense_row(&[(ui, 1.0), (col::D, -beta)]), alpha); // Uᵢ ≤ α + βd
         }
     }
 }
@@ -474,25 +690,15 @@ fn regions_offset(
         return None;
     }
     // Scaled coordinates of the common stage 2.
-    let sc = tr.scale;
-    let h0 = m.dot(&tr.p0.coords);
-    let f0 = frame.to_plane(&tr.p0);
-    let base = offset_lp_base(tr, frame, mu_eff, interval)?;
-    let margin_at =
-        |d: f64, f: Vector2<f64>| exact_margin(tr, frame, mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc;
-    let (ds, fs) = offset_tie_break(
-        base,
-        t / sc,
-        ((d - h0) / sc, (f - f0) / sc),
-        ((lo - h0) / sc, (hi - h0) / sc),
-        margin_at,
-        s,
-    );
-    Some((
-        h0 + sc * ds.clamp((lo - h0) / sc, (hi - h0) / sc),
-        t,
-        f0 + fs * sc,
-    ))
+    let lp = OffsetLp::new(tr, frame, mu_eff, interval)?;
+    let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
+    let first = FirstOptimum {
+        t: t / sc,
+        d: (d - h0) / sc,
+        f: (f - f0) / sc,
+        unique: None,
+    };
+    second_stage(&lp, first, s)
 }
 
 /// 1-D offset search: samples plus golden-section refinement of the best bracket; ties
@@ -570,4 +776,82 @@ where
         }
     }
     [(x1, v1), (x2, v2)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plane::offset_interval;
+    use crate::stability::orientation::candidates;
+    use crate::stability::test_shapes::random_hull;
+    use crate::stability::triple::effective_mus;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// The exact offset LP against its Clarabel reference on 10⁴ random (triple,
+    /// orientation) problems of random hulls: first-stage optima to 1e-9 (relative), and
+    /// the margins at the chosen (d, f) equal to 1e-9 of the optimum.
+    #[test]
+    fn exact_offset_lp_matches_clarabel_on_random_triples() {
+        let s = StabilitySettings::default().without_quality();
+        let mut rng = StdRng::seed_from_u64(15);
+        let (mut cases, mut undecided, mut unique, mut positive) = (0, 0, 0, 0);
+        let mut seed = 100;
+        while cases < 10_000 {
+            seed += 1;
+            let poly = random_hull(seed);
+            let nf = poly.face_count();
+            for _ in 0..40 {
+                let mut f = [0; 3];
+                while f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+                    f = std::array::from_fn(|_| rng.random_range(0..nf));
+                }
+                let mu = rng.random_range(0.2..1.2);
+                let tr = Triple::new(&poly, f, mu, 0.0).unwrap();
+                for c in candidates(&tr, &s) {
+                    let frame = PlaneFrame::new(&c.normal);
+                    let (Ok(mu_eff), Some(interval)) = (
+                        effective_mus(&tr, &c.normal),
+                        offset_interval(&poly, &tr.faces, &c.normal),
+                    ) else {
+                        continue;
+                    };
+                    let Some(lp) = OffsetLp::new(&tr, &frame, &mu_eff, interval) else {
+                        continue;
+                    };
+                    let mut p = lp.problem().unwrap();
+                    p.set_cost(col::T, -1.0);
+                    let reference = p.solve(1e-11, 200).expect("Clarabel solves it")[col::T];
+                    cases += 1;
+                    let Some(exact) = exact_first_stage(lp.dense.rows().unwrap()) else {
+                        undecided += 1;
+                        continue;
+                    };
+                    assert!(
+                        (exact.t - reference).abs() <= 1e-9 * reference.abs().max(1e-3),
+                        "{f:?} μ {mu}: exact {} Clarabel {reference}",
+                        exact.t
+                    );
+                    unique += usize::from(exact.unique == Some(true));
+                    if !(exact.t > s.focus.tie_tolerance) {
+                        continue;
+                    }
+                    positive += 1;
+                    let margin = |how| {
+                        let (d, t, focus) =
+                            offset_lp_with(&tr, &frame, &mu_eff, interval, &s, how).unwrap();
+                        (exact_margin(&tr, &frame, &mu_eff, d, &focus), t)
+                    };
+                    let ((me, te), (mc, tc)) =
+                        (margin(FirstStage::Exact), margin(FirstStage::Clarabel));
+                    assert!(
+                        (me - mc).abs() <= 1e-9 * te.max(tc),
+                        "{f:?} μ {mu}: margin exact {me} Clarabel {mc} (t* {te})"
+                    );
+                }
+            }
+        }
+        eprintln!("{cases} cases: {undecided} undecided, {unique} unique, {positive} with t* > 0");
+        assert!(undecided * 100 <= cases, "{undecided} of {cases} undecided");
+        assert!(positive >= 1000, "only {positive} with a positive optimum");
+    }
 }
