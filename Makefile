@@ -6,7 +6,7 @@
 CARGO ?= cargo
 SHELL := /bin/bash
 
-.PHONY: test rust-test lint run bench doc clean py-venv py-build py-test fuzz-smoke fuzz-long
+.PHONY: test rust-test lint run bench bench-peer doc clean py-venv py-build py-test fuzz-smoke fuzz-long
 
 ## Every check, Rust and Python: formatting, clippy, cargo tests, docs.
 test: lint rust-test doc py-test fuzz-smoke
@@ -27,6 +27,12 @@ doc:
 
 bench:
 	$(CARGO) bench
+
+## Peer benchmark in one Python process (not part of `test`): grasp_rs against Pinocchio
+## (FK + fingertip Jacobians) and scipy-HiGHS (the focus LP); Pinocchio is the `pin` wheel.
+bench-peer: py-build
+	$(VENV_BIN)/python -m pip install --quiet --disable-pip-version-check pin
+	$(VENV_BIN)/python benches/peer_pinocchio.py --json benches/peer_pinocchio.json
 
 clean:
 	$(CARGO) clean
