@@ -12,14 +12,15 @@
 //! Two methods, selectable by [`FocusMethod`]:
 //! * [`focus_point_lp`] — without the outer max(0, ·) the size is the concave
 //!   s̃ᵢ = min(l, x + μ'y, l − x + μ'y, 2μ'y), so max_f minᵢ s̃ᵢ over {yᵢ ≥ 0} is **one LP**
-//!   in (f, t) (Clarabel). For t* > 0 it equals the true optimum.
+//!   in (f, t), solved exactly by a dense simplex (Clarabel as the reference). For t* > 0
+//!   it equals the true optimum.
 //! * [`focus_point_regions`] — the paper's enumeration of Figure 3: on each edge the four
 //!   non-zero regions (2: 2μ'y, 4: x + μ'y, 5: (l − x) + μ'y, 6: l), 4³ = 64 combinations,
 //!   each a 3-variable LP solved exactly by enumerating its vertices.
 //!
 //! Ties (flat optima) are broken by a second stage common to both methods: the focus
 //! nearest (Euclidean, so frame-independent) to the centroid of the chord midpoints among
-//! the foci with minᵢ s̃ᵢ ≥ t* − tol (an SOCP in Clarabel).
+//! the foci with minᵢ s̃ᵢ ≥ t* − tol (in closed form: the nearest point of a polygon).
 //!
 //! The LPs work in coordinates centred on that centroid and scaled by the largest endpoint
 //! distance from it, so tolerances are relative. A box |fₖ| ≤ 4 (scaled) keeps them

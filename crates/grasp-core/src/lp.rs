@@ -449,13 +449,15 @@ pub(crate) fn solve_square<const N: usize>(
         }
         a.swap(k, p);
         b.swap(k, p);
-        for i in k + 1..N {
-            let f = a[i][k] / a[k][k];
+        let (upper, lower) = a.split_at_mut(k + 1);
+        let pivot_row = &upper[k];
+        for (i, row) in lower.iter_mut().enumerate() {
+            let f = row[k] / pivot_row[k];
             if f != 0.0 {
-                for j in k..N {
-                    a[i][j] -= f * a[k][j];
+                for (x, p) in row[k..].iter_mut().zip(&pivot_row[k..]) {
+                    *x -= f * p;
                 }
-                b[i] -= f * b[k];
+                b[k + 1 + i] -= f * b[k];
             }
         }
     }

@@ -1,8 +1,9 @@
 //! The plane offset (§3.1.2, see `docs/design.md` §2.5) and the focus there, for one
 //! orientation: the offset LP for convex faces ([`offset_lp`], with the LP's columns in
 //! [`col`]), the regions method's breakpoint search ([`regions_offset`]), the sampled
-//! search for non-convex faces ([`offset_search`]) and the common second stage that breaks
-//! ties toward the middle ([`offset_tie_break`]).
+//! search for non-convex faces ([`offset_search`]) and the common second stage
+//! ([`second_stage`]: a unique optimum as it is, else ties broken toward the middle by
+//! [`offset_tie_break`]).
 
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -192,9 +193,10 @@ fn focus_at(
 ///   max t  s.t.  t ≤ Uᵢ − Wᵢ,  Uᵢ ≤ hiᵢ(d),  Uᵢ ≤ Xᵢ + μ'yᵢ,  Wᵢ ≥ loᵢ(d),  Wᵢ ≥ Xᵢ − μ'yᵢ,
 ///                yᵢ ≥ 0,  d ∈ [d_lo, d_hi]
 /// is one LP in (f, d, t, U, W) (columns [`col`]); yᵢ(f, d) = **u**ᵢ·f + (hᵢ − d cᵢ)/ρᵢ
-/// with cᵢ = **m**·**n**ᵢ, ρᵢ = √(1 − cᵢ²). A second stage ([`offset_tie_break`]) picks,
-/// among optimal offsets, the one nearest the middle of the interval. Returns
-/// (d, t*, focus) in world units.
+/// with cᵢ = **m**·**n**ᵢ, ρᵢ = √(1 − cᵢ²). It is solved exactly by the dense dual
+/// simplex ([`maximize`]; Clarabel when that cannot decide), then the common second stage
+/// ([`second_stage`]) keeps a unique optimum or picks, among optimal offsets, the one
+/// nearest the middle of the interval. Returns (d, t*, focus) in world units.
 fn offset_lp(
     tr: &Triple,
     frame: &PlaneFrame,
@@ -788,8 +790,9 @@ mod tests {
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
     /// The exact offset LP against its Clarabel reference on 10⁴ random (triple,
-    /// orientation) problems of random hulls: first-stage optima to 1e-9 (relative), and
-    /// the margins at the chosen (d, f) equal to 1e-9 of the optimum.
+    /// orientation) problems of random hulls: first-stage optima to 1e-9 (relative; for
+    /// optima near 0, to 1e-11 of the triple's scale, Clarabel's accuracy), and the
+    /// margins at the chosen (d, f) equal to the same tolerance.
     #[test]
     fn exact_offset_lp_matches_clarabel_on_random_triples() {
         let s = StabilitySettings::default().without_quality();
@@ -827,7 +830,7 @@ mod tests {
                         continue;
                     };
                     assert!(
-                        (exact.t - reference).abs() <= 1e-9 * reference.abs().max(1e-3),
+                        (exact.t - reference).abs() <= 1e-9 * reference.abs().max(1e-2),
                         "{f:?} μ {mu}: exact {} Clarabel {reference}",
                         exact.t
                     );
@@ -844,7 +847,7 @@ mod tests {
                     let ((me, te), (mc, tc)) =
                         (margin(FirstStage::Exact), margin(FirstStage::Clarabel));
                     assert!(
-                        (me - mc).abs() <= 1e-9 * te.max(tc),
+                        (me - mc).abs() <= 1e-9 * te.max(tc).max(1e-2 * tr.scale),
                         "{f:?} μ {mu}: margin exact {me} Clarabel {mc} (t* {te})"
                     );
                 }
