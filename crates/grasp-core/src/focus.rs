@@ -12,14 +12,15 @@
 //! Two methods, selectable by [`FocusMethod`]:
 //! * [`focus_point_lp`] — without the outer max(0, ·) the size is the concave
 //!   s̃ᵢ = min(l, x + μ'y, l − x + μ'y, 2μ'y), so max_f minᵢ s̃ᵢ over {yᵢ ≥ 0} is **one LP**
-//!   in (f, t) (Clarabel). For t* > 0 it equals the true optimum.
+//!   in (f, t), solved exactly by a dense simplex (Clarabel as the reference). For t* > 0
+//!   it equals the true optimum.
 //! * [`focus_point_regions`] — the paper's enumeration of Figure 3: on each edge the four
 //!   non-zero regions (2: 2μ'y, 4: x + μ'y, 5: (l − x) + μ'y, 6: l), 4³ = 64 combinations,
 //!   each a 3-variable LP solved exactly by enumerating its vertices.
 //!
 //! Ties (flat optima) are broken by a second stage common to both methods: the focus
 //! nearest (Euclidean, so frame-independent) to the centroid of the chord midpoints among
-//! the foci with minᵢ s̃ᵢ ≥ t* − tol (an SOCP in Clarabel).
+//! the foci with minᵢ s̃ᵢ ≥ t* − tol (in closed form: the nearest point of a polygon).
 //!
 //! The LPs work in coordinates centred on that centroid and scaled by the largest endpoint
 //! distance from it, so tolerances are relative. A box |fₖ| ≤ 4 (scaled) keeps them
@@ -366,6 +367,7 @@ mod col {
     #[cfg(test)]
     pub const R: usize = 2;
     /// Number of columns of either problem.
+    #[cfg(test)]
     pub const COUNT: usize = 3;
 }
 
@@ -394,26 +396,15 @@ fn single_lp_rows(sc: &Scaled) -> [([f64; 3], f64); SINGLE_LP_ROWS] {
     rows
 }
 
-/// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t.
+/// The single LP on the scaled edges: columns [`col`] (f, t), minimise −t; the same rows
+/// as the exact path ([`single_lp_rows`]).
 fn single_lp(sc: &Scaled) -> Problem {
-    let mut p = Problem::new(col::COUNT);
+    let mut p = Problem::from_dense(&single_lp_rows(sc));
     p.set_cost(col::T, -1.0);
-    for e in &sc.edges {
-        let (pc, y) = pieces(e);
-        for a in pc {
-            // t − g·f ≤ g0
-            p.le(
-                vec![(col::F1, -a.g.x), (col::F2, -a.g.y), (col::T, 1.0)],
-                a.g0,
-            );
-        }
-        // −y ≤ 0  ⇔  −g·f ≤ g0
-        p.le(vec![(col::F1, -y.g.x), (col::F2, -y.g.y)], y.g0);
-    }
-    add_box(&mut p);
     p
 }
 
+#[cfg(test)]
 fn add_box(p: &mut Problem) {
     for k in [col::F1, col::F2] {
         p.le(vec![(k, 1.0)], BOX);
@@ -766,7 +757,7 @@ mod tests {
                 .solve(s.solver_tolerance, s.max_iter)
                 .expect("Clarabel solves the focus LP")[col::T];
             match maximize3([0.0, 0.0, 1.0], &single_lp_rows(&sc)) {
-                Dense3::Optimal { z, value } => {
+                Dense3::Optimal { z, value, .. } => {
                     assert_eq!(value, z[col::T]);
                     assert!(
                         (value - reference).abs() <= 1e-9 * reference.abs().max(1e-3),
