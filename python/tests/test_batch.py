@@ -139,7 +139,7 @@ def test_ray_tasks_equal_plan_many(
 
     items: list[str | pathlib.Path] = [*scene_files, str(tmp_path / "missing.toml")]
     local = grasp_rs.plan_many(items)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         remote = plan_many_ray(items, chunk_size=2)
     finally:
