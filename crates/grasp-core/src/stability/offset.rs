@@ -809,7 +809,7 @@ mod tests {
                     f = std::array::from_fn(|_| rng.random_range(0..nf));
                 }
                 let mu = rng.random_range(0.2..1.2);
-                let tr = Triple::new(&poly, f, mu, 0.0).unwrap();
+                let tr = Triple::new(&poly, f, mu, &s).unwrap();
                 for c in candidates(&tr, &s) {
                     let frame = PlaneFrame::new(&c.normal);
                     let (Ok(mu_eff), Some(interval)) = (
