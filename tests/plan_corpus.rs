@@ -23,24 +23,22 @@ const MU: f64 = 0.6;
 /// Corpus meshes that do not plan to `feasible` today, with a part of the reason they give.
 /// A mesh listed here that becomes feasible passes the test all the same.
 ///
-/// * `blocked by an obstacle`: the ranked triples all use the facet standing on the table
-///   (the bottom); candidates that avoid the support are not generated yet.
-/// * `max_faces`: more facets than the exhaustive ranking accepts (256) — a coarse
-///   16 × 32 sphere or capsule, whose 11°–22° quads cannot be merged within the bound.
-/// * `admits a stable grasp`: a 24-sided cylinder (also welded from seams, or cleaned of
-///   slivers) keeps its exact 7.8 mm sides — two of them deviate 1 mm from one plane, more
-///   than the bound — and no triple of them leaves the fingertip its edge margins.
+/// * `admits a stable grasp`, narrow facets: a 24-sided cylinder (also welded from seams,
+///   or cleaned of slivers) keeps its exact 7.8 mm sides — two of them deviate 1 mm from
+///   one plane, more than the bound — and no triple of them leaves the fingertip its edge
+///   margins (4.5 mm each side at r = 1 cm, μ = 0.6). The same holds for the coarse
+///   16 × 32 sphere and capsule (11°–22° quads that cannot be merged within the bound) and
+///   for the 48-segment open cup (its hull stand-in) and mug, whose side facets are about
+///   9 mm wide (the mug is not diagnosed further than its message).
+/// * `admits a stable grasp`, the table's cut: the 12 mm washer lying flat keeps only its
+///   top face — a fingertip sphere touching its rim would come within the clearance of
+///   the table — and one face admits no grasp.
 const EXPECTED_NOT_FEASIBLE: &[(&str, &str)] = &[
-    ("sphere_16x32", "max_faces"),
-    ("capsule_16x32", "max_faces"),
-    ("sphere_32x64", "blocked by an obstacle"),
-    ("capsule_32x64", "blocked by an obstacle"),
-    ("bottle", "blocked by an obstacle"),
-    ("cup_closed", "blocked by an obstacle"),
-    ("cup_open", "blocked by an obstacle"),
-    ("mug_with_handle", "blocked by an obstacle"),
-    ("washer", "blocked by an obstacle"),
-    ("noisy_cylinder_scan", "blocked by an obstacle"),
+    ("sphere_16x32", "admits a stable grasp"),
+    ("capsule_16x32", "admits a stable grasp"),
+    ("cup_open", "admits a stable grasp"),
+    ("mug_with_handle", "admits a stable grasp"),
+    ("washer", "admits a stable grasp"),
     ("cylinder_24", "admits a stable grasp"),
     ("seams", "admits a stable grasp"),
     ("slivers", "admits a stable grasp"),

@@ -115,13 +115,15 @@ fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
     let stl = dir.join("fine_ellipsoid.stl");
     write_binary_stl(&stl, &v, &t).unwrap();
     let stl_s = stl.to_str().unwrap();
-    // `grasp plan` on a scene with this object: the file and the limit are named.
+    // `grasp plan` on a scene with this object: the file and the limit are named. The planar
+    // approximation merges the 10⁶ triangles into far fewer facets (well under the default
+    // limit of 10⁵), so the scene sets a limit below its facet count.
     let urdf = asset("robots/puma560_salisbury.urdf");
     let scene = dir.join("scene.toml");
     std::fs::write(
         &scene,
         format!(
-            "[robot]\nurdf = {:?}\n[object]\nmesh = {:?}\npose = {{ position = [0.30, 0.55, 0.50] }}\nmu = 0.5\n",
+            "[robot]\nurdf = {:?}\n[object]\nmesh = {:?}\npose = {{ position = [0.30, 0.55, 0.50] }}\nmu = 0.5\n[settings.search]\nmax_faces = 64\n",
             urdf.display(),
             stl.display()
         ),
@@ -142,7 +144,7 @@ fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
     assert!(
         lines[0].starts_with("error: ")
             && lines[0].contains("fine_ellipsoid.stl")
-            && lines[0].contains("100000")
+            && lines[0].contains("64")
             && lines[0].contains("max_faces"),
         "{}",
         lines[0]
@@ -150,14 +152,10 @@ fn million_face_ellipsoid_is_refused_in_one_line_naming_file_and_limit() {
     assert!(!run.stderr.contains("panicked"));
     assert!(!json.exists(), "no report is written");
     assert_memory(&run, t.len(), "grasp plan (10⁶-face ellipsoid)");
-    // `grasp rank` on the mesh: the limit is named.
-    let run = grasp(&["rank", stl_s, "--mu", "0.5"]);
-    assert_eq!(run.code, Some(1), "{}", run.stderr);
-    let lines: Vec<&str> = run.stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{}", run.stderr);
-    assert!(
-        lines[0].contains("100000") && lines[0].contains("max_rank_faces"),
-        "{}",
-        lines[0]
-    );
+    // `grasp rank` on the mesh (no face limit of its own below the 10⁵ safety limit): it
+    // ranks the approximated facets, within the same memory bound.
+    let run = grasp(&["rank", stl_s, "--mu", "0.5", "--top", "3"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    assert!(!run.stderr.contains("panicked"));
+    assert_memory(&run, t.len(), "grasp rank (10⁶-face ellipsoid)");
 }

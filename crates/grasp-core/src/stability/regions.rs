@@ -12,9 +12,10 @@ use crate::polyhedron::Polyhedron;
 use nalgebra::{Point3, Vector3};
 
 /// Contacts on face `face` must satisfy **w**·p ≥ c (**w** = `normal`, c = `offset`): a
-/// half-space cutting the face's contact polygon. On a convex face the polygon is clipped
-/// exactly (it stays convex); a non-convex face is kept whole when every vertex satisfies
-/// it and loses its contact region otherwise (conservative: a clip would split it).
+/// half-space cutting the face's contact polygon ([`clip_contact_polygon`]): exact on a
+/// convex face and on a non-convex face whose boundary meets the cut line twice; a
+/// non-convex face the line would split into several pieces loses its contact region
+/// (conservative).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactClip {
     /// Face index.
@@ -75,11 +76,7 @@ pub(super) fn contact_polygon_with<'c>(
     let face = &poly.faces()[f];
     let mut pts: Vec<Point3<f64>> = poly.face_points(f).collect();
     for clip in clips {
-        if face.convex {
-            pts = clip_convex(&pts, clip);
-        } else if !pts.iter().all(|p| clip.keeps(p)) {
-            pts.clear();
-        }
+        pts = clip_contact_polygon(&pts, face.convex, clip);
         if pts.is_empty() {
             return pts;
         }
@@ -91,9 +88,33 @@ pub(super) fn contact_polygon_with<'c>(
     }
 }
 
-/// The convex polygon `pts` cut by the half-space of `clip` (Sutherland–Hodgman); empty
-/// when fewer than 3 vertices remain.
-pub(super) fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> Vec<Point3<f64>> {
+/// The face polygon `pts` (simple, planar; `convex` as [`crate::polyhedron::Face::convex`])
+/// cut by the half-space of `clip`; empty when nothing of area is left.
+///
+/// Sutherland–Hodgman is exact on a convex polygon, and on any simple polygon whose
+/// boundary changes side of the cut line exactly twice (or never): the kept part is then
+/// one simple polygon. A non-convex polygon that the line crosses more often could fall
+/// apart into several pieces; it is dropped (empty), which only ever removes contacts.
+pub fn clip_contact_polygon(
+    pts: &[Point3<f64>],
+    convex: bool,
+    clip: &ContactClip,
+) -> Vec<Point3<f64>> {
+    if !convex {
+        let side = |p: &Point3<f64>| clip.keeps(p);
+        let crossings = (0..pts.len())
+            .filter(|&j| side(&pts[j]) != side(&pts[(j + 1) % pts.len()]))
+            .count();
+        if crossings > 2 {
+            return Vec::new();
+        }
+    }
+    clip_convex(pts, clip)
+}
+
+/// The polygon `pts` cut by the half-space of `clip` (Sutherland–Hodgman); empty when
+/// fewer than 3 vertices remain.
+fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> Vec<Point3<f64>> {
     let h = |p: &Point3<f64>| clip.normal.dot(&p.coords) - clip.offset;
     let mut out = Vec::with_capacity(pts.len() + 1);
     for j in 0..pts.len() {

@@ -14,7 +14,7 @@
 //! largest area is used. A face no reference centre of which is outside O, and a face near
 //! a non-convex (triangle-mesh) obstacle, loses its whole region (conservative).
 
-use grasp_core::stability::ContactClip;
+use grasp_core::stability::{ContactClip, clip_contact_polygon};
 use grasp_core::{Polyhedron, StabilitySettings};
 use grasp_robot::collision::World;
 use nalgebra::{Point3, Vector3};
@@ -60,16 +60,7 @@ pub(super) fn restrict_to_reachable(
             if !report.obstacles.contains(&body.name) {
                 report.obstacles.push(body.name.clone());
             }
-            kept = if face.convex {
-                clip_convex(&kept, &clip)
-            } else if kept
-                .iter()
-                .all(|p| clip.normal.dot(&p.coords) >= clip.offset)
-            {
-                kept
-            } else {
-                Vec::new()
-            };
+            kept = clip_contact_polygon(&kept, face.convex, &clip);
             clips.push(clip);
         }
         if touched {
@@ -144,7 +135,7 @@ fn best_clip(
             normal: u,
             offset: u.dot(&q.coords) + reach - tip_radius * u.dot(&n),
         };
-        let kept = clip_convex(pts, &clip);
+        let kept = clip_contact_polygon(pts, face.convex, &clip);
         let area = if kept.len() >= 3 {
             polygon_area(&kept, &n)
         } else {
@@ -158,24 +149,6 @@ fn best_clip(
         Some((area, clip)) if area > 0.0 => clip,
         _ => nothing,
     }
-}
-
-/// The convex polygon `pts` cut by the half-space of `clip` (Sutherland–Hodgman), as the
-/// stability stage does for convex faces.
-fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> Vec<Point3<f64>> {
-    let h = |p: &Point3<f64>| clip.normal.dot(&p.coords) - clip.offset;
-    let mut out = Vec::with_capacity(pts.len() + 1);
-    for j in 0..pts.len() {
-        let (p, q) = (pts[j], pts[(j + 1) % pts.len()]);
-        let (hp, hq) = (h(&p), h(&q));
-        if hp >= 0.0 {
-            out.push(p);
-        }
-        if (hp >= 0.0) != (hq >= 0.0) {
-            out.push(p + (q - p) * (hp / (hp - hq)));
-        }
-    }
-    if out.len() < 3 { Vec::new() } else { out }
 }
 
 /// Area of the planar polygon `pts` with unit normal `n`.
