@@ -27,7 +27,7 @@ pub use self::outcome::scene_report;
 use self::search::SearchContext;
 pub use self::sets::{SetMember, contact_distance, distinct, grasp_scores};
 use crate::error::PlanError;
-use crate::report::PlanReport;
+use crate::report::{PlanReport, PlanStatus};
 use crate::scene::Scene;
 use crate::trace::Trace;
 use crate::wrist::tip_targets;
@@ -84,6 +84,19 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         let result = ctx.search(&found.grasps)?;
         outcome::search_plan(scene, &ctx.tips, &found.grasps, result, clock)?
     };
+    if plan.report.status == PlanStatus::NoStableGrasp && regions.area_removed_m2 > 0.0 {
+        // Say that the object itself may well be graspable: the obstacles took the rest.
+        if let Some(reason) = &mut plan.report.reason {
+            reason.push_str(&format!(
+                " within reach of a fingertip clear of {} ({:.0} % of the face area cut away: \
+                 {} faces dropped, {} clipped)",
+                regions.obstacles.join(", "),
+                100.0 * regions.area_removed_m2 / regions.area_total_m2.max(f64::MIN_POSITIVE),
+                regions.faces_dropped,
+                regions.faces_clipped
+            ));
+        }
+    }
     plan.report.candidate_regions = regions;
     Ok(plan)
 }
