@@ -248,8 +248,9 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 /// objects of `benches/batch.rs` (their table scene, with [`SET_SEARCH`] instead of its
 /// cheap search limits), K = 10 gives at least 5 distinct feasible grasps on at least 90 %
 /// of the objects that have a feasible grasp at all. (Measured: 19 of the 20 such objects,
-/// 19 of all 24; the other 4 have none: 3 whose ranked triples the table blocks, 1 without
-/// a stable grasp.)
+/// 19 of all 24; the other 4 have none: small objects whose faces lose 40–54 % of their
+/// area to the table's cut — what a fingertip of 1 cm cannot touch clear of it — and whose
+/// remaining regions admit no stable grasp with the edge margins.)
 #[test]
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
