@@ -41,9 +41,18 @@ pub fn check_polyhedron(poly: &Polyhedron) {
     assert!(poly.vertices().iter().all(|v| finite3(&v.coords)));
     let diag = bbox_diagonal(poly);
     assert!(diag.is_finite() && diag > 0.0, "diagonal {diag}");
+    // An approximated object's faces are the facets' boundary loops of true vertices, each
+    // within the measured `max_plane_distance` d of its facet plane (checked by the library
+    // against half the deviation bound); planarity, volume and closure then hold to d.
+    let d = poly.approximation().map_or(0.0, |a| a.max_plane_distance);
+    assert!(d.is_finite() && d >= 0.0, "max_plane_distance {d}");
+    if let Some(a) = poly.approximation() {
+        assert!(d <= a.deviation_bound / 2.0 * (1.0 + 1e-9), "{d} > bound/2");
+    }
     let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
     let mut area_normal = Vector3::zeros();
     let mut volume3 = 0.0;
+    let (mut total_area, mut total_perimeter) = (0.0, 0.0);
     for (fi, f) in poly.faces().iter().enumerate() {
         let k = f.vertices.len();
         assert!(k >= 3, "face {fi} has {k} vertices");
@@ -55,9 +64,14 @@ pub fn check_polyhedron(poly: &Polyhedron) {
             let (a, b) = (f.vertices[j], f.vertices[(j + 1) % k]);
             assert!(a < nv && b < nv, "face {fi} index");
             let dist = (f.normal.dot(&poly.vertices()[a].coords) - f.offset).abs();
-            assert!(dist <= 2e-6 * diag + 1e-300, "face {fi} not planar: {dist}");
+            assert!(
+                dist <= 2e-6 * diag + d * (1.0 + 1e-9) + 1e-300,
+                "face {fi} not planar: {dist}"
+            );
+            total_perimeter += (poly.vertices()[b] - poly.vertices()[a]).norm();
             *edges.entry((a, b)).or_default() += 1;
         }
+        total_area += f.area;
         area_normal += f.normal * f.area;
         volume3 += f.area * f.offset;
     }
@@ -70,12 +84,12 @@ pub fn check_polyhedron(poly: &Polyhedron) {
     // Divergence theorem: V = (1/3) Σ A_f h_f; the surface closes: Σ A_f n_f = 0.
     let scale = diag * diag * diag;
     assert!(
-        (volume3 / 3.0 - vol).abs() <= 1e-6 * scale,
+        (volume3 / 3.0 - vol).abs() <= 1e-6 * scale + 2.0 * total_area * d,
         "volume {vol} vs divergence {}",
         volume3 / 3.0
     );
     assert!(
-        area_normal.norm() <= 1e-6 * diag * diag,
+        area_normal.norm() <= 1e-6 * diag * diag + 2.0 * total_perimeter * d,
         "surface not closed: Σ A n = {area_normal}"
     );
     assert!(finite3(&poly.centroid().coords));
