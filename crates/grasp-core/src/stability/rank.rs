@@ -9,7 +9,7 @@ use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::regions::{ContactClip, contact_polygon_with};
 use super::settings::StabilitySettings;
-use super::triple::{Triple, check_mu, grasp_quality, plan_triple};
+use super::triple::{Triple, check_mu, grasp_quality, plan_triple, reference_point_and_scale};
 use crate::Error;
 use crate::friction::critical_sine;
 use crate::plane::max_min_orientation;
@@ -235,18 +235,7 @@ impl<'a> Ranking<'a> {
     /// same as [`Triple::new`].
     pub(super) fn triple(&self, faces: [usize; 3]) -> Triple<'a> {
         let poly = self.poly;
-        let p0 = Point3::from(
-            faces
-                .iter()
-                .map(|&f| poly.faces()[f].centroid.coords)
-                .sum::<Vector3<f64>>()
-                / 3.0,
-        );
-        let scale = faces
-            .iter()
-            .flat_map(|&f| poly.face_points(f))
-            .map(|p| (p - p0).norm())
-            .fold(0.0, f64::max);
+        let (p0, scale) = reference_point_and_scale(poly, faces);
         Triple {
             poly,
             faces,

@@ -85,18 +85,7 @@ impl<'a> Triple<'a> {
             }
         }
         let normals = faces.map(|f| poly.faces()[f].normal);
-        let p0 = Point3::from(
-            faces
-                .iter()
-                .map(|&f| poly.faces()[f].centroid.coords)
-                .sum::<Vector3<f64>>()
-                / 3.0,
-        );
-        let scale = faces
-            .iter()
-            .flat_map(|&f| poly.face_points(f))
-            .map(|p| (p - p0).norm())
-            .fold(0.0, f64::max);
+        let (p0, scale) = reference_point_and_scale(poly, faces);
         let contact_polys = faces.map(|f| contact_polygon(poly, f, s));
         let edge_margin = s.edge_margin;
         Ok(Self {
@@ -405,4 +394,25 @@ pub fn grasp_quality(poly: &Polyhedron, g: &StableGrasp, s: &StabilitySettings) 
         epsilon_l1: eps.epsilon,
         min_grip_force: grip.total_normal_force,
     }
+}
+
+/// The triple's reference point p₀ (the mean of the three face centroids) and its length
+/// scale (the largest distance from p₀ to a vertex of the three faces).
+pub(super) fn reference_point_and_scale(
+    poly: &Polyhedron,
+    faces: [usize; 3],
+) -> (Point3<f64>, f64) {
+    let p0 = Point3::from(
+        faces
+            .iter()
+            .map(|&f| poly.faces()[f].centroid.coords)
+            .sum::<Vector3<f64>>()
+            / 3.0,
+    );
+    let scale = faces
+        .iter()
+        .flat_map(|&f| poly.face_points(f))
+        .map(|p| (p - p0).norm())
+        .fold(0.0, f64::max);
+    (p0, scale)
 }
