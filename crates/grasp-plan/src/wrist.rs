@@ -242,6 +242,36 @@ fn distal_direction(q: [f64; 3]) -> Vector3<f64> {
     Vector3::new(rho * t1.cos(), rho * t1.sin(), z)
 }
 
+/// The palm frame both wrist paths start from, for tips in finger order (finger 1,
+/// finger 2, thumb) and grasp-plane normal m: the tips' centroid, +y from the thumb
+/// toward the two fingers projected into the plane (any in-plane direction when they
+/// coincide), z = −side·m (the palm faces the object from that side), x = y × z.
+pub(crate) struct PalmFrame {
+    pub centre: Point3<f64>,
+    pub x: Vector3<f64>,
+    pub y: Vector3<f64>,
+    pub z: Vector3<f64>,
+}
+
+impl PalmFrame {
+    pub(crate) fn new(m: &Vector3<f64>, tips: &[Point3<f64>; 3], side: f64) -> Self {
+        let centre = Point3::from((tips[0].coords + tips[1].coords + tips[2].coords) / 3.0);
+        let toward_fingers = (tips[0].coords + tips[1].coords) / 2.0 - tips[2].coords;
+        let mut y = toward_fingers - m * m.dot(&toward_fingers);
+        if y.norm() < 1e-9 {
+            y = grasp_core::plane::any_perpendicular(m);
+        }
+        let y = y.normalize();
+        let z = -side * m;
+        Self {
+            centre,
+            x: y.cross(&z),
+            y,
+            z,
+        }
+    }
+}
+
 /// Finds the ideal palm pose for one assignment and side, then solves the whole-robot IK:
 /// closed-form fingers by the objective of the module docs, whole-body hands by
 /// [`whole_body_wrist`]. `weights` apply to the closed-form path.
@@ -289,16 +319,12 @@ fn closed_form_wrist(
         normals[f] = grasp.contacts[c].normal;
     }
     let m = grasp.plane.normal;
-    let project = |v: Vector3<f64>| v - m * m.dot(&v);
-    let centre = Point3::from((tips[0].coords + tips[1].coords + tips[2].coords) / 3.0);
-    // Palm +y points from the thumb target toward the two finger targets.
-    let mut y0 = project((tips[0].coords + tips[1].coords) / 2.0 - tips[2].coords);
-    if y0.norm() < 1e-9 {
-        y0 = grasp_core::plane::any_perpendicular(&m);
-    }
-    let y0 = y0.normalize();
-    let z = -side * m;
-    let x0 = y0.cross(&z);
+    let PalmFrame {
+        centre,
+        x: x0,
+        y: y0,
+        ..
+    } = PalmFrame::new(&m, &tips, side);
     let problem = Placement {
         kin,
         tips,

@@ -22,7 +22,7 @@ use grasp_robot::ik::whole_body::{
 use grasp_robot::{RobotData, RobotModel, forward_kinematics};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-use crate::wrist::{DefaultWrist, WristReach, WristSolution, tip_targets};
+use crate::wrist::{DefaultWrist, PalmFrame, WristReach, WristSolution, tip_targets};
 
 /// The inverse kinematics of a scene's robot, chosen by [`ik_path`] from its description.
 #[derive(Debug, Clone)]
@@ -239,16 +239,7 @@ fn palm_pose(
     tips: &[Point3<f64>; 3],
     side: f64,
 ) -> Isometry3<f64> {
-    let m = grasp.plane.normal;
-    let project = |v: Vector3<f64>| v - m * m.dot(&v);
-    let centre = Point3::from((tips[0].coords + tips[1].coords + tips[2].coords) / 3.0);
-    let mut y = project((tips[0].coords + tips[1].coords) / 2.0 - tips[2].coords);
-    if y.norm() < 1e-9 {
-        y = grasp_core::plane::any_perpendicular(&m);
-    }
-    let y = y.normalize();
-    let z = -side * m;
-    let x = y.cross(&z);
+    let PalmFrame { centre, x, y, z } = PalmFrame::new(&grasp.plane.normal, tips, side);
     let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
         Matrix3::from_columns(&[x, y, z]),
     ));
