@@ -55,25 +55,19 @@ impl Default for GenericIkSettings {
 impl GenericIkSettings {
     /// Checks every field is finite and positive.
     pub fn validate(&self) -> Result<(), Error> {
-        let bad = |message: String| Error::InvalidSetting {
-            name: "GenericIkSettings",
-            message,
-        };
-        if self.max_iterations == 0 || self.starts == 0 {
-            return Err(bad("max_iterations and starts must be >= 1".into()));
-        }
-        for (n, v) in [
-            ("damping", self.damping),
-            ("max_step", self.max_step),
-            ("position_tolerance", self.position_tolerance),
-            ("rotation_tolerance", self.rotation_tolerance),
-            ("perturbation", self.perturbation),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(format!("{n} = {v} must be finite and > 0")));
-            }
-        }
-        Ok(())
+        super::check_settings(
+            "GenericIkSettings",
+            self.max_iterations,
+            self.starts,
+            &[
+                ("damping", self.damping),
+                ("max_step", self.max_step),
+                ("position_tolerance", self.position_tolerance),
+                ("rotation_tolerance", self.rotation_tolerance),
+                ("perturbation", self.perturbation),
+            ],
+            &[],
+        )
     }
 }
 

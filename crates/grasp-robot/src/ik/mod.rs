@@ -10,7 +10,34 @@ pub mod generic;
 pub mod puma;
 pub mod whole_body;
 
+use crate::Error;
 use std::f64::consts::{PI, TAU};
+
+/// Validation shared by the IK settings structs: `iterations` and `starts` ≥ 1, every
+/// `positive` field finite and > 0, every `non_negative` field finite and ≥ 0; the error
+/// names the settings struct and the field.
+pub(crate) fn check_settings(
+    name: &'static str,
+    iterations: usize,
+    starts: usize,
+    positive: &[(&str, f64)],
+    non_negative: &[(&str, f64)],
+) -> Result<(), Error> {
+    let bad = |message: String| Error::InvalidSetting { name, message };
+    if iterations == 0 || starts == 0 {
+        return Err(bad("max_iterations and starts must be >= 1".into()));
+    }
+    if let Some((n, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+        return Err(bad(format!("{n} = {v} must be finite and > 0")));
+    }
+    if let Some((n, v)) = non_negative
+        .iter()
+        .find(|(_, v)| !(v.is_finite() && *v >= 0.0))
+    {
+        return Err(bad(format!("{n} = {v} must be finite and >= 0")));
+    }
+    Ok(())
+}
 
 /// A fixed-capacity list of IK solutions (no allocation).
 #[derive(Debug, Clone, Copy)]

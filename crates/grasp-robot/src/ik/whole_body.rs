@@ -93,34 +93,23 @@ impl WholeBodySettings {
     /// Every real field finite and > 0 (`stall_ratio` and `orientation_weight` ≥ 0),
     /// iterations and starts ≥ 1.
     pub fn validate(&self) -> Result<(), Error> {
-        let bad = |message: String| Error::InvalidSetting {
-            name: "WholeBodySettings",
-            message,
-        };
-        if self.max_iterations == 0 || self.starts == 0 {
-            return Err(bad("max_iterations and starts must be >= 1".into()));
-        }
-        for (n, v) in [
-            ("damping", self.damping),
-            ("damping_scale", self.damping_scale),
-            ("max_step", self.max_step),
-            ("tip_tolerance", self.tip_tolerance),
-            ("max_approach_error", self.max_approach_error),
-            ("perturbation", self.perturbation),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(format!("{n} = {v} must be finite and > 0")));
-            }
-        }
-        for (n, v) in [
-            ("orientation_weight", self.orientation_weight),
-            ("stall_ratio", self.stall_ratio),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(bad(format!("{n} = {v} must be finite and >= 0")));
-            }
-        }
-        Ok(())
+        super::check_settings(
+            "WholeBodySettings",
+            self.max_iterations,
+            self.starts,
+            &[
+                ("damping", self.damping),
+                ("damping_scale", self.damping_scale),
+                ("max_step", self.max_step),
+                ("tip_tolerance", self.tip_tolerance),
+                ("max_approach_error", self.max_approach_error),
+                ("perturbation", self.perturbation),
+            ],
+            &[
+                ("orientation_weight", self.orientation_weight),
+                ("stall_ratio", self.stall_ratio),
+            ],
+        )
     }
 }
 
