@@ -239,6 +239,34 @@ fn dataset_jsonl_and_parquet_agree_and_resume_skips_done_objects() {
     assert_eq!(read_parquet(&out.join(GRASPS_PARQUET)).unwrap(), grasps);
 }
 
+/// The table's cut keeps the edge margin off the cut line (the face goes on past it):
+/// object 21 of the seed-11 benchmark set (a 3 cm hull whose side faces lose their lower
+/// part to the table) had no stable grasp when the cut line was inset by the edge margin
+/// too; now it is feasible, and every contact's fingertip sphere still clears the table top
+/// by the feasibility clearance (checked here against the table's known height).
+#[test]
+fn table_cut_lines_take_no_edge_margin() {
+    let dir = ScratchDir::new("sets-cut-margin");
+    let items = generated_items(&dir, 22, 11, Some(SET_SEARCH));
+    let scene = items[21].load().unwrap();
+    let report = plan(&scene).unwrap().report;
+    assert_eq!(report.status, PlanStatus::Feasible, "{:?}", report.reason);
+    let (tip, clearance) = (
+        scene.tip_radius(),
+        scene.file.settings.feasibility.clearance,
+    );
+    let table_top = 0.45;
+    for c in &report.stability.as_ref().unwrap().contacts {
+        let centre = c.point + c.normal * tip;
+        assert!(
+            centre.z - tip - table_top >= clearance - 1e-9,
+            "fingertip on face {} is {:.2} mm above the table",
+            c.face,
+            (centre.z - tip - table_top) * 1e3
+        );
+    }
+}
+
 /// The search of the K = 10 benchmark: more ranked triples and candidates than the
 /// template's cheap limits.
 const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";

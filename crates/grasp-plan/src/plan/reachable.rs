@@ -13,6 +13,18 @@
 //! the reference centres of the face's vertices and centroid, the half-space keeping the
 //! largest area is used. A face no reference centre of which is outside O, and a face near
 //! a non-convex (triangle-mesh) obstacle, loses its whole region (conservative).
+//!
+//! The edge margin e (`settings.stability.edge_margin`) keeps contacts off the face's
+//! *edges*, where a fingertip rolling through its friction cone would leave the face. A cut
+//! line is no edge: the face goes on past it, and the fingertip's centre **p** + ρ**n**
+//! (all the clearance depends on) does not move as it rolls. So on a convex face the clip
+//! handed to the stability stage is the clear half-space moved e outward in the face's
+//! plane ([`margin_free_clip`]): the stage's inset by e (regions.rs) then moves the cut line
+//! back to where it is exact, and the contact region is (face inset by e) ∩ (clear
+//! half-space) instead of the inset of the clipped face, which lost e of touchable face
+//! along every cut. (Erosion by a disc distributes over the intersection of half-planes,
+//! so this is exact.) Non-convex faces shrink their chords at both ends after the cut and
+//! keep the unmoved clip (conservative).
 
 use grasp_core::stability::{ContactClip, clip_contact_polygon};
 use grasp_core::{Polyhedron, StabilitySettings};
@@ -61,7 +73,11 @@ pub(super) fn restrict_to_reachable(
                 report.obstacles.push(body.name.clone());
             }
             kept = clip_contact_polygon(&kept, face.convex, &clip);
-            clips.push(clip);
+            clips.push(if face.convex {
+                margin_free_clip(clip, &face.normal, stab.edge_margin)
+            } else {
+                clip
+            });
         }
         if touched {
             let left = if kept.len() >= 3 {
@@ -151,6 +167,18 @@ fn best_clip(
     }
 }
 
+/// `clip` (on a convex face of unit normal `n`) with its line moved `edge_margin` outward
+/// in the face's plane, so that the stability stage's edge-margin inset leaves the cut
+/// where the clip put it (see the module documentation). A clip whose normal is along `n`
+/// (a whole face kept or dropped) is unchanged.
+fn margin_free_clip(clip: ContactClip, n: &Vector3<f64>, edge_margin: f64) -> ContactClip {
+    let in_plane = (clip.normal - n * clip.normal.dot(n)).norm();
+    ContactClip {
+        offset: clip.offset - edge_margin * in_plane,
+        ..clip
+    }
+}
+
 /// Area of the planar polygon `pts` with unit normal `n`.
 fn polygon_area(pts: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
     let mut s = Vector3::zeros();
@@ -158,4 +186,43 @@ fn polygon_area(pts: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
         s += pts[j].coords.cross(&pts[(j + 1) % pts.len()].coords);
     }
     (s.dot(n) / 2.0).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The square face x = 0, 0 ≤ y, z ≤ 0.02 (normal +x) cut to z ≥ 0.005, then inset by
+    /// e on every edge (as the stability stage does): the moved clip leaves the cut at
+    /// z = 0.005, the unmoved one at z = 0.005 + e.
+    #[test]
+    fn moved_clip_leaves_the_cut_where_it_was_after_the_inset() {
+        let e = 0.004;
+        let n = Vector3::x();
+        let face = [[0.0, 0.0], [0.02, 0.0], [0.02, 0.02], [0.0, 0.02]]
+            .map(|[y, z]| Point3::new(0.0, y, z));
+        // The clear half-space of a table under the face: u = +z (any tilt out of the face).
+        let u = Vector3::new(0.3, 0.0, 1.0);
+        let clip = ContactClip {
+            face: 0,
+            normal: u,
+            offset: u.dot(&Vector3::new(0.0, 0.0, 0.005)),
+        };
+        let inset_square = |pts: &[Point3<f64>]| -> f64 {
+            // Lowest z of the polygon after the inset by e (a rectangle here).
+            pts.iter().map(|p| p.z).fold(f64::INFINITY, f64::min) + e
+        };
+        let moved = margin_free_clip(clip.clone(), &n, e);
+        let cut_moved = clip_contact_polygon(&face, true, &moved);
+        let cut_exact = clip_contact_polygon(&face, true, &clip);
+        assert!((inset_square(&cut_moved) - 0.005).abs() < 1e-12);
+        assert!((inset_square(&cut_exact) - (0.005 + e)).abs() < 1e-12);
+        // A clip along the face normal (the whole face kept or dropped) does not move.
+        let along = ContactClip {
+            face: 0,
+            normal: n * 2.0,
+            offset: 0.1,
+        };
+        assert_eq!(margin_free_clip(along.clone(), &n, e), along);
+    }
 }
