@@ -24,6 +24,8 @@ __all__ = [
     "Plan",
     "plan",
     "plan_many",
+    "plan_dataset",
+    "manifest_objects",
     "verify",
     "_panic_for_tests",
 ]
@@ -431,8 +433,24 @@ def plan(
 ) -> Plan: ...
 
 def plan_many(
-    items: Sequence[Scene | _Path], jobs: int | None = None, verify: bool = False
+    items: Sequence[Scene | _Path],
+    jobs: int | None = None,
+    verify: bool = False,
+    grasps: int | None = None,
 ) -> list[dict[str, Any]]: ...
+def plan_dataset(
+    manifest: _Path,
+    *,
+    indices: Sequence[int] | None = None,
+    grasps: int = 10,
+    verify: bool = False,
+    jobs: int | None = None,
+    template: _Path | None = None,
+) -> list[dict[str, Any]]:
+    """Per object of the manifest: ``{"object": summary, "grasps": [record, ...]}``, the
+    lines of ``grasp dataset``'s objects.jsonl and grasps.jsonl."""
+
+def manifest_objects(manifest: _Path, *, template: _Path | None = None) -> list[str]: ...
 def verify(
     report: _PlanReport | dict[str, Any] | str,
     *,

@@ -24,6 +24,13 @@ Dataset generation that survives lost nodes and reruns::
     summary = write_dataset_ray(scene_files, "out/", chunk_size=16)
     # out/dataset.jsonl: one line per item, input order; out/shards/: one file per chunk
 
+Grasp datasets (the records of ``grasp dataset``) from a manifest::
+
+    from grasp_rs.ray_batch import write_grasp_dataset_ray
+
+    summary = write_grasp_dataset_ray("objects.toml", "out/", grasps=10, template="t.toml")
+    # out/grasps.jsonl and out/objects.jsonl: the lines `grasp dataset` writes
+
 This module needs ``ray`` (``pip install ray``); ``grasp_rs`` itself does not.
 """
 
@@ -34,14 +41,20 @@ import os
 import pathlib
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, TypedDict
 
 import ray
 
 import grasp_rs
 
-__all__ = ["DatasetSummary", "plan_many_ray", "write_dataset_ray"]
+__all__ = [
+    "DatasetSummary",
+    "GraspDatasetSummary",
+    "plan_many_ray",
+    "write_dataset_ray",
+    "write_grasp_dataset_ray",
+]
 
 #: Test hook: seconds each chunk task sleeps before planning (read on the node running
 #: it), so that a test can stop a node while its tasks run. Unset or 0 in normal use.
@@ -53,6 +66,10 @@ MANIFEST_NAME = "manifest.json"
 #: The merged dataset in the output directory.
 MERGED_NAME = "dataset.jsonl"
 SHARD_DIR = "shards"
+#: The grasp records and object summaries of :func:`write_grasp_dataset_ray` (the file
+#: names of ``grasp dataset``).
+GRASPS_NAME = "grasps.jsonl"
+OBJECTS_NAME = "objects.jsonl"
 
 
 @ray.remote
@@ -67,6 +84,17 @@ def _plan_chunk_on_node(paths: list[str], jobs: int | None) -> tuple[str, list[d
         time.sleep(delay)
     node = ray.get_runtime_context().get_node_id()
     return node, grasp_rs.plan_many(paths, jobs=jobs)
+
+
+@ray.remote
+def _plan_dataset_chunk(
+    manifest: str, template: str | None, indices: list[int], options: dict[str, Any]
+) -> tuple[str, list[dict[str, Any]]]:
+    delay = float(os.environ.get(CHUNK_DELAY_ENV) or 0.0)
+    if delay > 0.0:
+        time.sleep(delay)
+    node = ray.get_runtime_context().get_node_id()
+    return node, grasp_rs.plan_dataset(manifest, indices=indices, template=template, **options)
 
 
 def plan_many_ray(
@@ -219,17 +247,34 @@ def write_dataset_ray(
     (out / SHARD_DIR).mkdir(parents=True, exist_ok=True)
     _check_manifest(out, {"chunk_size": chunk_size, "items": paths})
     chunks = [paths[i : i + chunk_size] for i in range(0, len(paths), chunk_size)]
-    done = [len(_read_shard(_shard_path(out, c))) == len(chunk) for c, chunk in enumerate(chunks)]
     task = _plan_chunk_on_node.options(
         num_cpus=num_cpus_per_task,
         max_retries=max_retries,
         retry_exceptions=False,
         scheduling_strategy="SPREAD" if spread else "DEFAULT",
     )
-    pending = {
-        task.remote(chunk, jobs_per_task): c for c, chunk in enumerate(chunks) if not done[c]
+    done, nodes = _run_chunks(out, chunks, lambda chunk: task.remote(chunk, jobs_per_task))
+    merged = out / MERGED_NAME
+    _merge_shards(out, [len(chunk) for chunk in chunks], merged)
+    return {
+        "merged": os.fspath(merged),
+        "items": len(paths),
+        "chunks": len(chunks),
+        "planned_chunks": [c for c in range(len(chunks)) if not done[c]],
+        "skipped_chunks": [c for c in range(len(chunks)) if done[c]],
+        "nodes": nodes,
     }
-    planned = sorted(pending.values())
+
+
+def _run_chunks(
+    out: pathlib.Path, chunks: Sequence[Sequence[Any]], submit: Callable[[Any], Any]
+) -> tuple[list[bool], dict[str, str]]:
+    """Submits (``submit(chunk)`` gives a Ray ref of ``(node, records)``) every chunk whose
+    shard is not complete, and writes each chunk's records as its shard (atomically) as its
+    task finishes. Returns which chunks were complete already and the node of each chunk
+    planned."""
+    done = [len(_read_shard(_shard_path(out, c))) == len(chunk) for c, chunk in enumerate(chunks)]
+    pending = {submit(chunk): c for c, chunk in enumerate(chunks) if not done[c]}
     nodes: dict[str, str] = {}
     while pending:
         ready, _ = ray.wait(list(pending), num_returns=1)
@@ -240,13 +285,119 @@ def write_dataset_ray(
             _write_atomic(
                 _shard_path(out, c), "".join(json.dumps(r) + "\n" for r in records)
             )
-    merged = out / MERGED_NAME
-    _merge_shards(out, [len(chunk) for chunk in chunks], merged)
+    return done, nodes
+
+
+class GraspDatasetSummary(TypedDict):
+    """What :func:`write_grasp_dataset_ray` did."""
+
+    #: The merged grasp records (``grasps.jsonl``) and object summaries (``objects.jsonl``).
+    grasps_file: str
+    objects_file: str
+    #: Objects in the manifest, grasp records in the dataset.
+    objects: int
+    grasps: int
+    #: Objects with at least 1 and at least 5 grasps.
+    with_grasp: int
+    with_five: int
+    #: Chunks in the dataset, chunks planned by this run, chunks complete already.
+    chunks: int
+    planned_chunks: list[int]
+    skipped_chunks: list[int]
+    #: Ray node id that planned each chunk of this run (chunk index as a string key).
+    nodes: dict[str, str]
+
+
+def write_grasp_dataset_ray(
+    manifest: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    grasps: int = 10,
+    template: str | os.PathLike[str] | None = None,
+    verify: bool = False,
+    chunk_size: int = 8,
+    jobs_per_task: int | None = 1,
+    num_cpus_per_task: float = 1.0,
+    max_retries: int = 5,
+    spread: bool = True,
+) -> GraspDatasetSummary:
+    """``grasp dataset MANIFEST --out OUT_DIR --grasps-per-object GRASPS`` on a Ray cluster.
+
+    The manifest (read on every node at the same path, as the meshes and template it
+    names) is cut into chunks of ``chunk_size`` objects; each chunk is one Ray task
+    planning its objects with :func:`grasp_rs.plan_dataset` (tasks, retries and ``spread``
+    as in :func:`write_dataset_ray`). A chunk's shard ``out_dir/shards/chunk-NNNNNN.jsonl``
+    holds one line per object, ``{"object": summary, "grasps": [record, ...]}``, written
+    atomically by the driver; a rerun with the same arguments (checked against
+    ``out_dir/manifest.json``) plans only the chunks whose shard is incomplete (a cut last
+    line is dropped). Finally ``out_dir/grasps.jsonl`` and ``out_dir/objects.jsonl`` are
+    written in manifest order: the same record types, fields and order as ``grasp
+    dataset``'s files (no Parquet table; ``objects.jsonl``'s ``elapsed_ms`` is each
+    object's own time). Ray must be initialised.
+    """
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be at least 1, got {chunk_size}")
+    if max_retries < 0:
+        raise ValueError(f"max_retries must be at least 0, got {max_retries}")
+    if grasps < 1:
+        raise ValueError(f"grasps must be at least 1, got {grasps}")
+    manifest_path = os.path.abspath(os.fspath(manifest))
+    template_path = None if template is None else os.path.abspath(os.fspath(template))
+    ids = grasp_rs.manifest_objects(manifest_path, template=template_path)
+    out = pathlib.Path(out_dir)
+    (out / SHARD_DIR).mkdir(parents=True, exist_ok=True)
+    options: dict[str, Any] = {"grasps": grasps, "verify": verify, "jobs": jobs_per_task}
+    _check_manifest(
+        out,
+        {
+            "manifest": manifest_path,
+            "template": template_path,
+            "objects": ids,
+            "grasps": grasps,
+            "verify": verify,
+            "chunk_size": chunk_size,
+        },
+    )
+    indices = list(range(len(ids)))
+    chunks = [indices[i : i + chunk_size] for i in range(0, len(ids), chunk_size)]
+    task = _plan_dataset_chunk.options(
+        num_cpus=num_cpus_per_task,
+        max_retries=max_retries,
+        retry_exceptions=False,
+        scheduling_strategy="SPREAD" if spread else "DEFAULT",
+    )
+    done, nodes = _run_chunks(
+        out, chunks, lambda chunk: task.remote(manifest_path, template_path, chunk, options)
+    )
+    counts = _merge_grasp_shards(out, [len(c) for c in chunks])
     return {
-        "merged": os.fspath(merged),
-        "items": len(paths),
+        "grasps_file": os.fspath(out / GRASPS_NAME),
+        "objects_file": os.fspath(out / OBJECTS_NAME),
+        "objects": len(ids),
+        "grasps": sum(counts),
+        "with_grasp": sum(1 for n in counts if n >= 1),
+        "with_five": sum(1 for n in counts if n >= 5),
         "chunks": len(chunks),
-        "planned_chunks": planned,
+        "planned_chunks": [c for c in range(len(chunks)) if not done[c]],
         "skipped_chunks": [c for c in range(len(chunks)) if done[c]],
         "nodes": nodes,
     }
+
+
+def _merge_grasp_shards(out: pathlib.Path, sizes: list[int]) -> list[int]:
+    """Writes ``grasps.jsonl`` and ``objects.jsonl`` from the shards (chunk order, each
+    file atomically); returns the grasps of each object."""
+    grasp_lines: list[str] = []
+    object_lines: list[str] = []
+    counts: list[int] = []
+    for c, size in enumerate(sizes):
+        entries = _read_shard(_shard_path(out, c))
+        if len(entries) != size:
+            raise RuntimeError(f"shard of chunk {c} has {len(entries)} of {size} objects")
+        for e in entries:
+            grasp_lines.extend(json.dumps(g) + "\n" for g in e["grasps"])
+            object_lines.append(json.dumps(e["object"]) + "\n")
+            counts.append(len(e["grasps"]))
+    _write_atomic(out / GRASPS_NAME, "".join(grasp_lines))
+    _write_atomic(out / OBJECTS_NAME, "".join(object_lines))
+    return counts

@@ -408,6 +408,22 @@ pub struct BatchOptions {
     pub grasps: Option<usize>,
 }
 
+impl BatchOptions {
+    /// Valid physics settings, and at least one grasp per object when given.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if let Some(s) = &self.verify {
+            s.validate()?;
+        }
+        if self.grasps == Some(0) {
+            return Err(PlanError::InvalidSettings {
+                field: "grasps per object".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// [`plan_item_with`] with [`BatchOptions`]: with `grasps` the item's `settings.grasps` is
 /// replaced; with `verify` each grasp of the set gets its own `physics`.
 pub fn plan_item_opts(item: &BatchItem, options: &BatchOptions) -> ItemOutcome {
@@ -492,13 +508,24 @@ pub fn plan_all_with(
     jobs: Option<usize>,
     verify: Option<&crate::physics::PhysicsSettings>,
 ) -> Result<Vec<ItemOutcome>, PlanError> {
-    if let Some(s) = verify {
-        s.validate()?;
-    }
+    let options = BatchOptions {
+        verify: verify.cloned(),
+        grasps: None,
+    };
+    plan_all_opts(items, jobs, &options)
+}
+
+/// [`plan_all`] with [`BatchOptions`] ([`plan_item_opts`]).
+pub fn plan_all_opts(
+    items: &[BatchItem],
+    jobs: Option<usize>,
+    options: &BatchOptions,
+) -> Result<Vec<ItemOutcome>, PlanError> {
+    options.validate()?;
     Ok(pool(jobs)?.install(|| {
         items
             .par_iter()
-            .map(|it| plan_item_with(it, verify))
+            .map(|it| plan_item_opts(it, options))
             .collect()
     }))
 }
@@ -536,15 +563,7 @@ pub fn run_batch_opts(
     options: &BatchOptions,
     mut sink: impl FnMut(ItemOutcome),
 ) -> Result<(), PlanError> {
-    if let Some(s) = &options.verify {
-        s.validate()?;
-    }
-    if options.grasps == Some(0) {
-        return Err(PlanError::InvalidSettings {
-            field: "grasps per object".into(),
-            reason: "must be at least 1".into(),
-        });
-    }
+    options.validate()?;
     let pool = pool(jobs)?;
     let (tx, rx) = std::sync::mpsc::channel::<(usize, ItemOutcome)>();
     std::thread::scope(|s| {
@@ -642,6 +661,20 @@ impl ResultsWriter {
     }
 }
 
+/// The grasps per object the summaries count objects against (issue target of a set of
+/// K = 10: at least 5 distinct grasps).
+pub const SET_TARGET: usize = 5;
+
+/// The grasps a report contributes to a dataset: its set's grasps (`settings.grasps` > 1),
+/// else 1 for a feasible grasp, else 0 (the records of `crate::dataset`).
+pub fn grasp_count(report: &PlanReport) -> usize {
+    if !report.grasps.is_empty() {
+        report.grasps.len()
+    } else {
+        usize::from(report.status == PlanStatus::Feasible && report.stability.is_some())
+    }
+}
+
 /// Counts and time statistics of a batch run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BatchSummary {
@@ -657,6 +690,13 @@ pub struct BatchSummary {
     pub no_stable_grasp: usize,
     /// Items that failed (bad input).
     pub errors: usize,
+    /// Grasps found: the grasps of every item's set, or its one feasible grasp
+    /// ([`grasp_count`]).
+    pub grasps: usize,
+    /// Items (distinct objects) with at least one grasp.
+    pub with_grasp: usize,
+    /// Items with at least [`SET_TARGET`] grasps.
+    pub with_set_target: usize,
     /// Wall time of the run (s).
     pub wall_s: f64,
     /// Per-item wall times (ms), sorted.
@@ -668,11 +708,17 @@ impl BatchSummary {
     pub fn add(&mut self, o: &ItemOutcome) {
         self.items += 1;
         match &o.record.result {
-            ItemResult::Report(r) => match r.status {
-                PlanStatus::Feasible => self.feasible += 1,
-                PlanStatus::Infeasible => self.infeasible += 1,
-                PlanStatus::NoStableGrasp => self.no_stable_grasp += 1,
-            },
+            ItemResult::Report(r) => {
+                match r.status {
+                    PlanStatus::Feasible => self.feasible += 1,
+                    PlanStatus::Infeasible => self.infeasible += 1,
+                    PlanStatus::NoStableGrasp => self.no_stable_grasp += 1,
+                }
+                let n = grasp_count(r);
+                self.grasps += n;
+                self.with_grasp += usize::from(n >= 1);
+                self.with_set_target += usize::from(n >= SET_TARGET);
+            }
             ItemResult::Error(_) => self.errors += 1,
         }
         let ms = o.elapsed.as_secs_f64() * 1e3;
@@ -680,10 +726,11 @@ impl BatchSummary {
         self.item_ms.insert(at, ms);
     }
 
-    /// Feasible grasps per wall-clock second.
+    /// Grasps ([`Self::grasps`]) per wall-clock second (feasible items per second when
+    /// one grasp per item is asked for).
     pub fn grasps_per_second(&self) -> f64 {
         if self.wall_s > 0.0 {
-            self.feasible as f64 / self.wall_s
+            self.grasps as f64 / self.wall_s
         } else {
             0.0
         }
@@ -711,6 +758,11 @@ impl std::fmt::Display for BatchSummary {
             self.infeasible,
             self.no_stable_grasp,
             self.errors
+        )?;
+        writeln!(
+            f,
+            "grasps {}: {} items with ≥ 1, {} with ≥ {SET_TARGET}",
+            self.grasps, self.with_grasp, self.with_set_target
         )?;
         write!(
             f,

@@ -27,7 +27,7 @@ use parquet::record::{Field, RowAccessor};
 use parquet::schema::parser::parse_message_type;
 use serde::{Deserialize, Serialize};
 
-use crate::batch::{BatchItem, BatchOptions, BatchRecord, ItemResult};
+use crate::batch::{BatchItem, BatchOptions, BatchRecord, ItemResult, SET_TARGET};
 use crate::error::PlanError;
 use crate::report::PlanReport;
 
@@ -367,7 +367,7 @@ impl std::fmt::Display for DatasetSummary {
         write!(
             f,
             "objects {} (skipped {} already done, {} errors): {} grasps ({} physics passed), \
-             {} objects with ≥ 1, {} with ≥ 5; {} rows in {GRASPS_PARQUET}; wall {:.2} s, \
+             {} objects with ≥ 1, {} with ≥ {SET_TARGET}; {} rows in {GRASPS_PARQUET}; wall {:.2} s, \
              {:.2} grasps/s",
             self.objects,
             self.skipped,
@@ -375,7 +375,7 @@ impl std::fmt::Display for DatasetSummary {
             self.grasps,
             self.physics_passed,
             at_least(1),
-            at_least(5),
+            at_least(SET_TARGET),
             self.rows,
             self.wall_s,
             if self.wall_s > 0.0 {

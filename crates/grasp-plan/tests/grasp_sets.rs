@@ -5,7 +5,10 @@
 
 use std::sync::Arc;
 
-use grasp_plan::batch::{BatchItem, BatchOptions, ObjectItemSpec, SceneTemplate};
+use grasp_plan::batch::{
+    BatchItem, BatchOptions, BatchSummary, ItemResult, ObjectItemSpec, SET_TARGET, SceneTemplate,
+    grasp_count, run_batch_opts,
+};
 use grasp_plan::dataset::{
     GRASPS_JSONL, GRASPS_PARQUET, OBJECTS_JSONL, build_dataset, read_grasps_jsonl,
     read_objects_jsonl, read_parquet,
@@ -237,6 +240,55 @@ fn dataset_jsonl_and_parquet_agree_and_resume_skips_done_objects() {
         assert!(g.physics_passed.is_some() && g.score.is_some());
     }
     assert_eq!(read_parquet(&out.join(GRASPS_PARQUET)).unwrap(), grasps);
+}
+
+/// The batch summary counts grasps (every grasp of each set) and the objects with at
+/// least 1 and at least 5, from the reports it was given.
+#[test]
+fn batch_summary_counts_the_grasps_of_every_set() {
+    let dir = ScratchDir::new("sets-batch-summary");
+    let items = generated_items(&dir, 3, 11, None);
+    let options = BatchOptions {
+        verify: None,
+        grasps: Some(6),
+    };
+    let mut summary = BatchSummary::default();
+    let mut sizes = Vec::new();
+    run_batch_opts(&items, Some(2), &options, |o| {
+        summary.add(&o);
+        if let ItemResult::Report(r) = &o.record.result {
+            assert_eq!(grasp_count(r), r.grasps.len());
+            sizes.push(r.grasps.len());
+        }
+    })
+    .unwrap();
+    assert_eq!(sizes.len(), 3);
+    assert!(sizes.iter().any(|&n| n > 1), "{sizes:?}");
+    assert_eq!(summary.grasps, sizes.iter().sum::<usize>());
+    assert_eq!(
+        summary.with_grasp,
+        sizes.iter().filter(|&&n| n >= 1).count()
+    );
+    assert_eq!(
+        summary.with_set_target,
+        sizes.iter().filter(|&&n| n >= SET_TARGET).count()
+    );
+    summary.wall_s = 2.0;
+    assert_eq!(summary.grasps_per_second(), summary.grasps as f64 / 2.0);
+    let text = summary.to_string();
+    assert!(
+        text.contains(&format!(
+            "grasps {}: {} items with ≥ 1, {} with ≥ 5",
+            summary.grasps, summary.with_grasp, summary.with_set_target
+        )),
+        "{text}"
+    );
+    // One grasp asked for: each feasible item counts one.
+    let mut one = BatchSummary::default();
+    let options = BatchOptions::default();
+    run_batch_opts(&items, Some(2), &options, |o| one.add(&o)).unwrap();
+    assert_eq!(one.grasps, one.feasible);
+    assert_eq!(one.with_set_target, 0);
 }
 
 /// The table's cut keeps the edge margin off the cut line (the face goes on past it):

@@ -22,13 +22,19 @@ use crate::plan::Scene;
 ///
 /// With `verify=True` each report with a stable grasp also gets a `"physics"` key: the
 /// rigid-body check of `verify()` at the default physics settings.
+///
+/// With `grasps=K` every item is planned for up to K distinct feasible grasps (overriding
+/// its `settings.grasps`, as `plan(scene, grasps=K)`): each report's `"grasps"` is the set,
+/// best score first, and with `verify=True` each grasp of the set has its own `"physics"`.
+/// `grasps < 1` raises `InvalidInputError`.
 #[pyfunction]
-#[pyo3(signature = (items, jobs=None, verify=false))]
+#[pyo3(signature = (items, jobs=None, verify=false, grasps=None))]
 pub fn plan_many<'py>(
     py: Python<'py>,
     items: &Bound<'py, PyAny>,
     jobs: Option<usize>,
     verify: bool,
+    grasps: Option<usize>,
 ) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let mut work = Vec::new();
     let mut load_ms = Vec::new();
@@ -51,15 +57,20 @@ pub fn plan_many<'py>(
     if jobs == Some(0) {
         return Err(invalid_input(py, "jobs must be at least 1"));
     }
+    if grasps == Some(0) {
+        return Err(invalid_input(py, "grasps must be at least 1"));
+    }
     let n = work.len();
     guard_call(
         "plan_many",
         || format!("{n} items"),
         || {
-            let physics = grasp_plan::physics::PhysicsSettings::default();
-            let settings = verify.then_some(&physics);
+            let options = batch::BatchOptions {
+                verify: verify.then(grasp_plan::physics::PhysicsSettings::default),
+                grasps,
+            };
             let outcomes = py
-                .detach(|| batch::plan_all_with(&work, jobs, settings))
+                .detach(|| batch::plan_all_opts(&work, jobs, &options))
                 .py_err(py)?;
             outcomes
                 .into_iter()
@@ -88,4 +99,83 @@ pub fn plan_many<'py>(
                 .collect()
         },
     )
+}
+
+/// Plans the objects of a dataset manifest (what `grasp dataset MANIFEST` reads: scenes, or
+/// object meshes with a scene template, or a directory of meshes with `template`) and
+/// returns, per object in manifest order, `{"object": <summary>, "grasps": [<record>…]}`:
+/// exactly the lines `grasp dataset` writes to `objects.jsonl` and `grasps.jsonl`.
+///
+/// `indices` plans only those manifest positions (in the order given; e.g. one chunk of a
+/// Ray job), `grasps` is K (default 10), `verify` physics-checks every grasp, `jobs` threads
+/// (default: one per core; the GIL is released). A bad manifest, `grasps < 1`, `jobs < 1`
+/// or an index past the manifest raise `InvalidInputError`; an object that cannot be
+/// planned is a summary with `status` None and the error as `reason`.
+#[pyfunction]
+#[pyo3(signature = (manifest, *, indices=None, grasps=10, verify=false, jobs=None, template=None))]
+pub fn plan_dataset<'py>(
+    py: Python<'py>,
+    manifest: PathBuf,
+    indices: Option<Vec<usize>>,
+    grasps: usize,
+    verify: bool,
+    jobs: Option<usize>,
+    template: Option<PathBuf>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    if jobs == Some(0) {
+        return Err(invalid_input(py, "jobs must be at least 1"));
+    }
+    let items = batch::load_manifest(&manifest, template.as_deref()).py_err(py)?;
+    let work: Vec<BatchItem> = match indices {
+        None => items,
+        Some(ix) => ix
+            .iter()
+            .map(|&i| {
+                items.get(i).cloned().ok_or_else(|| {
+                    invalid_input(
+                        py,
+                        format!("index {i}: the manifest has {} objects", items.len()),
+                    )
+                })
+            })
+            .collect::<PyResult<_>>()?,
+    };
+    let options = batch::BatchOptions {
+        verify: verify.then(grasp_plan::physics::PhysicsSettings::default),
+        grasps: Some(grasps),
+    };
+    let n = work.len();
+    guard_call(
+        "plan_dataset",
+        || format!("{} ({n} objects)", manifest.display()),
+        || {
+            let outcomes = py
+                .detach(|| batch::plan_all_opts(&work, jobs, &options))
+                .py_err(py)?;
+            outcomes
+                .iter()
+                .map(|o| {
+                    let (records, summary) = grasp_plan::dataset::object_records(
+                        &o.record,
+                        o.elapsed.as_secs_f64() * 1e3,
+                    );
+                    let v = serde_json::json!({ "object": summary, "grasps": records });
+                    json_to_py(py, &v, false)
+                })
+                .collect()
+        },
+    )
+}
+
+/// The object ids of a dataset manifest (as `plan_dataset` reads it), manifest order;
+/// nothing is planned. A bad manifest raises `InvalidInputError`.
+#[pyfunction]
+#[pyo3(signature = (manifest, *, template=None))]
+pub fn manifest_objects(
+    py: Python<'_>,
+    manifest: PathBuf,
+    template: Option<PathBuf>,
+) -> PyResult<Vec<String>> {
+    let items = batch::load_manifest(&manifest, template.as_deref()).py_err(py)?;
+    Ok(items.into_iter().map(|it| it.id).collect())
 }

@@ -30,6 +30,8 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::Plan>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(batch::plan_many, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::plan_dataset, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::manifest_objects, m)?)?;
     m.add_function(wrap_pyfunction!(plan::verify, m)?)?;
     m.add_function(wrap_pyfunction!(plan::recheck, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
