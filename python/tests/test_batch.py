@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import json
 import pathlib
+import subprocess
 import sys
 import threading
 from collections.abc import Mapping
@@ -152,3 +154,91 @@ def test_ray_tasks_equal_plan_many(
             assert strip(got) == strip(want)
     with pytest.raises(ValueError, match="chunk_size"):
         plan_many_ray(items, chunk_size=0)
+
+
+def test_plan_many_with_grasps_equals_single_set_plans(scene_files: list[pathlib.Path]) -> None:
+    items = scene_files[:3]
+    out = grasp_rs.plan_many(items, jobs=2, grasps=4, verify=True)
+    sizes = []
+    for got, path in zip(out, items):
+        want = grasp_rs.plan(grasp_rs.Scene.load(path), grasps=4).report
+        assert "error" not in got
+        # Every grasp of the set is physics-checked; otherwise the same as a single plan.
+        grasps = got.get("grasps", [])
+        assert all(g["physics"]["passed"] in (True, False) for g in grasps)
+        for g in grasps:
+            del g["physics"]
+        got.pop("physics", None)
+        assert strip(got) == strip(dict(want))
+        assert len(grasps) <= 4
+        sizes.append(len(grasps))
+    assert max(sizes) >= 2, sizes
+    with pytest.raises(grasp_rs.InvalidInputError, match="grasps"):
+        grasp_rs.plan_many(items, grasps=0)
+
+
+def dataset_manifest(scene_files: list[pathlib.Path], path: pathlib.Path) -> pathlib.Path:
+    path.write_text(
+        "scenes = [\n"
+        + "".join(f'  {{ id = "s{i}", scene = "{p.as_posix()}" }},\n' for i, p in enumerate(scene_files))
+        + "]\n"
+    )
+    return path
+
+
+def read_jsonl(path: pathlib.Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def without_time(objects: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [{k: v for k, v in o.items() if k != "elapsed_ms"} for o in objects]
+
+
+def test_ray_grasp_dataset_equals_grasp_dataset_cli_and_resumes(
+    scene_files: list[pathlib.Path], tmp_path: pathlib.Path
+) -> None:
+    ray = pytest.importorskip("ray")
+    from grasp_rs.ray_batch import write_grasp_dataset_ray
+
+    grasp = pathlib.Path(__file__).resolve().parents[2] / "target" / "release" / "grasp"
+    if not grasp.exists():
+        pytest.fail(f"{grasp} is missing: run `cargo build --release -p grasp-cli` (make py-test does)")
+    manifest = dataset_manifest(scene_files[:5], tmp_path / "scenes.toml")
+    cli = tmp_path / "cli"
+    subprocess.run(
+        [str(grasp), "dataset", str(manifest), "--out", str(cli), "--grasps-per-object", "3", "--no-progress"],
+        capture_output=True, text=True, check=True,
+    )
+    cli_grasps = read_jsonl(cli / "grasps.jsonl")
+    cli_objects = read_jsonl(cli / "objects.jsonl")
+    assert len(cli_objects) == 5 and len(cli_grasps) > 5
+    # The native records, then the Ray run, give the same records.
+    native = grasp_rs.plan_dataset(manifest, grasps=3, jobs=2)
+    assert [g for o in native for g in o["grasps"]] == cli_grasps
+    assert without_time([o["object"] for o in native]) == without_time(cli_objects)
+    assert grasp_rs.manifest_objects(manifest) == [o["object"] for o in cli_objects]
+    assert grasp_rs.plan_dataset(manifest, indices=[3, 1], grasps=3)[0]["object"]["object"] == "s3"
+    with pytest.raises(grasp_rs.InvalidInputError, match="index 9"):
+        grasp_rs.plan_dataset(manifest, indices=[9])
+    out = tmp_path / "ray"
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        first = write_grasp_dataset_ray(manifest, out, grasps=3, chunk_size=2)
+        assert first["planned_chunks"] == [0, 1, 2] and first["skipped_chunks"] == []
+        assert read_jsonl(out / "grasps.jsonl") == cli_grasps
+        assert without_time(read_jsonl(out / "objects.jsonl")) == without_time(cli_objects)
+        assert first["grasps"] == len(cli_grasps) and first["objects"] == 5
+        assert first["with_grasp"] == sum(1 for o in cli_objects if o["grasps"] >= 1)
+        # A rerun plans nothing; a shard cut in its last line is planned again.
+        again = write_grasp_dataset_ray(manifest, out, grasps=3, chunk_size=2)
+        assert again["planned_chunks"] == [] and again["skipped_chunks"] == [0, 1, 2]
+        shard = out / "shards" / "chunk-000001.jsonl"
+        text = shard.read_text()
+        shard.write_text(text[: len(text) - 20])
+        cut = write_grasp_dataset_ray(manifest, out, grasps=3, chunk_size=2)
+        assert cut["planned_chunks"] == [1]
+        assert read_jsonl(out / "grasps.jsonl") == cli_grasps
+        with pytest.raises(ValueError, match="manifest.json"):
+            write_grasp_dataset_ray(manifest, out, grasps=4, chunk_size=2)
+    finally:
+        ray.shutdown()

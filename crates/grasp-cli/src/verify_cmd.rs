@@ -127,7 +127,8 @@ fn check_grasp_set(
         return Ok(());
     };
     let mut passed = (0, 0);
-    for ((entry, recheck), grasp) in entries.iter_mut().zip(&rechecks).zip(&planned.grasps) {
+    let checks = entries.iter_mut().zip(&rechecks).zip(&planned.grasps);
+    for (index, ((entry, recheck), grasp)) in checks.enumerate() {
         let v = physics_of(scene, &grasp.stability, settings)?;
         passed.0 += usize::from(recheck.report.passed);
         passed.1 += usize::from(v.passed);
@@ -137,7 +138,10 @@ fn check_grasp_set(
         obj.insert("recheck".into(), serde_json::to_value(&recheck.report)?);
         obj.insert("physics".into(), serde_json::to_value(&v)?);
         if !recheck.report.passed {
-            eprintln!("grasp {}  recheck FAILED: {}", grasp.found, recheck.summary);
+            eprintln!(
+                "grasp {index} (grasps[{index}], found {})  recheck FAILED: {}",
+                grasp.found, recheck.summary
+            );
         }
     }
     eprintln!(
