@@ -238,21 +238,13 @@ def write_dataset_ray(
     dropped) is planned again. Finally the shards are merged in input order into
     ``out_dir/dataset.jsonl`` (atomically). Ray must be initialised (:func:`ray.init`).
     """
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size must be at least 1, got {chunk_size}")
-    if max_retries < 0:
-        raise ValueError(f"max_retries must be at least 0, got {max_retries}")
+    _check_run(chunk_size, max_retries)
     paths = [os.fspath(p) for p in items]
     out = pathlib.Path(out_dir)
     (out / SHARD_DIR).mkdir(parents=True, exist_ok=True)
     _check_manifest(out, {"chunk_size": chunk_size, "items": paths})
     chunks = [paths[i : i + chunk_size] for i in range(0, len(paths), chunk_size)]
-    task = _plan_chunk_on_node.options(
-        num_cpus=num_cpus_per_task,
-        max_retries=max_retries,
-        retry_exceptions=False,
-        scheduling_strategy="SPREAD" if spread else "DEFAULT",
-    )
+    task = _chunk_task(_plan_chunk_on_node, num_cpus_per_task, max_retries, spread)
     done, nodes = _run_chunks(out, chunks, lambda chunk: task.remote(chunk, jobs_per_task))
     merged = out / MERGED_NAME
     _merge_shards(out, [len(chunk) for chunk in chunks], merged)
@@ -264,6 +256,24 @@ def write_dataset_ray(
         "skipped_chunks": [c for c in range(len(chunks)) if done[c]],
         "nodes": nodes,
     }
+
+
+def _check_run(chunk_size: int, max_retries: int) -> None:
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be at least 1, got {chunk_size}")
+    if max_retries < 0:
+        raise ValueError(f"max_retries must be at least 0, got {max_retries}")
+
+
+def _chunk_task(remote: Any, num_cpus: float, max_retries: int, spread: bool) -> Any:
+    """The chunk task ``remote`` with its resources, retries (a lost node or worker, not an
+    exception) and scheduling."""
+    return remote.options(
+        num_cpus=num_cpus,
+        max_retries=max_retries,
+        retry_exceptions=False,
+        scheduling_strategy="SPREAD" if spread else "DEFAULT",
+    )
 
 
 def _run_chunks(
@@ -335,10 +345,7 @@ def write_grasp_dataset_ray(
     dataset``'s files (no Parquet table; ``objects.jsonl``'s ``elapsed_ms`` is each
     object's own time). Ray must be initialised.
     """
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size must be at least 1, got {chunk_size}")
-    if max_retries < 0:
-        raise ValueError(f"max_retries must be at least 0, got {max_retries}")
+    _check_run(chunk_size, max_retries)
     if grasps < 1:
         raise ValueError(f"grasps must be at least 1, got {grasps}")
     manifest_path = os.path.abspath(os.fspath(manifest))
@@ -360,12 +367,7 @@ def write_grasp_dataset_ray(
     )
     indices = list(range(len(ids)))
     chunks = [indices[i : i + chunk_size] for i in range(0, len(ids), chunk_size)]
-    task = _plan_dataset_chunk.options(
-        num_cpus=num_cpus_per_task,
-        max_retries=max_retries,
-        retry_exceptions=False,
-        scheduling_strategy="SPREAD" if spread else "DEFAULT",
-    )
+    task = _chunk_task(_plan_dataset_chunk, num_cpus_per_task, max_retries, spread)
     done, nodes = _run_chunks(
         out, chunks, lambda chunk: task.remote(manifest_path, template_path, chunk, options)
     )

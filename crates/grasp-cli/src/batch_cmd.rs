@@ -8,15 +8,12 @@ use anyhow::Context;
 use grasp_plan::batch::{self, BatchSummary, ItemResult, ResultsWriter};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-/// Arguments of `grasp batch`.
+/// What `grasp batch` and `grasp dataset` share: the manifest, how it runs, what is checked.
 #[derive(Debug, clap::Args)]
-pub struct BatchArgs {
+pub struct ManifestArgs {
     /// Manifest: TOML/JSON/JSONL list of scenes or of object meshes (with a scene
     /// template), or a directory of OBJ/STL meshes (needs --template).
     pub manifest: PathBuf,
-    /// Output JSON Lines file: one `{"item", "source", "report" | "error"}` per item.
-    #[arg(long, value_name = "PATH")]
-    pub out: PathBuf,
     /// Worker threads (default: one per core).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
@@ -32,10 +29,53 @@ pub struct BatchArgs {
     /// No progress bar.
     #[arg(long)]
     pub no_progress: bool,
-    /// Also check each planned grasp in a rigid-body simulation (default physics settings)
-    /// and add `physics` to its record.
+    /// Also check each planned grasp (every grasp of a set) in a rigid-body simulation
+    /// (default physics settings) and add `physics` to its record.
     #[arg(long)]
     pub verify: bool,
+}
+
+impl ManifestArgs {
+    /// The manifest's items (`--jobs 0` refused).
+    pub fn items(&self) -> anyhow::Result<Vec<batch::BatchItem>> {
+        if self.jobs == Some(0) {
+            anyhow::bail!("--jobs must be at least 1");
+        }
+        batch::load_manifest(&self.manifest, self.template.as_deref())
+            .context("cannot read the manifest")
+    }
+
+    /// The batch options: `--verify` and `grasps` per object.
+    pub fn options(&self, grasps: Option<usize>) -> batch::BatchOptions {
+        batch::BatchOptions {
+            verify: self
+                .verify
+                .then(grasp_plan::physics::PhysicsSettings::default),
+            grasps,
+        }
+    }
+
+    /// A progress bar of `len` steps drawn with `template` (hidden with --no-progress).
+    pub fn progress_bar(&self, len: usize, template: &str) -> ProgressBar {
+        let bar = if self.no_progress {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr())
+        };
+        bar.set_style(ProgressStyle::with_template(template).expect("valid template"));
+        bar
+    }
+}
+
+/// Arguments of `grasp batch`.
+#[derive(Debug, clap::Args)]
+pub struct BatchArgs {
+    /// The manifest and how it is planned.
+    #[command(flatten)]
+    pub run: ManifestArgs,
+    /// Output JSON Lines file: one `{"item", "source", "report" | "error"}` per item.
+    #[arg(long, value_name = "PATH")]
+    pub out: PathBuf,
     /// Find up to K distinct feasible grasps per item (overrides each scene's
     /// `settings.grasps`); with --verify each grasp of the set is physics-checked.
     #[arg(long, value_name = "K")]
@@ -45,31 +85,20 @@ pub struct BatchArgs {
 impl BatchArgs {
     /// Runs the subcommand.
     pub fn run(self) -> anyhow::Result<()> {
-        if self.jobs == Some(0) {
-            anyhow::bail!("--jobs must be at least 1");
-        }
-        let items = batch::load_manifest(&self.manifest, self.template.as_deref())
-            .context("cannot read the manifest")?;
-        let (mut writer, done) = ResultsWriter::open(&self.out, self.resume)?;
+        let items = self.run.items()?;
+        let (mut writer, done) = ResultsWriter::open(&self.out, self.run.resume)?;
         let total = items.len();
         let mut pending: Vec<_> = items
             .into_iter()
             .filter(|it| !done.contains(&it.id))
             .collect();
         let skipped = total - pending.len();
-        if let Some(n) = self.limit {
+        if let Some(n) = self.run.limit {
             pending.truncate(n);
         }
-        let bar = if self.no_progress {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::with_draw_target(Some(pending.len() as u64), ProgressDrawTarget::stderr())
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} done, {msg} [{elapsed_precise}, ETA {eta}]",
-            )
-            .expect("valid template"),
+        let bar = self.run.progress_bar(
+            pending.len(),
+            "{bar:40} {pos}/{len} done, {msg} [{elapsed_precise}, ETA {eta}]",
         );
         bar.set_message("0 failed");
         let mut summary = BatchSummary {
@@ -78,13 +107,8 @@ impl BatchArgs {
         };
         let start = Instant::now();
         let mut write_err = None;
-        let options = batch::BatchOptions {
-            verify: self
-                .verify
-                .then(grasp_plan::physics::PhysicsSettings::default),
-            grasps: self.grasps_per_object,
-        };
-        batch::run_batch_opts(&pending, self.jobs, &options, |outcome| {
+        let options = self.run.options(self.grasps_per_object);
+        batch::run_batch_opts(&pending, self.run.jobs, &options, |outcome| {
             if write_err.is_some() {
                 return;
             }
