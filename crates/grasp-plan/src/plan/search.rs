@@ -203,13 +203,19 @@ impl<'a> SearchContext<'a> {
                 Some("the whole-body IK found no configuration reaching the contacts")
             }
         };
-        if let Some(why) = unreachable {
+        let skipped = match unreachable {
+            Some(why) => Some(why.to_owned()),
+            None => self.starts_like_member(found, grasp, wrist).map(|k| {
+                format!("skipped: starts where set grasp found {k} started (settings.grasp_set)")
+            }),
+        };
+        if let Some(outcome) = skipped {
             found.tried.push(CandidateReport {
                 faces: grasp.faces,
                 plane: gi,
                 fingers,
                 arm_branch: None,
-                outcome: why.into(),
+                outcome,
                 iterations: 0,
             });
             return Ok(Next::Continue);
@@ -241,7 +247,7 @@ impl<'a> SearchContext<'a> {
             };
             let feasible = attempt.feasible();
             if feasible && self.grasps_wanted() > 1 {
-                self.offer_to_set(found, &attempt)?;
+                self.offer_to_set(found, &attempt, (grasp, &wrist.palm))?;
             }
             // The first feasible attempt stays the reported one.
             let first_kept = found.best.as_ref().is_some_and(Attempt::feasible);

@@ -18,7 +18,7 @@ use crate::scene::Scene;
 use crate::settings::GraspSetSettings;
 use crate::trace::Trace;
 use crate::verify::verify_configuration;
-use crate::wrist::tip_targets;
+use crate::wrist::{DefaultWrist, tip_targets};
 
 /// One grasp of the set, with what the log needs to replay it.
 #[derive(Debug, Clone)]
@@ -31,6 +31,9 @@ pub struct SetMember {
     pub grasps: Vec<StableGrasp>,
     /// Wrist pose (for the diversity rule).
     wrist: Isometry3<f64>,
+    /// Where its candidate started: the stable grasp's contacts and the default palm pose
+    /// (before elimination and adjustment).
+    start: ([Point3<f64>; 3], Isometry3<f64>),
 }
 
 /// Hausdorff distance between two sets of three contact points (m): the largest distance
@@ -159,13 +162,39 @@ impl SearchContext<'_> {
         self.grasps_wanted() <= 1 || found.set.len() >= self.grasps_wanted()
     }
 
+    /// The set member whose candidate started where this one would (`grasp`'s contacts and
+    /// `wrist`'s default palm pose not distinct by the set's rule from the member's start),
+    /// if any: with more than one grasp wanted, such a candidate is not run. Collision
+    /// elimination and adjustment from the same start end where they ended for the member,
+    /// a grasp the rule would reject, so the candidate budget
+    /// (`settings.search.max_candidates`) goes to candidates that can add a grasp. (The
+    /// palms' angle is the wrists' angle: the palm is fixed to the wrist.)
+    pub(super) fn starts_like_member(
+        &self,
+        found: &SearchOutcome,
+        grasp: &StableGrasp,
+        wrist: &DefaultWrist,
+    ) -> Option<usize> {
+        if self.grasps_wanted() <= 1 {
+            return None;
+        }
+        let rule = &self.scene.file.settings.grasp_set;
+        let points: [Point3<f64>; 3] = std::array::from_fn(|c| grasp.contacts[c].point);
+        found
+            .set
+            .iter()
+            .find(|m| !distinct(rule, (&points, &m.start.0), (&wrist.palm, &m.start.1)))
+            .map(|m| m.report.found)
+    }
+
     /// Offers a feasible attempt (the last candidate in `found.tried`) to the set: verified
     /// on its own, kept if distinct from every member, scored. The candidate's outcome says
-    /// when it was not kept.
+    /// when it was not kept. `start` is the candidate's stable grasp and default palm pose.
     pub(super) fn offer_to_set(
         &mut self,
         found: &mut SearchOutcome,
         attempt: &Attempt,
+        start: (&StableGrasp, &Isometry3<f64>),
     ) -> Result<(), PlanError> {
         let scene = self.scene;
         let rule = &scene.file.settings.grasp_set;
@@ -227,6 +256,7 @@ impl SearchContext<'_> {
             },
             grasps: attempt.grasps.clone(),
             wrist,
+            start: (std::array::from_fn(|c| start.0.contacts[c].point), *start.1),
         });
         Ok(())
     }
