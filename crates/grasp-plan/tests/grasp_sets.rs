@@ -328,9 +328,11 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 /// objects of `benches/batch.rs` (their table scene, with [`SET_SEARCH`] instead of its
 /// cheap search limits), K = 10 gives at least 5 distinct feasible grasps on at least 90 %
 /// of the objects that have a feasible grasp at all. (Measured: 19 of the 20 such objects,
-/// 19 of all 24; the other 4 have none: small objects whose faces lose 40–54 % of their
-/// area to the table's cut — what a fingertip of 1 cm cannot touch clear of it — and whose
-/// remaining regions admit no stable grasp with the edge margins.)
+/// 19 of all 24, 177 grasps; the other 4 have none: 2.4–3.6 cm convex hulls whose
+/// triangles, of inradius 2–8 mm, keep little or nothing inside the 4.5 mm edge margin,
+/// and whose faces facing down lose 40–54 % of the area to the table's cut; the faces left
+/// all face one side, so no triple of them admits equilibrium. Seed 11: 23 of 24; seed 23:
+/// 20 of 24, see the closing note.)
 #[test]
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
