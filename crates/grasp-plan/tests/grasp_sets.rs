@@ -5,7 +5,10 @@
 
 use std::sync::Arc;
 
-use grasp_plan::batch::{BatchItem, BatchOptions, ObjectItemSpec, SceneTemplate};
+use grasp_plan::batch::{
+    BatchItem, BatchOptions, BatchSummary, ItemResult, ObjectItemSpec, SET_TARGET, SceneTemplate,
+    grasp_count, run_batch_opts,
+};
 use grasp_plan::dataset::{
     GRASPS_JSONL, GRASPS_PARQUET, OBJECTS_JSONL, build_dataset, read_grasps_jsonl,
     read_objects_jsonl, read_parquet,
@@ -239,6 +242,83 @@ fn dataset_jsonl_and_parquet_agree_and_resume_skips_done_objects() {
     assert_eq!(read_parquet(&out.join(GRASPS_PARQUET)).unwrap(), grasps);
 }
 
+/// The batch summary counts grasps (every grasp of each set) and the objects with at
+/// least 1 and at least 5, from the reports it was given.
+#[test]
+fn batch_summary_counts_the_grasps_of_every_set() {
+    let dir = ScratchDir::new("sets-batch-summary");
+    let items = generated_items(&dir, 3, 11, None);
+    let options = BatchOptions {
+        verify: None,
+        grasps: Some(6),
+    };
+    let mut summary = BatchSummary::default();
+    let mut sizes = Vec::new();
+    run_batch_opts(&items, Some(2), &options, |o| {
+        summary.add(&o);
+        if let ItemResult::Report(r) = &o.record.result {
+            assert_eq!(grasp_count(r), r.grasps.len());
+            sizes.push(r.grasps.len());
+        }
+    })
+    .unwrap();
+    assert_eq!(sizes.len(), 3);
+    assert!(sizes.iter().any(|&n| n > 1), "{sizes:?}");
+    assert_eq!(summary.grasps, sizes.iter().sum::<usize>());
+    assert_eq!(
+        summary.with_grasp,
+        sizes.iter().filter(|&&n| n >= 1).count()
+    );
+    assert_eq!(
+        summary.with_set_target,
+        sizes.iter().filter(|&&n| n >= SET_TARGET).count()
+    );
+    summary.wall_s = 2.0;
+    assert_eq!(summary.grasps_per_second(), summary.grasps as f64 / 2.0);
+    let text = summary.to_string();
+    assert!(
+        text.contains(&format!(
+            "grasps {}: {} items with ≥ 1, {} with ≥ 5",
+            summary.grasps, summary.with_grasp, summary.with_set_target
+        )),
+        "{text}"
+    );
+    // One grasp asked for: each feasible item counts one.
+    let mut one = BatchSummary::default();
+    let options = BatchOptions::default();
+    run_batch_opts(&items, Some(2), &options, |o| one.add(&o)).unwrap();
+    assert_eq!(one.grasps, one.feasible);
+    assert_eq!(one.with_set_target, 0);
+}
+
+/// The table's cut keeps the edge margin off the cut line (the face goes on past it):
+/// object 21 of the seed-11 benchmark set (a 3 cm hull whose side faces lose their lower
+/// part to the table) had no stable grasp when the cut line was inset by the edge margin
+/// too; now it is feasible, and every contact's fingertip sphere still clears the table top
+/// by the feasibility clearance (checked here against the table's known height).
+#[test]
+fn table_cut_lines_take_no_edge_margin() {
+    let dir = ScratchDir::new("sets-cut-margin");
+    let items = generated_items(&dir, 22, 11, Some(SET_SEARCH));
+    let scene = items[21].load().unwrap();
+    let report = plan(&scene).unwrap().report;
+    assert_eq!(report.status, PlanStatus::Feasible, "{:?}", report.reason);
+    let (tip, clearance) = (
+        scene.tip_radius(),
+        scene.file.settings.feasibility.clearance,
+    );
+    let table_top = 0.45;
+    for c in &report.stability.as_ref().unwrap().contacts {
+        let centre = c.point + c.normal * tip;
+        assert!(
+            centre.z - tip - table_top >= clearance - 1e-9,
+            "fingertip on face {} is {:.2} mm above the table",
+            c.face,
+            (centre.z - tip - table_top) * 1e3
+        );
+    }
+}
+
 /// The search of the K = 10 benchmark: more ranked triples and candidates than the
 /// template's cheap limits.
 const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
@@ -248,9 +328,11 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 /// objects of `benches/batch.rs` (their table scene, with [`SET_SEARCH`] instead of its
 /// cheap search limits), K = 10 gives at least 5 distinct feasible grasps on at least 90 %
 /// of the objects that have a feasible grasp at all. (Measured: 19 of the 20 such objects,
-/// 19 of all 24; the other 4 have none: small objects whose faces lose 40–54 % of their
-/// area to the table's cut — what a fingertip of 1 cm cannot touch clear of it — and whose
-/// remaining regions admit no stable grasp with the edge margins.)
+/// 19 of all 24, 177 grasps; the other 4 have none: 2.4–3.6 cm convex hulls whose
+/// triangles, of inradius 2–8 mm, keep little or nothing inside the 4.5 mm edge margin,
+/// and whose faces facing down lose 40–54 % of the area to the table's cut; the faces left
+/// all face one side, so no triple of them admits equilibrium. Seed 11: 23 of 24; seed 23:
+/// 20 of 24, see the closing note.)
 #[test]
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
