@@ -51,7 +51,8 @@ pub struct Approximation {
     pub surface_triangles: usize,
 }
 
-/// A closed triangle mesh: the true surface of an approximated object.
+/// A triangle mesh: the true surface of an approximated object (closed), or the open mesh
+/// behind a convex-hull stand-in (consistently oriented, outward by its signed volume).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SurfaceMesh {
     /// Vertex positions.
@@ -398,6 +399,30 @@ pub fn surface_check(poly: &Polyhedron, grasp: &StableGrasp, mu: f64) -> Surface
         contacts,
         passed,
     }
+}
+
+/// Whether face `f` of `poly` lies on its true surface ([`Polyhedron::surface`]), as far
+/// as the contact check of [`surface_check`] can tell: its centroid and the midpoints
+/// between the centroid and each loop vertex all project along the face's normal onto
+/// the true surface within the check's distance bound. Always true without a separate
+/// true surface or for an index out of range (nothing to say). Used to take a convex-hull
+/// stand-in's faces that bridge an opening (a cup's lid) out of the contact regions.
+/// O(k·F) for a face of k vertices and F true-surface triangles.
+pub fn face_on_surface(poly: &Polyhedron, f: usize) -> bool {
+    let (Some(surface), Some(face)) = (poly.surface(), poly.face(f)) else {
+        return true;
+    };
+    let bound = poly
+        .approximation()
+        .map_or(1e-6 * bbox_diagonal(poly.vertices()), |a| a.deviation_bound);
+    let c = face.centroid;
+    std::iter::once(c)
+        .chain(poly.face_points(f).map(|v| c + (v - c) * 0.5))
+        .all(|p| {
+            surface
+                .project_along(&p, &face.normal)
+                .is_some_and(|(_, _, d)| d <= bound)
+        })
 }
 
 /// The closest point of triangle abc to p (Ericson, *Real-Time Collision Detection*, §5.1.5).

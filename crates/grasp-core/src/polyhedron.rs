@@ -123,6 +123,9 @@ pub struct Polyhedron {
     approximation: Option<Approximation>,
     /// The true surface the facets approximate (same frame as the vertices).
     surface: Option<Arc<SurfaceMesh>>,
+    /// Per face, per loop edge j (vertex j → j + 1): the signed turn angle to the
+    /// neighbouring face across it ([`Polyhedron::edge_turn`]).
+    edge_turns: Vec<Vec<f64>>,
 }
 
 impl Polyhedron {
@@ -223,6 +226,7 @@ impl Polyhedron {
             let plane = planes.as_ref().map(|p| p[fi]);
             out.push(make_face(fi, loop_, plane, &vertices, diag, settings)?);
         }
+        let edge_turns = edge_turns(&out, &vertices);
         Ok(Self {
             vertices,
             faces: out,
@@ -231,6 +235,7 @@ impl Polyhedron {
             repair: MeshRepair::default(),
             approximation: None,
             surface: None,
+            edge_turns,
         })
     }
 
@@ -450,6 +455,11 @@ impl Polyhedron {
         {
             poly = approx;
         }
+        if let Some(open) = fixed.open_surface {
+            // Contacts on the hull stand-in are re-checked on the open mesh itself (a
+            // contact on the hull's lid over a cup's opening touches nothing).
+            poly.surface = Some(Arc::new(open));
+        }
         let split = poly.repair.split_faces;
         poly.repair = fixed.repair;
         poly.repair.split_faces = split;
@@ -538,7 +548,9 @@ impl Polyhedron {
         self.approximation.as_ref()
     }
 
-    /// The true surface the facets approximate (`None` when the faces are exact).
+    /// The true surface the facets approximate, or the open mesh a convex-hull stand-in
+    /// replaces ([`crate::MeshRepair::stand_in`]); `None` when the faces are the exact
+    /// surface.
     pub fn surface(&self) -> Option<&SurfaceMesh> {
         self.surface.as_deref()
     }
@@ -584,6 +596,20 @@ impl Polyhedron {
                 p
             }
         })
+    }
+
+    /// The signed turn angle θ (rad) from face `face` to the face across its loop edge
+    /// `edge` (from vertex `edge` to `edge + 1` of [`Face::vertices`]): the angle between
+    /// the two outward normals, positive on a convex edge (the surface turns away from the
+    /// outside, as on a box: +π/2), negative on a concave one; `None` when either index
+    /// is out of range or the edge has no neighbour. Invariant under
+    /// [`Polyhedron::transformed`] and [`Polyhedron::scaled`].
+    pub fn edge_turn(&self, face: usize, edge: usize) -> Option<f64> {
+        self.edge_turns
+            .get(face)?
+            .get(edge)
+            .copied()
+            .filter(|t| !t.is_nan())
     }
 
     /// Enclosed volume (m³), positive.
@@ -932,6 +958,36 @@ fn check_edges(
         }
     }
     Ok(owner)
+}
+
+/// The signed turn angles of every loop edge (see [`Polyhedron::edge_turn`]): atan2 of
+/// (**n**_A × **n**_B)·**t** and **n**_A·**n**_B, **t** the edge's unit direction along
+/// face A's loop; NaN where the reverse edge has no owner (never in a closed polyhedron).
+fn edge_turns(faces: &[Face], vertices: &[Point3<f64>]) -> Vec<Vec<f64>> {
+    let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+    for (fi, f) in faces.iter().enumerate() {
+        let k = f.vertices.len();
+        for j in 0..k {
+            owner.insert((f.vertices[j], f.vertices[(j + 1) % k]), fi);
+        }
+    }
+    faces
+        .iter()
+        .map(|f| {
+            let k = f.vertices.len();
+            (0..k)
+                .map(|j| {
+                    let (a, b) = (f.vertices[j], f.vertices[(j + 1) % k]);
+                    let Some(&other) = owner.get(&(b, a)) else {
+                        return f64::NAN;
+                    };
+                    let nb = faces[other].normal;
+                    let t = (vertices[b] - vertices[a]).normalize();
+                    f.normal.cross(&nb).dot(&t).atan2(f.normal.dot(&nb))
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Face `fi` on its loop: Newell's plane of the loop, or `plane` when given (then the area

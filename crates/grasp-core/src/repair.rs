@@ -155,6 +155,9 @@ pub(crate) struct Repaired {
     pub vertices: Vec<Point3<f64>>,
     pub triangles: Vec<[usize; 3]>,
     pub repair: MeshRepair,
+    /// With the convex-hull stand-in: the repaired open (or non-manifold) mesh it stands
+    /// in for, the true surface contacts are re-checked on.
+    pub open_surface: Option<crate::approx::SurfaceMesh>,
 }
 
 /// Repairs a triangle soup (see the module docs). Errors only for what cannot be an
@@ -228,6 +231,7 @@ pub(crate) fn repair_soup(
             vertices,
             triangles: tris,
             repair,
+            open_surface: None,
         });
     }
     if open > 0 || non_manifold > 0 {
@@ -246,17 +250,23 @@ pub(crate) fn repair_soup(
         let hull = crate::hull3::hull_triangles(&points).ok_or(Error::DegenerateHull {
             count: points.len(),
         })?;
+        let open_surface = Some(crate::approx::SurfaceMesh {
+            vertices: vertices.clone(),
+            triangles: tris,
+        });
         let (vertices, triangles) = crate::polyhedron::compact_tris(&points, &hull);
         return Ok(Repaired {
             vertices,
             triangles,
             repair,
+            open_surface,
         });
     }
     Ok(Repaired {
         vertices,
         triangles: tris,
         repair,
+        open_surface: None,
     })
 }
 

@@ -36,7 +36,7 @@ pub use outcome::{
     SCHEMA_VERSION, StabilityOutcome, StableGrasp,
 };
 pub use rank::{rank_triples, rank_triples_exhaustive, rank_triples_with_progress, triple_filter};
-pub use regions::{ContactClip, clip_contact_polygon};
+pub use regions::{ContactClip, clip_contact_polygon, edge_margin_across};
 pub use settings::StabilitySettings;
 pub use triple::{grasp_for_orientation, grasp_quality, stable_grasp};
 

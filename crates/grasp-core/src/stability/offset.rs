@@ -120,7 +120,7 @@ fn chords_at(
         let n = tr.normals[i];
         chords[i] = polygon_chords(&tr.contact_polys[i], &n, &m, d, 1e-12 * tr.scale)
             .into_iter()
-            .filter_map(|c| shrink_chord(c, tr.edge_margin, tr.poly.faces()[tr.faces[i]].convex))
+            .filter_map(|c| shrink_chord(c, &tr.contact_polys[i], &tr.edge_margins[i]))
             .map(|[a, b]| {
                 ContactEdge2::new(frame.to_plane(&a), frame.to_plane(&b), hint, mu_eff[i])
             })
@@ -132,22 +132,50 @@ fn chords_at(
     Some(chords)
 }
 
-/// A chord of a non-convex face shrunk by the edge margin `e` at both ends (`None` when
-/// nothing is left); convex faces' chords come from the inset polygon and stay as they are.
+/// A chord `[a, b]` of a non-convex face's contact polygon `pts` shrunk at each end by
+/// the margin of the polygon edge that end lies on (`margins[j]` for edge j, as
+/// [`super::edge_margin_across`] gives; at a vertex the larger of its two edges');
+/// `None` when nothing is left. Convex faces' chords come from the inset polygon
+/// (`margins` empty) and stay as they are.
 fn shrink_chord(
     [a, b]: [nalgebra::Point3<f64>; 2],
-    e: f64,
-    convex: bool,
+    pts: &[nalgebra::Point3<f64>],
+    margins: &[f64],
 ) -> Option<[nalgebra::Point3<f64>; 2]> {
-    if convex || !(e > 0.0) {
+    if margins.len() != pts.len() {
+        return Some([a, b]);
+    }
+    let (ea, eb) = (end_margin(&a, pts, margins), end_margin(&b, pts, margins));
+    if !(ea > 0.0 || eb > 0.0) {
         return Some([a, b]);
     }
     let v = b - a;
     let len = v.norm();
-    (len > 2.0 * e).then(|| {
+    (len > ea + eb).then(|| {
         let u = v / len;
-        [a + u * e, b - u * e]
+        [a + u * ea, b - u * eb]
     })
+}
+
+/// The margin of the edge of polygon `pts` nearest to the chord end `p` (ends lie on an
+/// edge; within round-off of two edges, i.e. at a vertex, the larger margin).
+fn end_margin(p: &nalgebra::Point3<f64>, pts: &[nalgebra::Point3<f64>], margins: &[f64]) -> f64 {
+    let k = pts.len();
+    let dist = |j: usize| {
+        let (u, w) = (pts[j], pts[(j + 1) % k]);
+        let d = w - u;
+        let t = ((p - u).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+        let q = u + d * if t.is_finite() { t } else { 0.0 };
+        (p - q).norm()
+    };
+    let d: Vec<f64> = (0..k).map(dist).collect();
+    let dmin = d.iter().copied().fold(f64::INFINITY, f64::min);
+    let scale = pts.iter().map(|q| (q - pts[0]).norm()).fold(0.0, f64::max);
+    let tol = dmin + 1e-9 * scale;
+    (0..k)
+        .filter(|&j| d[j] <= tol)
+        .map(|j| margins[j])
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// The best focus at offset d over all chord combinations of the three faces (several

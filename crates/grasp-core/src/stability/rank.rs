@@ -165,6 +165,9 @@ pub(super) struct Ranking<'a> {
     pub(super) floor: f64,
     /// Per face, the polygon contacts may use (as in [`Triple::new`]: clips, then inset).
     pub(super) contact_polys: Vec<Vec<Point3<f64>>>,
+    /// Per face, the edge margins of its contact polygon on a non-convex face (as
+    /// [`Triple::edge_margins`]; empty for a convex face).
+    pub(super) edge_margins: Vec<Vec<f64>>,
     /// Per face, an upper bound on any chord of its contact polygon (its diameter,
     /// slightly inflated against round-off; −∞ when the polygon is empty).
     pub(super) reach: Vec<f64>,
@@ -201,12 +204,18 @@ impl<'a> Ranking<'a> {
         for c in settings.contact_clips.iter().filter(|c| c.face < nf) {
             clips_of[c.face].push(c);
         }
-        let contact_polys: Vec<Vec<Point3<f64>>> = (0..nf)
+        let (contact_polys, edge_margins): (Vec<_>, Vec<_>) = (0..nf)
             .into_par_iter()
             .map(|f| {
-                contact_polygon_with(poly, f, clips_of[f].iter().copied(), settings.edge_margin)
+                contact_polygon_with(
+                    poly,
+                    f,
+                    clips_of[f].iter().copied(),
+                    settings.edge_margin,
+                    settings.tip_radius,
+                )
             })
-            .collect();
+            .unzip();
         let reach = contact_polys.par_iter().map(|p| chord_bound(p)).collect();
         Ok(Some(Ranking {
             poly,
@@ -224,6 +233,7 @@ impl<'a> Ranking<'a> {
             },
             floor: settings.min_margin * poly.max_radius(),
             contact_polys,
+            edge_margins,
             reach,
             done: AtomicU64::new(0),
             total,
@@ -244,7 +254,7 @@ impl<'a> Ranking<'a> {
             p0,
             scale,
             contact_polys: faces.map(|f| self.contact_polys[f].clone()),
-            edge_margin: self.screening.edge_margin,
+            edge_margins: faces.map(|f| self.edge_margins[f].clone()),
         }
     }
 

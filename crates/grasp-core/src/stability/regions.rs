@@ -50,41 +50,86 @@ impl ContactClip {
     }
 }
 
+/// The margin (m) a contact keeps from one edge of its face (`docs/design.md` §2.12):
+/// the uniform edge margin `e`, except across a convex edge (signed turn `turn` = θ > 0,
+/// as [`Polyhedron::edge_turn`]) with a fingertip radius r = `tip_radius` > 0, where it
+/// is min(e, r·tan(θ/2)).
+///
+/// Why (derivation in `docs/design.md` §2.12): the uniform e = r·sin(atan μ) keeps a
+/// ball rolling through the friction cone on its face, for an edge where the object ends
+/// (a box). Across a convex edge of small turn θ — a tessellated or approximated curved
+/// surface — a ball rolled past the edge does not leave the object: it rests on the edge
+/// or on face B, its touched normal turned from **n**_A by at most θ, and the force,
+/// planned inside the cone about **n**_A, is re-checked against the true surface normal
+/// (`approx::surface_check`, the final arbiter). What such an edge stands for is a
+/// rounded strip where the normal turns by θ; rounded by a circular fillet of the
+/// fingertip's radius r tangent to both faces, the strip ends r·tan(θ/2) from the edge on
+/// each face (the tangent length), so a contact at least that far from it touches face A
+/// where its normal is exactly **n**_A, and the ball touches the rounded surface there
+/// only. r·tan(θ/2) ≥ e exactly when θ ≥ 2·atan(sin(atan μ)) (54.4° at μ = 0.6): boxes,
+/// prisms and other sharp polyhedra keep e on every edge. A concave edge keeps e (a ball
+/// there would run into face B), as do an edge without a neighbour (`turn` = `None`) and
+/// any edge with θ ≥ π.
+pub fn edge_margin_across(e: f64, tip_radius: f64, turn: Option<f64>) -> f64 {
+    match turn {
+        Some(theta) if tip_radius > 0.0 && theta > 0.0 && theta < std::f64::consts::PI => {
+            e.min(tip_radius * (0.5 * theta).tan())
+        }
+        _ => e,
+    }
+}
+
 /// The polygon contacts may use on face `f`: the face polygon cut by the settings'
-/// [`ContactClip`]s of that face, then — convex faces, e > 0 — inset by the edge margin
-/// ([`inset_polygon`]); empty when nothing is left.
+/// [`ContactClip`]s of that face, then — convex faces, e > 0 — inset edge by edge by the
+/// margins of [`edge_margin_across`] ([`inset_polygon`]); empty when nothing is left.
+/// Also the margin of each edge of the returned polygon on a non-convex face (its chords
+/// are shrunk by them, `offset::shrink_chord`); empty on a convex face.
 pub(super) fn contact_polygon(
     poly: &Polyhedron,
     f: usize,
     s: &StabilitySettings,
-) -> Vec<Point3<f64>> {
+) -> (Vec<Point3<f64>>, Vec<f64>) {
     contact_polygon_with(
         poly,
         f,
         s.contact_clips.iter().filter(|c| c.face == f),
         s.edge_margin,
+        s.tip_radius,
     )
 }
 
-/// [`contact_polygon`] with the clips of face `f` given and edge margin `e`.
+/// [`contact_polygon`] with the clips of face `f` given, edge margin `e` and fingertip
+/// radius `tip_radius` (see [`StabilitySettings::tip_radius`]).
 pub(super) fn contact_polygon_with<'c>(
     poly: &Polyhedron,
     f: usize,
     clips: impl IntoIterator<Item = &'c ContactClip>,
     e: f64,
-) -> Vec<Point3<f64>> {
+    tip_radius: f64,
+) -> (Vec<Point3<f64>>, Vec<f64>) {
     let face = &poly.faces()[f];
     let mut pts: Vec<Point3<f64>> = poly.face_points(f).collect();
+    let mut margins: Vec<f64> = (0..pts.len())
+        .map(|j| edge_margin_across(e, tip_radius, poly.edge_turn(f, j)))
+        .collect();
     for clip in clips {
-        pts = clip_contact_polygon(&pts, face.convex, clip);
-        if pts.is_empty() {
-            return pts;
+        let (kept, labels) = clip_labelled(&pts, face.convex, clip);
+        if kept.is_empty() {
+            return (kept, Vec::new());
         }
+        // An edge along the cut line keeps the uniform margin.
+        margins = labels.iter().map(|l| l.map_or(e, |j| margins[j])).collect();
+        pts = kept;
     }
-    if e > 0.0 && face.convex {
-        inset_polygon(&pts, &face.normal, e)
+    if face.convex {
+        let pts = if e > 0.0 {
+            inset_polygon(&pts, &face.normal, &margins)
+        } else {
+            pts
+        };
+        (pts, Vec::new())
     } else {
-        pts
+        (pts, margins)
     }
 }
 
@@ -100,34 +145,53 @@ pub fn clip_contact_polygon(
     convex: bool,
     clip: &ContactClip,
 ) -> Vec<Point3<f64>> {
+    clip_labelled(pts, convex, clip).0
+}
+
+/// [`clip_contact_polygon`], with the source of each edge of the result (edge k from
+/// vertex k to k + 1): `Some(j)` when it lies on edge j of `pts`, `None` on the cut line.
+fn clip_labelled(
+    pts: &[Point3<f64>],
+    convex: bool,
+    clip: &ContactClip,
+) -> (Vec<Point3<f64>>, Vec<Option<usize>>) {
     if !convex {
         let side = |p: &Point3<f64>| clip.keeps(p);
         let crossings = (0..pts.len())
             .filter(|&j| side(&pts[j]) != side(&pts[(j + 1) % pts.len()]))
             .count();
         if crossings > 2 {
-            return Vec::new();
+            return (Vec::new(), Vec::new());
         }
     }
     clip_convex(pts, clip)
 }
 
-/// The polygon `pts` cut by the half-space of `clip` (Sutherland–Hodgman); empty when
-/// fewer than 3 vertices remain.
-fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> Vec<Point3<f64>> {
+/// The polygon `pts` cut by the half-space of `clip` (Sutherland–Hodgman), with the
+/// labels of [`clip_labelled`]; empty when fewer than 3 vertices remain.
+fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> (Vec<Point3<f64>>, Vec<Option<usize>>) {
     let h = |p: &Point3<f64>| clip.normal.dot(&p.coords) - clip.offset;
     let mut out = Vec::with_capacity(pts.len() + 1);
+    let mut labels = Vec::with_capacity(pts.len() + 1);
     for j in 0..pts.len() {
         let (p, q) = (pts[j], pts[(j + 1) % pts.len()]);
         let (hp, hq) = (h(&p), h(&q));
         if hp >= 0.0 {
             out.push(p);
+            labels.push(Some(j));
         }
         if (hp >= 0.0) != (hq >= 0.0) {
             out.push(p + (q - p) * (hp / (hp - hq)));
+            // Leaving the half-space, the next edge runs along the cut; entering it, it
+            // is the rest of edge j.
+            labels.push(if hp >= 0.0 { None } else { Some(j) });
         }
     }
-    if out.len() < 3 { Vec::new() } else { out }
+    if out.len() < 3 {
+        (Vec::new(), Vec::new())
+    } else {
+        (out, labels)
+    }
 }
 
 #[cfg(test)]
@@ -149,7 +213,7 @@ mod tests {
             }],
             ..StabilitySettings::default()
         };
-        let p = contact_polygon(&b, f, &s);
+        let p = contact_polygon(&b, f, &s).0;
         assert!(p.len() >= 4);
         assert!(p.iter().all(|q| q.z >= 0.005 - 1e-15));
         let zmax = p.iter().map(|q| q.z).fold(f64::MIN, f64::max);
@@ -157,7 +221,7 @@ mod tests {
         // Another face is untouched; a clip above the face empties it.
         let other = (f + 1) % b.face_count();
         assert_eq!(
-            contact_polygon(&b, other, &s).len(),
+            contact_polygon(&b, other, &s).0.len(),
             b.faces()[other].vertices.len()
         );
         let gone = StabilitySettings {
@@ -168,6 +232,6 @@ mod tests {
             }],
             ..StabilitySettings::default()
         };
-        assert!(contact_polygon(&b, f, &gone).is_empty());
+        assert!(contact_polygon(&b, f, &gone).0.is_empty());
     }
 }

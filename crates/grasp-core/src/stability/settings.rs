@@ -65,6 +65,13 @@ pub struct StabilitySettings {
     /// ball through the whole cone moves the contact by up to that much, so
     /// e = r·μ/√(1 + μ²) keeps the contact on the face (grasp-plan's default).
     pub edge_margin: f64,
+    /// Fingertip ball radius r (m) of the per-edge margins (default 0: every edge gets
+    /// [`Self::edge_margin`]). With r > 0, a convex edge across which the surface turns by
+    /// θ gets min(e, r·tan(θ/2)) instead of e ([`super::edge_margin_across`],
+    /// `docs/design.md` §2.12): on a tessellated or approximated curved surface the ball
+    /// may roll over such an edge and stay on the object. Concave edges, edges without a
+    /// neighbour and the cuts of [`Self::contact_clips`] keep e.
+    pub tip_radius: f64,
     /// Half-spaces cutting the contact polygons of single faces before the edge-margin
     /// inset (default: none), e.g. the parts of faces a fingertip can touch without
     /// entering an obstacle; see [`super::ContactClip`].
@@ -94,6 +101,7 @@ impl Default for StabilitySettings {
             margin_tie_tolerance: 1e-9,
             max_rank_faces: DEFAULT_MAX_RANK_FACES,
             edge_margin: 0.0,
+            tip_radius: 0.0,
             contact_clips: Vec::new(),
         }
     }
@@ -108,6 +116,12 @@ impl StabilitySettings {
     /// These settings with another edge margin (m; see [`Self::edge_margin`]).
     pub fn with_edge_margin(mut self, edge_margin: f64) -> Self {
         self.edge_margin = edge_margin;
+        self
+    }
+    /// These settings with another fingertip radius for the per-edge margins (m; see
+    /// [`Self::tip_radius`]).
+    pub fn with_tip_radius(mut self, tip_radius: f64) -> Self {
+        self.tip_radius = tip_radius;
         self
     }
     /// These settings without the quality measures.
@@ -176,6 +190,12 @@ impl StabilitySettings {
             return Err(bad(
                 "edge_margin",
                 format!("{} is not finite and ≥ 0", self.edge_margin),
+            ));
+        }
+        if !(self.tip_radius >= 0.0 && self.tip_radius.is_finite()) {
+            return Err(bad(
+                "tip_radius",
+                format!("{} is not finite and ≥ 0", self.tip_radius),
             ));
         }
         for (k, clip) in self.contact_clips.iter().enumerate() {

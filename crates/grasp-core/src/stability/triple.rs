@@ -39,11 +39,13 @@ pub(super) struct Triple<'a> {
     pub(super) scale: f64,
     /// The polygons the contacts may use, per face: the face polygon cut by the
     /// settings' contact clips, and for a convex face with an edge margin e > 0 inset by
-    /// e ([`inset_polygon`]); empty when nothing is left (e.g. narrower than 2e).
+    /// each edge's margin ([`inset_polygon`], [`super::edge_margin_across`]); empty when
+    /// nothing is left (e.g. narrower than 2e).
     pub(super) contact_polys: [Vec<Point3<f64>>; 3],
-    /// The edge margin e (m) of [`StabilitySettings::edge_margin`]; on non-convex faces
-    /// each chord is shrunk by e at both ends instead of insetting the polygon.
-    pub(super) edge_margin: f64,
+    /// Per face, the margin of each edge of its contact polygon when the face is
+    /// non-convex (each chord is shrunk by the margins of the edges its ends lie on
+    /// instead of insetting the polygon); empty for a convex face.
+    pub(super) edge_margins: [Vec<f64>; 3],
 }
 
 /// μ must be finite and positive.
@@ -86,8 +88,7 @@ impl<'a> Triple<'a> {
         }
         let normals = faces.map(|f| poly.faces()[f].normal);
         let (p0, scale) = reference_point_and_scale(poly, faces);
-        let contact_polys = faces.map(|f| contact_polygon(poly, f, s));
-        let edge_margin = s.edge_margin;
+        let [(c0, m0), (c1, m1), (c2, m2)] = faces.map(|f| contact_polygon(poly, f, s));
         Ok(Self {
             poly,
             faces,
@@ -95,18 +96,22 @@ impl<'a> Triple<'a> {
             mu,
             p0,
             scale,
-            contact_polys,
-            edge_margin,
+            contact_polys: [c0, c1, c2],
+            edge_margins: [m0, m1, m2],
         })
     }
 }
 
-/// The convex polygon `pts` (normal **n**) inset by `e`: its intersection with the
-/// half-planes at distance ≥ e inside each edge (each edge line moved inward by e in the
-/// polygon's plane), by successive clipping, so edges shorter than the inset vanish as
-/// they should. The result lies in the plane through the first vertex; empty when the
-/// polygon is narrower than 2e.
-pub(super) fn inset_polygon(pts: &[Point3<f64>], n: &Vector3<f64>, e: f64) -> Vec<Point3<f64>> {
+/// The convex polygon `pts` (normal **n**) inset edge by edge: its intersection with the
+/// half-planes at distance ≥ `margins[j]` inside each edge j (from vertex j to j + 1; the
+/// edge line moved inward in the polygon's plane), by successive clipping, so edges
+/// shorter than the inset vanish as they should. The result lies in the plane through
+/// the first vertex; empty when nothing is left.
+pub(super) fn inset_polygon(
+    pts: &[Point3<f64>],
+    n: &Vector3<f64>,
+    margins: &[f64],
+) -> Vec<Point3<f64>> {
     let k = pts.len();
     let centre = Point3::from(pts.iter().map(|p| p.coords).sum::<Vector3<f64>>() / k as f64);
     // Inward unit normals of the edges (in the plane) and their offsets.
@@ -123,7 +128,7 @@ pub(super) fn inset_polygon(pts: &[Point3<f64>], n: &Vector3<f64>, e: f64) -> Ve
             } else {
                 w / len
             };
-            Some((w, w.dot(&a.coords) + e))
+            Some((w, w.dot(&a.coords) + margins[j]))
         })
         .collect();
     let mut poly: Vec<Point3<f64>> = pts.to_vec();

@@ -120,7 +120,8 @@ fn reachable_settings(scene: &Scene) -> (StabilitySettings, crate::report::Conta
 }
 
 /// The stability stage's settings from the planner's (the edge margin resolved for the
-/// scene's tip radius and μ).
+/// scene's tip radius and μ; per-edge margins for that tip radius, so convex edges of
+/// small turn on curved surfaces get less, see `StabilitySettings::tip_radius`).
 fn stability_settings(scene: &Scene) -> StabilitySettings {
     let settings = &scene.file.settings;
     StabilitySettings {
@@ -129,6 +130,7 @@ fn stability_settings(scene: &Scene) -> StabilitySettings {
         edge_margin: settings
             .stability
             .edge_margin_for(scene.tip_radius(), scene.mu()),
+        tip_radius: scene.tip_radius(),
         ..StabilitySettings::default()
     }
 }

@@ -13,6 +13,12 @@
 //! the reference centres of the face's vertices and centroid, the half-space keeping the
 //! largest area is used. A face no reference centre of which is outside O, and a face near
 //! a non-convex (triangle-mesh) obstacle, loses its whole region (conservative).
+//!
+//! The object itself can rule out a face: on a convex-hull stand-in of an open mesh
+//! ([`grasp_core::MeshRepair::stand_in`]) a hull face that does not lie on the open mesh
+//! ([`grasp_core::approx::face_on_surface`], e.g. the lid over a cup's opening) touches
+//! nothing and loses its region too (counted as dropped); the true-surface check would
+//! refuse any contact there.
 
 use grasp_core::stability::{ContactClip, clip_contact_polygon};
 use grasp_core::{Polyhedron, StabilitySettings};
@@ -37,10 +43,17 @@ pub(super) fn restrict_to_reachable(
     let reach = tip_radius + clearance + DISTANCE_SLACK;
     let mut report = ContactRegionsReport::default();
     let mut clips = stab.contact_clips.clone();
+    let stand_in = object.repair().stand_in.is_some();
     for f in 0..object.face_count() {
         let pts: Vec<Point3<f64>> = object.face_points(f).collect();
         let face = &object.faces()[f];
         report.area_total_m2 += face.area;
+        if stand_in && !grasp_core::approx::face_on_surface(object, f) {
+            clips.push(keep_nothing(f, face));
+            report.faces_dropped += 1;
+            report.area_removed_m2 += face.area;
+            continue;
+        }
         let mut kept = pts.clone();
         let mut touched = false;
         for (i, body) in world.obstacles().iter().enumerate() {
@@ -119,12 +132,7 @@ fn best_clip(
     reach: f64,
 ) -> ContactClip {
     let n = face.normal;
-    // Keeps nothing: n·p ≥ h + 1 m on a face in n·p = h.
-    let nothing = ContactClip {
-        face: f,
-        normal: n,
-        offset: face.offset + 1.0,
-    };
+    let nothing = keep_nothing(f, face);
     let mut best: Option<(f64, ContactClip)> = None;
     for p in pts.iter().chain(std::iter::once(&face.centroid)) {
         let Some((q, u)) = world.separating_plane(i, &(p + n * tip_radius)) else {
@@ -148,6 +156,15 @@ fn best_clip(
     match best {
         Some((area, clip)) if area > 0.0 => clip,
         _ => nothing,
+    }
+}
+
+/// A clip of face `f` that keeps nothing: **n**·p ≥ h + 1 m on a face in **n**·p = h.
+fn keep_nothing(f: usize, face: &grasp_core::Face) -> ContactClip {
+    ContactClip {
+        face: f,
+        normal: face.normal,
+        offset: face.offset + 1.0,
     }
 }
 
