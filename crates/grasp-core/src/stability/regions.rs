@@ -234,4 +234,156 @@ mod tests {
         };
         assert!(contact_polygon(&b, f, &gone).0.is_empty());
     }
+
+    /// e = r·sin(atan μ), the uniform margin of a fingertip of radius `r` at μ.
+    fn uniform(r: f64, mu: f64) -> f64 {
+        r * mu / (1.0 + mu * mu).sqrt()
+    }
+
+    #[test]
+    fn the_margin_across_a_right_angle_is_the_uniform_one() {
+        let (r, mu) = (0.01, 0.6);
+        let e = uniform(r, mu);
+        let half = std::f64::consts::FRAC_PI_2;
+        assert_eq!(edge_margin_across(e, r, Some(half)), e);
+        // Sharp from 2·atan(sin(atan μ)) ≈ 54.4° on, small below, e on concave edges,
+        // open edges and without a tip radius.
+        let sharp = 2.0 * (mu.atan().sin()).atan();
+        assert!(
+            (sharp.to_degrees() - 54.45).abs() < 0.05,
+            "{}",
+            sharp.to_degrees()
+        );
+        assert_eq!(edge_margin_across(e, r, Some(sharp + 1e-9)), e);
+        let t = 15f64.to_radians();
+        assert!((edge_margin_across(e, r, Some(t)) - r * (t / 2.0).tan()).abs() < 1e-18);
+        assert!(edge_margin_across(e, r, Some(t)) < 0.3 * e);
+        assert_eq!(edge_margin_across(e, r, Some(-t)), e);
+        assert_eq!(edge_margin_across(e, r, None), e);
+        assert_eq!(edge_margin_across(e, 0.0, Some(t)), e);
+    }
+
+    /// Two generated planes meeting at a convex edge (the y axis) with turn θ: face A is
+    /// z = 0, x ≤ 0 (normal +z); face B leaves the edge downward at angle θ. The edge
+    /// rounded by the fillet of radius r tangent to both (a cylinder along y). A ball of
+    /// radius r touching A at the computed margin from the edge touches the rounded
+    /// surface at that one point, where the normal is face A's; nearer to the edge the
+    /// rounded surface has already left A's plane there (the normal has turned). The ball
+    /// never reaches face B.
+    #[test]
+    fn a_ball_at_the_margin_touches_only_face_a() {
+        let r = 0.01;
+        let e = uniform(r, 0.6);
+        for deg in [3.0f64, 7.5, 15.0, 30.0, 45.0] {
+            let theta = deg.to_radians();
+            let m = edge_margin_across(e, r, Some(theta));
+            // Fillet tangent to A at x = −s and to B at distance s along B, s = r·tan(θ/2).
+            let s = r * (theta / 2.0).tan();
+            let axis = nalgebra::Point2::new(-s, -r); // (x, z)
+            let ball = nalgebra::Point2::new(-m, r);
+            // Touching: centre distance r + r; the touch point is the foot (−m, 0).
+            let gap = (ball - axis).norm() - 2.0 * r;
+            assert!(gap.abs() < 1e-12 * r, "{deg}°: gap {gap}");
+            let touch = axis + (ball - axis) * 0.5;
+            assert!(
+                (touch - nalgebra::Point2::new(-m, 0.0)).norm() < 1e-12 * r,
+                "{deg}°"
+            );
+            // Nearer to the edge the rounded surface is below A's plane (normal turned).
+            let x = -0.5 * m;
+            let below = (r * r - (x - axis.x).powi(2)).sqrt() + axis.y;
+            assert!(below < -1e-9 * r, "{deg}°: {below}");
+            // Face B: the half-line from the edge along (cos θ, −sin θ); the ball clears it.
+            let dir = nalgebra::Vector2::new(theta.cos(), -theta.sin());
+            let along = (ball.coords.dot(&dir)).max(0.0);
+            let dist_b = (ball.coords - dir * along).norm();
+            assert!(dist_b > r * (1.0 + 1e-9), "{deg}°: {dist_b}");
+        }
+    }
+
+    /// A 24-sided prism (sides turn by 15°): each side face's contact polygon is inset by
+    /// r·tan(7.5°) from its long edges and by e from the 90° edges to the caps; a box keeps
+    /// exactly the uniform inset with the tip radius set.
+    #[test]
+    fn contact_polygons_use_each_edges_margin() {
+        let (r, mu) = (0.01, 0.6);
+        let e = uniform(r, mu);
+        let (n, rad, h) = (24usize, 0.03, 0.08);
+        let pts: Vec<Point3<f64>> = (0..n)
+            .flat_map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                [-0.5 * h, 0.5 * h].map(|z| Point3::new(rad * a.cos(), rad * a.sin(), z))
+            })
+            .collect();
+        let prism = Polyhedron::convex_hull(&pts, &crate::MeshSettings::default()).unwrap();
+        assert_eq!(prism.face_count(), n + 2);
+        let side = (0..prism.face_count())
+            .find(|&f| prism.faces()[f].normal.z.abs() < 1e-9)
+            .unwrap();
+        let s = StabilitySettings::default()
+            .with_edge_margin(e)
+            .with_tip_radius(r);
+        let (poly, margins) = contact_polygon(&prism, side, &s);
+        assert!(margins.is_empty(), "convex face: inset, no chord margins");
+        let face = &prism.faces()[side];
+        let t = Vector3::z().cross(&face.normal);
+        let extent = |v: &Vector3<f64>| {
+            let xs: Vec<f64> = poly.iter().map(|p| v.dot(&p.coords)).collect();
+            xs.iter().copied().fold(f64::MIN, f64::max)
+                - xs.iter().copied().fold(f64::MAX, f64::min)
+        };
+        let width = 2.0 * rad * (std::f64::consts::PI / n as f64).sin();
+        let side_margin = r * (std::f64::consts::PI / n as f64).tan();
+        assert!((extent(&t) - (width - 2.0 * side_margin)).abs() < 1e-12);
+        assert!((extent(&Vector3::z()) - (h - 2.0 * e)).abs() < 1e-12);
+        // A cut (z ≥ 0, an obstacle clip) is an edge of the object's region, not a turn
+        // of the surface: the cut line keeps e, the long edges keep r·tan(7.5°).
+        let cut = StabilitySettings {
+            contact_clips: vec![ContactClip {
+                face: side,
+                normal: Vector3::z(),
+                offset: 0.0,
+            }],
+            ..s.clone()
+        };
+        let half = contact_polygon(&prism, side, &cut).0;
+        let zs: Vec<f64> = half.iter().map(|p| p.z).collect();
+        let zmin = zs.iter().copied().fold(f64::MAX, f64::min);
+        let zmax = zs.iter().copied().fold(f64::MIN, f64::max);
+        assert!((zmin - e).abs() < 1e-12 && (zmax - (0.5 * h - e)).abs() < 1e-12);
+        let xs: Vec<f64> = half.iter().map(|p| t.dot(&p.coords)).collect();
+        let w = xs.iter().copied().fold(f64::MIN, f64::max)
+            - xs.iter().copied().fold(f64::MAX, f64::min);
+        assert!((w - (width - 2.0 * side_margin)).abs() < 1e-12);
+        // Without the tip radius the sides are inset by e: 7.8 mm − 9 mm leaves nothing.
+        assert!(
+            contact_polygon(&prism, side, &s.clone().with_tip_radius(0.0))
+                .0
+                .is_empty()
+        );
+        // The prism's turns: 15° between sides, 90° to the caps, nothing past a loop.
+        let loop_len = face.vertices.len();
+        let turns: Vec<f64> = (0..loop_len)
+            .map(|j| prism.edge_turn(side, j).unwrap().to_degrees())
+            .collect();
+        assert!(
+            turns
+                .iter()
+                .all(|t| (t - 15.0).abs() < 1e-9 || (t - 90.0).abs() < 1e-9)
+        );
+        assert_eq!(prism.edge_turn(side, loop_len), None);
+        let b = Polyhedron::cuboid(0.08, 0.06, 0.04).unwrap();
+        for f in 0..b.face_count() {
+            for j in 0..4 {
+                let t = b.edge_turn(f, j).unwrap();
+                assert!(
+                    (t - std::f64::consts::FRAC_PI_2).abs() < 1e-12,
+                    "box {f}/{j}: {t}"
+                );
+            }
+            let with = contact_polygon(&b, f, &s);
+            let without = contact_polygon(&b, f, &s.clone().with_tip_radius(0.0));
+            assert_eq!(with, without, "box face {f}");
+        }
+    }
 }
