@@ -1,7 +1,8 @@
 //! The generated corpus of realistic meshes (`grasp_testkit::meshes::corpus`: tessellated
 //! spheres, cylinders and capsules, superquadrics, a bottle, closed and open cups, a mug
 //! with a handle, a washer, seams, slivers, a missing patch, noisy box and cylinder scans of
-//! 10⁴ triangles), each written as STL and set on a table in front of the robot. Every one
+//! 10⁴ triangles; added last and not tuned on: a torus, a wine glass open at the top, a
+//! 24 × 48 sphere), each written as STL and set on a table in front of the robot. Every one
 //! plans to `feasible` or to one of the outcomes listed in [`EXPECTED_NOT_FEASIBLE`] with
 //! its reason; every feasible report passes the independent re-check of `tests/common`
 //! (from the scene rebuilt from the report) and an independent true-surface check here:
@@ -23,26 +24,20 @@ const MU: f64 = 0.6;
 /// Corpus meshes that do not plan to `feasible` today, with a part of the reason they give.
 /// A mesh listed here that becomes feasible passes the test all the same.
 ///
-/// * `admits a stable grasp`, narrow facets: a 24-sided cylinder (also welded from seams,
-///   or cleaned of slivers) keeps its exact 7.8 mm sides — two of them deviate 1 mm from
-///   one plane, more than the bound — and no triple of them leaves the fingertip its edge
-///   margins (4.5 mm each side at r = 1 cm, μ = 0.6). The same holds for the coarse
-///   16 × 32 sphere and capsule (11°–22° quads that cannot be merged within the bound) and
-///   for the 48-segment open cup (its hull stand-in) and mug, whose side facets are about
-///   9 mm wide (the mug is not diagnosed further than its message).
-/// * `admits a stable grasp`, the table's cut: the 12 mm washer lying flat keeps only its
-///   top face — a fingertip sphere touching its rim would come within the clearance of
-///   the table — and one face admits no grasp.
-const EXPECTED_NOT_FEASIBLE: &[(&str, &str)] = &[
-    ("sphere_16x32", "admits a stable grasp"),
-    ("capsule_16x32", "admits a stable grasp"),
-    ("cup_open", "admits a stable grasp"),
-    ("mug_with_handle", "admits a stable grasp"),
-    ("washer", "admits a stable grasp"),
-    ("cylinder_24", "admits a stable grasp"),
-    ("seams", "admits a stable grasp"),
-    ("slivers", "admits a stable grasp"),
-];
+/// * `washer` (r 12–35 mm, 12 mm thick, lying flat): `admits a stable grasp`, the table's
+///   cut. A fingertip (r = 1 cm) touching a vertical face of the rim or the hole at height
+///   z has its centre at height z, which must be ≥ r + the 4 mm clearance = 14 mm above the
+///   table — above the 12 mm rim: all 38 side facets lose their whole region (67 % of
+///   the face area), the top face is left and one face admits no grasp. Not a planner
+///   weakness: this hand cannot pick a flat washer up without touching the table.
+///
+/// The 24-sided cylinder (and its seams/slivers variants), the 16 × 32 sphere and capsule,
+/// the open cup and the mug were listed before the per-edge margins (`docs/design.md`
+/// §2.12): their 8–9 mm facets, inset by 4.5 mm on every edge, left no contact region;
+/// the open cup and the mug (convex-hull stand-ins) now also keep their open mesh as the
+/// true surface, so a contact on the hull's lid over the opening is refused and the lid is
+/// out of the contact regions.
+const EXPECTED_NOT_FEASIBLE: &[(&str, &str)] = &[("washer", "admits a stable grasp")];
 
 /// Distance from `p` to triangle abc and the triangle's unit normal: the foot of the
 /// perpendicular when it falls inside (barycentric test), else the nearest edge point.
@@ -150,7 +145,11 @@ fn every_corpus_mesh_on_a_table_plans_or_says_why() {
             .iter()
             .map(|v| v.z as f32 as f64)
             .fold(f64::INFINITY, f64::min);
-        let text = corpus_scene_toml(&urdf, &path, min_z, MU);
+        let mut text = corpus_scene_toml(&urdf, &path, min_z, MU);
+        if std::env::var("CORPUS_UNIFORM_MARGIN").is_ok() {
+            // Diagnostics: the uniform edge margin of the previous planner.
+            text.push_str("\n[settings.stability]\nuniform_edge_margin = true\n");
+        }
         let scene =
             Scene::from_text(&text, false, dir.path()).unwrap_or_else(|e| panic!("{name}: {e}"));
         let facets = scene.object.face_count();
@@ -177,7 +176,11 @@ fn every_corpus_mesh_on_a_table_plans_or_says_why() {
                     assert_eq!(Some(&surface), p.report.surface_check.as_ref(), "{name}");
                     check_on_generated_mesh(name, &mesh, &rebuilt, &json);
                 }
-                eprintln!("{name}: planned in {:.0} ms", p.report.timings.total_ms);
+                let t = &p.report.timings;
+                eprintln!(
+                    "{name}: planned in {:.0} ms (stability {:.0} ms, feasibility {:.0} ms)",
+                    t.total_ms, t.stability_ms, t.feasibility_ms
+                );
                 (
                     p.report.status.to_string(),
                     p.report.reason.clone().unwrap_or_default(),
@@ -202,4 +205,12 @@ fn every_corpus_mesh_on_a_table_plans_or_says_why() {
     }
     let feasible = outcomes.iter().filter(|o| o.1 == "feasible").count();
     eprintln!("{feasible} of {} feasible", outcomes.len());
+    if only.is_none() {
+        // Issue target: ≥ 95 % of the table scenes feasible.
+        assert!(
+            100 * feasible >= 95 * outcomes.len(),
+            "{feasible} of {} feasible",
+            outcomes.len()
+        );
+    }
 }

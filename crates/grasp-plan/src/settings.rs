@@ -268,6 +268,13 @@ pub struct StabilityOptions {
     /// geometry.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub edge_margin: Option<f64>,
+    /// Every edge gets the whole edge margin (default `false`, written as no value): by
+    /// default a convex edge across which the surface turns by a small angle θ (a
+    /// tessellated or approximated curved surface) gets min(e, r·tan(θ/2)) for the scene's
+    /// tip radius r (grasp-core's `StabilitySettings::tip_radius`, `docs/design.md`
+    /// §2.12); sharp edges (θ ≥ 54° at μ = 0.6) get e either way.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub uniform_edge_margin: bool,
 }
 
 /// The default edge margin r·μ/√(1 + μ²) = r·sin(atan μ) for a fingertip ball of radius

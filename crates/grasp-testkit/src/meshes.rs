@@ -255,6 +255,34 @@ pub fn capsule(r: f64, h: f64, stacks: usize, segments: usize) -> TriMesh {
     revolved(&profile, segments, false, false)
 }
 
+/// A torus about +z (centred at the origin, lying flat): tube centre radius `big`, tube
+/// radius `small`, `rings` around the axis and `sides` around the tube; closed, genus 1,
+/// wound outward.
+pub fn torus(big: f64, small: f64, rings: usize, sides: usize) -> TriMesh {
+    use std::f64::consts::TAU;
+    let mut verts = Vec::with_capacity(rings * sides);
+    for i in 0..rings {
+        let a = TAU * i as f64 / rings as f64;
+        for j in 0..sides {
+            let b = TAU * j as f64 / sides as f64;
+            let rho = big + small * b.cos();
+            verts.push(Point3::new(rho * a.cos(), rho * a.sin(), small * b.sin()));
+        }
+    }
+    let id = |i: usize, j: usize| (i % rings) * sides + (j % sides);
+    let mut tris = Vec::with_capacity(2 * rings * sides);
+    for i in 0..rings {
+        for j in 0..sides {
+            // (a, b) → outward normal (cos b cos a, cos b sin a, sin b): a, then b, turns
+            // counter-clockwise seen from outside.
+            let (p, q, r, t) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            tris.push([p, q, r]);
+            tris.push([p, r, t]);
+        }
+    }
+    (verts, tris)
+}
+
 /// A cup: a cylinder of radius `r`, height `h`, with a bottom and no top (open).
 pub fn open_cup(r: f64, h: f64, segments: usize) -> TriMesh {
     revolved(&[(r, 0.0), (r, h)], segments, true, false)
@@ -512,6 +540,17 @@ pub fn corpus() -> Vec<(&'static str, TriMesh)> {
         (0.0, 0.12),
     ];
     let cup_profile = [(0.0, 0.0), (0.028, 0.0), (0.036, 0.09), (0.0, 0.09)];
+    // Added last, not tuned on: a wine glass (foot, stem, bowl open at the top).
+    let glass = [
+        (0.0, 0.0),
+        (0.032, 0.0),
+        (0.032, 0.004),
+        (0.005, 0.012),
+        (0.005, 0.07),
+        (0.028, 0.085),
+        (0.036, 0.115),
+        (0.035, 0.15),
+    ];
     vec![
         ("sphere_16x32", uv_sphere(0.035, 16, 32)),
         ("sphere_32x64", uv_sphere(0.035, 32, 64)),
@@ -546,6 +585,9 @@ pub fn corpus() -> Vec<(&'static str, TriMesh)> {
             "noisy_cylinder_scan",
             noisy_cylinder_scan(0.032, 0.09, 200, 40, 5e-5),
         ),
+        ("torus", torus(0.035, 0.014, 48, 24)),
+        ("wine_glass", revolved(&glass, 48, false, false)),
+        ("sphere_24x48", uv_sphere(0.04, 24, 48)),
     ]
 }
 

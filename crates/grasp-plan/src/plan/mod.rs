@@ -130,7 +130,11 @@ fn stability_settings(scene: &Scene) -> StabilitySettings {
         edge_margin: settings
             .stability
             .edge_margin_for(scene.tip_radius(), scene.mu()),
-        tip_radius: scene.tip_radius(),
+        tip_radius: if settings.stability.uniform_edge_margin {
+            0.0
+        } else {
+            scene.tip_radius()
+        },
         ..StabilitySettings::default()
     }
 }
