@@ -3,7 +3,9 @@
 //! repair, planar approximation) plus the whole plan. Objects the ranking refuses (more
 //! facets than `settings.search.max_faces`) are timed up to the refusal.
 //!
-//! Filter by object name: `cargo bench --bench corpus -- sphere_32x64`.
+//! Filter by object name: `cargo bench --bench corpus -- sphere_32x64`. Criterion's
+//! minimum of 10 samples makes the slowest objects (spheres and capsules with 150–300
+//! facets, seconds each on 2 cores) take minutes apiece; `benches/BASELINE.md` lists which.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, criterion_group, criterion_main};
