@@ -462,3 +462,29 @@ fn closest_on_triangle(
     let denom = 1.0 / (va + vb + vc);
     a + ab * (vb * denom) + ac * (vc * denom)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grasp_testkit::meshes::{cylinder, open_cup};
+
+    /// An open cup is planned on its convex hull, whose top face bridges the opening: the
+    /// open mesh is kept as the true surface, and exactly that lid is off it.
+    #[test]
+    fn a_hull_stand_in_keeps_its_open_mesh_and_finds_the_lid() {
+        let (v, t) = open_cup(0.04, 0.1, 24);
+        let cup = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+        let surface = cup.surface().expect("the open mesh is the true surface");
+        assert_eq!(surface.triangles.len(), t.len());
+        let off: Vec<usize> = (0..cup.face_count())
+            .filter(|&f| !face_on_surface(&cup, f))
+            .collect();
+        assert_eq!(off.len(), 1, "{off:?}");
+        assert!(cup.faces()[off[0]].normal.z > 0.999);
+        // A closed mesh with exact faces has no separate surface: every face is on it.
+        let (v, t) = cylinder(0.03, 0.08, 24);
+        let cyl = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+        assert!(cyl.surface().is_none());
+        assert!((0..cyl.face_count()).all(|f| face_on_surface(&cyl, f)));
+    }
+}

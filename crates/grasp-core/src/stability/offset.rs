@@ -817,6 +817,31 @@ mod tests {
     use crate::stability::triple::effective_mus;
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
+    /// A chord of a non-convex face's region is pulled in at each end by the margin of
+    /// the edge that end lies on (the larger one at a vertex); too short, it is gone; a
+    /// convex face's chord (no margins) is kept as it is.
+    #[test]
+    fn chords_shrink_by_the_margin_of_each_ends_edge() {
+        use nalgebra::Point3;
+        let sq = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(1.0, 1.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+        ];
+        let margins = [0.1, 0.2, 0.3, 0.4];
+        let chord = [Point3::new(0.0, 0.5, 0.0), Point3::new(1.0, 0.5, 0.0)];
+        let [a, b] = shrink_chord(chord, &sq, &margins).unwrap();
+        assert!((a.x - 0.4).abs() < 1e-15 && (b.x - 0.8).abs() < 1e-15);
+        let diagonal = [sq[0], sq[2]];
+        let [a, _] = shrink_chord(diagonal, &sq, &margins).unwrap();
+        // At vertex 0 (edges 3 and 0) the larger margin 0.4 applies.
+        assert!(((a - sq[0]).norm() - 0.4).abs() < 1e-15);
+        let wide = [0.6; 4];
+        assert!(shrink_chord(chord, &sq, &wide).is_none());
+        assert_eq!(shrink_chord(chord, &sq, &[]), Some(chord));
+    }
+
     /// The exact offset LP against its Clarabel reference on 10⁴ random (triple,
     /// orientation) problems of random hulls: first-stage optima to 1e-9 (relative; for
     /// optima near 0, to 1e-11 of the triple's scale, Clarabel's accuracy), and the
