@@ -51,7 +51,8 @@ pub struct Approximation {
     pub surface_triangles: usize,
 }
 
-/// A closed triangle mesh: the true surface of an approximated object.
+/// A triangle mesh: the true surface of an approximated object (closed), or the open mesh
+/// behind a convex-hull stand-in (consistently oriented, outward by its signed volume).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SurfaceMesh {
     /// Vertex positions.
@@ -400,6 +401,30 @@ pub fn surface_check(poly: &Polyhedron, grasp: &StableGrasp, mu: f64) -> Surface
     }
 }
 
+/// Whether face `f` of `poly` lies on its true surface ([`Polyhedron::surface`]), as far
+/// as the contact check of [`surface_check`] can tell: its centroid and the midpoints
+/// between the centroid and each loop vertex all project along the face's normal onto
+/// the true surface within the check's distance bound. Always true without a separate
+/// true surface or for an index out of range (nothing to say). Used to take a convex-hull
+/// stand-in's faces that bridge an opening (a cup's lid) out of the contact regions.
+/// O(k·F) for a face of k vertices and F true-surface triangles.
+pub fn face_on_surface(poly: &Polyhedron, f: usize) -> bool {
+    let (Some(surface), Some(face)) = (poly.surface(), poly.face(f)) else {
+        return true;
+    };
+    let bound = poly
+        .approximation()
+        .map_or(1e-6 * bbox_diagonal(poly.vertices()), |a| a.deviation_bound);
+    let c = face.centroid;
+    std::iter::once(c)
+        .chain(poly.face_points(f).map(|v| c + (v - c) * 0.5))
+        .all(|p| {
+            surface
+                .project_along(&p, &face.normal)
+                .is_some_and(|(_, _, d)| d <= bound)
+        })
+}
+
 /// The closest point of triangle abc to p (Ericson, *Real-Time Collision Detection*, §5.1.5).
 fn closest_on_triangle(
     p: &Point3<f64>,
@@ -436,4 +461,30 @@ fn closest_on_triangle(
     }
     let denom = 1.0 / (va + vb + vc);
     a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grasp_testkit::meshes::{cylinder, open_cup};
+
+    /// An open cup is planned on its convex hull, whose top face bridges the opening: the
+    /// open mesh is kept as the true surface, and exactly that lid is off it.
+    #[test]
+    fn a_hull_stand_in_keeps_its_open_mesh_and_finds_the_lid() {
+        let (v, t) = open_cup(0.04, 0.1, 24);
+        let cup = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+        let surface = cup.surface().expect("the open mesh is the true surface");
+        assert_eq!(surface.triangles.len(), t.len());
+        let off: Vec<usize> = (0..cup.face_count())
+            .filter(|&f| !face_on_surface(&cup, f))
+            .collect();
+        assert_eq!(off.len(), 1, "{off:?}");
+        assert!(cup.faces()[off[0]].normal.z > 0.999);
+        // A closed mesh with exact faces has no separate surface: every face is on it.
+        let (v, t) = cylinder(0.03, 0.08, 24);
+        let cyl = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+        assert!(cyl.surface().is_none());
+        assert!((0..cyl.face_count()).all(|f| face_on_surface(&cyl, f)));
+    }
 }
