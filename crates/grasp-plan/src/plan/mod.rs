@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use grasp_core::{
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
-    grasp_for_orientation, rank_triples,
+    grasp_for_orientation, rank_triples, stability::grasp_quality,
 };
 use nalgebra::{Isometry3, Point3};
 
@@ -71,7 +71,9 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let (stab, regions) = reachable_settings(scene);
     // §3: the stable grasps to try, in order.
     let triples = candidate_triples(scene, &stab)?;
-    let found = stable_grasps(scene, &triples, &stab)?;
+    // Quality (ε, grip force) only for the grasps that are shown ([`fill_quality`]).
+    let search_stab = stab.clone().without_quality();
+    let found = stable_grasps(scene, &triples, &search_stab)?;
     let clock = Clock {
         start,
         stability_ms: ms(start),
@@ -80,9 +82,9 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
         outcome::no_grasp_plan(scene, &stab, found, clock)?
     } else {
         // §4: walk the candidates.
-        let mut ctx = SearchContext::new(scene, &stab)?;
+        let mut ctx = SearchContext::new(scene, &search_stab, &stab)?;
         let result = ctx.search(&found.grasps)?;
-        outcome::search_plan(scene, &ctx.tips, &found.grasps, result, clock)?
+        outcome::search_plan(scene, &ctx.tips, &found.grasps, result, &stab, clock)?
     };
     if plan.report.status == PlanStatus::NoStableGrasp && regions.area_removed_m2 > 0.0 {
         // Say that the object itself may well be graspable: the obstacles took the rest.
@@ -204,6 +206,20 @@ fn stable_grasps(
         }
     }
     Ok(found)
+}
+
+/// Fills in the quality figures (ε, grip force; `docs/design.md` §2.9) of grasps the
+/// search found without them, when `stab.compute_quality`: the search plans every candidate
+/// without quality and computes it only for the grasps a plan reports (the reported
+/// attempt's rounds, the grasp-set members), which then equal what planning with quality
+/// would have given.
+pub(super) fn fill_quality(scene: &Scene, grasps: &mut [StableGrasp], stab: &StabilitySettings) {
+    if !stab.compute_quality {
+        return;
+    }
+    for g in grasps.iter_mut().filter(|g| g.quality.is_none()) {
+        g.quality = Some(grasp_quality(&scene.object, g, stab));
+    }
 }
 
 /// Why a grasp cannot be used whatever the robot does: a fingertip sphere on its contact

@@ -8,7 +8,7 @@ use grasp_robot::{FingertipSet, RobotData};
 use nalgebra::Isometry3;
 
 use super::search::{Attempt, SearchOutcome};
-use super::{Plan, StableGrasps, by_finger, finger_names, ms, robot_error};
+use super::{Plan, StableGrasps, by_finger, fill_quality, finger_names, ms, robot_error};
 use crate::error::PlanError;
 use crate::report::{
     CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport,
@@ -122,19 +122,24 @@ pub(super) fn search_plan(
     tips: &FingertipSet,
     grasps: &[StableGrasp],
     found: SearchOutcome,
+    stab: &StabilitySettings,
     clock: Clock,
 ) -> Result<Plan, PlanError> {
-    let feasibility_ms = ms(clock.start) - clock.stability_ms;
     let SearchOutcome { tried, best, set } = found;
-    let Some(attempt) = best else {
+    let Some(mut attempt) = best else {
+        let mut first = [grasps[0].clone()];
+        fill_quality(scene, &mut first, stab);
+        let feasibility_ms = ms(clock.start) - clock.stability_ms;
         return Ok(unreachable_plan(
             scene,
-            grasps,
+            &first,
             tried,
             clock,
             feasibility_ms,
         ));
     };
+    fill_quality(scene, &mut attempt.grasps, stab);
+    let feasibility_ms = ms(clock.start) - clock.stability_ms;
     let mut plan = finish(scene, tips, attempt, tried, clock, feasibility_ms)?;
     plan.set = super::sets::ranked(set);
     plan.report.grasps = plan.set.iter().map(|m| m.report.clone()).collect();

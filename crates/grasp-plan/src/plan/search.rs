@@ -89,8 +89,10 @@ pub(super) struct SearchContext<'a> {
     pub data: RobotData,
     /// Weights of the ideal-grasp objective.
     pub weights: IdealGraspWeights,
-    /// Settings of the stability stage (for re-planned grasp planes).
+    /// Settings of the stability stage for re-planned grasp planes (without quality).
     pub stab: &'a StabilitySettings,
+    /// Settings the quality of a shown grasp is computed with ([`super::fill_quality`]).
+    pub quality: &'a StabilitySettings,
     /// Reference configuration for ordering IK branches ([`reference_q`]).
     q_ref: Vec<f64>,
     /// The description's approach reference point, world frame.
@@ -98,8 +100,13 @@ pub(super) struct SearchContext<'a> {
 }
 
 impl<'a> SearchContext<'a> {
-    /// The context of `scene`'s search.
-    pub fn new(scene: &'a Scene, stab: &'a StabilitySettings) -> Result<Self, PlanError> {
+    /// The context of `scene`'s search: grasp planes re-planned with `stab`, the quality
+    /// of shown grasps computed with `quality`.
+    pub fn new(
+        scene: &'a Scene,
+        stab: &'a StabilitySettings,
+        quality: &'a StabilitySettings,
+    ) -> Result<Self, PlanError> {
         let model = &scene.robot;
         let tips = FingertipSet::new(
             model,
@@ -121,6 +128,7 @@ impl<'a> SearchContext<'a> {
             data,
             weights: IdealGraspWeights::default(),
             stab,
+            quality,
             q_ref: reference_q(scene)?,
             approach_reference,
         })

@@ -171,7 +171,9 @@ impl SearchContext<'_> {
         let rule = &scene.file.settings.grasp_set;
         let candidate = found.tried.len() - 1;
         let chosen = attempt.chosen;
-        let grasp = &attempt.grasps[chosen];
+        let mut grasps = attempt.grasps.clone();
+        super::fill_quality(scene, &mut grasps, self.quality);
+        let grasp = &grasps[chosen];
         let q = &attempt.finals[chosen].q;
         let assignment = attempt.assignment;
         let targets = by_finger(assignment, tip_targets(grasp, scene.tip_radius()));
@@ -225,7 +227,7 @@ impl SearchContext<'_> {
                 iterations: attempt.trace.clone(),
                 rounds: attempt.rounds.clone(),
             },
-            grasps: attempt.grasps.clone(),
+            grasps,
             wrist,
         });
         Ok(())
