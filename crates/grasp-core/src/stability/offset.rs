@@ -14,7 +14,7 @@ use super::triple::Triple;
 use crate::focus::{
     ContactEdge2, FocusMethod, FocusResult, FocusStatus, focus_point, regions_optimum,
 };
-use crate::lp::{Dense, DenseRows, Problem, maximize, solve_square};
+use crate::lp::{Dense, DenseRows, Problem, maximize, min_linear_plus_norm, solve_square};
 use crate::plane::{PlaneFrame, edge_frame, polygon_chords};
 use nalgebra::{Point2, Vector2, Vector3};
 
@@ -333,13 +333,13 @@ fn second_stage(
             exact_margin(tr, lp.frame, lp.mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc
         };
         offset_tie_break(
-            lp.problem()?,
+            lp,
             t_star,
             (first.d, first.f),
-            (dlo, dhi),
             margin_at,
             s,
-        )
+            TieBreak::Exact,
+        )?
     };
     Some((h0 + sc * d.clamp(dlo, dhi), t_own * sc, f0 + f * sc))
 }
@@ -574,34 +574,116 @@ fn exact_margin(
 /// over foci at the chosen offset, which is ≤ t*), whatever the object's scale.
 const TIE_RELATIVE: f64 = 1e-10;
 
+/// How the tie-break of [`offset_tie_break`] is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TieBreak {
+    /// Exactly by the dense simplex ([`exact_tie_break`]); Clarabel when that cannot decide.
+    Exact,
+    /// Clarabel's interior-point method (the reference of the exact path).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Clarabel,
+}
+
 /// Stage 2 of the offset problem, common to both focus methods (as the focus tie-break
 /// of [`crate::focus`] is): given the first-stage optimum `t_star` (scaled) and one
 /// optimal (d, f), pick among (f, d) with t ≥ t* − tol, tol = min(tie tolerance,
-/// [`TIE_RELATIVE`] · t*), in one SOCP, the minimiser of
+/// [`TIE_RELATIVE`] · t*), the minimiser of
 /// [`TIE_OFFSET_WEIGHT`]·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the faces' mean
-/// centroid p0 (the scaled origin). Euclidean and offset terms are frame-independent, so
-/// the answer moves rigidly with the object; the weight makes the offset tie ("ties go to
-/// the middle", see `docs/design.md` §2.5) dominate. The answer is checked with
-/// `margin_at(d, f)` (scaled margin recomputed from the face polygons): when the SOCP's
-/// round-off lost more than 2·tol, the given (d, f) is kept instead. Falls back to the
-/// given (d, f) when t* ≤ the tie tolerance or the SOCP fails.
+/// centroid p0 (the scaled origin): exactly by [`exact_tie_break`] (`how` =
+/// [`TieBreak::Exact`]), else as one Clarabel SOCP ([`clarabel_tie_break`]). Euclidean
+/// and offset terms are frame-independent, so the answer moves rigidly with the object;
+/// the weight makes the offset tie ("ties go to the middle", see `docs/design.md` §2.5)
+/// dominate. The answer is checked with `margin_at(d, f)` (scaled margin recomputed from
+/// the face polygons): when round-off lost more than 2·tol, the given (d, f) is kept
+/// instead. Falls back to the given (d, f) when t* ≤ the tie tolerance or the solver
+/// fails; `None` only when the LP's rows cannot be built.
 fn offset_tie_break(
-    base: Problem,
+    lp: &OffsetLp,
     t_star: f64,
     first: (f64, Vector2<f64>),
-    (dlo, dhi): (f64, f64),
     margin_at: impl Fn(f64, Vector2<f64>) -> f64,
     s: &StabilitySettings,
-) -> (f64, Vector2<f64>) {
+    how: TieBreak,
+) -> Option<(f64, Vector2<f64>)> {
     if !(t_star > s.focus.tie_tolerance) {
-        return first;
+        return Some(first);
     }
     let tol = s.focus.tie_tolerance.min(TIE_RELATIVE * t_star);
+    let (dlo, dhi) = lp.d_range;
     let mid = 0.5 * (dlo + dhi);
+    let exact = match (how, lp.dense.rows()) {
+        (TieBreak::Exact, Some(rows)) => exact_tie_break(rows, t_star - tol, mid),
+        _ => None,
+    };
+    let second = match exact {
+        Some(second) => Some(second),
+        None => clarabel_tie_break(
+            lp.problem()?,
+            t_star - tol,
+            mid,
+            (s.focus.solver_tolerance.max(1e-10), s.focus.max_iter),
+        ),
+    };
+    let Some(second) = second else {
+        return Some(first);
+    };
+    let lost = |(d, f): (f64, Vector2<f64>)| t_star - margin_at(d.clamp(dlo, dhi), f);
+    Some(if lost(second) > 2.0 * tol && lost(first) < lost(second) {
+        first
+    } else {
+        second
+    })
+}
+
+/// Columns of [`exact_tie_break`]'s LP: the offset LP's, then e ≥ |d − d_mid|.
+const TIE_EXACT_COUNT: usize = col::COUNT + 1;
+
+/// The tie-break of [`offset_tie_break`] solved exactly: min w·e + ‖f‖ over the offset
+/// LP's rows with t ≥ `t_min` and e ≥ |d − `mid`| (w = [`TIE_OFFSET_WEIGHT`]), by
+/// [`min_linear_plus_norm`] (dense simplex only). Returns (d, f) scaled; `None` when it
+/// cannot decide.
+fn exact_tie_break(
+    rows: &[([f64; col::COUNT], f64)],
+    t_min: f64,
+    mid: f64,
+) -> Option<(f64, Vector2<f64>)> {
+    const N: usize = TIE_EXACT_COUNT;
+    let e = col::COUNT;
+    let mut tie = DenseRows::<N>::default();
+    let widen = |entries: &[(usize, f64)]| {
+        let mut a = [0.0; N];
+        for &(k, v) in entries {
+            a[k] += v;
+        }
+        a
+    };
+    for (a, b) in rows {
+        let mut wide = [0.0; N];
+        wide[..col::COUNT].copy_from_slice(a);
+        tie.push(wide, *b);
+    }
+    tie.push(widen(&[(col::T, -1.0)]), -t_min);
+    tie.push(widen(&[(col::D, 1.0), (e, -1.0)]), mid);
+    tie.push(widen(&[(col::D, -1.0), (e, -1.0)]), -mid);
+    let mut c = [0.0; N];
+    c[e] = TIE_OFFSET_WEIGHT;
+    let z = min_linear_plus_norm(c, [col::F1, col::F2], tie.rows()?)?;
+    Some((z[col::D], Vector2::new(z[col::F1], z[col::F2])))
+}
+
+/// The tie-break of [`offset_tie_break`] as one Clarabel SOCP over `base` (the offset LP's
+/// rows) with t ≥ `t_min`, to Clarabel's tolerance `tol`: the reference of
+/// [`exact_tie_break`]. Returns (d, f) scaled.
+fn clarabel_tie_break(
+    base: Problem,
+    t_min: f64,
+    mid: f64,
+    (tol, max_iter): (f64, u32),
+) -> Option<(f64, Vector2<f64>)> {
     let (e, r) = (col::OFFSET_DEVIATION, col::FOCUS_NORM);
     let mut p2 = base;
     p2.grow(col::TIE_BREAK_COUNT);
-    p2.le(vec![(col::T, -1.0)], -(t_star - tol));
+    p2.le(vec![(col::T, -1.0)], -t_min);
     // e ≥ |d − d_mid|
     p2.le(vec![(col::D, 1.0), (e, -1.0)], mid);
     p2.le(vec![(col::D, -1.0), (e, -1.0)], -mid);
@@ -613,18 +695,8 @@ fn offset_tie_break(
     ]);
     p2.set_cost(e, TIE_OFFSET_WEIGHT);
     p2.set_cost(r, 1.0);
-    match p2.solve(s.focus.solver_tolerance.max(1e-10), s.focus.max_iter) {
-        Some(z2) => {
-            let second = (z2[col::D], Vector2::new(z2[col::F1], z2[col::F2]));
-            let lost = |(d, f): (f64, Vector2<f64>)| t_star - margin_at(d.clamp(dlo, dhi), f);
-            if lost(second) > 2.0 * tol && lost(first) < lost(second) {
-                first
-            } else {
-                second
-            }
-        }
-        None => first,
-    }
+    let z2 = p2.solve(tol, max_iter)?;
+    Some((z2[col::D], Vector2::new(z2[col::F1], z2[col::F2])))
 }
 
 /// Weight of |d − d_mid| against ‖f − f₀‖ in the cost of [`offset_tie_break`].
@@ -856,5 +928,99 @@ mod tests {
         eprintln!("{cases} cases: {undecided} undecided, {unique} unique, {positive} with t* > 0");
         assert!(undecided * 100 <= cases, "{undecided} of {cases} undecided");
         assert!(positive >= 1000, "only {positive} with a positive optimum");
+    }
+
+    /// The exact tie-break against its Clarabel reference (solved to 1e-12) on 10⁴ random
+    /// non-unique (triple, orientation) problems of random hulls: the exact objective
+    /// 10·|d − d_mid| + ‖f‖ is never worse than Clarabel's by more than 1e-8 (relative; the
+    /// problems are scaled by the triple's scale; the dense simplex re-checks its vertices
+    /// to 1e-9) and at most 1e-7 better (where Clarabel stops short), and the exact
+    /// answer keeps the margin recomputed from the face polygons (loses at most 2·tol).
+    #[test]
+    fn exact_tie_break_matches_clarabel_on_random_triples() {
+        let s = StabilitySettings::default().without_quality();
+        let mut rng = StdRng::seed_from_u64(1515);
+        let (mut cases, mut undecided, mut clarabel_behind, mut exact_behind) = (0, 0, 0, 0);
+        let (mut worst_above, mut worst_below) = (0.0f64, 0.0f64);
+        let mut seed = 5000;
+        while cases < 10_000 {
+            seed += 1;
+            let poly = random_hull(seed);
+            let nf = poly.face_count();
+            for _ in 0..40 {
+                let mut f = [0; 3];
+                while f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+                    f = std::array::from_fn(|_| rng.random_range(0..nf));
+                }
+                let mu = rng.random_range(0.2..1.2);
+                let tr = Triple::new(&poly, f, mu, &s).unwrap();
+                for c in candidates(&tr, &s) {
+                    let frame = PlaneFrame::new(&c.normal);
+                    let (Ok(mu_eff), Some(interval)) = (
+                        effective_mus(&tr, &c.normal),
+                        offset_interval(&poly, &tr.faces, &c.normal),
+                    ) else {
+                        continue;
+                    };
+                    let Some(lp) = OffsetLp::new(&tr, &frame, &mu_eff, interval) else {
+                        continue;
+                    };
+                    let rows = lp.dense.rows().unwrap();
+                    let Some(first) = exact_first_stage(rows) else {
+                        continue;
+                    };
+                    if first.unique == Some(true) || !(first.t > s.focus.tie_tolerance) {
+                        continue;
+                    }
+                    cases += 1;
+                    let tol = s.focus.tie_tolerance.min(TIE_RELATIVE * first.t);
+                    let mid = 0.5 * (lp.d_range.0 + lp.d_range.1);
+                    let objective = |(d, f): (f64, Vector2<f64>)| {
+                        TIE_OFFSET_WEIGHT * (d - mid).abs() + f.norm()
+                    };
+                    let reference =
+                        clarabel_tie_break(lp.problem().unwrap(), first.t - tol, mid, (1e-12, 400))
+                            .expect("Clarabel solves the tie-break");
+                    let Some(exact) = exact_tie_break(rows, first.t - tol, mid) else {
+                        undecided += 1;
+                        continue;
+                    };
+                    // Relative gap: > 0 when the exact answer is worse than Clarabel's.
+                    let gap =
+                        (objective(exact) - objective(reference)) / (1.0 + objective(reference));
+                    worst_above = worst_above.max(gap);
+                    worst_below = worst_below.min(gap);
+                    clarabel_behind += usize::from(gap < -1e-9);
+                    exact_behind += usize::from(gap > 1e-9);
+                    assert!(
+                        (-1e-7..=1e-8).contains(&gap),
+                        "{f:?} μ {mu}: exact {:?} ({}) Clarabel {:?} ({})",
+                        exact,
+                        objective(exact),
+                        reference,
+                        objective(reference)
+                    );
+                    let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
+                    let kept = exact_margin(
+                        &tr,
+                        &frame,
+                        &mu_eff,
+                        h0 + sc * exact.0,
+                        &(f0 + exact.1 * sc),
+                    );
+                    assert!(
+                        kept / sc >= first.t - 2.0 * tol - 1e-12,
+                        "{f:?} μ {mu}: margin {kept} of t* {}",
+                        first.t * sc
+                    );
+                }
+            }
+        }
+        eprintln!(
+            "{cases} tie-breaks: {undecided} undecided; exact − Clarabel objective (relative) \
+             in [{worst_below:e}, {worst_above:e}]; Clarabel behind by > 1e-9 in {clarabel_behind}, \
+             exact behind by > 1e-9 in {exact_behind}"
+        );
+        assert!(undecided * 100 <= cases, "{undecided} of {cases} undecided");
     }
 }
