@@ -332,14 +332,7 @@ fn second_stage(
         let margin_at = |d: f64, f: Vector2<f64>| {
             exact_margin(tr, lp.frame, lp.mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc
         };
-        offset_tie_break(
-            lp,
-            t_star,
-            (first.d, first.f),
-            margin_at,
-            s,
-            TieBreak::Exact,
-        )?
+        offset_tie_break(lp, t_star, (first.d, first.f), margin_at, s, TIE_BREAK)?
     };
     Some((h0 + sc * d.clamp(dlo, dhi), t_own * sc, f0 + f * sc))
 }
@@ -574,13 +567,22 @@ fn exact_margin(
 /// over foci at the chosen offset, which is ≤ t*), whatever the object's scale.
 const TIE_RELATIVE: f64 = 1e-10;
 
+/// How the pipeline solves the tie-break of [`offset_tie_break`]: Clarabel for now. The
+/// exact path ([`TieBreak::Exact`]) agrees with it on 10⁴ random problems (see the tests),
+/// but on the 4 cm cube held on [0, 1, 2] the optimum t* is the same with and without a
+/// 1 mm edge margin, and the existing check that the edge margin makes the margin strictly
+/// smaller holds only through Clarabel's round-off at the tie boundary; switching waits on
+/// that check.
+const TIE_BREAK: TieBreak = TieBreak::Clarabel;
+
 /// How the tie-break of [`offset_tie_break`] is solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum TieBreak {
     /// Exactly by the dense simplex ([`exact_tie_break`]); Clarabel when that cannot decide.
+    /// Not yet the pipeline's ([`TIE_BREAK`]); the tests call [`exact_tie_break`] directly.
+    #[allow(dead_code)]
     Exact,
     /// Clarabel's interior-point method (the reference of the exact path).
-    #[cfg_attr(not(test), allow(dead_code))]
     Clarabel,
 }
 
