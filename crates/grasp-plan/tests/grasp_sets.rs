@@ -324,7 +324,8 @@ fn table_cut_lines_take_no_edge_margin() {
 const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 
 /// Run by hand (`cargo test --release --test grasp_sets -- --ignored --nocapture`, with
-/// `GRASP_SETS_VERIFY=1` to physics-check every grasp): on the 24 generated benchmark
+/// `GRASP_SETS_VERIFY=1` to physics-check every grasp, `GRASP_SETS_SEED=S` for another
+/// seed than 5): on the 24 generated benchmark
 /// objects of `benches/batch.rs` (their table scene, with [`SET_SEARCH`] instead of its
 /// cheap search limits), K = 10 gives at least 5 distinct feasible grasps on at least 90 %
 /// of the objects that have a feasible grasp at all. (Measured: 19 of the 20 such objects,
@@ -337,7 +338,8 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
     let dir = ScratchDir::new("sets-benchmark");
-    let items = generated_items(&dir, 24, 5, Some(SET_SEARCH));
+    let seed = std::env::var("GRASP_SETS_SEED").map_or(5, |s| s.parse().expect("GRASP_SETS_SEED"));
+    let items = generated_items(&dir, 24, seed, Some(SET_SEARCH));
     let verify = std::env::var_os("GRASP_SETS_VERIFY").is_some();
     let options = BatchOptions {
         verify: verify.then(grasp_plan::physics::PhysicsSettings::default),
