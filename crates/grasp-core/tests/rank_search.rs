@@ -1,8 +1,13 @@
 //! The best-first triple search ([`rank_triples`]) returns exactly the exhaustive ranking
 //! ([`rank_triples_exhaustive`]): same grasps, same order, ties included, on random hulls
-//! of 50–300 faces and the repository's meshes, for several μ, K and edge margins.
+//! of 50–300 faces, approximated corpus meshes and the repository's meshes, for several
+//! μ, K and edge margins; and its pair-level pruning conditions hold on every stable
+//! triple found by planning all triples of small hulls one by one.
 
-use grasp_core::stability::{rank_triples, rank_triples_exhaustive};
+use grasp_core::stability::{
+    StabilityOutcome, pair_conditions_hold, pair_margin_bound, rank_triples,
+    rank_triples_exhaustive, stable_grasp,
+};
 use grasp_core::{MeshSettings, Polyhedron, StabilitySettings};
 use nalgebra::Point3;
 use rand::{Rng, SeedableRng, rngs::StdRng};
@@ -104,4 +109,81 @@ fn best_first_ranks_more_than_256_faces() {
         rank_triples(&poly, 0.6, &limited, 1),
         Err(grasp_core::Error::TooManyFaces { limit: 256, .. })
     ));
+}
+
+#[test]
+fn best_first_equals_exhaustive_over_a_sweep_of_mu_k_and_margins() {
+    // Seeded random cases: hull size, μ, K, edge margin and tie tolerance drawn each time.
+    let mut rng = StdRng::seed_from_u64(2024);
+    for case in 0..10 {
+        let points = rng.random_range(20..70);
+        let poly = random_hull(points, 1000 + case);
+        let mu = rng.random_range(0.15..1.6);
+        let k = rng.random_range(1..30);
+        let s = StabilitySettings {
+            margin_tie_tolerance: [1e-9, 1e-6, 2e-4][rng.random_range(0..3)],
+            ..StabilitySettings::default().with_edge_margin([0.0, 0.001, 0.003][case as usize % 3])
+        };
+        assert_same_ranking(&format!("sweep case {case}"), &poly, mu, &s, k);
+    }
+}
+
+#[test]
+fn best_first_equals_exhaustive_on_approximated_corpus_meshes() {
+    // The generated corpus (curved meshes replaced by planar facets): every mesh whose
+    // facet count keeps the exhaustive reference affordable.
+    let mut checked = Vec::new();
+    for (name, (v, t)) in grasp_testkit::meshes::corpus() {
+        let poly = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+        if poly.face_count() > 130 {
+            continue;
+        }
+        for (mu, k) in [(0.5, 4), (1.0, 15)] {
+            assert_same_ranking(name, &poly, mu, &StabilitySettings::default(), k);
+        }
+        checked.push((name, poly.face_count(), poly.approximation().is_some()));
+    }
+    assert!(
+        checked.iter().filter(|c| c.2).count() >= 3,
+        "approximated meshes checked: {checked:?}"
+    );
+}
+
+#[test]
+fn pair_conditions_hold_on_every_stable_triple() {
+    // Independent of the search: every triple of small hulls planned on its own (every
+    // candidate orientation, no filter); each stable one must pass the pair-level normal
+    // conditions, and its margin must be within each of its pairs' margin bounds.
+    let mut stable = 0;
+    for (points, seed, mu) in [(16, 1, 0.4), (22, 2, 0.8), (28, 3, 1.3)] {
+        let poly = random_hull(points, 500 + seed);
+        let s = StabilitySettings::default()
+            .without_quality()
+            .with_edge_margin([0.0, 0.002][seed as usize % 2]);
+        let nf = poly.face_count();
+        for i in 0..nf {
+            for j in i + 1..nf {
+                for k in j + 1..nf {
+                    let faces = [i, j, k];
+                    let Ok(StabilityOutcome::Stable(g)) = stable_grasp(&poly, faces, mu, &s) else {
+                        continue;
+                    };
+                    stable += 1;
+                    assert!(
+                        pair_conditions_hold(&poly, faces, mu).unwrap(),
+                        "{faces:?} (μ = {mu}) is stable but fails the pair conditions"
+                    );
+                    for pair in [[i, j], [i, k], [j, k]] {
+                        let b = pair_margin_bound(&poly, pair, mu, &s).unwrap();
+                        assert!(
+                            g.margin <= b,
+                            "{faces:?}: margin {} above the bound {b} of pair {pair:?}",
+                            g.margin
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(stable > 200, "only {stable} stable triples");
 }

@@ -24,6 +24,7 @@
 mod offset;
 mod orientation;
 pub mod outcome;
+mod pairs;
 mod rank;
 mod regions;
 mod search;
@@ -35,6 +36,7 @@ pub use outcome::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     SCHEMA_VERSION, StabilityOutcome, StableGrasp,
 };
+pub use pairs::{pair_conditions_hold, pair_margin_bound};
 pub use rank::{rank_triples, rank_triples_exhaustive, rank_triples_with_progress, triple_filter};
 pub use regions::{ContactClip, clip_contact_polygon};
 pub use settings::StabilitySettings;

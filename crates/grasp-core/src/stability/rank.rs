@@ -11,8 +11,8 @@ use super::regions::{ContactClip, contact_polygon_with};
 use super::settings::StabilitySettings;
 use super::triple::{Triple, check_mu, grasp_quality, plan_triple, reference_point_and_scale};
 use crate::Error;
-use crate::friction::critical_sine;
-use crate::plane::max_min_orientation;
+use crate::friction::{critical_sine, effective_friction};
+use crate::plane::{RankCase, classify_rank, max_min_orientation, natural_orientation};
 use crate::polyhedron::Polyhedron;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
@@ -29,8 +29,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 ///    unless some **v** has **v**·(−**n**ᵢ) > sin(atan μ) for all i. We test **v** among the
 ///    normalised sums of the −**n**ᵢ (all, pairs, singles) — each hit is a certificate.
 pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReason> {
+    triple_filter_with(normals, mu, max_min_orientation(normals).1)
+}
+
+/// [`triple_filter`] with the max–min value minₘ maxᵢ |**m**·**n**ᵢ| already computed.
+fn triple_filter_with(normals: &[Vector3<f64>; 3], mu: f64, max_min: f64) -> Option<NoGraspReason> {
     let k = critical_sine(mu);
-    if max_min_orientation(normals).1 >= k {
+    if max_min >= k {
         return Some(NoGraspReason::NoAdmissibleOrientation);
     }
     let cands = [
@@ -168,6 +173,10 @@ pub(super) struct Ranking<'a> {
     /// Per face, an upper bound on any chord of its contact polygon (its diameter,
     /// slightly inflated against round-off; −∞ when the polygon is empty).
     pub(super) reach: Vec<f64>,
+    /// Per face, its outward unit normal.
+    pub(super) normals: Vec<Vector3<f64>>,
+    /// sin(atan μ): an orientation is admissible for a face when |**m**·**n**| is below it.
+    pub(super) sine: f64,
     pub(super) done: AtomicU64,
     pub(super) total: u64,
     pub(super) progress: &'a (dyn Fn(u64, u64) + Sync),
@@ -225,6 +234,8 @@ impl<'a> Ranking<'a> {
             floor: settings.min_margin * poly.max_radius(),
             contact_polys,
             reach,
+            normals: poly.faces().iter().map(|f| f.normal).collect(),
+            sine: critical_sine(mu),
             done: AtomicU64::new(0),
             total,
             progress,
@@ -234,16 +245,25 @@ impl<'a> Ranking<'a> {
     /// The triple `faces` (distinct, in range) with the precomputed contact polygons: the
     /// same as [`Triple::new`].
     pub(super) fn triple(&self, faces: [usize; 3]) -> Triple<'a> {
+        Triple {
+            contact_polys: faces.map(|f| self.contact_polys[f].clone()),
+            ..self.bare_triple(faces)
+        }
+    }
+
+    /// The triple `faces` without its contact polygons (empty: no allocation), for the
+    /// candidate orientations; the polygons are read from `self.contact_polys`.
+    fn bare_triple(&self, faces: [usize; 3]) -> Triple<'a> {
         let poly = self.poly;
         let (p0, scale) = reference_point_and_scale(poly, faces);
         Triple {
             poly,
             faces,
-            normals: faces.map(|f| poly.faces()[f].normal),
+            normals: faces.map(|f| self.normals[f]),
             mu: self.mu,
             p0,
             scale,
-            contact_polys: faces.map(|f| self.contact_polys[f].clone()),
+            contact_polys: [Vec::new(), Vec::new(), Vec::new()],
             edge_margin: self.screening.edge_margin,
         }
     }
@@ -267,33 +287,63 @@ impl<'a> Ranking<'a> {
     /// ([`Self::passes`]) against `kth`; else that bound.
     pub(super) fn screen_triple(&self, faces: [usize; 3], kth: Option<i64>) -> Option<f64> {
         self.tick();
-        let normals = faces.map(|f| self.poly.faces()[f].normal);
-        if triple_filter(&normals, self.mu).is_some() {
+        let normals = faces.map(|f| self.normals[f]);
+        let max_min = max_min_orientation(&normals);
+        if triple_filter_with(&normals, self.mu, max_min.1).is_some() {
             return None;
         }
-        let b = self.width_bound(&self.triple(faces));
+        let tr = self.bare_triple(faces);
+        let polys = faces.map(|f| self.contact_polys[f].as_slice());
+        let b = self
+            .screening_normals(&tr, Some(&max_min.0))
+            .iter()
+            .map(|m| chord_widths_bound_of(&polys, &tr.normals, tr.scale, m))
+            .fold(f64::NEG_INFINITY, f64::max);
         self.passes(b, kth).then_some(b)
     }
 
-    /// An upper bound on the screening margin of `tr`: the maximum over its screening
-    /// orientations of the smallest chord width ([`chord_widths_bound`]).
-    fn width_bound(&self, tr: &Triple) -> f64 {
-        candidates(tr, &self.screening)
-            .iter()
-            .map(|c| chord_widths_bound(tr, &c.normal))
-            .fold(f64::NEG_INFINITY, f64::max)
+    /// The plane normals the screening pass plans `tr` in: those of [`candidates`] for the
+    /// screening settings, computed without the leeway figures each candidate carries —
+    /// the natural orientation and the max–min one (`max_min` when given, else computed),
+    /// each when admissible (all μ'ᵢ > 0 after normalising, as [`candidates`] decides);
+    /// rank 1 and leeway samples take [`candidates`] itself.
+    fn screening_normals(&self, tr: &Triple, max_min: Option<&Vector3<f64>>) -> Vec<Vector3<f64>> {
+        let s = &self.screening;
+        if !s.leeway_fractions.is_empty()
+            || classify_rank(&tr.normals, s.rank_tolerance) == RankCase::One
+        {
+            return candidates(tr, s).into_iter().map(|c| c.normal).collect();
+        }
+        let admissible = |m: &Vector3<f64>| {
+            let m = m.normalize();
+            tr.normals
+                .iter()
+                .all(|n| effective_friction(&m, n, tr.mu) > 0.0)
+                .then_some(m)
+        };
+        let mut out = Vec::with_capacity(2);
+        if let Some(nat) = natural_orientation(&tr.normals, tr.mu, s.rank_tolerance) {
+            out.extend(admissible(&nat.normal));
+        }
+        if s.include_max_min {
+            let m = max_min
+                .copied()
+                .unwrap_or_else(|| max_min_orientation(&tr.normals).0);
+            out.extend(admissible(&m));
+        }
+        out
     }
 
     /// A tighter upper bound on the screening margin of `tr`: per screening orientation,
     /// the chord-width bound, lowered to the offset LP's optimum ([`orientation_bound`])
     /// where the width passes against `kth`; the maximum over the orientations.
     pub(super) fn lp_bound(&self, tr: &Triple, kth: Option<i64>) -> f64 {
-        candidates(tr, &self.screening)
+        self.screening_normals(tr, None)
             .iter()
-            .map(|c| {
-                let w = chord_widths_bound(tr, &c.normal);
+            .map(|m| {
+                let w = chord_widths_bound(tr, m);
                 if self.passes(w, kth) {
-                    w.min(orientation_bound(tr, &c.normal, &self.screening))
+                    w.min(orientation_bound(tr, m, &self.screening))
                 } else {
                     w
                 }
@@ -309,7 +359,7 @@ const BOUND_SLACK: f64 = 1e-9;
 /// one, so it bounds the margin of any triple using the face): its diameter (exact for up
 /// to [`EXACT_DIAMETER_VERTICES`] vertices, else twice the largest distance from the first
 /// vertex), inflated by [`BOUND_SLACK`]; −∞ for an empty polygon (no contact fits).
-fn chord_bound(pts: &[Point3<f64>]) -> f64 {
+pub(super) fn chord_bound(pts: &[Point3<f64>]) -> f64 {
     if pts.is_empty() {
         return f64::NEG_INFINITY;
     }
@@ -335,8 +385,20 @@ const EXACT_DIAMETER_VERTICES: usize = 256;
 /// contact polygon's extent along **t**ᵢ; the smallest of the three, inflated by
 /// [`BOUND_SLACK`].
 pub(super) fn chord_widths_bound(tr: &Triple, m: &Vector3<f64>) -> f64 {
+    let polys = [0, 1, 2].map(|i| tr.contact_polys[i].as_slice());
+    chord_widths_bound_of(&polys, &tr.normals, tr.scale, m)
+}
+
+/// [`chord_widths_bound`] of contact polygons `polys` with unit normals `normals` and the
+/// triple's `scale`.
+fn chord_widths_bound_of(
+    polys: &[&[Point3<f64>]; 3],
+    normals: &[Vector3<f64>; 3],
+    scale: f64,
+    m: &Vector3<f64>,
+) -> f64 {
     let mut w = f64::INFINITY;
-    for (pts, n) in tr.contact_polys.iter().zip(&tr.normals) {
+    for (pts, n) in polys.iter().zip(normals) {
         let t = m.cross(n);
         let len = t.norm();
         if !(len > 1e-12) || pts.is_empty() {
@@ -351,7 +413,7 @@ pub(super) fn chord_widths_bound(tr: &Triple, m: &Vector3<f64>) -> f64 {
             });
         w = w.min(hi - lo);
     }
-    w * (1.0 + BOUND_SLACK) + f64::EPSILON * tr.scale
+    w * (1.0 + BOUND_SLACK) + f64::EPSILON * scale
 }
 
 impl Ranking<'_> {

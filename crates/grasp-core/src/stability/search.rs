@@ -14,6 +14,7 @@
 //! and the K-th only grows.
 
 use super::outcome::StableGrasp;
+use super::pairs::{NormalIndex, PairRegion};
 use super::rank::{RANK_BLOCK, Ranking, TopK};
 use super::triple::plan_triple;
 use rayon::prelude::*;
@@ -29,6 +30,7 @@ pub(super) fn best_first(run: &Ranking, top_k: usize) -> TopK {
         .iter()
         .take_while(|&&f| run.reach[f] > run.floor)
         .count();
+    let index = NormalIndex::new(&order[..usable], &run.normals);
     let mut keep = TopK::new(top_k);
     let mut next = Some((2usize, 1usize));
     while let Some((r, b)) = next {
@@ -40,7 +42,7 @@ pub(super) fn best_first(run: &Ranking, top_k: usize) -> TopK {
             break;
         }
         let (block, after) = block_from(r, b, usable);
-        let bounded = screen(run, &order, &block, kth);
+        let bounded = screen(run, &order, &index, &block, kth);
         bound_and_plan(run, &bounded, &mut keep);
         next = after;
     }
@@ -76,23 +78,39 @@ fn block_from(
     }
 }
 
-/// The triples of `block` (positions in `order`) screened in parallel
-/// ([`Ranking::screen_triple`]) against the quantised K-th margin `kth`, as (bound, sorted
-/// faces), sorted by decreasing bound, then faces.
+/// The triples of `block` (positions in `order`) screened in parallel against the
+/// quantised K-th margin `kth`, as (bound, sorted faces), sorted by decreasing bound,
+/// then faces. Per pair (r, b): its margin bound ([`PairRegion::chord_bound`] of both
+/// faces) must pass, then only the third faces a < b whose normal the pair region admits
+/// ([`NormalIndex::for_each_admitted`]) are screened ([`Ranking::screen_triple`]); the
+/// others are rejected by the filter or cannot reach `kth` (module `pairs`).
 fn screen(
     run: &Ranking,
     order: &[usize],
+    index: &NormalIndex,
     block: &[(usize, usize)],
     kth: Option<i64>,
 ) -> Vec<(f64, [usize; 3])> {
     let mut bounded: Vec<(f64, [usize; 3])> = block
         .par_iter()
         .flat_map_iter(|&(r, b)| {
-            (0..b).filter_map(move |a| {
-                let mut faces = [order[a], order[b], order[r]];
-                faces.sort_unstable();
-                run.screen_triple(faces, kth).map(|bound| (bound, faces))
-            })
+            let (fr, fb) = (order[r], order[b]);
+            let region = PairRegion::new(&run.normals[fr], &run.normals[fb], run.sine);
+            let pair_bound = [fr, fb]
+                .map(|f| region.chord_bound(&run.contact_polys[f], &run.normals[f], run.reach[f]))
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            let mut out = Vec::new();
+            if run.passes(pair_bound, kth) {
+                index.for_each_admitted(&region, &run.normals, b, |_, fa| {
+                    let mut faces = [fa, fb, fr];
+                    faces.sort_unstable();
+                    if let Some(bound) = run.screen_triple(faces, kth) {
+                        out.push((bound.min(pair_bound), faces));
+                    }
+                });
+            }
+            out
         })
         .collect();
     bounded.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
