@@ -83,14 +83,21 @@ fn random_hull(n: usize, seed: u64) -> Polyhedron {
 }
 
 /// The best-first search (top 12) against the exhaustive reference on random hulls of
-/// about 100–650 faces (the exhaustive one up to about 200). Nearly uniform meshes of
-/// 10³–10⁴ faces (a Fibonacci hull, a noisy UV ellipsoid) are not benchmarked: the
-/// diameter bound prunes little there and the search takes seconds to minutes.
+/// about 100–650 faces (the exhaustive one up to about 200). Nearly uniform polyhedra of
+/// 10³–10⁴ exact faces (a Fibonacci hull, a noisy UV ellipsoid) are not benchmarked: the
+/// search still takes seconds there (the approximation turns such meshes into 10²-facet
+/// objects first, see [`end_to_end`]).
 fn ranking_large(c: &mut Criterion) {
     let settings = StabilitySettings::default();
     let mut g = c.benchmark_group("rank_best_first");
     g.sample_size(10);
-    for (points, exhaustive) in [(52, true), (132, true), (260, false), (520, false)] {
+    for (points, exhaustive) in [
+        (52, true),
+        (132, true),
+        (260, false),
+        (520, false),
+        (1000, false),
+    ] {
         let poly = random_hull(points, 3);
         g.bench_with_input(
             BenchmarkId::new("best_first", poly.face_count()),
@@ -108,5 +115,37 @@ fn ranking_large(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, load_and_merge, ranking, ranking_large);
+/// Generated triangle meshes of 10³ and 10⁴ triangles end to end: intake (repair, exact
+/// merge and planar approximation, [`Polyhedron::from_triangle_soup`]) and the ranking of
+/// the top 12 (μ = 0.5, default settings, with quality) — the issue's "top grasps of a
+/// 10⁴-triangle mesh" path.
+fn end_to_end(c: &mut Criterion) {
+    use grasp_testkit::meshes::{noisy_box_scan, superquadric, uv_sphere};
+    let settings = StabilitySettings::default();
+    let mut g = c.benchmark_group("end_to_end");
+    g.sample_size(10);
+    for (name, (v, t)) in [
+        ("sphere", uv_sphere(0.035, 22, 24)),
+        ("sphere", uv_sphere(0.035, 70, 72)),
+        (
+            "superquadric_box",
+            superquadric([0.03, 0.025, 0.04], 0.3, 0.3, 70, 72),
+        ),
+        (
+            "noisy_box_scan",
+            noisy_box_scan(30, [0.06, 0.05, 0.08], 2e-5),
+        ),
+    ] {
+        g.bench_with_input(BenchmarkId::new(name, t.len()), &(v, t), |b, (v, t)| {
+            b.iter(|| {
+                let poly =
+                    Polyhedron::from_triangle_soup(v.clone(), t, &MeshSettings::default()).unwrap();
+                rank_triples(&poly, 0.5, &settings, 12).unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, load_and_merge, ranking, ranking_large, end_to_end);
 criterion_main!(benches);

@@ -29,6 +29,7 @@ mod rank;
 mod regions;
 mod search;
 pub mod settings;
+mod slices;
 mod triple;
 
 pub use orientation::candidate_orientations;

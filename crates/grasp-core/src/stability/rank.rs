@@ -9,6 +9,7 @@ use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::regions::{ContactClip, contact_polygon_with};
 use super::settings::StabilitySettings;
+use super::slices::{common_offset_admits, planar_hull};
 use super::triple::{Triple, check_mu, grasp_quality, plan_triple, reference_point_and_scale};
 use crate::Error;
 use crate::friction::{critical_sine, effective_friction};
@@ -173,6 +174,11 @@ pub(super) struct Ranking<'a> {
     /// Per face, an upper bound on any chord of its contact polygon (its diameter,
     /// slightly inflated against round-off; −∞ when the polygon is empty).
     pub(super) reach: Vec<f64>,
+    /// Per face whose contact polygon is planar (within 10⁻¹⁰ of the object's radius of
+    /// the face plane through its first vertex), that polygon — or its convex hull when
+    /// the face is not convex — for the slice test ([`common_offset_admits`]); `None`
+    /// when not planar (the test does not apply).
+    pub(super) slice_polys: Vec<Option<Vec<Point3<f64>>>>,
     /// Per face, its outward unit normal.
     pub(super) normals: Vec<Vector3<f64>>,
     /// sin(atan μ): an orientation is admissible for a face when |**m**·**n**| is below it.
@@ -232,10 +238,24 @@ impl<'a> Ranking<'a> {
                 unit: settings.margin_tie_tolerance * poly.max_radius(),
             },
             floor: settings.min_margin * poly.max_radius(),
-            contact_polys,
             reach,
+            slice_polys: (0..nf)
+                .map(|f| {
+                    let n = poly.faces()[f].normal;
+                    let pts = &contact_polys[f];
+                    let planar = pts
+                        .iter()
+                        .all(|p| n.dot(&(p - pts[0])).abs() <= 1e-10 * poly.max_radius());
+                    match (planar, poly.faces()[f].convex) {
+                        (false, _) => None,
+                        (true, true) => Some(pts.clone()),
+                        (true, false) => Some(planar_hull(pts, &n)),
+                    }
+                })
+                .collect(),
             normals: poly.faces().iter().map(|f| f.normal).collect(),
             sine: critical_sine(mu),
+            contact_polys,
             done: AtomicU64::new(0),
             total,
             progress,
@@ -335,20 +355,40 @@ impl<'a> Ranking<'a> {
     }
 
     /// A tighter upper bound on the screening margin of `tr`: per screening orientation,
-    /// the chord-width bound, lowered to the offset LP's optimum ([`orientation_bound`])
-    /// where the width passes against `kth`; the maximum over the orientations.
+    /// the chord-width bound, where that passes against `kth` lowered to the offset LP's
+    /// optimum ([`orientation_bound`]) — or −∞ when no common offset gives all three
+    /// slices of the contact polygons the length a margin passing `kth` needs
+    /// ([`common_offset_admits`] on the planar contact polygons, a non-convex one through
+    /// its convex hull): then the
+    /// orientation's margin cannot pass now, nor later (the K-th only grows). The maximum
+    /// over the orientations.
     pub(super) fn lp_bound(&self, tr: &Triple, kth: Option<i64>) -> f64 {
+        let slice_polys = tr.faces.map(|f| self.slice_polys[f].as_deref());
+        let need = self.pass_threshold(kth);
         self.screening_normals(tr, None)
             .iter()
             .map(|m| {
                 let w = chord_widths_bound(tr, m);
-                if self.passes(w, kth) {
-                    w.min(orientation_bound(tr, m, &self.screening))
-                } else {
+                if !self.passes(w, kth) {
                     w
+                } else if let [Some(a), Some(b), Some(c)] = slice_polys
+                    && !common_offset_admits(&[a, b, c], &tr.normals, m, need, tr.scale)
+                {
+                    f64::NEG_INFINITY
+                } else {
+                    w.min(orientation_bound(tr, m, &self.screening))
                 }
             })
             .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The smallest margin that can pass ([`Self::passes`]) against the quantised K-th
+    /// margin `kth`: the floor, or the lower end of the K-th's quantum when larger.
+    fn pass_threshold(&self, kth: Option<i64>) -> f64 {
+        match kth {
+            Some(k) if self.quant.unit > 0.0 => self.floor.max((k as f64 - 0.5) * self.quant.unit),
+            _ => self.floor,
+        }
     }
 }
 
@@ -492,9 +532,11 @@ impl Ranking<'_> {
             compute_quality: false,
             ..settings.clone()
         };
+        // Each kept grasp on its own (in parallel: the re-plan and the quality hull are
+        // the costly part when few triples are ranked); the sort below fixes the order.
         let mut kept: Vec<(i64, f64, StableGrasp)> = keep
             .items
-            .into_iter()
+            .into_par_iter()
             .map(|(_, g)| {
                 let mut g = match Triple::new(self.poly, g.faces, self.mu, &full) {
                     Ok(tr) => plan_triple(&tr, &full)

@@ -6,10 +6,13 @@
 //! triples whose smallest face (the last in that order) is at position r all share the
 //! bound `reach[order[r]]`, so the search visits r = 2, 3, … and stops at the first r
 //! whose bound cannot reach the quantised K-th margin found so far: no triple after it
-//! can enter the top K (plus ties). Inside a block, each triple passes the
+//! can enter the top K (plus ties). Inside a block, each pair (r, b) first passes its
+//! pair margin bound, then only the third faces whose normals the pair admits are
+//! visited (module `pairs`: the faces indexed by normal); each such triple passes the
 //! necessary-condition filter and a chord-width bound; the survivors, in order of
-//! decreasing width bound, get the offset LP's bound and, if it still passes, are
-//! planned, a chunk at a time, against the K-th margin of the moment. The kept set is the same as the exhaustive one: a skipped
+//! decreasing width bound, get the common-offset slice test (module `slices`) and the
+//! offset LP's bound and, if they still pass, are planned, a chunk at a time, against the
+//! K-th margin of the moment. The kept set is the same as the exhaustive one: a skipped
 //! triple's quantised margin is at most its quantised bound, below the K-th at the time,
 //! and the K-th only grows.
 
