@@ -25,6 +25,9 @@
 //!    √(W₀² + W₁²) (when atan(W₁/W₀) ≤ γ) or cos γ W₀ + sin γ W₁. The smaller of the two
 //!    faces' values bounds every margin of a triple containing the pair.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::regions::contact_polygon;
 use super::settings::StabilitySettings;
 use super::triple::check_mu;

@@ -67,9 +67,13 @@ fn triple_filter_with(normals: &[Vector3<f64>; 3], mu: f64, max_min: f64) -> Opt
 /// The search is best-first branch-and-bound (module `stability::search`): faces in order of
 /// decreasing contact-polygon diameter (every contact segment lies on a chord of its
 /// face, so a triple's margin is at most its smallest face's diameter), triples by their
-/// smallest face, each survivor of the filter bounded by the chord widths along its
-/// candidate orientations and the offset LP's optimum, planned in order of decreasing
-/// bound; it stops once no unvisited triple can reach the K-th margin. The result equals
+/// smallest face; per face pair a margin bound and, from an index of the faces by normal,
+/// only the third faces whose normals can complete the pair (`docs/design.md`
+/// "Pair-level pruning", [`pair_conditions_hold`](super::pair_conditions_hold),
+/// [`pair_margin_bound`](super::pair_margin_bound)); each survivor of the filter bounded
+/// by the chord widths along its candidate orientations, a common-offset slice test and
+/// the offset LP's optimum, planned in order of decreasing bound; it stops once no
+/// unvisited triple can reach the K-th margin. The result equals
 /// [`rank_triples_exhaustive`] (same grasps, same order). Memory does not grow with the
 /// number of triples: they are enumerated in blocks of about 2¹⁶ and only a block's
 /// survivors and the top-K (plus ties with the K-th) are held.

@@ -8,6 +8,9 @@
 //! in the plane): the offsets where it is ≥ L form one interval, found exactly from the
 //! lengths at the vertex heights. The test fails when the three intervals do not meet.
 
+// `!(x > 0.0)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use nalgebra::{Point3, Vector3};
 
 /// Relative slack on the slice lengths and the interval ends against round-off.
