@@ -9,7 +9,7 @@ use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::regions::{ContactClip, contact_polygon_with};
 use super::settings::StabilitySettings;
-use super::slices::{common_offset_admits, planar_hull};
+use super::slices::{common_offset_admits, slice_outline};
 use super::triple::{Triple, check_mu, grasp_quality, plan_triple, reference_point_and_scale};
 use crate::Error;
 use crate::friction::{critical_sine, effective_friction};
@@ -179,9 +179,9 @@ pub(super) struct Ranking<'a> {
     /// slightly inflated against round-off; −∞ when the polygon is empty).
     pub(super) reach: Vec<f64>,
     /// Per face whose contact polygon is planar (within 10⁻¹⁰ of the object's radius of
-    /// the face plane through its first vertex), that polygon — or its convex hull when
-    /// the face is not convex — for the slice test ([`common_offset_admits`]); `None`
-    /// when not planar (the test does not apply).
+    /// the face plane through its first vertex), a convex polygon of at most 16 vertices
+    /// containing it ([`slice_outline`]: its hull, or the hull's circumscribed 16-gon) for
+    /// the slice test ([`common_offset_admits`]); `None` when not planar (no test).
     pub(super) slice_polys: Vec<Option<Vec<Point3<f64>>>>,
     /// Per face, its outward unit normal.
     pub(super) normals: Vec<Vector3<f64>>,
@@ -250,11 +250,7 @@ impl<'a> Ranking<'a> {
                     let planar = pts
                         .iter()
                         .all(|p| n.dot(&(p - pts[0])).abs() <= 1e-10 * poly.max_radius());
-                    match (planar, poly.faces()[f].convex) {
-                        (false, _) => None,
-                        (true, true) => Some(pts.clone()),
-                        (true, false) => Some(planar_hull(pts, &n)),
-                    }
+                    planar.then(|| slice_outline(pts, &n))
                 })
                 .collect(),
             normals: poly.faces().iter().map(|f| f.normal).collect(),

@@ -84,6 +84,50 @@ pub(super) fn planar_hull(pts: &[Point3<f64>], n: &Vector3<f64>) -> Vec<Point3<f
     hull.into_iter().map(|(_, _, i)| pts[i]).collect()
 }
 
+/// Directions of the circumscribed polygon of [`slice_outline`].
+const OUTLINE_SIDES: usize = 16;
+
+/// A convex polygon in the plane of the planar polygon `pts` (unit normal `n`) that
+/// contains it, with at most [`OUTLINE_SIDES`] vertices: its convex hull when that is
+/// small, else the intersection of the hull's supporting half-planes in
+/// [`OUTLINE_SIDES`] equally spaced directions (each vertex where two consecutive
+/// supporting lines meet). Its slices contain those of `pts`, so the slice test stays
+/// necessary while costing O(sides²) per face instead of O(vertices²).
+pub(super) fn slice_outline(pts: &[Point3<f64>], n: &Vector3<f64>) -> Vec<Point3<f64>> {
+    let hull = planar_hull(pts, n);
+    if hull.len() <= OUTLINE_SIDES {
+        return hull;
+    }
+    let u = crate::plane::any_perpendicular(n);
+    let v = n.cross(&u);
+    let c = n.dot(&hull[0].coords);
+    let dir = |j: usize| {
+        let phi = std::f64::consts::TAU * j as f64 / OUTLINE_SIDES as f64;
+        (phi.cos(), phi.sin())
+    };
+    let support: Vec<f64> = (0..OUTLINE_SIDES)
+        .map(|j| {
+            let (a, b) = dir(j);
+            hull.iter()
+                .map(|p| a * u.dot(&p.coords) + b * v.dot(&p.coords))
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .collect();
+    // Widened by a relative 1e-12 of the extent so round-off never cuts the polygon.
+    let extent = support.iter().map(|h| h.abs()).fold(0.0, f64::max);
+    (0..OUTLINE_SIDES)
+        .map(|j| {
+            let k = (j + 1) % OUTLINE_SIDES;
+            let ((a1, b1), (a2, b2)) = (dir(j), dir(k));
+            let (h1, h2) = (support[j] + 1e-12 * extent, support[k] + 1e-12 * extent);
+            let det = a1 * b2 - a2 * b1;
+            let x = (h1 * b2 - h2 * b1) / det;
+            let y = (a1 * h2 - a2 * h1) / det;
+            Point3::from(u * x + v * y + n * c)
+        })
+        .collect()
+}
+
 /// The offsets d where the slice of the convex polygon `pts` by the plane **m**·**x** = d
 /// is at least `min_len` long along **t**: an interval, `None` when empty.
 fn superlevel_interval(
@@ -227,6 +271,40 @@ mod tests {
                     assert!(
                         n.dot(&(b - a).cross(&(p - a))) >= -1e-12,
                         "outside the hull"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The outline contains the polygon and has at most OUTLINE_SIDES vertices.
+    #[test]
+    fn slice_outline_contains_the_polygon() {
+        let mut rng = StdRng::seed_from_u64(8);
+        for _ in 0..200 {
+            let n = Vector3::new(rng.random(), rng.random::<f64>(), rng.random::<f64>())
+                .map(|x: f64| x - 0.5)
+                .normalize();
+            let u = crate::plane::any_perpendicular(&n);
+            let v = n.cross(&u);
+            let c = n * rng.random_range(-0.1..0.1);
+            let k = rng.random_range(3..200);
+            let pts: Vec<Point3<f64>> = (0..k)
+                .map(|j| {
+                    let phi = std::f64::consts::TAU * j as f64 / k as f64;
+                    let r = rng.random_range(0.5..1.0);
+                    Point3::from(c + u * (r * phi.cos()) + v * (0.6 * r * phi.sin()))
+                })
+                .collect();
+            let outline = slice_outline(&pts, &n);
+            assert!(outline.len() <= OUTLINE_SIDES);
+            for j in 0..outline.len() {
+                let (a, b) = (outline[j], outline[(j + 1) % outline.len()]);
+                assert!(n.dot(&(a - Point3::from(c))).abs() < 1e-12);
+                for p in &pts {
+                    assert!(
+                        n.dot(&(b - a).cross(&(p - a))) >= -1e-12,
+                        "outside the outline"
                     );
                 }
             }
