@@ -24,10 +24,12 @@
 mod offset;
 mod orientation;
 pub mod outcome;
+mod pairs;
 mod rank;
 mod regions;
 mod search;
 pub mod settings;
+mod slices;
 mod triple;
 
 pub use orientation::candidate_orientations;
@@ -35,6 +37,7 @@ pub use outcome::{
     CandidateOrientation, Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource,
     SCHEMA_VERSION, StabilityOutcome, StableGrasp,
 };
+pub use pairs::{pair_conditions_hold, pair_margin_bound};
 pub use rank::{rank_triples, rank_triples_exhaustive, rank_triples_with_progress, triple_filter};
 pub use regions::{ContactClip, clip_contact_polygon, edge_margin_across};
 pub use settings::StabilitySettings;

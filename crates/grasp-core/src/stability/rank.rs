@@ -9,10 +9,11 @@ use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::regions::{ContactClip, contact_polygon_with};
 use super::settings::StabilitySettings;
+use super::slices::{common_offset_admits, slice_outline};
 use super::triple::{Triple, check_mu, grasp_quality, plan_triple, reference_point_and_scale};
 use crate::Error;
-use crate::friction::critical_sine;
-use crate::plane::max_min_orientation;
+use crate::friction::{critical_sine, effective_friction};
+use crate::plane::{RankCase, classify_rank, max_min_orientation, natural_orientation};
 use crate::polyhedron::Polyhedron;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
@@ -29,8 +30,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 ///    unless some **v** has **v**·(−**n**ᵢ) > sin(atan μ) for all i. We test **v** among the
 ///    normalised sums of the −**n**ᵢ (all, pairs, singles) — each hit is a certificate.
 pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReason> {
+    triple_filter_with(normals, mu, max_min_orientation(normals).1)
+}
+
+/// [`triple_filter`] with the max–min value minₘ maxᵢ |**m**·**n**ᵢ| already computed.
+fn triple_filter_with(normals: &[Vector3<f64>; 3], mu: f64, max_min: f64) -> Option<NoGraspReason> {
     let k = critical_sine(mu);
-    if max_min_orientation(normals).1 >= k {
+    if max_min >= k {
         return Some(NoGraspReason::NoAdmissibleOrientation);
     }
     let cands = [
@@ -61,9 +67,13 @@ pub fn triple_filter(normals: &[Vector3<f64>; 3], mu: f64) -> Option<NoGraspReas
 /// The search is best-first branch-and-bound (module `stability::search`): faces in order of
 /// decreasing contact-polygon diameter (every contact segment lies on a chord of its
 /// face, so a triple's margin is at most its smallest face's diameter), triples by their
-/// smallest face, each survivor of the filter bounded by the chord widths along its
-/// candidate orientations and the offset LP's optimum, planned in order of decreasing
-/// bound; it stops once no unvisited triple can reach the K-th margin. The result equals
+/// smallest face; per face pair a margin bound and, from an index of the faces by normal,
+/// only the third faces whose normals can complete the pair (`docs/design.md`
+/// "Pair-level pruning", [`pair_conditions_hold`](super::pair_conditions_hold),
+/// [`pair_margin_bound`](super::pair_margin_bound)); each survivor of the filter bounded
+/// by the chord widths along its candidate orientations, a common-offset slice test and
+/// the offset LP's optimum, planned in order of decreasing bound; it stops once no
+/// unvisited triple can reach the K-th margin. The result equals
 /// [`rank_triples_exhaustive`] (same grasps, same order). Memory does not grow with the
 /// number of triples: they are enumerated in blocks of about 2¹⁶ and only a block's
 /// survivors and the top-K (plus ties with the K-th) are held.
@@ -171,6 +181,15 @@ pub(super) struct Ranking<'a> {
     /// Per face, an upper bound on any chord of its contact polygon (its diameter,
     /// slightly inflated against round-off; −∞ when the polygon is empty).
     pub(super) reach: Vec<f64>,
+    /// Per face whose contact polygon is planar (within 10⁻¹⁰ of the object's radius of
+    /// the face plane through its first vertex), a convex polygon of at most 16 vertices
+    /// containing it ([`slice_outline`]: its hull, or the hull's circumscribed 16-gon) for
+    /// the slice test ([`common_offset_admits`]); `None` when not planar (no test).
+    pub(super) slice_polys: Vec<Option<Vec<Point3<f64>>>>,
+    /// Per face, its outward unit normal.
+    pub(super) normals: Vec<Vector3<f64>>,
+    /// sin(atan μ): an orientation is admissible for a face when |**m**·**n**| is below it.
+    pub(super) sine: f64,
     pub(super) done: AtomicU64,
     pub(super) total: u64,
     pub(super) progress: &'a (dyn Fn(u64, u64) + Sync),
@@ -232,9 +251,21 @@ impl<'a> Ranking<'a> {
                 unit: settings.margin_tie_tolerance * poly.max_radius(),
             },
             floor: settings.min_margin * poly.max_radius(),
-            contact_polys,
             edge_margins,
             reach,
+            slice_polys: (0..nf)
+                .map(|f| {
+                    let n = poly.faces()[f].normal;
+                    let pts = &contact_polys[f];
+                    let planar = pts
+                        .iter()
+                        .all(|p| n.dot(&(p - pts[0])).abs() <= 1e-10 * poly.max_radius());
+                    planar.then(|| slice_outline(pts, &n))
+                })
+                .collect(),
+            normals: poly.faces().iter().map(|f| f.normal).collect(),
+            sine: critical_sine(mu),
+            contact_polys,
             done: AtomicU64::new(0),
             total,
             progress,
@@ -244,17 +275,28 @@ impl<'a> Ranking<'a> {
     /// The triple `faces` (distinct, in range) with the precomputed contact polygons: the
     /// same as [`Triple::new`].
     pub(super) fn triple(&self, faces: [usize; 3]) -> Triple<'a> {
+        Triple {
+            contact_polys: faces.map(|f| self.contact_polys[f].clone()),
+            edge_margins: faces.map(|f| self.edge_margins[f].clone()),
+            ..self.bare_triple(faces)
+        }
+    }
+
+    /// The triple `faces` without its contact polygons and edge margins (empty: no
+    /// allocation), for the candidate orientations; the polygons are read from
+    /// `self.contact_polys`.
+    fn bare_triple(&self, faces: [usize; 3]) -> Triple<'a> {
         let poly = self.poly;
         let (p0, scale) = reference_point_and_scale(poly, faces);
         Triple {
             poly,
             faces,
-            normals: faces.map(|f| poly.faces()[f].normal),
+            normals: faces.map(|f| self.normals[f]),
             mu: self.mu,
             p0,
             scale,
-            contact_polys: faces.map(|f| self.contact_polys[f].clone()),
-            edge_margins: faces.map(|f| self.edge_margins[f].clone()),
+            contact_polys: [Vec::new(), Vec::new(), Vec::new()],
+            edge_margins: [Vec::new(), Vec::new(), Vec::new()],
         }
     }
 
@@ -277,38 +319,88 @@ impl<'a> Ranking<'a> {
     /// ([`Self::passes`]) against `kth`; else that bound.
     pub(super) fn screen_triple(&self, faces: [usize; 3], kth: Option<i64>) -> Option<f64> {
         self.tick();
-        let normals = faces.map(|f| self.poly.faces()[f].normal);
-        if triple_filter(&normals, self.mu).is_some() {
+        let normals = faces.map(|f| self.normals[f]);
+        let max_min = max_min_orientation(&normals);
+        if triple_filter_with(&normals, self.mu, max_min.1).is_some() {
             return None;
         }
-        let b = self.width_bound(&self.triple(faces));
+        let tr = self.bare_triple(faces);
+        let polys = faces.map(|f| self.contact_polys[f].as_slice());
+        let b = self
+            .screening_normals(&tr, Some(&max_min.0))
+            .iter()
+            .map(|m| chord_widths_bound_of(&polys, &tr.normals, tr.scale, m))
+            .fold(f64::NEG_INFINITY, f64::max);
         self.passes(b, kth).then_some(b)
     }
 
-    /// An upper bound on the screening margin of `tr`: the maximum over its screening
-    /// orientations of the smallest chord width ([`chord_widths_bound`]).
-    fn width_bound(&self, tr: &Triple) -> f64 {
-        candidates(tr, &self.screening)
-            .iter()
-            .map(|c| chord_widths_bound(tr, &c.normal))
-            .fold(f64::NEG_INFINITY, f64::max)
+    /// The plane normals the screening pass plans `tr` in: those of [`candidates`] for the
+    /// screening settings, computed without the leeway figures each candidate carries —
+    /// the natural orientation and the max–min one (`max_min` when given, else computed),
+    /// each when admissible (all μ'ᵢ > 0 after normalising, as [`candidates`] decides);
+    /// rank 1 and leeway samples take [`candidates`] itself.
+    fn screening_normals(&self, tr: &Triple, max_min: Option<&Vector3<f64>>) -> Vec<Vector3<f64>> {
+        let s = &self.screening;
+        if !s.leeway_fractions.is_empty()
+            || classify_rank(&tr.normals, s.rank_tolerance) == RankCase::One
+        {
+            return candidates(tr, s).into_iter().map(|c| c.normal).collect();
+        }
+        let admissible = |m: &Vector3<f64>| {
+            let m = m.normalize();
+            tr.normals
+                .iter()
+                .all(|n| effective_friction(&m, n, tr.mu) > 0.0)
+                .then_some(m)
+        };
+        let mut out = Vec::with_capacity(2);
+        if let Some(nat) = natural_orientation(&tr.normals, tr.mu, s.rank_tolerance) {
+            out.extend(admissible(&nat.normal));
+        }
+        if s.include_max_min {
+            let m = max_min
+                .copied()
+                .unwrap_or_else(|| max_min_orientation(&tr.normals).0);
+            out.extend(admissible(&m));
+        }
+        out
     }
 
     /// A tighter upper bound on the screening margin of `tr`: per screening orientation,
-    /// the chord-width bound, lowered to the offset LP's optimum ([`orientation_bound`])
-    /// where the width passes against `kth`; the maximum over the orientations.
+    /// the chord-width bound, where that passes against `kth` lowered to the offset LP's
+    /// optimum ([`orientation_bound`]) — or −∞ when no common offset gives all three
+    /// slices of the contact polygons the length a margin passing `kth` needs
+    /// ([`common_offset_admits`] on the planar contact polygons, a non-convex one through
+    /// its convex hull): then the
+    /// orientation's margin cannot pass now, nor later (the K-th only grows). The maximum
+    /// over the orientations.
     pub(super) fn lp_bound(&self, tr: &Triple, kth: Option<i64>) -> f64 {
-        candidates(tr, &self.screening)
+        let slice_polys = tr.faces.map(|f| self.slice_polys[f].as_deref());
+        let need = self.pass_threshold(kth);
+        self.screening_normals(tr, None)
             .iter()
-            .map(|c| {
-                let w = chord_widths_bound(tr, &c.normal);
-                if self.passes(w, kth) {
-                    w.min(orientation_bound(tr, &c.normal, &self.screening))
-                } else {
+            .map(|m| {
+                let w = chord_widths_bound(tr, m);
+                if !self.passes(w, kth) {
                     w
+                } else if let [Some(a), Some(b), Some(c)] = slice_polys
+                    && !common_offset_admits(&[a, b, c], &tr.normals, m, need, tr.scale)
+                {
+                    f64::NEG_INFINITY
+                } else {
+                    w.min(orientation_bound(tr, m, &self.screening))
                 }
             })
             .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The smallest margin that can pass ([`Self::passes`]) against the quantised K-th
+    /// margin `kth`: the floor, or the lower end of the K-th's quantum when larger.
+    fn pass_threshold(&self, kth: Option<i64>) -> f64 {
+        match kth {
+            Some(k) if self.quant.unit > 0.0 => self.floor.max((k as f64 - 0.5) * self.quant.unit),
+            _ => self.floor,
+        }
     }
 }
 
@@ -319,7 +411,7 @@ const BOUND_SLACK: f64 = 1e-9;
 /// one, so it bounds the margin of any triple using the face): its diameter (exact for up
 /// to [`EXACT_DIAMETER_VERTICES`] vertices, else twice the largest distance from the first
 /// vertex), inflated by [`BOUND_SLACK`]; −∞ for an empty polygon (no contact fits).
-fn chord_bound(pts: &[Point3<f64>]) -> f64 {
+pub(super) fn chord_bound(pts: &[Point3<f64>]) -> f64 {
     if pts.is_empty() {
         return f64::NEG_INFINITY;
     }
@@ -345,8 +437,20 @@ const EXACT_DIAMETER_VERTICES: usize = 256;
 /// contact polygon's extent along **t**ᵢ; the smallest of the three, inflated by
 /// [`BOUND_SLACK`].
 pub(super) fn chord_widths_bound(tr: &Triple, m: &Vector3<f64>) -> f64 {
+    let polys = [0, 1, 2].map(|i| tr.contact_polys[i].as_slice());
+    chord_widths_bound_of(&polys, &tr.normals, tr.scale, m)
+}
+
+/// [`chord_widths_bound`] of contact polygons `polys` with unit normals `normals` and the
+/// triple's `scale`.
+fn chord_widths_bound_of(
+    polys: &[&[Point3<f64>]; 3],
+    normals: &[Vector3<f64>; 3],
+    scale: f64,
+    m: &Vector3<f64>,
+) -> f64 {
     let mut w = f64::INFINITY;
-    for (pts, n) in tr.contact_polys.iter().zip(&tr.normals) {
+    for (pts, n) in polys.iter().zip(normals) {
         let t = m.cross(n);
         let len = t.norm();
         if !(len > 1e-12) || pts.is_empty() {
@@ -361,7 +465,7 @@ pub(super) fn chord_widths_bound(tr: &Triple, m: &Vector3<f64>) -> f64 {
             });
         w = w.min(hi - lo);
     }
-    w * (1.0 + BOUND_SLACK) + f64::EPSILON * tr.scale
+    w * (1.0 + BOUND_SLACK) + f64::EPSILON * scale
 }
 
 impl Ranking<'_> {
@@ -440,9 +544,11 @@ impl Ranking<'_> {
             compute_quality: false,
             ..settings.clone()
         };
+        // Each kept grasp on its own (in parallel: the re-plan and the quality hull are
+        // the costly part when few triples are ranked); the sort below fixes the order.
         let mut kept: Vec<(i64, f64, StableGrasp)> = keep
             .items
-            .into_iter()
+            .into_par_iter()
             .map(|(_, g)| {
                 let mut g = match Triple::new(self.poly, g.faces, self.mu, &full) {
                     Ok(tr) => plan_triple(&tr, &full)
