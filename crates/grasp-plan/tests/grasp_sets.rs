@@ -325,15 +325,14 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 
 /// Run by hand (`cargo test --release --test grasp_sets -- --ignored --nocapture`, with
 /// `GRASP_SETS_VERIFY=1` to physics-check every grasp, `GRASP_SETS_SEED=S` for another
-/// seed than 5): on the 24 generated benchmark
-/// objects of `benches/batch.rs` (their table scene, with [`SET_SEARCH`] instead of its
-/// cheap search limits), K = 10 gives at least 5 distinct feasible grasps on at least 90 %
-/// of the objects that have a feasible grasp at all. (Measured: 19 of the 20 such objects,
-/// 19 of all 24, 177 grasps; the other 4 have none: 2.4–3.6 cm convex hulls whose
-/// triangles, of inradius 2–8 mm, keep little or nothing inside the 4.5 mm edge margin,
-/// and whose faces facing down lose 40–54 % of the area to the table's cut; the faces left
-/// all face one side, so no triple of them admits equilibrium. Seed 11: 23 of 24; seed 23:
-/// 20 of 24, see the closing note.)
+/// seed than 5): on the 24 generated benchmark objects of `benches/batch.rs` (their table
+/// scene, with [`SET_SEARCH`] instead of its cheap search limits), K = 10 gives at least 5
+/// distinct feasible grasps on at least 90 % of the objects — the target, not yet met on
+/// every seed. Measured with per-edge margins and the margin-free table cut: seed 11 24 of
+/// 24; seeds 5 and 23 19 of 24 each (22 with ≥ 1 grasp). The misses are 2.4–3.6 cm convex
+/// hulls: triangles of inradius 2–8 mm keep little inside the 4.5 mm edge margin, faces
+/// facing down lose 40–54 % of their area to the table's cut, and the few usable triples
+/// give fewer than 5 distinct grasps (or none).
 #[test]
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
@@ -357,7 +356,8 @@ fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
         items.len()
     );
     assert!(
-        any > 0 && five * 10 >= any * 9,
-        "{five} of the {any} objects with a feasible grasp have ≥ 5"
+        five * 10 >= items.len() * 9,
+        "{five} of the {} objects have ≥ 5 distinct grasps ({any} have ≥ 1)",
+        items.len()
     );
 }
