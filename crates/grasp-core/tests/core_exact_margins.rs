@@ -165,7 +165,9 @@ fn edge_margin_keeps_contacts_off_the_face_edges() {
 #[test]
 fn edge_margin_on_a_box_keeps_segments_inside_the_inset_faces() {
     // A 4 cm cube held on +x, −x and +y with a 1 mm edge margin: every segment end keeps
-    // 1 mm from the face edges, and the margin shrinks.
+    // 1 mm from the face edges, and the margin never grows (here the friction cones, not
+    // the edges, bound the best segment: the margin stays 2 cm, equal to round-off). With
+    // a 12 mm edge margin the inset faces are 1.6 cm wide, so the margin must shrink.
     let cube = Polyhedron::cuboid(0.04, 0.04, 0.04).expect("cube");
     let s = StabilitySettings::default().without_quality();
     let g0 = stable_grasp(&cube, [0, 1, 2], 0.5, &s)
@@ -181,5 +183,20 @@ fn edge_margin_on_a_box_keeps_segments_inside_the_inset_faces() {
             assert!(edge_distance(&cube, c.face, &p) >= 0.001 - 1e-12);
         }
     }
-    assert!(g1.margin < g0.margin);
+    assert!(
+        g1.margin <= g0.margin + 1e-12,
+        "{} > {}",
+        g1.margin,
+        g0.margin
+    );
+    let g12 = stable_grasp(&cube, [0, 1, 2], 0.5, &s.clone().with_edge_margin(0.012))
+        .expect("valid")
+        .into_grasp()
+        .expect("stable");
+    for c in &g12.contacts {
+        for p in c.segment {
+            assert!(edge_distance(&cube, c.face, &p) >= 0.012 - 1e-12);
+        }
+    }
+    assert!(g12.margin <= 0.016 + 1e-12 && g12.margin < g0.margin);
 }

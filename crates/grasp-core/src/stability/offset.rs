@@ -595,22 +595,19 @@ fn exact_margin(
 /// over foci at the chosen offset, which is ≤ t*), whatever the object's scale.
 const TIE_RELATIVE: f64 = 1e-10;
 
-/// How the pipeline solves the tie-break of [`offset_tie_break`]: Clarabel for now. The
-/// exact path ([`TieBreak::Exact`]) agrees with it on 10⁴ random problems (see the tests),
-/// but on the 4 cm cube held on [0, 1, 2] the optimum t* is the same with and without a
-/// 1 mm edge margin, and the existing check that the edge margin makes the margin strictly
-/// smaller holds only through Clarabel's round-off at the tie boundary; switching waits on
-/// that check.
-const TIE_BREAK: TieBreak = TieBreak::Clarabel;
+/// How the pipeline solves the tie-break of [`offset_tie_break`]: exactly
+/// ([`exact_tie_break`]), Clarabel only when the exact path cannot decide. The two agree on
+/// 10⁴ random non-unique problems (see the tests).
+const TIE_BREAK: TieBreak = TieBreak::Exact;
 
 /// How the tie-break of [`offset_tie_break`] is solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum TieBreak {
     /// Exactly by the dense simplex ([`exact_tie_break`]); Clarabel when that cannot decide.
-    /// Not yet the pipeline's ([`TIE_BREAK`]); the tests call [`exact_tie_break`] directly.
-    #[allow(dead_code)]
     Exact,
-    /// Clarabel's interior-point method (the reference of the exact path).
+    /// Clarabel's interior-point method (the reference of the exact path; the pipeline's
+    /// until the exact path agreed on the tests — kept to switch back for a comparison).
+    #[allow(dead_code)]
     Clarabel,
 }
 
