@@ -248,16 +248,21 @@ mod tests {
         assert!(hits > 100, "{hits}");
     }
 
+    /// A random unit normal n and an orthonormal in-plane pair (u, v) with u × v = n.
+    fn random_plane(rng: &mut StdRng) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let n = Vector3::new(rng.random(), rng.random::<f64>(), rng.random::<f64>())
+            .map(|x: f64| x - 0.5)
+            .normalize();
+        let u = crate::plane::any_perpendicular(&n);
+        (n, u, n.cross(&u))
+    }
+
     /// The hull is convex (left turns about n) and contains every input point.
     #[test]
     fn planar_hull_contains_the_polygon() {
         let mut rng = StdRng::seed_from_u64(5);
         for _ in 0..200 {
-            let n = Vector3::new(rng.random(), rng.random::<f64>(), rng.random::<f64>())
-                .map(|x: f64| x - 0.5)
-                .normalize();
-            let u = crate::plane::any_perpendicular(&n);
-            let v = n.cross(&u);
+            let (n, u, v) = random_plane(&mut rng);
             let pts: Vec<Point3<f64>> = (0..rng.random_range(3..30))
                 .map(|_| {
                     Point3::from(u * rng.random_range(-1.0..1.0) + v * rng.random_range(-1.0..1.0))
@@ -282,11 +287,7 @@ mod tests {
     fn slice_outline_contains_the_polygon() {
         let mut rng = StdRng::seed_from_u64(8);
         for _ in 0..200 {
-            let n = Vector3::new(rng.random(), rng.random::<f64>(), rng.random::<f64>())
-                .map(|x: f64| x - 0.5)
-                .normalize();
-            let u = crate::plane::any_perpendicular(&n);
-            let v = n.cross(&u);
+            let (n, u, v) = random_plane(&mut rng);
             let c = n * rng.random_range(-0.1..0.1);
             let k = rng.random_range(3..200);
             let pts: Vec<Point3<f64>> = (0..k)
