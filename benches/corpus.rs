@@ -11,7 +11,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_rs::grasp_plan::{Scene, plan};
 use grasp_testkit::ScratchDir;
-use grasp_testkit::meshes::{corpus, corpus_scene_toml, write_binary_stl};
+use grasp_testkit::meshes::{corpus, write_corpus_scene};
 use std::hint::black_box;
 
 fn bench_corpus(c: &mut Criterion) {
@@ -20,14 +20,7 @@ fn bench_corpus(c: &mut Criterion) {
     let mut group = c.benchmark_group("corpus_plan");
     group.sample_size(10);
     for (name, mesh) in corpus() {
-        let path = dir.join(format!("{name}.stl"));
-        write_binary_stl(&path, &mesh.0, &mesh.1).unwrap();
-        let min_z = mesh
-            .0
-            .iter()
-            .map(|v| v.z as f32 as f64)
-            .fold(f64::INFINITY, f64::min);
-        let text = corpus_scene_toml(&urdf, &path, min_z, 0.6);
+        let text = write_corpus_scene(dir.path(), &urdf, name, &mesh, 0.6).unwrap();
         group.bench_function(name, |b| {
             b.iter(|| {
                 let scene = Scene::from_text(&text, false, dir.path()).unwrap();

@@ -15,7 +15,7 @@ mod common;
 use grasp_rs::grasp_plan::verify::recheck_configuration;
 use grasp_rs::grasp_plan::{PlanStatus, Scene, plan};
 use grasp_testkit::ScratchDir;
-use grasp_testkit::meshes::{TriMesh, corpus, corpus_scene_toml, write_binary_stl};
+use grasp_testkit::meshes::{TriMesh, corpus, write_corpus_scene};
 use nalgebra::{Point3, Vector3};
 use serde_json::Value;
 
@@ -138,14 +138,7 @@ fn every_corpus_mesh_on_a_table_plans_or_says_why() {
         {
             continue;
         }
-        let path = dir.join(format!("{name}.stl"));
-        write_binary_stl(&path, &mesh.0, &mesh.1).unwrap();
-        let min_z = mesh
-            .0
-            .iter()
-            .map(|v| v.z as f32 as f64)
-            .fold(f64::INFINITY, f64::min);
-        let mut text = corpus_scene_toml(&urdf, &path, min_z, MU);
+        let mut text = write_corpus_scene(dir.path(), &urdf, name, &mesh, MU).unwrap();
         if std::env::var("CORPUS_UNIFORM_MARGIN").is_ok() {
             // Diagnostics: the uniform edge margin of the previous planner.
             text.push_str("\n[settings.stability]\nuniform_edge_margin = true\n");

@@ -591,6 +591,26 @@ pub fn corpus() -> Vec<(&'static str, TriMesh)> {
     ]
 }
 
+/// Writes `mesh` as `dir/name.stl` and returns [`corpus_scene_toml`] for it: the lowest
+/// point taken after the STL's f32 rounding, so the mesh as read stands exactly on the
+/// table.
+pub fn write_corpus_scene(
+    dir: &Path,
+    urdf: &Path,
+    name: &str,
+    mesh: &TriMesh,
+    mu: f64,
+) -> std::io::Result<String> {
+    let path = dir.join(format!("{name}.stl"));
+    write_binary_stl(&path, &mesh.0, &mesh.1)?;
+    let min_z = mesh
+        .0
+        .iter()
+        .map(|v| v.z as f32 as f64)
+        .fold(f64::INFINITY, f64::min);
+    Ok(corpus_scene_toml(urdf, &path, min_z, mu))
+}
+
 /// A scene (TOML) with the Puma + Salisbury hand and `mesh_path` standing on a table in
 /// front of it: the mesh's lowest point `min_z` (mesh frame) is set on the table top.
 pub fn corpus_scene_toml(urdf: &Path, mesh_path: &Path, min_z: f64, mu: f64) -> String {
