@@ -41,7 +41,7 @@ import os
 import pathlib
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypedDict
 
 import ray
@@ -194,16 +194,25 @@ def _check_manifest(out: pathlib.Path, manifest: dict[str, Any]) -> None:
         _write_atomic(path, json.dumps(manifest, indent=1) + "\n")
 
 
+def _complete_shards(
+    out: pathlib.Path, sizes: list[int], what: str
+) -> Iterator[list[dict[str, Any]]]:
+    """The records of each chunk's shard, chunk order, one shard in memory at a time;
+    ``RuntimeError`` naming the chunk when a shard holds fewer than ``sizes[c]`` ``what``."""
+    for c, size in enumerate(sizes):
+        records = _read_shard(_shard_path(out, c))
+        if len(records) != size:
+            raise RuntimeError(f"shard of chunk {c} has {len(records)} of {size} {what}")
+        yield records
+
+
 def _merge_shards(out: pathlib.Path, sizes: list[int], merged: pathlib.Path) -> None:
     """Concatenates the shards, chunk order, into ``merged`` (atomically, one shard in
     memory at a time)."""
     fd, tmp = tempfile.mkstemp(dir=merged.parent, prefix=f".{merged.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
-            for c, size in enumerate(sizes):
-                records = _read_shard(_shard_path(out, c))
-                if len(records) != size:
-                    raise RuntimeError(f"shard of chunk {c} has {len(records)} of {size} records")
+            for records in _complete_shards(out, sizes, "records"):
                 f.writelines(json.dumps(r) + "\n" for r in records)
             f.flush()
             os.fsync(f.fileno())
@@ -392,10 +401,7 @@ def _merge_grasp_shards(out: pathlib.Path, sizes: list[int]) -> list[int]:
     grasp_lines: list[str] = []
     object_lines: list[str] = []
     counts: list[int] = []
-    for c, size in enumerate(sizes):
-        entries = _read_shard(_shard_path(out, c))
-        if len(entries) != size:
-            raise RuntimeError(f"shard of chunk {c} has {len(entries)} of {size} objects")
+    for entries in _complete_shards(out, sizes, "objects"):
         for e in entries:
             grasp_lines.extend(json.dumps(g) + "\n" for g in e["grasps"])
             object_lines.append(json.dumps(e["object"]) + "\n")
