@@ -187,3 +187,109 @@ fn pair_conditions_hold_on_every_stable_triple() {
     }
     assert!(stable > 200, "only {stable} stable triples");
 }
+
+/// Triples visited by the best-first search (the largest count its progress callback
+/// reports before the final `(total, total)`).
+fn visited(poly: &Polyhedron, mu: f64, s: &StabilitySettings, k: usize) -> u64 {
+    let seen = std::sync::atomic::AtomicU64::new(0);
+    grasp_core::stability::rank_triples_with_progress(poly, mu, s, k, &|done, total| {
+        if done < total {
+            seen.fetch_max(done, std::sync::atomic::Ordering::Relaxed);
+        }
+    })
+    .unwrap();
+    seen.into_inner()
+}
+
+#[test]
+fn optimality_tolerance_keeps_each_grasp_within_tau_of_the_exhaustive() {
+    // Without leeway samples the kept grasps are not re-planned into other margins, so
+    // the guarantee on the screening margins is one on the returned ones: grasp i has
+    // margin ≥ the exhaustive i-th − τ − one tie quantum, and each is the stable grasp
+    // of its triple planned on its own.
+    let base = StabilitySettings {
+        leeway_fractions: Vec::new(),
+        ..StabilitySettings::default().without_quality()
+    };
+    let mut cases: Vec<(String, Polyhedron, f64)> = grasp_testkit::meshes::corpus()
+        .into_iter()
+        .filter_map(|(name, (v, t))| {
+            let poly = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+            let tau = poly.approximation()?.deviation_bound;
+            (poly.face_count() <= 130).then(|| (name.to_owned(), poly, tau))
+        })
+        .collect();
+    let approximated = cases.len();
+    for (points, seed, tau) in [(40, 1, 0.001), (70, 2, 0.003), (110, 3, 0.002)] {
+        cases.push((
+            format!("hull {points}"),
+            random_hull(points, 900 + seed),
+            tau,
+        ));
+    }
+    let (mut fewer, mut differs) = (0, 0);
+    for (name, poly, tau) in &cases {
+        for (mu, k) in [(0.5, 4), (1.0, 12)] {
+            let s = StabilitySettings {
+                rank_optimality_tolerance: *tau,
+                ..base.clone()
+            };
+            let fast = rank_triples(poly, mu, &s, k).unwrap();
+            let reference = rank_triples_exhaustive(poly, mu, &base, k).unwrap();
+            assert_eq!(fast.len(), reference.len(), "{name}, μ = {mu}, K = {k}");
+            let quantum = base.margin_tie_tolerance * poly.max_radius();
+            for (i, (g, r)) in fast.iter().zip(&reference).enumerate() {
+                assert!(
+                    g.margin >= r.margin - tau - quantum,
+                    "{name}, μ = {mu}, K = {k}: grasp {i} margin {} < exhaustive {} − τ {tau}",
+                    g.margin,
+                    r.margin
+                );
+                let Ok(StabilityOutcome::Stable(own)) = stable_grasp(poly, g.faces, mu, &s) else {
+                    panic!("{name}: {:?} has no stable grasp of its own", g.faces);
+                };
+                assert!(
+                    (own.margin - g.margin).abs() <= 1e-12 && own.contacts == g.contacts,
+                    "{name}: {:?} returned {g:?}, planned alone {own:?}",
+                    g.faces
+                );
+            }
+            differs += usize::from(fast != reference);
+            let exact = StabilitySettings {
+                rank_optimality_tolerance: 0.0,
+                ..s.clone()
+            };
+            fewer += usize::from(visited(poly, mu, &s, k) < visited(poly, mu, &exact, k));
+        }
+    }
+    assert!(approximated >= 3, "{approximated} approximated meshes");
+    // The tolerance is not inert: it saves work somewhere (and may change the order).
+    assert!(
+        fewer > 0,
+        "τ never visited fewer triples ({differs} rankings differ)"
+    );
+}
+
+#[test]
+fn optimality_tolerance_zero_is_the_exhaustive_ranking_and_negative_is_refused() {
+    let poly = random_hull(60, 31);
+    let s = StabilitySettings {
+        rank_optimality_tolerance: 0.0,
+        ..StabilitySettings::default()
+    };
+    assert_same_ranking("τ = 0", &poly, 0.7, &s, 8);
+    for bad in [-1e-3, f64::NAN, f64::INFINITY] {
+        let s = StabilitySettings {
+            rank_optimality_tolerance: bad,
+            ..StabilitySettings::default()
+        };
+        assert!(
+            matches!(
+                rank_triples(&poly, 0.7, &s, 3),
+                Err(grasp_core::Error::InvalidSetting { ref field, .. })
+                    if field.contains("rank_optimality_tolerance")
+            ),
+            "τ = {bad} accepted"
+        );
+    }
+}

@@ -73,8 +73,11 @@ fn triple_filter_with(normals: &[Vector3<f64>; 3], mu: f64, max_min: f64) -> Opt
 /// [`pair_margin_bound`](super::pair_margin_bound)); each survivor of the filter bounded
 /// by the chord widths along its candidate orientations, a common-offset slice test and
 /// the offset LP's optimum, planned in order of decreasing bound; it stops once no
-/// unvisited triple can reach the K-th margin. The result equals
-/// [`rank_triples_exhaustive`] (same grasps, same order). Memory does not grow with the
+/// unvisited triple can reach the K-th margin. With the default
+/// `settings.rank_optimality_tolerance` τ = 0 the result equals
+/// [`rank_triples_exhaustive`] (same grasps, same order); with τ > 0 the search stops once
+/// no unvisited triple can beat the K-th margin by more than τ, and the i-th grasp's
+/// screening margin is at least the exhaustive i-th − τ (plus a tie quantum). Memory does not grow with the
 /// number of triples: they are enumerated in blocks of about 2¹⁶ and only a block's
 /// survivors and the top-K (plus ties with the K-th) are held.
 ///
@@ -109,7 +112,8 @@ pub fn rank_triples_with_progress(
 
 /// The reference ranking: the same result as [`rank_triples`] by visiting every triple
 /// (i < j < k) in index order, the filter and the offset LP's bound on each, and the
-/// bounded planning of the survivors. Time is cubic in the face count; kept for tests and
+/// bounded planning of the survivors; `settings.rank_optimality_tolerance` is ignored
+/// (the ranking is exact). Time is cubic in the face count; kept for tests and
 /// comparisons.
 pub fn rank_triples_exhaustive(
     poly: &Polyhedron,
@@ -173,6 +177,9 @@ pub(super) struct Ranking<'a> {
     pub(super) quant: MarginQuantizer,
     /// A grasp needs margin > `floor`.
     pub(super) floor: f64,
+    /// The search's optimality tolerance τ (m, [`StabilitySettings::rank_optimality_tolerance`]):
+    /// a bound passes only when at least τ above the K-th margin.
+    pub(super) tolerance: f64,
     /// Per face, the polygon contacts may use (as in [`Triple::new`]: clips, then inset).
     pub(super) contact_polys: Vec<Vec<Point3<f64>>>,
     /// Per face, the edge margins of its contact polygon on a non-convex face (as
@@ -190,7 +197,7 @@ pub(super) struct Ranking<'a> {
     pub(super) normals: Vec<Vector3<f64>>,
     /// sin(atan μ): an orientation is admissible for a face when |**m**·**n**| is below it.
     pub(super) sine: f64,
-    pub(super) done: AtomicU64,
+    done: AtomicU64,
     pub(super) total: u64,
     pub(super) progress: &'a (dyn Fn(u64, u64) + Sync),
 }
@@ -251,6 +258,7 @@ impl<'a> Ranking<'a> {
                 unit: settings.margin_tie_tolerance * poly.max_radius(),
             },
             floor: settings.min_margin * poly.max_radius(),
+            tolerance: settings.rank_optimality_tolerance,
             edge_margins,
             reach,
             slice_polys: (0..nf)
@@ -309,9 +317,10 @@ impl<'a> Ranking<'a> {
     }
 
     /// Whether a margin bound `b` can still matter: above the floor and, when the K-th
-    /// is known, at least the quantised K-th margin `kth`.
+    /// is known, `b` − τ ([`Self::tolerance`]) at least the quantised K-th margin `kth`
+    /// (with τ = 0, `b − τ` is `b` exactly).
     pub(super) fn passes(&self, b: f64, kth: Option<i64>) -> bool {
-        b > self.floor && kth.is_none_or(|k| self.quant.of(b) >= k)
+        b > self.floor && kth.is_none_or(|k| self.quant.of(b - self.tolerance) >= k)
     }
 
     /// The best-first screening of one triple (sorted faces): `None` when the filter
@@ -395,10 +404,12 @@ impl<'a> Ranking<'a> {
     }
 
     /// The smallest margin that can pass ([`Self::passes`]) against the quantised K-th
-    /// margin `kth`: the floor, or the lower end of the K-th's quantum when larger.
+    /// margin `kth`: the floor, or the lower end of the K-th's quantum plus τ when larger.
     fn pass_threshold(&self, kth: Option<i64>) -> f64 {
         match kth {
-            Some(k) if self.quant.unit > 0.0 => self.floor.max((k as f64 - 0.5) * self.quant.unit),
+            Some(k) if self.quant.unit > 0.0 => self
+                .floor
+                .max((k as f64 - 0.5) * self.quant.unit + self.tolerance),
             _ => self.floor,
         }
     }

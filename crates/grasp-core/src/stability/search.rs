@@ -15,6 +15,12 @@
 //! K-th margin of the moment. The kept set is the same as the exhaustive one: a skipped
 //! triple's quantised margin is at most its quantised bound, below the K-th at the time,
 //! and the K-th only grows.
+//!
+//! With an optimality tolerance τ > 0 ([`Ranking::passes`],
+//! `StabilitySettings::rank_optimality_tolerance`) every one of those tests asks for a
+//! bound at least τ above the K-th: a skipped triple's margin is then below the final K-th
+//! plus τ, so the i-th grasp kept has a screening margin at least the exhaustive i-th − τ
+//! (`docs/design.md` §2.11).
 
 use super::outcome::StableGrasp;
 use super::pairs::{NormalIndex, PairRegion};
@@ -41,7 +47,8 @@ pub(super) fn best_first(run: &Ranking, top_k: usize) -> TopK {
             break;
         }
         let kth = keep.full().then(|| keep.kth());
-        if kth.is_some_and(|k| run.quant.of(run.reach[order[r]]) < k) {
+        // Every face from r on has reach above the floor: only the K-th can stop here.
+        if kth.is_some() && !run.passes(run.reach[order[r]], kth) {
             break;
         }
         let (block, after) = block_from(r, b, usable);

@@ -55,6 +55,15 @@ pub struct StabilitySettings {
     /// usually visits few triples, but its worst case (many faces of nearly equal size
     /// and margin) is still cubic in the face count.
     pub max_rank_faces: usize,
+    /// Optimality tolerance τ (m) of the best-first search of [`super::rank_triples`]
+    /// (default 0: the kept top K are exactly those of
+    /// [`super::rank_triples_exhaustive`]). With τ > 0 the search skips every triple whose
+    /// margin bound is less than τ above the K-th margin kept so far, so the i-th grasp
+    /// found has a screening margin at least the exhaustive i-th minus τ (plus one tie
+    /// quantum, [`Self::margin_tie_tolerance`]). Meant for approximated facet sets, whose
+    /// margins are only known to about the deviation bound (grasp-plan sets τ to it;
+    /// `docs/design.md` §2.11).
+    pub rank_optimality_tolerance: f64,
     /// Edge margin e (m, default 0 = the paper's geometry): contacts keep at least e from
     /// every edge of their face. On a convex face the contact polygon is the face inset
     /// by e (every edge line moved inward by e in the face plane) before the offset,
@@ -100,6 +109,7 @@ impl Default for StabilitySettings {
             mass: 1.0,
             margin_tie_tolerance: 1e-9,
             max_rank_faces: DEFAULT_MAX_RANK_FACES,
+            rank_optimality_tolerance: 0.0,
             edge_margin: 0.0,
             tip_radius: 0.0,
             contact_clips: Vec::new(),
@@ -184,6 +194,12 @@ impl StabilitySettings {
             return Err(bad(
                 "margin_tie_tolerance",
                 format!("{} not in [0, 1e-3)", self.margin_tie_tolerance),
+            ));
+        }
+        if !(self.rank_optimality_tolerance >= 0.0 && self.rank_optimality_tolerance.is_finite()) {
+            return Err(bad(
+                "rank_optimality_tolerance",
+                format!("{} is not finite and ≥ 0", self.rank_optimality_tolerance),
             ));
         }
         if !(self.edge_margin >= 0.0 && self.edge_margin.is_finite()) {

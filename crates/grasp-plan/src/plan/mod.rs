@@ -69,22 +69,35 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     let settings = &scene.file.settings;
     settings.validate()?;
     let (stab, regions) = reachable_settings(scene);
-    // §3: the stable grasps to try, in order.
-    let triples = candidate_triples(scene, &stab)?;
-    // Quality (ε, grip force) only for the grasps that are shown ([`fill_quality`]).
-    let search_stab = stab.clone().without_quality();
-    let found = stable_grasps(scene, &triples, &search_stab)?;
-    let clock = Clock {
-        start,
-        stability_ms: ms(start),
-    };
-    let mut plan = if found.grasps.is_empty() {
-        outcome::no_grasp_plan(scene, &stab, found, clock)?
+    let full = settings.search.max_triples;
+    let first = first_ranking_size(scene, &stab);
+    let mut plan = if first < full {
+        // A quick attempt on the best triple with a share of the candidates; when it does
+        // not succeed, the plan with the whole ranking, as without it.
+        let share = settings.search.max_candidates.div_ceil(full);
+        let quick = plan_with(scene, &stab, start, 0.0, first, share)?;
+        if quick.report.status == PlanStatus::Feasible {
+            quick
+        } else {
+            let spent = quick.report.timings.feasibility_ms;
+            plan_with(
+                scene,
+                &stab,
+                start,
+                spent,
+                full,
+                settings.search.max_candidates,
+            )?
+        }
     } else {
-        // §4: walk the candidates.
-        let mut ctx = SearchContext::new(scene, &search_stab, &stab)?;
-        let result = ctx.search(&found.grasps)?;
-        outcome::search_plan(scene, &ctx.tips, &found.grasps, result, &stab, clock)?
+        plan_with(
+            scene,
+            &stab,
+            start,
+            0.0,
+            full,
+            settings.search.max_candidates,
+        )?
     };
     if plan.report.status == PlanStatus::NoStableGrasp && regions.area_removed_m2 > 0.0 {
         // Say that the object itself may well be graspable: the obstacles took the rest.
@@ -101,6 +114,55 @@ pub fn plan(scene: &Scene) -> Result<Plan, PlanError> {
     }
     plan.report.candidate_regions = regions;
     Ok(plan)
+}
+
+/// How many ranked triples the first planning attempt asks for: the best alone when the
+/// ranking is approximate (an approximated facet set, `rank_optimality_tolerance` > 0),
+/// one grasp is wanted and the ranking chooses the triples — proving the top 12 among
+/// thousands of near-ties costs several times proving the best, and the planner usually
+/// succeeds on it; when it does not, [`plan`] plans again with the whole
+/// `settings.search.max_triples`. Otherwise (exact faces, grasp sets, named faces) all of
+/// them at once.
+fn first_ranking_size(scene: &Scene, stab: &StabilitySettings) -> usize {
+    let settings = &scene.file.settings;
+    if stab.rank_optimality_tolerance > 0.0
+        && settings.grasps == 1
+        && scene.file.object.faces.is_none()
+    {
+        1
+    } else {
+        settings.search.max_triples
+    }
+}
+
+/// §3 and §4 with the top `top_k` ranked triples (or the scene's named faces) and at most
+/// `max_runs` candidates; `feasibility_ms` of earlier attempts (since `start`) is not
+/// counted as the stability stage's.
+fn plan_with(
+    scene: &Scene,
+    stab: &StabilitySettings,
+    start: Instant,
+    feasibility_ms: f64,
+    top_k: usize,
+    max_runs: usize,
+) -> Result<Plan, PlanError> {
+    // §3: the stable grasps to try, in order.
+    let triples = candidate_triples(scene, stab, top_k)?;
+    // Quality (ε, grip force) only for the grasps that are shown ([`fill_quality`]).
+    let search_stab = stab.clone().without_quality();
+    let found = stable_grasps(scene, &triples, &search_stab)?;
+    let clock = Clock {
+        start,
+        stability_ms: ms(start) - feasibility_ms,
+    };
+    if found.grasps.is_empty() {
+        return outcome::no_grasp_plan(scene, stab, found, clock);
+    }
+    // §4: walk the candidates.
+    let mut ctx = SearchContext::new(scene, &search_stab, stab)?;
+    ctx.max_runs = max_runs;
+    let result = ctx.search(&found.grasps)?;
+    outcome::search_plan(scene, &ctx.tips, &found.grasps, result, stab, clock)
 }
 
 /// The stability settings of the scene: when the ranking chooses the triples (and
@@ -129,6 +191,12 @@ fn stability_settings(scene: &Scene) -> StabilitySettings {
     StabilitySettings {
         method: settings.stability.method,
         max_rank_faces: settings.search.max_faces,
+        // An approximated facet set's margins are known to about its deviation bound
+        // (docs/design.md §2.11): the search need not order its top K more finely.
+        rank_optimality_tolerance: scene
+            .object
+            .approximation()
+            .map_or(0.0, |a| a.deviation_bound),
         edge_margin: settings
             .stability
             .edge_margin_for(scene.tip_radius(), scene.mu()),
@@ -141,15 +209,16 @@ fn stability_settings(scene: &Scene) -> StabilitySettings {
     }
 }
 
-/// The face triples to try: the scene's `object.faces`, else the ranked triples (§3).
+/// The face triples to try: the scene's `object.faces`, else the top `top_k` ranked
+/// triples (§3).
 fn candidate_triples(
     scene: &Scene,
     stab: &StabilitySettings,
+    top_k: usize,
 ) -> Result<Vec<[usize; 3]>, PlanError> {
-    let settings = &scene.file.settings;
     Ok(match scene.file.object.faces {
         Some(f) => vec![f],
-        None => rank_triples(&scene.object, scene.mu(), stab, settings.search.max_triples)
+        None => rank_triples(&scene.object, scene.mu(), stab, top_k)
             .map_err(|e| match e {
                 // Names the object file and the limit (`settings.search.max_faces`).
                 e @ grasp_core::Error::TooManyFaces { .. } => PlanError::Object {

@@ -97,6 +97,8 @@ pub(super) struct SearchContext<'a> {
     q_ref: Vec<f64>,
     /// The description's approach reference point, world frame.
     approach_reference: nalgebra::Point3<f64>,
+    /// Candidates run at most (default `settings.search.max_candidates`).
+    pub max_runs: usize,
 }
 
 impl<'a> SearchContext<'a> {
@@ -131,12 +133,13 @@ impl<'a> SearchContext<'a> {
             quality,
             q_ref: reference_q(scene)?,
             approach_reference,
+            max_runs: scene.file.settings.search.max_candidates,
         })
     }
 
     /// Walks the candidates of `grasps` (in order) until one is feasible (with
     /// `settings.grasps` = K > 1: until the grasp set holds K, see `sets`) or
-    /// `settings.search.max_candidates` ran.
+    /// [`Self::max_runs`] ran.
     pub fn search(&mut self, grasps: &[StableGrasp]) -> Result<SearchOutcome, PlanError> {
         let mut found = SearchOutcome {
             tried: Vec::new(),
@@ -232,7 +235,7 @@ impl<'a> SearchContext<'a> {
             .into_iter()
             .enumerate()
         {
-            if *runs >= self.scene.file.settings.search.max_candidates {
+            if *runs >= self.max_runs {
                 return Ok(Next::Stop);
             }
             *runs += 1;
