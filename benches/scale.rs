@@ -116,9 +116,11 @@ fn ranking_large(c: &mut Criterion) {
 }
 
 /// Generated triangle meshes of 10³ and 10⁴ triangles end to end: intake (repair, exact
-/// merge and planar approximation, [`Polyhedron::from_triangle_soup`]) and the ranking of
-/// the top 12 (μ = 0.5, default settings, with quality) — the issue's "top grasps of a
-/// 10⁴-triangle mesh" path.
+/// merge and planar approximation, [`Polyhedron::from_triangle_soup`]) and the ranking
+/// (μ = 0.5, default settings, with quality) — the issue's "top grasps of a 10⁴-triangle
+/// mesh" path. Three rankings: `exact_top12` (τ = 0, the top 12 proven exactly),
+/// `tau_top12` (the pipeline's optimality tolerance τ = the deviation bound,
+/// `docs/design.md` §2.11) and `tau_top1` (the planner's first attempt: the best alone).
 fn end_to_end(c: &mut Criterion) {
     use grasp_testkit::meshes::{noisy_box_scan, superquadric, uv_sphere};
     let settings = StabilitySettings::default();
@@ -136,13 +138,28 @@ fn end_to_end(c: &mut Criterion) {
             noisy_box_scan(30, [0.06, 0.05, 0.08], 2e-5),
         ),
     ] {
-        g.bench_with_input(BenchmarkId::new(name, t.len()), &(v, t), |b, (v, t)| {
-            b.iter(|| {
-                let poly =
-                    Polyhedron::from_triangle_soup(v.clone(), t, &MeshSettings::default()).unwrap();
-                rank_triples(&poly, 0.5, &settings, 12).unwrap()
-            })
-        });
+        for (ranking, tolerant, top_k) in [
+            ("exact_top12", false, 12),
+            ("tau_top12", true, 12),
+            ("tau_top1", true, 1),
+        ] {
+            let id = BenchmarkId::new(format!("{name}_{ranking}"), t.len());
+            g.bench_with_input(id, &(&v, &t), |b, (v, t)| {
+                b.iter(|| {
+                    let poly =
+                        Polyhedron::from_triangle_soup(v.to_vec(), t, &MeshSettings::default())
+                            .unwrap();
+                    let s = StabilitySettings {
+                        rank_optimality_tolerance: match poly.approximation() {
+                            Some(a) if tolerant => a.deviation_bound,
+                            _ => 0.0,
+                        },
+                        ..settings.clone()
+                    };
+                    rank_triples(&poly, 0.5, &s, top_k).unwrap()
+                })
+            });
+        }
     }
     g.finish();
 }

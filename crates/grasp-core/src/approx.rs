@@ -30,8 +30,9 @@
 use crate::polyhedron::{FacePlane, bbox_diagonal, triangle_normals};
 use crate::{Error, MeshSettings, Polyhedron, StableGrasp};
 use nalgebra::{Point3, Vector3};
+use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 
 /// Largest angle between a triangle's normal and its facet's normal (30°).
 pub const MAX_FACET_ANGLE: f64 = std::f64::consts::FRAC_PI_6;
@@ -171,7 +172,7 @@ struct MeshView<'a> {
     vertices: &'a [Point3<f64>],
     triangles: &'a [[usize; 3]],
     normals: &'a [Vector3<f64>],
-    edge_owner: &'a HashMap<(usize, usize), usize>,
+    edge_owner: &'a FxHashMap<(usize, usize), usize>,
 }
 
 /// Region growing of facets (module docs): the triangle groups and their planes.
@@ -179,7 +180,7 @@ fn grow_facets(
     vertices: &[Point3<f64>],
     triangles: &[[usize; 3]],
     normals: &[Vector3<f64>],
-    edge_owner: &HashMap<(usize, usize), usize>,
+    edge_owner: &FxHashMap<(usize, usize), usize>,
     span: f64,
 ) -> (Vec<Vec<usize>>, Vec<FacePlane>) {
     let n = triangles.len();

@@ -17,7 +17,7 @@ use crate::Error;
 use crate::approx::{Approximation, SurfaceMesh};
 use crate::repair::MeshRepair;
 use nalgebra::{Isometry3, Point3, Vector3};
-use std::collections::HashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -305,7 +305,7 @@ impl Polyhedron {
     pub(crate) fn from_groups(
         vertices: Vec<Point3<f64>>,
         triangles: &[[usize; 3]],
-        edge_owner: &HashMap<(usize, usize), usize>,
+        edge_owner: &FxHashMap<(usize, usize), usize>,
         groups: &[Vec<usize>],
         planes: Option<&[FacePlane]>,
         settings: &MeshSettings,
@@ -325,7 +325,7 @@ impl Polyhedron {
             }
             split_faces += 1;
             for disk in split_into_disks(members, triangles, edge_owner) {
-                let inside: std::collections::HashSet<usize> = disk.iter().copied().collect();
+                let inside: FxHashSet<usize> = disk.iter().copied().collect();
                 let l = boundary_loop(&disk, |t| inside.contains(&t), triangles, edge_owner)
                     .ok_or(Error::FaceWithHole { face: faces.len() })?;
                 faces.push(l);
@@ -801,9 +801,9 @@ fn boundary_loop(
     members: &[usize],
     inside: impl Fn(usize) -> bool,
     triangles: &[[usize; 3]],
-    edge_owner: &HashMap<(usize, usize), usize>,
+    edge_owner: &FxHashMap<(usize, usize), usize>,
 ) -> Option<Vec<usize>> {
-    let mut next: HashMap<usize, usize> = HashMap::new();
+    let mut next: FxHashMap<usize, usize> = FxHashMap::default();
     let mut start: Option<usize> = None;
     let mut count = 0;
     for &t in members {
@@ -839,18 +839,18 @@ fn boundary_loop(
 fn split_into_disks(
     members: &[usize],
     triangles: &[[usize; 3]],
-    edge_owner: &HashMap<(usize, usize), usize>,
+    edge_owner: &FxHashMap<(usize, usize), usize>,
 ) -> Vec<Vec<usize>> {
-    use std::collections::{HashSet, VecDeque};
-    let in_group: HashSet<usize> = members.iter().copied().collect();
-    let mut taken: HashSet<usize> = HashSet::new();
+    use std::collections::VecDeque;
+    let in_group: FxHashSet<usize> = members.iter().copied().collect();
+    let mut taken: FxHashSet<usize> = FxHashSet::default();
     let mut out = Vec::new();
     for &seed in members {
         if taken.contains(&seed) {
             continue;
         }
-        let mut region: HashSet<usize> = HashSet::from([seed]);
-        let mut region_vertices: HashSet<usize> = triangles[seed].iter().copied().collect();
+        let mut region: FxHashSet<usize> = FxHashSet::from_iter([seed]);
+        let mut region_vertices: FxHashSet<usize> = triangles[seed].iter().copied().collect();
         taken.insert(seed);
         let neighbours = |t: usize| {
             (0..3).filter_map(move |k| {
@@ -900,7 +900,7 @@ pub(crate) fn triangle_normals(
     vertices: &[Point3<f64>],
     triangles: &[[usize; 3]],
     settings: &MeshSettings,
-) -> Result<(Vec<Vector3<f64>>, HashMap<(usize, usize), usize>), Error> {
+) -> Result<(Vec<Vector3<f64>>, FxHashMap<(usize, usize), usize>), Error> {
     settings.validate()?;
     check_finite(vertices)?;
     let loops: Vec<Vec<usize>> = triangles.iter().map(|t| t.to_vec()).collect();
@@ -930,8 +930,8 @@ pub(crate) fn triangle_normals(
 fn check_edges(
     faces: &[Vec<usize>],
     face_id: impl Fn(usize) -> usize,
-) -> Result<HashMap<(usize, usize), usize>, Error> {
-    let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+) -> Result<FxHashMap<(usize, usize), usize>, Error> {
+    let mut owner: FxHashMap<(usize, usize), usize> = FxHashMap::default();
     for (fi, f) in faces.iter().enumerate() {
         for k in 0..f.len() {
             let e = (f[k], f[(k + 1) % f.len()]);
@@ -964,7 +964,7 @@ fn check_edges(
 /// (**n**_A × **n**_B)·**t** and **n**_A·**n**_B, **t** the edge's unit direction along
 /// face A's loop; NaN where the reverse edge has no owner (never in a closed polyhedron).
 fn edge_turns(faces: &[Face], vertices: &[Point3<f64>]) -> Vec<Vec<f64>> {
-    let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut owner: FxHashMap<(usize, usize), usize> = FxHashMap::default();
     for (fi, f) in faces.iter().enumerate() {
         let k = f.vertices.len();
         for j in 0..k {

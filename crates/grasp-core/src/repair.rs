@@ -33,8 +33,8 @@
 
 use crate::{Error, MeshSettings};
 use nalgebra::Point3;
+use rustc_hash::{FxHashMap, FxHashSet};
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, HashSet};
 
 /// The closed object planned on instead of an open or non-manifold mesh.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -190,11 +190,11 @@ pub(crate) fn repair_soup(
     let diag = crate::polyhedron::bbox_diagonal(&referenced);
     let mut repair = MeshRepair::default();
     let map = weld_map(&vertices, settings.weld_distance * diag);
-    let distinct_in: HashSet<usize> = triangles.iter().flatten().copied().collect();
-    let distinct_out: HashSet<usize> = distinct_in.iter().map(|&i| map[i]).collect();
+    let distinct_in: FxHashSet<usize> = triangles.iter().flatten().copied().collect();
+    let distinct_out: FxHashSet<usize> = distinct_in.iter().map(|&i| map[i]).collect();
     repair.welded_vertices = distinct_in.len() - distinct_out.len();
     let area_min = settings.area_tolerance * diag * diag;
-    let mut seen: HashSet<[usize; 3]> = HashSet::new();
+    let mut seen: FxHashSet<[usize; 3]> = FxHashSet::default();
     let mut tris = Vec::with_capacity(triangles.len());
     for t in triangles {
         let t = t.map(|i| map[i]);
@@ -283,14 +283,14 @@ fn fill_small_holes(
     diag: f64,
     area_min: f64,
 ) -> Option<Vec<FilledHole>> {
-    let mut directed: HashSet<(usize, usize)> = HashSet::new();
+    let mut directed: FxHashSet<(usize, usize)> = FxHashSet::default();
     for t in tris.iter() {
         for k in 0..3 {
             directed.insert((t[k], t[(k + 1) % 3]));
         }
     }
     // Boundary edges a → b (no triangle traverses b → a), in triangle order.
-    let mut next: HashMap<usize, usize> = HashMap::new();
+    let mut next: FxHashMap<usize, usize> = FxHashMap::default();
     let mut starts = Vec::new();
     for t in tris.iter() {
         for k in 0..3 {
@@ -303,7 +303,7 @@ fn fill_small_holes(
             }
         }
     }
-    let mut seen: HashSet<usize> = HashSet::new();
+    let mut seen: FxHashSet<usize> = FxHashSet::default();
     let mut loops: Vec<Vec<usize>> = Vec::new();
     for s in starts {
         if seen.contains(&s) {
@@ -367,8 +367,8 @@ fn fill_small_holes(
 fn weld_map(vertices: &[Point3<f64>], tol: f64) -> Vec<usize> {
     let cell = if tol > 0.0 { tol } else { f64::MIN_POSITIVE };
     let key = |p: &Point3<f64>| p.coords.map(|c| (c / cell).floor() as i64);
-    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    let mut exact: HashMap<[u64; 3], usize> = HashMap::new();
+    let mut grid: FxHashMap<[i64; 3], Vec<usize>> = FxHashMap::default();
+    let mut exact: FxHashMap<[u64; 3], usize> = FxHashMap::default();
     let mut map = Vec::with_capacity(vertices.len());
     for (i, v) in vertices.iter().enumerate() {
         // +0.0 and −0.0 are the same point.
@@ -405,7 +405,7 @@ fn weld_map(vertices: &[Point3<f64>], tol: f64) -> Vec<usize> {
 /// docs). Returns (flipped triangles, open edges, non-manifold edges).
 fn orient(vertices: &[Point3<f64>], tris: &mut [[usize; 3]]) -> (usize, usize, usize) {
     let edge = |a: usize, b: usize| if a < b { (a, b) } else { (b, a) };
-    let mut uses: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    let mut uses: FxHashMap<(usize, usize), Vec<usize>> = FxHashMap::default();
     for (ti, t) in tris.iter().enumerate() {
         for k in 0..3 {
             uses.entry(edge(t[k], t[(k + 1) % 3])).or_default().push(ti);
@@ -481,7 +481,7 @@ fn orient(vertices: &[Point3<f64>], tris: &mut [[usize; 3]]) -> (usize, usize, u
             flipped += 1;
         }
     }
-    let mut directed: HashSet<(usize, usize)> = HashSet::new();
+    let mut directed: FxHashSet<(usize, usize)> = FxHashSet::default();
     let mut twice = 0;
     for t in tris.iter() {
         for k in 0..3 {
