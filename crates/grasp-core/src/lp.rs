@@ -241,14 +241,18 @@ fn simplex(
     ncols: usize,
 ) -> Option<()> {
     const EPS: f64 = 1e-11;
+    let mut priced = [0.0; PRICING_WIDTH];
     for it in 0..2000 {
-        // Reduced costs dⱼ = cⱼ − Σᵣ c_{B(r)} tab[r][j].
+        // Reduced costs dⱼ = cⱼ − Σᵣ c_{B(r)} tab[r][j]. A basic column is a unit column
+        // (pivots make it exactly so), so its dⱼ is exactly 0 and never enters.
+        let sums = price(tab, basis, cost, n, w, ncols, &mut priced);
         let mut enter: Option<(usize, f64)> = None;
         for j in 0..ncols {
-            if basis.contains(&j) {
-                continue;
-            }
-            let d = cost[j] - (0..n).map(|r| cost[basis[r]] * tab[r * w + j]).sum::<f64>();
+            let d = cost[j]
+                - match sums {
+                    Some(s) => s[j],
+                    None => (0..n).map(|r| cost[basis[r]] * tab[r * w + j]).sum::<f64>(),
+                };
             if d < -EPS {
                 if it >= 50 {
                     enter = Some((j, d));
@@ -279,6 +283,36 @@ fn simplex(
         pivot(tab, basis, n, w, r, j);
     }
     None
+}
+
+/// Columns [`price`] handles on the stack (wider tableaus price column by column).
+const PRICING_WIDTH: usize = 128;
+
+/// The sums Σᵣ c_{B(r)} tab[r][j] for every column j < `ncols`, accumulated row by row
+/// into `out` (the same additions in the same order as the column-wise sum, so the same
+/// values, but along the rows in memory order); `None` when `ncols` exceeds
+/// [`PRICING_WIDTH`].
+fn price<'a>(
+    tab: &[f64],
+    basis: &[usize],
+    cost: &[f64],
+    n: usize,
+    w: usize,
+    ncols: usize,
+    out: &'a mut [f64; PRICING_WIDTH],
+) -> Option<&'a [f64]> {
+    if ncols > PRICING_WIDTH {
+        return None;
+    }
+    let acc = &mut out[..ncols];
+    acc.fill(-0.0);
+    for r in 0..n {
+        let cb = cost[basis[r]];
+        for (a, t) in acc.iter_mut().zip(&tab[r * w..r * w + ncols]) {
+            *a += cb * t;
+        }
+    }
+    Some(acc)
 }
 
 /// Rows a [`maximize`] problem may have (its tableau lives on the stack).

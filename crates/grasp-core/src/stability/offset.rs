@@ -380,6 +380,39 @@ fn exact_first_stage(rows: &[([f64; col::COUNT], f64)]) -> Option<FirstOptimum> 
     }
 }
 
+/// The offset LP's optimum t* (scaled) of [`offset_lp_optimum`].
+pub(super) enum OffsetOptimum {
+    /// t* by the dense simplex.
+    Value(f64),
+    /// A face is parallel to the plane (no rows).
+    FacesParallel,
+    /// The rows do not fit the dense solver or it cannot decide.
+    Undecided,
+}
+
+/// The offset LP's optimum t* (scaled) by the dense simplex on the stack, for the
+/// orientation bound: no allocation (the rows of [`offset_lp_rows`] in a [`DenseRows`]).
+pub(super) fn offset_lp_optimum(
+    tr: &Triple,
+    frame: &PlaneFrame,
+    mu_eff: &[f64; 3],
+    interval: (f64, f64),
+) -> OffsetOptimum {
+    let mut dense = OffsetRows::default();
+    if offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| dense.push(a, b)).is_none() {
+        return OffsetOptimum::FacesParallel;
+    }
+    let Some(rows) = dense.rows() else {
+        return OffsetOptimum::Undecided;
+    };
+    let mut c = [0.0; col::COUNT];
+    c[col::T] = 1.0;
+    match maximize(c, rows) {
+        Dense::Optimal { value, .. } => OffsetOptimum::Value(value),
+        Dense::Undecided => OffsetOptimum::Undecided,
+    }
+}
+
 /// Dual multipliers at most this fraction of the largest count as zero in
 /// [`optimum_is_unique`] (so a near-flat optimum still goes to the tie-break).
 const ZERO_MULTIPLIER: f64 = 1e-6;

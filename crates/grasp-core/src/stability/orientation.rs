@@ -5,7 +5,7 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::offset::{col, offset_lp_base};
+use super::offset::{OffsetOptimum, col, offset_lp_base, offset_lp_optimum};
 use super::outcome::{CandidateOrientation, OrientationSource};
 use super::settings::StabilitySettings;
 use super::triple::{Triple, effective_mus};
@@ -159,10 +159,12 @@ fn leeway_candidates(list: &mut CandidateList, m: &Vector3<f64>, s: &StabilitySe
 
 /// An upper bound (m) on the margin of [`super::triple::plan_orientation`] for orientation **m**:
 /// −∞ when it certainly fails (μ'ᵢ = 0, the plane misses a face, a face ∥ plane), the
-/// offset LP's optimum t* from the exact dual simplex ([`Problem::max_upper_bound`],
-/// inflated by 1e-7 relative against round-off) for the LP method on convex faces, +∞
-/// otherwise. Valid because every returned margin minᵢ sᵢ(**f**) at an offset d in the
-/// interval is a feasible t of the offset LP (it relaxes the segment sizes).
+/// offset LP's optimum t* for the LP method on convex faces (inflated by 1e-7 relative
+/// against round-off), +∞ otherwise. t* comes from the dense simplex on the stack
+/// ([`offset_lp_optimum`]); only when its rows do not fit or it cannot decide, from the
+/// heap-built dual simplex ([`crate::lp::Problem::max_upper_bound`]). Valid because every
+/// returned margin minᵢ sᵢ(**f**) at an offset d in the interval is a feasible t of the
+/// offset LP (it relaxes the segment sizes).
 pub(super) fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySettings) -> f64 {
     let Ok(mu_eff) = effective_mus(tr, m) else {
         return f64::NEG_INFINITY;
@@ -175,11 +177,18 @@ pub(super) fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySett
         return f64::INFINITY;
     }
     let frame = PlaneFrame::new(m);
-    let Some(mut p) = offset_lp_base(tr, &frame, &mu_eff, interval) else {
-        return f64::NEG_INFINITY;
+    let t = match offset_lp_optimum(tr, &frame, &mu_eff, interval) {
+        OffsetOptimum::Value(t) => Some(t),
+        OffsetOptimum::FacesParallel => return f64::NEG_INFINITY,
+        OffsetOptimum::Undecided => {
+            let Some(mut p) = offset_lp_base(tr, &frame, &mu_eff, interval) else {
+                return f64::NEG_INFINITY;
+            };
+            p.set_cost(col::T, -1.0);
+            p.max_upper_bound()
+        }
     };
-    p.set_cost(col::T, -1.0);
-    match p.max_upper_bound() {
+    match t {
         Some(t) if t.is_finite() => (t + 1e-7 * (1.0 + t.abs())) * tr.scale,
         _ => f64::INFINITY,
     }
