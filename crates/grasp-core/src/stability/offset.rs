@@ -391,7 +391,9 @@ pub(super) enum OffsetOptimum {
 }
 
 /// The offset LP's optimum t* (scaled) by the dense simplex on the stack, for the
-/// orientation bound: no allocation (the rows of [`offset_lp_rows`] in a [`DenseRows`]).
+/// orientation bound: no allocation. Only t* is asked for, so it solves the offset LP
+/// with the segment ends eliminated ([`eliminate_segment_ends`]: 4 columns instead of
+/// 10, the same optimum), else the rows of [`offset_lp_rows`] as they are.
 pub(super) fn offset_lp_optimum(
     tr: &Triple,
     frame: &PlaneFrame,
@@ -405,12 +407,58 @@ pub(super) fn offset_lp_optimum(
     let Some(rows) = dense.rows() else {
         return OffsetOptimum::Undecided;
     };
-    let mut c = [0.0; col::COUNT];
-    c[col::T] = 1.0;
-    match maximize(c, rows) {
-        Dense::Optimal { value, .. } => OffsetOptimum::Value(value),
-        Dense::Undecided => OffsetOptimum::Undecided,
+    let value = match eliminate_segment_ends(rows) {
+        Some(reduced) => match reduced.rows().map(|r| maximize([0.0, 0.0, 0.0, 1.0], r)) {
+            Some(Dense::Optimal { value, .. }) => Some(value),
+            _ => None,
+        },
+        None => None,
+    };
+    let value = value.or_else(|| {
+        let mut c = [0.0; col::COUNT];
+        c[col::T] = 1.0;
+        match maximize(c, rows) {
+            Dense::Optimal { value, .. } => Some(value),
+            Dense::Undecided => None,
+        }
+    });
+    value.map_or(OffsetOptimum::Undecided, OffsetOptimum::Value)
+}
+
+/// The offset LP's rows in the columns (F1, F2, D, T) only, the segment ends Uᵢ, Wᵢ
+/// eliminated by Fourier–Motzkin: each face's row t − Uᵢ + Wᵢ ≤ 0 plus one upper bound
+/// Uᵢ + g·x ≤ b and one lower bound −Wᵢ + h·x ≤ c gives t + (g + h)·x ≤ b + c, for
+/// every pair (exact: given such x and t, Uᵢ = the least upper bound and Wᵢ = the
+/// greatest lower bound are feasible). `None` when the rows are not of that form (a
+/// coefficient other than ±1 on Uᵢ or Wᵢ) or the pairs do not fit a [`DenseRows`].
+fn eliminate_segment_ends(rows: &[([f64; col::COUNT], f64)]) -> Option<DenseRows<4>> {
+    const KEEP: [usize; 4] = [col::F1, col::F2, col::D, col::T];
+    let project = |a: &[f64; col::COUNT]| KEEP.map(|k| a[k]);
+    let mut out = DenseRows::<4>::default();
+    for (a, b) in rows {
+        if (0..3).all(|i| a[col::u(i)] == 0.0 && a[col::w(i)] == 0.0) {
+            out.push(project(a), *b);
+        }
     }
+    for i in 0..3 {
+        let (u, w) = (col::u(i), col::w(i));
+        let mut t_row = None;
+        for (a, b) in rows {
+            match (a[u], a[w]) {
+                (0.0, 0.0) | (1.0, 0.0) | (0.0, -1.0) => {}
+                (-1.0, 1.0) if t_row.is_none() => t_row = Some((a, *b)),
+                _ => return None,
+            }
+        }
+        let (ta, tb) = t_row?;
+        for (pa, pb) in rows.iter().filter(|(a, _)| a[u] == 1.0) {
+            for (qa, qb) in rows.iter().filter(|(a, _)| a[w] == -1.0) {
+                let row: [f64; col::COUNT] = std::array::from_fn(|k| ta[k] + pa[k] + qa[k]);
+                out.push(project(&row), tb + pb + qb);
+            }
+        }
+    }
+    out.rows().is_some().then_some(out)
 }
 
 /// Dual multipliers at most this fraction of the largest count as zero in
@@ -1013,6 +1061,60 @@ mod tests {
         eprintln!("{cases} cases: {undecided} undecided, {unique} unique, {positive} with t* > 0");
         assert!(undecided * 100 <= cases, "{undecided} of {cases} undecided");
         assert!(positive >= 1000, "only {positive} with a positive optimum");
+    }
+
+    /// The orientation bound's LP with the segment ends eliminated has the optimum of the
+    /// full offset LP (both by the dense simplex) on 10⁴ random (triple, orientation)
+    /// problems of random hulls, to 1e-9 relative; the elimination applies to almost all.
+    #[test]
+    fn offset_lp_without_segment_ends_has_the_same_optimum() {
+        let s = StabilitySettings::default().without_quality();
+        let mut rng = StdRng::seed_from_u64(1507);
+        let (mut cases, mut reduced) = (0, 0);
+        let mut seed = 300;
+        while cases < 10_000 {
+            seed += 1;
+            let poly = random_hull(seed);
+            let nf = poly.face_count();
+            for _ in 0..40 {
+                let mut f = [0; 3];
+                while f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+                    f = std::array::from_fn(|_| rng.random_range(0..nf));
+                }
+                let mu = rng.random_range(0.2..1.2);
+                let tr = Triple::new(&poly, f, mu, &s).unwrap();
+                for c in candidates(&tr, &s) {
+                    let frame = PlaneFrame::new(&c.normal);
+                    let (Ok(mu_eff), Some(interval)) = (
+                        effective_mus(&tr, &c.normal),
+                        offset_interval(&poly, &tr.faces, &c.normal),
+                    ) else {
+                        continue;
+                    };
+                    let Some(lp) = OffsetLp::new(&tr, &frame, &mu_eff, interval) else {
+                        continue;
+                    };
+                    let rows = lp.dense.rows().unwrap();
+                    let mut c10 = [0.0; col::COUNT];
+                    c10[col::T] = 1.0;
+                    let Dense::Optimal { value: full, .. } = maximize(c10, rows) else {
+                        continue;
+                    };
+                    cases += 1;
+                    let four = eliminate_segment_ends(rows).expect("rows of the offset form");
+                    if let Dense::Optimal { value, .. } =
+                        maximize([0.0, 0.0, 0.0, 1.0], four.rows().unwrap())
+                    {
+                        reduced += 1;
+                        assert!(
+                            (value - full).abs() <= 1e-9 * full.abs().max(1e-2),
+                            "{f:?} μ {mu}: eliminated {value} full {full}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(reduced * 100 >= cases * 99, "{reduced} of {cases} reduced");
     }
 
     /// The exact tie-break against its Clarabel reference (solved to 1e-12) on 10⁴ random
