@@ -231,7 +231,10 @@ pub(crate) fn repair_lp_clarabel(rays: &[Vector2<f64>; 6], tol: f64) -> Option<(
     let mut p = Problem::new(WEIGHTS + 1);
     p.set_cost(TAU, -1.0);
     for k in 0..2 {
-        p.eq(rays.iter().enumerate().map(|(j, r)| (j, r[k])).collect(), 0.0);
+        p.eq(
+            rays.iter().enumerate().map(|(j, r)| (j, r[k])).collect(),
+            0.0,
+        );
     }
     p.eq((0..WEIGHTS).map(|j| (j, 1.0)).collect(), 1.0);
     for j in 0..WEIGHTS {
@@ -253,12 +256,8 @@ mod tests {
     fn random_problem(rng: &mut StdRng) -> ([ContactEdge2; 3], [[Point2<f64>; 2]; 3]) {
         let symmetric = rng.random_bool(0.3);
         let base = rng.random_range(0.0..std::f64::consts::TAU);
-        let mut edges = [ContactEdge2::new(
-            Point2::origin(),
-            Point2::new(1.0, 0.0),
-            Vector2::y(),
-            0.5,
-        ); 3];
+        let mut edges =
+            [ContactEdge2::new(Point2::origin(), Point2::new(1.0, 0.0), Vector2::y(), 0.5); 3];
         let mut segments = [[Point2::origin(); 2]; 3];
         for i in 0..3 {
             let angle = if symmetric {
@@ -335,7 +334,10 @@ mod tests {
                 RepairLp::Undecided => undecided += 1,
             }
         }
-        assert!(optimal >= 5_000 && none >= 1_000, "{optimal} optimal, {none} infeasible");
+        assert!(
+            optimal >= 5_000 && none >= 1_000,
+            "{optimal} optimal, {none} infeasible"
+        );
         assert!(undecided <= 200, "{undecided} of 20 000 undecided");
     }
 }
