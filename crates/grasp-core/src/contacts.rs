@@ -69,8 +69,8 @@ pub fn equilibrium_forces(points: &[Point2<f64>; 3], f: &Point2<f64>) -> Option<
 /// their segments) and every force positive. The point is where the line of **q**ᵢ
 /// through **f** meets the edge. Returns the points and τ*, or `None` when τ* ≤ `min_tau`.
 ///
-/// The LP is solved exactly ([`repair_lp_exact`]); Clarabel (to `tol`,
-/// [`repair_lp_clarabel`]) only when that cannot decide (parallel rays, a tied optimum).
+/// The LP is solved exactly as a two-row standard-form LP (`docs/design.md` §2.8);
+/// Clarabel, to `tol`, only when that cannot decide (parallel rays, a tied optimum).
 pub fn repair_contacts(
     edges: &[ContactEdge2; 3],
     segments: &[[Point2<f64>; 2]; 3],
