@@ -1,8 +1,9 @@
 //! Benchmark object sets: random convex polyhedra, boxes and prisms, reproducible from a
 //! seed, so that batches and benchmarks run anywhere without downloaded datasets.
 //!
-//! Every object is sized for the Salisbury hand of the default robot (extent 4–6.5 cm) and
-//! placed in its own frame with its bounding box centred in x and y and its lowest point at
+//! Every object is sized for the Salisbury hand of the default robot: its largest extent is
+//! 4–6.5 cm (boxes and convex hulls 4–6.5 cm along each axis; prisms 4–6.5 cm high over a
+//! polygon in a circle 4.4–6.4 cm across), and it is placed in its own frame with its bounding box centred in x and y and its lowest point at
 //! z = 0, so one scene template with the object frame on a table top fits them all.
 //! Object `i` depends only on `(seed, i)`, not on the count.
 
@@ -19,7 +20,8 @@ use crate::error::PlanError;
 /// The shape family of a generated object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjectKind {
-    /// Convex hull of 8–16 random points in an ellipsoid.
+    /// Convex hull of 8–16 random points in an ellipsoid of semi-axes 2–3.2 cm, stretched
+    /// along each axis to the ellipsoid's bounding box (4–6.4 cm along each axis).
     Convex,
     /// A box with random side lengths.
     Box,
@@ -110,6 +112,7 @@ pub fn generate_object(seed: u64, index: usize) -> Result<GeneratedObject, PlanE
                     pts.push(Point3::from(v.component_mul(&axes)));
                 }
             }
+            stretch_to_box(&mut pts, &(2.0 * axes));
             Polyhedron::convex_hull(&pts, &settings).map_err(err)?
         }
     };
@@ -118,6 +121,31 @@ pub fn generate_object(seed: u64, index: usize) -> Result<GeneratedObject, PlanE
         kind,
         polyhedron: rest_on_origin(&poly),
     })
+}
+
+/// Scales the points about their bounding box's centre, each axis on its own, so the box
+/// measures `size`: the hull of 8–16 points in an ellipsoid spans only part of it (a third
+/// to two thirds less along an axis), and a linear map keeps the hull convex. An axis the
+/// points do not span is left as it is (the hull then fails as it would have).
+fn stretch_to_box(pts: &mut [Point3<f64>], size: &Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in pts.iter() {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    let extent = hi - lo;
+    let centre = (lo + hi) / 2.0;
+    let factor = Vector3::from_fn(|k, _| {
+        if extent[k] > 0.0 {
+            size[k] / extent[k]
+        } else {
+            1.0
+        }
+    });
+    for p in pts.iter_mut() {
+        p.coords = (p.coords - centre).component_mul(&factor);
+    }
 }
 
 /// Translates the polyhedron so its bounding box is centred in x, y with min z = 0.
@@ -208,6 +236,25 @@ mod tests {
             assert!(o.polyhedron.max_radius() < 0.06, "{}", o.name);
             assert!(o.polyhedron.volume() > 1e-6, "{}", o.name);
             assert!(o.polyhedron.face_count() >= 4);
+        }
+        // The documented sizes, over more objects: the largest extent 4–6.5 cm; boxes and
+        // convex hulls 4–6.5 cm along each axis; prisms 4–6.5 cm high.
+        for o in generate_objects(60, 19).unwrap() {
+            let mut lo = Vector3::repeat(f64::INFINITY);
+            let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+            for v in o.polyhedron.vertices() {
+                lo = lo.inf(&v.coords);
+                hi = hi.sup(&v.coords);
+            }
+            let extent = hi - lo;
+            let in_range = |x: f64| (0.04 - 1e-9..=0.065 + 1e-9).contains(&x);
+            assert!(in_range(extent.max()), "{} extent {extent:?}", o.name);
+            match o.kind {
+                ObjectKind::Box | ObjectKind::Convex => {
+                    assert!(extent.iter().all(|&x| in_range(x)), "{} {extent:?}", o.name)
+                }
+                ObjectKind::Prism => assert!(in_range(extent.z), "{} {extent:?}", o.name),
+            }
         }
         assert_eq!(a[1].kind, ObjectKind::Box);
         assert_eq!(a[1].polyhedron.face_count(), 6);
