@@ -3,6 +3,7 @@
 //! one-grasp report are unchanged; the MCAP shows every grasp; the dataset writer's JSONL
 //! and Parquet read back equal.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use grasp_plan::batch::{
@@ -20,7 +21,7 @@ use grasp_plan::record::TOPIC_TF;
 use grasp_plan::scene::ResolveOptions;
 use grasp_plan::verify::{read_report, recheck_configuration, recheck_grasp_set, scene_of_report};
 use grasp_plan::{PlanStatus, Scene, plan};
-use grasp_testkit::{ScratchDir, table_template_toml};
+use grasp_testkit::{ScratchDir, mesh, table_template_toml};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 
 fn pose(p: &grasp_plan::report::PoseReport) -> Isometry3<f64> {
@@ -183,6 +184,15 @@ fn generated_items(
 ) -> Vec<BatchItem> {
     let objects = generate_objects(count, seed).unwrap();
     write_object_set(dir, &objects).unwrap();
+    let meshes: Vec<PathBuf> = objects
+        .iter()
+        .map(|o| dir.join(format!("{}.obj", o.name)))
+        .collect();
+    template_items(dir, &meshes, search)
+}
+
+/// The meshes as batch items in the table template (see [`generated_items`]).
+fn template_items(dir: &ScratchDir, meshes: &[PathBuf], search: Option<&str>) -> Vec<BatchItem> {
     let tpl = dir.join("template.toml");
     let mut text = table_template_toml();
     if let Some(search) = search {
@@ -192,14 +202,14 @@ fn generated_items(
     }
     std::fs::write(&tpl, text).unwrap();
     let tpl = Arc::new(SceneTemplate::load(&tpl).unwrap());
-    objects
+    meshes
         .iter()
-        .map(|o| {
+        .map(|mesh| {
             BatchItem::object(
                 tpl.clone(),
                 ObjectItemSpec {
                     id: None,
-                    mesh: dir.join(format!("{}.obj", o.name)),
+                    mesh: mesh.clone(),
                     pose: None,
                     mu: None,
                     faces: None,
@@ -292,15 +302,16 @@ fn batch_summary_counts_the_grasps_of_every_set() {
 }
 
 /// The table's cut keeps the edge margin off the cut line (the face goes on past it):
-/// object 21 of the seed-11 benchmark set (a 3 cm hull whose side faces lose their lower
-/// part to the table) had no stable grasp when the cut line was inset by the edge margin
+/// `assets/meshes/hull_3cm.obj` (a 4 × 3.6 × 2.7 cm hull whose side faces lose their
+/// lower part to the table; object 21 of the seed-11 benchmark set before convex hulls were
+/// stretched to 4–6.4 cm) had no stable grasp when the cut line was inset by the edge margin
 /// too; now it is feasible, and every contact's fingertip sphere still clears the table top
 /// by the feasibility clearance (checked here against the table's known height).
 #[test]
 fn table_cut_lines_take_no_edge_margin() {
     let dir = ScratchDir::new("sets-cut-margin");
-    let items = generated_items(&dir, 22, 11, Some(SET_SEARCH));
-    let scene = items[21].load().unwrap();
+    let items = template_items(&dir, &[mesh("hull_3cm.obj")], Some(SET_SEARCH));
+    let scene = items[0].load().unwrap();
     let report = plan(&scene).unwrap().report;
     assert_eq!(report.status, PlanStatus::Feasible, "{:?}", report.reason);
     let (tip, clearance) = (
