@@ -372,3 +372,56 @@ fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
         items.len()
     );
 }
+
+/// A set's search does not run candidates whose fingertips cannot clear each other at
+/// their targets: on `assets/meshes/hull_close_faces.obj` (a 3.5 cm hull) the stable grasps
+/// of faces 0, 2, 3 put two fingertip spheres within the 4 mm elimination clearance. With
+/// K = 2 every candidate is unreachable or skipped for it (the gap it names recomputed here
+/// from the reported grasp); with K = 1 the same candidates run and none becomes feasible,
+/// so the skip lost nothing here.
+#[test]
+fn set_search_skips_grasps_whose_fingertips_cannot_clear_each_other() {
+    let dir = ScratchDir::new("sets-close-tips");
+    let items = template_items(&dir, &[mesh("hull_close_faces.obj")], None);
+    let mut scene = items[0].load().unwrap();
+    scene.file.settings.search.max_candidates = 30;
+    scene.file.object.faces = Some([0, 2, 3]);
+    let one = plan(&scene).unwrap().report;
+    let ran: Vec<_> = one.candidates.iter().filter(|c| c.iterations > 0).collect();
+    assert!(!ran.is_empty());
+    assert!(
+        ran.iter().all(|c| c.outcome != "feasible"),
+        "{:?}",
+        one.candidates
+    );
+    scene.file.settings.grasps = 2;
+    let set = plan(&scene).unwrap().report;
+    assert_ne!(set.status, PlanStatus::Feasible);
+    assert!(set.candidates.iter().all(|c| c.iterations == 0));
+    let skipped: Vec<_> = set
+        .candidates
+        .iter()
+        .filter(|c| c.outcome.starts_with("skipped: the fingertips"))
+        .collect();
+    assert!(!skipped.is_empty(), "{:?}", set.candidates);
+    let reason = set.reason.as_deref().unwrap_or_default();
+    assert!(
+        reason.starts_with(&format!(
+            "no candidate ran: {} candidates tried, {} skipped",
+            set.candidates.len(),
+            skipped.len()
+        )),
+        "{reason}"
+    );
+    // The reported stable grasp (plane 0 of the triple): its tightest pair of fingertip
+    // centres, r + r + clearance minus the two tips' tolerance, is more than they keep.
+    let feasibility = &scene.file.settings.feasibility;
+    let r = scene.tip_radius();
+    let g = set.stability.as_ref().unwrap();
+    let centres: Vec<_> = g.contacts.iter().map(|c| c.point + c.normal * r).collect();
+    let closest = [(0, 1), (0, 2), (1, 2)]
+        .iter()
+        .map(|&(i, j)| (centres[i] - centres[j]).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest - 2.0 * r + 2.0 * feasibility.tip_tolerance < feasibility.clearance);
+}

@@ -78,8 +78,8 @@ pub(super) fn no_grasp_plan(
     })
 }
 
-/// The plan when no candidate ran (every default wrist unreachable): infeasible, with the
-/// first grasp and every candidate tried.
+/// The plan when no candidate ran (every default wrist unreachable, or with K > 1 skipped
+/// by the set's search): infeasible, with the first grasp and every candidate tried.
 pub(super) fn unreachable_plan(
     scene: &Scene,
     grasps: &[StableGrasp],
@@ -91,11 +91,24 @@ pub(super) fn unreachable_plan(
         start,
         stability_ms,
     } = clock;
-    let reason = format!(
-        "no default wrist configuration is reachable: {} candidates tried ({})",
-        tried.len(),
-        tried.first().map(|c| c.outcome.as_str()).unwrap_or("none")
-    );
+    let skipped: Vec<&CandidateReport> = tried
+        .iter()
+        .filter(|c| c.outcome.starts_with("skipped:"))
+        .collect();
+    let reason = match skipped.first() {
+        None => format!(
+            "no default wrist configuration is reachable: {} candidates tried ({})",
+            tried.len(),
+            tried.first().map(|c| c.outcome.as_str()).unwrap_or("none")
+        ),
+        Some(first) => format!(
+            "no candidate ran: {} candidates tried, {} skipped by the grasp set's search \
+             (first: {}), the others unreachable",
+            tried.len(),
+            skipped.len(),
+            first.outcome
+        ),
+    };
     let mut report = base_report(
         scene,
         PlanStatus::Infeasible,

@@ -213,9 +213,7 @@ impl<'a> SearchContext<'a> {
         };
         let skipped = match unreachable {
             Some(why) => Some(why.to_owned()),
-            None => self.starts_like_member(found, grasp, wrist).map(|k| {
-                format!("skipped: starts where set grasp found {k} started (settings.grasp_set)")
-            }),
+            None => self.set_skip(found, grasp, wrist),
         };
         if let Some(outcome) = skipped {
             found.tried.push(CandidateReport {
@@ -272,6 +270,27 @@ impl<'a> SearchContext<'a> {
             }
         }
         Ok(Next::Continue)
+    }
+
+    /// Why a candidate of a grasp set is not run (`None` with one grasp wanted): its
+    /// fingertips cannot clear each other at their targets, or it starts where a kept grasp
+    /// started (see `sets`).
+    fn set_skip(
+        &self,
+        found: &SearchOutcome,
+        grasp: &StableGrasp,
+        wrist: &DefaultWrist,
+    ) -> Option<String> {
+        if let Some((i, j, gap)) = self.tips_within_clearance(grasp) {
+            return Some(format!(
+                "skipped: the fingertips on contacts {i} and {j} keep at most {:.2} mm \
+                 apart at their targets, less than settings.feasibility.clearance",
+                gap * 1e3
+            ));
+        }
+        self.starts_like_member(found, grasp, wrist).map(|k| {
+            format!("skipped: starts where set grasp found {k} started (settings.grasp_set)")
+        })
     }
 
     /// Round 0 from `solution`, then grasp adjustment rounds (§4.3).

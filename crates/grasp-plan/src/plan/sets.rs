@@ -187,6 +187,28 @@ impl SearchContext<'_> {
             .map(|m| m.report.found)
     }
 
+    /// Two contacts whose fingertip spheres (radius `tip_radius`) cannot clear each other by
+    /// `settings.feasibility.clearance` with both tips within `tip_tolerance` of their
+    /// targets (`contact + r·normal`), with the gap (m) they would keep at best, if any: with
+    /// more than one grasp wanted, such a grasp's candidates are not run. Elimination holds
+    /// every tip at its target and counts a pair closer than the clearance as a collision,
+    /// so these candidates can only end stalled or at the iteration cap (e.g. the fingertips
+    /// on two adjacent 1-cm faces of a small hull).
+    pub(super) fn tips_within_clearance(&self, grasp: &StableGrasp) -> Option<(usize, usize, f64)> {
+        if self.grasps_wanted() <= 1 {
+            return None;
+        }
+        let scene = self.scene;
+        let feasibility = &scene.file.settings.feasibility;
+        let r = scene.tip_radius();
+        let targets = tip_targets(grasp, r);
+        [(0, 1), (0, 2), (1, 2)].into_iter().find_map(|(i, j)| {
+            let best_gap =
+                (targets[i] - targets[j]).norm() - 2.0 * r + 2.0 * feasibility.tip_tolerance;
+            (best_gap < feasibility.clearance).then_some((i, j, best_gap))
+        })
+    }
+
     /// Offers a feasible attempt (the last candidate in `found.tried`) to the set: verified
     /// on its own, kept if distinct from every member, scored. The candidate's outcome says
     /// when it was not kept. `start` is the candidate's stable grasp and default palm pose.
