@@ -338,12 +338,13 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 /// `GRASP_SETS_VERIFY=1` to physics-check every grasp, `GRASP_SETS_SEED=S` for another
 /// seed than 5): on the 24 generated benchmark objects of `benches/batch.rs` (their table
 /// scene, with [`SET_SEARCH`] instead of its cheap search limits), K = 10 gives at least 5
-/// distinct feasible grasps on at least 90 % of the objects — the target, not yet met on
-/// every seed. Measured with per-edge margins and the margin-free table cut: seed 11 24 of
-/// 24; seeds 5 and 23 19 of 24 each (22 with ≥ 1 grasp). The misses are 2.4–3.6 cm convex
-/// hulls: triangles of inradius 2–8 mm keep little inside the 4.5 mm edge margin, faces
-/// facing down lose 40–54 % of their area to the table's cut, and the few usable triples
-/// give fewer than 5 distinct grasps (or none).
+/// distinct feasible grasps on at least 90 % of the objects. Measured with convex hulls
+/// stretched to 4–6.4 cm and the fingertip-clearance skip: 24 of 24 on seeds 5, 11 and 23
+/// and on seeds 2 and 31 (not looked at before those changes). Before the stretch (hulls of
+/// 1.9–5.8 cm) the misses were small hulls whose faces the table cut (no stable triple),
+/// whose one usable triple gave 3 distinct grasps, or whose stable grasps put two fingertips
+/// within the elimination clearance: 19/24/19/22/21 of 24 on seeds 5/11/23/2/31, and
+/// 21/24/21/22/24 with the fingertip-clearance skip alone.
 #[test]
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
