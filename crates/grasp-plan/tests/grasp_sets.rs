@@ -3,6 +3,7 @@
 //! one-grasp report are unchanged; the MCAP shows every grasp; the dataset writer's JSONL
 //! and Parquet read back equal.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use grasp_plan::batch::{
@@ -20,7 +21,7 @@ use grasp_plan::record::TOPIC_TF;
 use grasp_plan::scene::ResolveOptions;
 use grasp_plan::verify::{read_report, recheck_configuration, recheck_grasp_set, scene_of_report};
 use grasp_plan::{PlanStatus, Scene, plan};
-use grasp_testkit::{ScratchDir, table_template_toml};
+use grasp_testkit::{ScratchDir, mesh, table_template_toml};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 
 fn pose(p: &grasp_plan::report::PoseReport) -> Isometry3<f64> {
@@ -183,6 +184,15 @@ fn generated_items(
 ) -> Vec<BatchItem> {
     let objects = generate_objects(count, seed).unwrap();
     write_object_set(dir, &objects).unwrap();
+    let meshes: Vec<PathBuf> = objects
+        .iter()
+        .map(|o| dir.join(format!("{}.obj", o.name)))
+        .collect();
+    template_items(dir, &meshes, search)
+}
+
+/// The meshes as batch items in the table template (see [`generated_items`]).
+fn template_items(dir: &ScratchDir, meshes: &[PathBuf], search: Option<&str>) -> Vec<BatchItem> {
     let tpl = dir.join("template.toml");
     let mut text = table_template_toml();
     if let Some(search) = search {
@@ -192,14 +202,14 @@ fn generated_items(
     }
     std::fs::write(&tpl, text).unwrap();
     let tpl = Arc::new(SceneTemplate::load(&tpl).unwrap());
-    objects
+    meshes
         .iter()
-        .map(|o| {
+        .map(|mesh| {
             BatchItem::object(
                 tpl.clone(),
                 ObjectItemSpec {
                     id: None,
-                    mesh: dir.join(format!("{}.obj", o.name)),
+                    mesh: mesh.clone(),
                     pose: None,
                     mu: None,
                     faces: None,
@@ -292,15 +302,16 @@ fn batch_summary_counts_the_grasps_of_every_set() {
 }
 
 /// The table's cut keeps the edge margin off the cut line (the face goes on past it):
-/// object 21 of the seed-11 benchmark set (a 3 cm hull whose side faces lose their lower
-/// part to the table) had no stable grasp when the cut line was inset by the edge margin
+/// `assets/meshes/hull_3cm.obj` (a 4 × 3.6 × 2.7 cm hull whose side faces lose their
+/// lower part to the table; object 21 of the seed-11 benchmark set before convex hulls were
+/// stretched to 4–6.4 cm) had no stable grasp when the cut line was inset by the edge margin
 /// too; now it is feasible, and every contact's fingertip sphere still clears the table top
 /// by the feasibility clearance (checked here against the table's known height).
 #[test]
 fn table_cut_lines_take_no_edge_margin() {
     let dir = ScratchDir::new("sets-cut-margin");
-    let items = generated_items(&dir, 22, 11, Some(SET_SEARCH));
-    let scene = items[21].load().unwrap();
+    let items = template_items(&dir, &[mesh("hull_3cm.obj")], Some(SET_SEARCH));
+    let scene = items[0].load().unwrap();
     let report = plan(&scene).unwrap().report;
     assert_eq!(report.status, PlanStatus::Feasible, "{:?}", report.reason);
     let (tip, clearance) = (
@@ -327,12 +338,13 @@ const SET_SEARCH: &str = "max_triples = 40\nmax_candidates = 200";
 /// `GRASP_SETS_VERIFY=1` to physics-check every grasp, `GRASP_SETS_SEED=S` for another
 /// seed than 5): on the 24 generated benchmark objects of `benches/batch.rs` (their table
 /// scene, with [`SET_SEARCH`] instead of its cheap search limits), K = 10 gives at least 5
-/// distinct feasible grasps on at least 90 % of the objects — the target, not yet met on
-/// every seed. Measured with per-edge margins and the margin-free table cut: seed 11 24 of
-/// 24; seeds 5 and 23 19 of 24 each (22 with ≥ 1 grasp). The misses are 2.4–3.6 cm convex
-/// hulls: triangles of inradius 2–8 mm keep little inside the 4.5 mm edge margin, faces
-/// facing down lose 40–54 % of their area to the table's cut, and the few usable triples
-/// give fewer than 5 distinct grasps (or none).
+/// distinct feasible grasps on at least 90 % of the objects. Measured with convex hulls
+/// stretched to 4–6.4 cm and the fingertip-clearance skip: 24 of 24 on seeds 5, 11 and 23
+/// and on seeds 2 and 31 (not looked at before those changes). Before the stretch (hulls of
+/// 1.9–5.8 cm) the misses were small hulls whose faces the table cut (no stable triple),
+/// whose one usable triple gave 3 distinct grasps, or whose stable grasps put two fingertips
+/// within the elimination clearance: 19/24/19/22/21 of 24 on seeds 5/11/23/2/31, and
+/// 21/24/21/22/24 with the fingertip-clearance skip alone.
 #[test]
 #[ignore = "plans 24 objects × 10 grasps (minutes on 2 cores); run by hand"]
 fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
@@ -360,4 +372,57 @@ fn ten_grasps_give_five_distinct_on_nine_tenths_of_the_benchmark_set() {
         "{five} of the {} objects have ≥ 5 distinct grasps ({any} have ≥ 1)",
         items.len()
     );
+}
+
+/// A set's search does not run candidates whose fingertips cannot clear each other at
+/// their targets: on `assets/meshes/hull_close_faces.obj` (a 3.5 cm hull) the stable grasps
+/// of faces 0, 2, 3 put two fingertip spheres within the 4 mm elimination clearance. With
+/// K = 2 every candidate is unreachable or skipped for it (the gap it names recomputed here
+/// from the reported grasp); with K = 1 the same candidates run and none becomes feasible,
+/// so the skip lost nothing here.
+#[test]
+fn set_search_skips_grasps_whose_fingertips_cannot_clear_each_other() {
+    let dir = ScratchDir::new("sets-close-tips");
+    let items = template_items(&dir, &[mesh("hull_close_faces.obj")], None);
+    let mut scene = items[0].load().unwrap();
+    scene.file.settings.search.max_candidates = 30;
+    scene.file.object.faces = Some([0, 2, 3]);
+    let one = plan(&scene).unwrap().report;
+    let ran: Vec<_> = one.candidates.iter().filter(|c| c.iterations > 0).collect();
+    assert!(!ran.is_empty());
+    assert!(
+        ran.iter().all(|c| c.outcome != "feasible"),
+        "{:?}",
+        one.candidates
+    );
+    scene.file.settings.grasps = 2;
+    let set = plan(&scene).unwrap().report;
+    assert_ne!(set.status, PlanStatus::Feasible);
+    assert!(set.candidates.iter().all(|c| c.iterations == 0));
+    let skipped: Vec<_> = set
+        .candidates
+        .iter()
+        .filter(|c| c.outcome.starts_with("skipped: the fingertips"))
+        .collect();
+    assert!(!skipped.is_empty(), "{:?}", set.candidates);
+    let reason = set.reason.as_deref().unwrap_or_default();
+    assert!(
+        reason.starts_with(&format!(
+            "no candidate ran: {} candidates tried, {} skipped",
+            set.candidates.len(),
+            skipped.len()
+        )),
+        "{reason}"
+    );
+    // The reported stable grasp (plane 0 of the triple): its tightest pair of fingertip
+    // centres, r + r + clearance minus the two tips' tolerance, is more than they keep.
+    let feasibility = &scene.file.settings.feasibility;
+    let r = scene.tip_radius();
+    let g = set.stability.as_ref().unwrap();
+    let centres: Vec<_> = g.contacts.iter().map(|c| c.point + c.normal * r).collect();
+    let closest = [(0, 1), (0, 2), (1, 2)]
+        .iter()
+        .map(|&(i, j)| (centres[i] - centres[j]).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest - 2.0 * r + 2.0 * feasibility.tip_tolerance < feasibility.clearance);
 }
