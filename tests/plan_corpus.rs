@@ -158,6 +158,14 @@ fn every_corpus_mesh_on_a_table_plans_or_says_why() {
                     );
                 }
                 common::check_required_keys(&json);
+                // The ranking's tolerance is the approximation's deviation bound, and
+                // exact (0) on exact faces.
+                let tolerance = scene
+                    .object
+                    .approximation()
+                    .map_or(0.0, |a| a.deviation_bound);
+                assert_eq!(p.report.ranking_tolerance_m, tolerance, "{name}");
+                assert_eq!(approx, p.report.ranking_tolerance_m > 0.0, "{name}");
                 if p.report.status == PlanStatus::Feasible {
                     assert_eq!(json["surface_check"]["passed"], true, "{name}");
                     let rebuilt = common::recheck_feasible(&json);

@@ -363,6 +363,7 @@ class _PlanReport(TypedDict):
     surface_check: _SurfaceCheck | None
     candidates: list[_Candidate]
     candidate_regions: _ContactRegions
+    ranking_tolerance_m: float
     wrist_trajectory: list[_WristSample]
     scene: _SceneReport
     timings: _Timings

@@ -158,6 +158,12 @@ fn print_summary(scene: &Scene, plan: &Plan) {
             a.surface_triangles
         );
     }
+    if r.ranking_tolerance_m > 0.0 {
+        eprintln!(
+            "ranking  best-first, each triple's margin within {:.2} mm of the exact ranking's",
+            r.ranking_tolerance_m * 1e3
+        );
+    }
     if let Some(s) = &r.surface_check {
         let worst = s.contacts.iter().map(|c| c.distance).fold(0.0, f64::max);
         let margin = s

@@ -254,6 +254,12 @@ pub struct PlanReport {
     /// when the scene names the face triple).
     #[serde(default)]
     pub candidate_regions: ContactRegionsReport,
+    /// The best-first ranking's optimality tolerance τ (m, `docs/design.md` §2.11): each
+    /// ranked triple's margin is at least the exhaustive ranking's at its place minus τ.
+    /// 0 (the exact ranking) unless the object's faces are a planar approximation, whose
+    /// deviation bound it then is; reports written before it existed read as 0.
+    #[serde(default)]
+    pub ranking_tolerance_m: f64,
     /// The wrist position at the start of every collision-elimination iteration of the
     /// reported candidate and where each round stopped (`iterations + rounds` samples), all
     /// rounds in order — the paper's Figure 8; `grasp render` plots it. Empty when no

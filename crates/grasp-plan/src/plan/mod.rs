@@ -183,6 +183,16 @@ fn reachable_settings(scene: &Scene) -> (StabilitySettings, crate::report::Conta
     )
 }
 
+/// The ranking's optimality tolerance τ for the scene's object: an approximated facet
+/// set's margins are known to about its deviation bound (`docs/design.md` §2.11), so the
+/// search need not order its top K more finely; 0 (exact) for exact faces.
+pub(crate) fn ranking_tolerance(scene: &Scene) -> f64 {
+    scene
+        .object
+        .approximation()
+        .map_or(0.0, |a| a.deviation_bound)
+}
+
 /// The stability stage's settings from the planner's (the edge margin resolved for the
 /// scene's tip radius and μ; per-edge margins for that tip radius, so convex edges of
 /// small turn on curved surfaces get less, see `StabilitySettings::tip_radius`).
@@ -191,12 +201,7 @@ fn stability_settings(scene: &Scene) -> StabilitySettings {
     StabilitySettings {
         method: settings.stability.method,
         max_rank_faces: settings.search.max_faces,
-        // An approximated facet set's margins are known to about its deviation bound
-        // (docs/design.md §2.11): the search need not order its top K more finely.
-        rank_optimality_tolerance: scene
-            .object
-            .approximation()
-            .map_or(0.0, |a| a.deviation_bound),
+        rank_optimality_tolerance: ranking_tolerance(scene),
         edge_margin: settings
             .stability
             .edge_margin_for(scene.tip_radius(), scene.mu()),

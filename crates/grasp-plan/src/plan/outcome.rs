@@ -202,6 +202,7 @@ fn base_report(
         surface_check: None,
         candidates: Vec::new(),
         candidate_regions: Default::default(),
+        ranking_tolerance_m: super::ranking_tolerance(scene),
         wrist_trajectory: Vec::new(),
         scene: scene_report(scene),
         timings: Timings {
@@ -328,6 +329,7 @@ fn finish(
         surface_check: verification.surface,
         candidates: tried,
         candidate_regions: Default::default(),
+        ranking_tolerance_m: super::ranking_tolerance(scene),
         wrist_trajectory: attempt.trace.iter().map(wrist_sample).collect(),
         scene: scene_report(scene),
         timings: Timings {
