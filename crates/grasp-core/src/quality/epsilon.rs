@@ -1,6 +1,6 @@
 //! Force closure and the Ferrari–Canny ε in the L1 grasp wrench space.
 
-use super::hull::{HullResult, convex_hull};
+use super::hull::{HullResult, NearestFacetResult, convex_hull, nearest_facet};
 use super::{QualityContact, QualitySettings, tangent_basis, validate_contacts, validate_point};
 use crate::Error;
 use nalgebra::{Point3, Vector3, Vector6};
@@ -39,7 +39,10 @@ pub struct EpsilonResult {
     /// Ferrari–Canny ε: radius of the largest origin-centred ball inside the L1 grasp wrench
     /// space; 0 when not force closure.
     pub epsilon: f64,
-    /// Simplicial facets of the wrench hull (0 if it was not built).
+    /// Simplicial facets of the wrench hull that was built (0 if none): for a force-closure
+    /// answer of [`epsilon_l1`], those of the partial hull of the expanding polytope when
+    /// its nearest facet was certified (refined only near that facet, so fewer than the
+    /// full hull's); otherwise, and always in [`epsilon_l1_full_hull`], the full hull's.
     pub facets: usize,
     /// Affine rank of the wrench set (6 when full-dimensional).
     pub rank: usize,
@@ -132,12 +135,18 @@ fn validate_epsilon_input(
 /// `W = conv{ wᵢⱼ }` over the primitive wrenches of [`grasp_wrenches`] (cone linearised with
 /// `s.cone_edges` edges, torque scaled by `1/torque_scale_radius`). Then
 ///
-/// `ε = min over facets F of W of dist(0, aff F)`  if `0 ∈ int W`, else `0`,
+/// `ε = min over facets F of W of dist(0, aff F) = min over unit u of h(u)`,
+/// `h(u) = maxⱼ u·wⱼ`, if `0 ∈ int W`, else `0`,
 ///
 /// i.e. the largest disturbance wrench (any direction) the grasp resists with unit total
-/// normal force. Force closure ⇔ `ε > s.epsilon_tolerance`. The hull is
-/// [`super::hull::convex_hull`] with absolute tolerance `s.hull_tolerance · maxⱼ ‖wⱼ‖`;
-/// a wrench set spanning fewer than 6 dimensions is [`EpsilonStatus::RankDeficient`].
+/// normal force. Force closure ⇔ `ε > s.epsilon_tolerance`. The nearest facet is found by
+/// the expanding polytope of [`super::hull::nearest_facet`] (only the hull near it is
+/// built); when that does not certify force closure with ε above 1e-6 of the largest
+/// wrench norm (the origin near the boundary), the full hull of
+/// [`super::hull::convex_hull`] decides, exactly as [`epsilon_l1_full_hull`] (so a
+/// not-force-closure answer, its weakest direction included, is the full hull's). Both use
+/// the absolute tolerance `s.hull_tolerance · maxⱼ ‖wⱼ‖`; a wrench set spanning fewer than
+/// 6 dimensions is [`EpsilonStatus::RankDeficient`].
 ///
 /// Never panics: invalid input gives [`EpsilonStatus::InvalidInput`] with ε = 0.
 pub fn epsilon_l1(
@@ -147,15 +156,76 @@ pub fn epsilon_l1(
     torque_scale_radius: f64,
     s: &QualitySettings,
 ) -> EpsilonResult {
+    let (points, tol) = match wrench_points(contacts, mu, centroid, torque_scale_radius, s) {
+        Ok(p) => p,
+        Err(result) => return result,
+    };
+    let wrenches = points.len();
+    let scale = tol / s.hull_tolerance;
+    let certain = s.epsilon_tolerance.max(NEAR_BOUNDARY * scale);
+    match nearest_facet::<6>(&points, tol) {
+        NearestFacetResult::Degenerate { rank } => {
+            EpsilonResult::without_hull(EpsilonStatus::RankDeficient, rank, wrenches)
+        }
+        NearestFacetResult::Found { facet, facets, .. } if facet.offset > certain => {
+            EpsilonResult {
+                status: EpsilonStatus::ForceClosure,
+                force_closure: true,
+                epsilon: facet.offset,
+                facets,
+                rank: 6,
+                wrenches,
+                weakest_direction: Some(Vector6::from(facet.normal)),
+            }
+        }
+        // Not force closure, near the boundary, or a numerical breakdown: the full hull
+        // decides.
+        _ => from_full_hull(&points, tol, s),
+    }
+}
+
+/// Below this ε, relative to the largest wrench norm, [`epsilon_l1`] leaves the answer to the
+/// full hull. With the origin within about 1e-9 of the boundary, facets spanned by nearly
+/// dependent wrenches have planes good only to a few 1e-10 (in either hull code), and the
+/// partial hull of the expanding polytope can then overstate ε by as much; the full hull's
+/// answer there is the reference's by construction.
+const NEAR_BOUNDARY: f64 = 1e-6;
+
+/// [`epsilon_l1`] from the full 6-D hull of the primitive wrenches (the reference: every
+/// facet built, the nearest taken), with the same statuses and tolerances. Here `facets`
+/// counts the full hull's simplicial facets.
+pub fn epsilon_l1_full_hull(
+    contacts: &[QualityContact],
+    mu: f64,
+    centroid: &Point3<f64>,
+    torque_scale_radius: f64,
+    s: &QualitySettings,
+) -> EpsilonResult {
+    match wrench_points(contacts, mu, centroid, torque_scale_radius, s) {
+        Ok((points, tol)) => from_full_hull(&points, tol, s),
+        Err(result) => result,
+    }
+}
+
+/// The validated primitive wrenches as arrays and the hull's absolute tolerance
+/// (`s.hull_tolerance · maxⱼ ‖wⱼ‖`), or the final result for invalid input or an all-zero
+/// wrench set.
+fn wrench_points(
+    contacts: &[QualityContact],
+    mu: f64,
+    centroid: &Point3<f64>,
+    torque_scale_radius: f64,
+    s: &QualitySettings,
+) -> Result<(Vec<[f64; 6]>, f64), EpsilonResult> {
     let wrenches = contacts.len() * s.cone_edges;
     if let Err(e) = validate_epsilon_input(contacts, mu, centroid, torque_scale_radius, s) {
-        return EpsilonResult::without_hull(
+        return Err(EpsilonResult::without_hull(
             EpsilonStatus::InvalidInput {
                 reason: e.to_string(),
             },
             0,
             0,
-        );
+        ));
     }
     let points: Vec<[f64; 6]> =
         grasp_wrenches(contacts, mu, centroid, torque_scale_radius, s.cone_edges)
@@ -167,9 +237,19 @@ pub fn epsilon_l1(
         .map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt())
         .fold(0.0, f64::max);
     if scale == 0.0 {
-        return EpsilonResult::without_hull(EpsilonStatus::RankDeficient, 0, wrenches);
+        return Err(EpsilonResult::without_hull(
+            EpsilonStatus::RankDeficient,
+            0,
+            wrenches,
+        ));
     }
-    match convex_hull::<6>(&points, s.hull_tolerance * scale) {
+    Ok((points, s.hull_tolerance * scale))
+}
+
+/// ε, status and weakest direction from the full hull of `points`.
+fn from_full_hull(points: &[[f64; 6]], tol: f64, s: &QualitySettings) -> EpsilonResult {
+    let wrenches = points.len();
+    match convex_hull::<6>(points, tol) {
         HullResult::Degenerate { rank } => {
             EpsilonResult::without_hull(EpsilonStatus::RankDeficient, rank, wrenches)
         }

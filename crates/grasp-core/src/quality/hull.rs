@@ -69,6 +69,49 @@ pub fn convex_hull<const D: usize>(points: &[[f64; D]], tol: f64) -> HullResult<
     Builder::new(points, tol).run()
 }
 
+/// Outcome of [`nearest_facet`].
+#[derive(Debug, Clone)]
+pub enum NearestFacetResult<const D: usize> {
+    /// A facet of the hull of all points (every point at most `tol` beyond its hyperplane)
+    /// with the smallest offset among the facets of the partial hull built to find it.
+    Found {
+        /// The facet; its offset is the origin's distance to the hull boundary when
+        /// positive (see [`nearest_facet`]).
+        facet: Facet<D>,
+        /// Simplicial facets of the partial hull when the facet was certified.
+        facets: usize,
+        /// Points added to the partial hull (the initial simplex's `D + 1` included).
+        vertices: usize,
+    },
+    /// As [`HullResult::Degenerate`] (the same initial simplex as [`convex_hull`]).
+    Degenerate {
+        /// Affine dimension of the point set.
+        rank: usize,
+    },
+    /// Numerical breakdown, as [`HullResult::Failed`].
+    Failed {
+        /// What broke.
+        reason: &'static str,
+    },
+}
+
+/// The hull facet nearest the origin by an expanding polytope (EPA, as in collision
+/// detection; `docs/design.md` §2.9): from the initial simplex of [`convex_hull`], repeatedly
+/// take the facet `F` of the partial hull with the smallest offset, query the support
+/// point `argmaxⱼ n_F·pⱼ`, and stop when it lies at most `tol` beyond `F`; otherwise add it
+/// (the quickhull step: visible facets removed, horizon coned to it). Only the region
+/// near the nearest facet is ever refined.
+///
+/// When the certified facet's offset `d` is positive, the origin is inside the partial hull
+/// `S`, so the inradius about the origin of the full hull `W ⊇ S` is at least `d`, and at
+/// most `h_W(n_F) ≤ d + tol`: `d` is the distance from the origin to the boundary of `W`
+/// (its minimum facet offset) up to `tol`, as [`ConvexHull::min_offset`] is. When `d ≤ 0`
+/// the origin is on or outside `W` (the facet's hyperplane separates it, within `tol`), but
+/// `F` need not be the facet of `W` with the smallest offset.
+pub fn nearest_facet<const D: usize>(points: &[[f64; D]], tol: f64) -> NearestFacetResult<D> {
+    Builder::new(points, tol).expand_nearest()
+}
+
 impl<const D: usize> ConvexHull<D> {
     /// Smallest facet offset: the distance from the origin to the hull boundary when the
     /// origin is inside (positive), ≤ 0 when it is on or outside the boundary. `None` for
@@ -227,16 +270,19 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
     }
 
-    fn run(mut self) -> HullResult<D> {
+    /// Validate the input, build the initial simplex (the same for [`convex_hull`] and
+    /// [`nearest_facet`], so both agree on the rank) and its `D + 1` facets. `Err` is the
+    /// final answer for invalid or rank-deficient input; `Ok` holds the simplex's vertices.
+    fn start(&mut self) -> Result<Vec<u32>, HullResult<D>> {
         let n = self.pts.len();
         if self.pts.iter().flatten().any(|x| !x.is_finite()) || self.tol.is_nan() || self.tol <= 0.0
         {
-            return HullResult::Failed {
+            return Err(HullResult::Failed {
                 reason: "non-finite coordinate or non-positive tolerance",
-            };
+            });
         }
         if n == 0 {
-            return HullResult::Degenerate { rank: 0 };
+            return Err(HullResult::Degenerate { rank: 0 });
         }
         // Initial simplex: first the two extremes along the axis of largest spread, then
         // repeatedly the point farthest from the affine hull of those chosen.
@@ -258,7 +304,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
         }
         if axis_best.0 <= self.tol {
-            return HullResult::Degenerate { rank: 0 };
+            return Err(HullResult::Degenerate { rank: 0 });
         }
         simplex[0] = axis_best.1 as u32;
         let origin = self.pts[axis_best.1];
@@ -280,7 +326,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 }
             }
             if best.0 <= self.tol {
-                return HullResult::Degenerate { rank: chosen };
+                return Err(HullResult::Degenerate { rank: chosen });
             }
             simplex[chosen] = extra;
             extra = best.1;
@@ -309,11 +355,20 @@ impl<'a, const D: usize> Builder<'a, D> {
                 }
             }
             if self.push_facet(vertices, neighbors).is_none() {
-                return HullResult::Failed {
+                return Err(HullResult::Failed {
                     reason: "degenerate initial simplex",
-                };
+                });
             }
         }
+        Ok(all)
+    }
+
+    fn run(mut self) -> HullResult<D> {
+        let n = self.pts.len();
+        let all = match self.start() {
+            Ok(all) => all,
+            Err(done) => return done,
+        };
         let mut in_simplex = vec![false; n];
         for &v in &all {
             in_simplex[v as usize] = true;
@@ -362,6 +417,74 @@ impl<'a, const D: usize> Builder<'a, D> {
             facets,
             interior: self.interior,
         })
+    }
+
+    /// [`nearest_facet`]'s loop on the builder (no outside sets: every support query scans
+    /// all points, which are few).
+    fn expand_nearest(mut self) -> NearestFacetResult<D> {
+        let all = match self.start() {
+            Ok(all) => all,
+            Err(HullResult::Degenerate { rank }) => return NearestFacetResult::Degenerate { rank },
+            Err(HullResult::Failed { reason }) => return NearestFacetResult::Failed { reason },
+            Err(HullResult::Full(_)) => {
+                return NearestFacetResult::Failed {
+                    reason: "start finished a hull",
+                };
+            }
+        };
+        let mut is_vertex = vec![false; self.pts.len()];
+        for &v in &all {
+            is_vertex[v as usize] = true;
+        }
+        let mut vertices = all.len();
+        let mut stamp = 0u32;
+        loop {
+            let mut nearest = (f64::INFINITY, NONE);
+            for (i, f) in self.facets.iter().enumerate() {
+                if f.alive && f.offset < nearest.0 {
+                    nearest = (f.offset, i as u32);
+                }
+            }
+            let f0 = nearest.1;
+            if f0 == NONE {
+                return NearestFacetResult::Failed {
+                    reason: "hull without facets",
+                };
+            }
+            let mut support = (f64::NEG_INFINITY, NONE);
+            for p in 0..self.pts.len() as u32 {
+                let d = self.dist(f0, p);
+                if d > support.0 {
+                    support = (d, p);
+                }
+            }
+            if support.0 <= self.tol {
+                let f = &self.facets[f0 as usize];
+                return NearestFacetResult::Found {
+                    facet: Facet {
+                        vertices: f.vertices.map(|v| v as usize),
+                        normal: f.normal,
+                        offset: f.offset,
+                    },
+                    facets: self.facets.iter().filter(|f| f.alive).count(),
+                    vertices,
+                };
+            }
+            let p = support.1;
+            if is_vertex[p as usize] {
+                // A vertex of the partial hull beyond one of its facets: round-off broke
+                // convexity.
+                return NearestFacetResult::Failed {
+                    reason: "support point is already a hull vertex",
+                };
+            }
+            stamp += 1;
+            if let Err(reason) = self.add_point(f0, p, stamp) {
+                return NearestFacetResult::Failed { reason };
+            }
+            is_vertex[p as usize] = true;
+            vertices += 1;
+        }
     }
 
     /// Add point `p` (outside facet `f0`): remove the facets it sees, cone the horizon to

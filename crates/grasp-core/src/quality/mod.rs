@@ -17,7 +17,10 @@ mod epsilon;
 mod grip_force;
 pub mod hull;
 
-pub use epsilon::{EpsilonResult, EpsilonStatus, epsilon_l1, friction_cone_edges, grasp_wrenches};
+pub use epsilon::{
+    EpsilonResult, EpsilonStatus, epsilon_l1, epsilon_l1_full_hull, friction_cone_edges,
+    grasp_wrenches,
+};
 pub use grip_force::{
     GRIP_CONE_SHRINK, GripForceObjective, GripForceResult, GripForceStatus, gravity_wrench,
     min_grip_force,
