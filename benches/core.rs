@@ -95,13 +95,15 @@ mod stability_benches {
 criterion_group!(stability, stability_benches::stability);
 
 // ---------------------------------------------------------------------------------------
-// Quality (grasp_core::quality): Ferrari–Canny ε from the 6-D hull, minimum grip force
+// Quality (grasp_core::quality): Ferrari–Canny ε (expanding polytope; the full 6-D hull as
+// reference), minimum grip force
 // SOCP. Fixture: a 2×2×2 box held on +x, −x and +y with μ = 0.5 (24 wrenches in 6-D).
 // ---------------------------------------------------------------------------------------
 mod quality_benches {
     use criterion::Criterion;
     use grasp_rs::grasp_core::quality::{
-        QualityContact, QualitySettings, epsilon_l1, gravity_wrench, min_grip_force,
+        QualityContact, QualitySettings, epsilon_l1, epsilon_l1_full_hull, gravity_wrench,
+        min_grip_force,
     };
     use nalgebra::{Point3, Vector3};
     use std::hint::black_box;
@@ -130,6 +132,12 @@ mod quality_benches {
         let radius = 3f64.sqrt();
         c.bench_function("epsilon_l1", |b| {
             b.iter(|| epsilon_l1(black_box(&contacts), black_box(0.5), &centroid, radius, &s))
+        });
+        // The reference: the full 6-D hull of the 24 wrenches.
+        c.bench_function("epsilon_l1_full_hull", |b| {
+            b.iter(|| {
+                epsilon_l1_full_hull(black_box(&contacts), black_box(0.5), &centroid, radius, &s)
+            })
         });
         let w = gravity_wrench(1.0, &Vector3::new(0.0, 0.0, -9.81));
         c.bench_function("min_grip_force_socp", |b| {

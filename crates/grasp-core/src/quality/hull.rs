@@ -109,7 +109,9 @@ pub enum NearestFacetResult<const D: usize> {
 /// the origin is on or outside `W` (the facet's hyperplane separates it, within `tol`), but
 /// `F` need not be the facet of `W` with the smallest offset.
 pub fn nearest_facet<const D: usize>(points: &[[f64; D]], tol: f64) -> NearestFacetResult<D> {
-    Builder::new(points, tol).expand_nearest()
+    let mut builder = Builder::new(points, tol);
+    builder.ridge_planes = true;
+    builder.expand_nearest()
 }
 
 impl<const D: usize> ConvexHull<D> {
@@ -151,6 +153,9 @@ struct Builder<'a, const D: usize> {
     new_facets: Vec<u32>,
     ridges: Vec<(u64, [u32; D], u32, usize)>,
     pending: Vec<u32>,
+    /// New facets' planes from the two planes at their horizon ridge (checked on the
+    /// vertices; Gram–Schmidt when the check fails) instead of Gram–Schmidt always.
+    ridge_planes: bool,
 }
 
 #[inline]
@@ -204,6 +209,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             new_facets: Vec::new(),
             ridges: Vec::new(),
             pending: Vec::new(),
+            ridge_planes: false,
         }
     }
 
@@ -243,8 +249,43 @@ impl<'a, const D: usize> Builder<'a, D> {
         Some((n, offset))
     }
 
+    /// The plane of the new facet through horizon ridge `(v, nb)` (visible facet `v`, its
+    /// invisible neighbour `nb`) and `p`: both planes contain the ridge, so the new normal is
+    /// `d_v·n_nb − d_nb·n_v` with `d` the distances of `p` beyond them (zero on `p`, oriented
+    /// away from the interior). Accepted only if all `D` vertices lie on it within
+    /// `1e-3·tol`; `None` otherwise (then Gram–Schmidt decides).
+    fn ridge_plane(&self, vertices: &[u32; D], v: u32, nb: u32, p: u32) -> Option<([f64; D], f64)> {
+        let (d_v, d_nb) = (self.dist(v, p), self.dist(nb, p));
+        let (n_v, n_nb) = (
+            &self.facets[v as usize].normal,
+            &self.facets[nb as usize].normal,
+        );
+        let n: [f64; D] = std::array::from_fn(|i| d_v * n_nb[i] - d_nb * n_v[i]);
+        let len = dot(&n, &n).sqrt();
+        if !(len > 0.0 && len.is_finite()) {
+            return None;
+        }
+        let n = n.map(|x| x / len);
+        let heights = vertices.map(|x| dot(&n, &self.pts[x as usize]));
+        let offset = heights.iter().sum::<f64>() / D as f64;
+        let spread = heights
+            .iter()
+            .map(|h| (h - offset).abs())
+            .fold(0.0, f64::max);
+        (spread <= 1e-3 * self.tol && dot(&n, &self.interior) < offset).then_some((n, offset))
+    }
+
     fn push_facet(&mut self, vertices: [u32; D], neighbors: [u32; D]) -> Option<u32> {
-        let (normal, offset) = self.hyperplane(&vertices)?;
+        let plane = self.hyperplane(&vertices)?;
+        Some(self.push_plane(vertices, neighbors, plane))
+    }
+
+    fn push_plane(
+        &mut self,
+        vertices: [u32; D],
+        neighbors: [u32; D],
+        (normal, offset): ([f64; D], f64),
+    ) -> u32 {
         self.facets.push(WorkFacet {
             vertices,
             neighbors,
@@ -257,7 +298,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             stamp: 0,
             visible: false,
         });
-        Some((self.facets.len() - 1) as u32)
+        (self.facets.len() - 1) as u32
     }
 
     fn add_outside(&mut self, f: u32, p: u32, d: f64) {
@@ -532,9 +573,14 @@ impl<'a, const D: usize> Builder<'a, D> {
                 vertices[k] = p;
                 let mut neighbors = [NONE; D];
                 neighbors[k] = nb;
-                let nf = self
-                    .push_facet(vertices, neighbors)
-                    .ok_or("degenerate new facet")?;
+                let plane = match self.ridge_planes {
+                    true => self.ridge_plane(&vertices, v, nb, p),
+                    false => None,
+                };
+                let nf = match plane.or_else(|| self.hyperplane(&vertices)) {
+                    Some(plane) => self.push_plane(vertices, neighbors, plane),
+                    None => return Err("degenerate new facet"),
+                };
                 // The invisible neighbour now points to the new facet instead of v.
                 let slot = self.facets[nb as usize]
                     .neighbors
