@@ -16,7 +16,8 @@
 //!   rank-deficient and the result is [`HullResult::Degenerate`] with its affine rank.
 //!
 //! The result is exact up to `tol`: every input point lies at most `tol` beyond every
-//! facet hyperplane. Dimension is a const generic (`D = 6` for wrenches); the inner loops
+//! facet hyperplane. [`nearest_facet`] runs the same steps as an expanding polytope that
+//! builds only the part of the hull near the facet nearest the origin. Dimension is a const generic (`D = 6` for wrenches); the inner loops
 //! run on fixed-size arrays and scratch vectors reused across iterations.
 
 /// "No facet / no point" marker in the index links.
@@ -839,6 +840,93 @@ pub(crate) mod tests {
     #[test]
     fn random_6d_matches_brute_force() {
         random_against_brute_force::<6>(15, 10);
+    }
+
+    fn nearest<const D: usize>(pts: &[[f64; D]], tol: f64) -> (Facet<D>, usize) {
+        match nearest_facet(pts, tol) {
+            NearestFacetResult::Found { facet, facets, .. } => (facet, facets),
+            other => panic!("expected a facet, got {other:?}"),
+        }
+    }
+
+    /// The expanding polytope's nearest facet is the brute force's nearest hyperplane
+    /// whenever the origin is inside, on random point sets in 3-D to 6-D (points around a
+    /// shifted centre, so the origin is inside or outside); its facet supports every point.
+    #[test]
+    fn nearest_facet_matches_brute_force() {
+        fn check<const D: usize>(n: usize, trials: u64) {
+            let mut inside = 0;
+            for seed in 0..trials {
+                let mut rng = StdRng::seed_from_u64(77 * D as u64 + seed);
+                let shift: [f64; D] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
+                let pts: Vec<[f64; D]> = random_points::<D>(&mut rng, n, seed % 2 == 0)
+                    .iter()
+                    .map(|p| std::array::from_fn(|i| p[i] + shift[i]))
+                    .collect();
+                let (f, _) = nearest(&pts, 1e-10);
+                for p in &pts {
+                    assert!(dot(&f.normal, p) - f.offset <= 1e-10 + 1e-12);
+                }
+                let reference = brute_force_hyperplanes(&pts, 1e-9);
+                let min_ref = reference.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                if min_ref > 1e-9 {
+                    inside += 1;
+                    assert!(
+                        (f.offset - min_ref).abs() < 1e-9,
+                        "{} vs {min_ref}",
+                        f.offset
+                    );
+                    assert!(
+                        reference
+                            .iter()
+                            .any(|q| same_plane(q, &(f.normal, f.offset)))
+                    );
+                } else {
+                    assert!(f.offset <= 1e-9);
+                }
+            }
+            assert!(
+                inside >= trials / 4,
+                "origin inside in {inside} of {trials}"
+            );
+        }
+        check::<3>(30, 20);
+        check::<4>(18, 15);
+        check::<6>(15, 10);
+    }
+
+    #[test]
+    fn nearest_facet_of_structured_6d_polytopes() {
+        let mut cross = Vec::new();
+        for i in 0..6 {
+            for s in [-1.0, 1.0] {
+                let mut p = [0.0; 6];
+                p[i] = s;
+                cross.push(p);
+            }
+        }
+        let (f, facets) = nearest(&cross, 1e-10);
+        assert!((f.offset - 1.0 / 6f64.sqrt()).abs() < 1e-12);
+        assert!(facets <= 64);
+        // The hypercube [−1, 1]⁶ with coplanar extra points: inradius 1.
+        let mut cube: Vec<[f64; 6]> = (0..64u32)
+            .map(|b| std::array::from_fn(|i| if b >> i & 1 == 1 { 1.0 } else { -1.0 }))
+            .collect();
+        cube.extend(cross.iter().copied());
+        cube.push([0.0; 6]);
+        let (f, _) = nearest(&cube, 1e-10);
+        assert!((f.offset - 1.0).abs() < 1e-12);
+        assert_eq!(
+            f.normal
+                .iter()
+                .filter(|x| (x.abs() - 1.0).abs() < 1e-12)
+                .count(),
+            1
+        );
+        assert!(matches!(
+            nearest_facet(&[[1.0; 6]; 5], 1e-10),
+            NearestFacetResult::Degenerate { rank: 0 }
+        ));
     }
 
     #[test]

@@ -10,7 +10,9 @@
 //! * Equilibrium of the object: `Σᵢ wᵢ + w_ext = 0`, with `w_ext` the external wrench
 //!   applied to the object (gravity: [`gravity_wrench`]).
 //!
-//! [`epsilon_l1`] uses a linearised cone and a 6-D convex hull ([`hull`]);
+//! [`epsilon_l1`] uses a linearised cone and the hull facet nearest the origin found by an
+//! expanding polytope ([`hull::nearest_facet`]), the full 6-D hull ([`hull::convex_hull`],
+//! [`epsilon_l1_full_hull`]) deciding the answers that are not force closure;
 //! [`min_grip_force`] uses the exact cone as a second-order-cone program in Clarabel.
 
 mod epsilon;
