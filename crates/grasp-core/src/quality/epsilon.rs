@@ -158,7 +158,7 @@ pub fn epsilon_l1(
 ) -> EpsilonResult {
     let (points, tol) = match wrench_points(contacts, mu, centroid, torque_scale_radius, s) {
         Ok(p) => p,
-        Err(result) => return result,
+        Err(result) => return *result,
     };
     let wrenches = points.len();
     let scale = tol / s.hull_tolerance;
@@ -203,7 +203,7 @@ pub fn epsilon_l1_full_hull(
 ) -> EpsilonResult {
     match wrench_points(contacts, mu, centroid, torque_scale_radius, s) {
         Ok((points, tol)) => from_full_hull(&points, tol, s),
-        Err(result) => result,
+        Err(result) => *result,
     }
 }
 
@@ -216,16 +216,16 @@ fn wrench_points(
     centroid: &Point3<f64>,
     torque_scale_radius: f64,
     s: &QualitySettings,
-) -> Result<(Vec<[f64; 6]>, f64), EpsilonResult> {
+) -> Result<(Vec<[f64; 6]>, f64), Box<EpsilonResult>> {
     let wrenches = contacts.len() * s.cone_edges;
     if let Err(e) = validate_epsilon_input(contacts, mu, centroid, torque_scale_radius, s) {
-        return Err(EpsilonResult::without_hull(
+        return Err(Box::new(EpsilonResult::without_hull(
             EpsilonStatus::InvalidInput {
                 reason: e.to_string(),
             },
             0,
             0,
-        ));
+        )));
     }
     let points: Vec<[f64; 6]> =
         grasp_wrenches(contacts, mu, centroid, torque_scale_radius, s.cone_edges)
@@ -237,11 +237,11 @@ fn wrench_points(
         .map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt())
         .fold(0.0, f64::max);
     if scale == 0.0 {
-        return Err(EpsilonResult::without_hull(
+        return Err(Box::new(EpsilonResult::without_hull(
             EpsilonStatus::RankDeficient,
             0,
             wrenches,
-        ));
+        )));
     }
     Ok((points, s.hull_tolerance * scale))
 }
