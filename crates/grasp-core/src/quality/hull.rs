@@ -16,7 +16,8 @@
 //!   rank-deficient and the result is [`HullResult::Degenerate`] with its affine rank.
 //!
 //! The result is exact up to `tol`: every input point lies at most `tol` beyond every
-//! facet hyperplane. Dimension is a const generic (`D = 6` for wrenches); the inner loops
+//! facet hyperplane. [`nearest_facet`] runs the same steps as an expanding polytope that
+//! builds only the part of the hull near the facet nearest the origin. Dimension is a const generic (`D = 6` for wrenches); the inner loops
 //! run on fixed-size arrays and scratch vectors reused across iterations.
 
 /// "No facet / no point" marker in the index links.
@@ -69,6 +70,51 @@ pub fn convex_hull<const D: usize>(points: &[[f64; D]], tol: f64) -> HullResult<
     Builder::new(points, tol).run()
 }
 
+/// Outcome of [`nearest_facet`].
+#[derive(Debug, Clone)]
+pub enum NearestFacetResult<const D: usize> {
+    /// A facet of the hull of all points (every point at most `tol` beyond its hyperplane)
+    /// with the smallest offset among the facets of the partial hull built to find it.
+    Found {
+        /// The facet; its offset is the origin's distance to the hull boundary when
+        /// positive (see [`nearest_facet`]).
+        facet: Facet<D>,
+        /// Simplicial facets of the partial hull when the facet was certified.
+        facets: usize,
+        /// Points added to the partial hull (the initial simplex's `D + 1` included).
+        vertices: usize,
+    },
+    /// As [`HullResult::Degenerate`] (the same initial simplex as [`convex_hull`]).
+    Degenerate {
+        /// Affine dimension of the point set.
+        rank: usize,
+    },
+    /// Numerical breakdown, as [`HullResult::Failed`].
+    Failed {
+        /// What broke.
+        reason: &'static str,
+    },
+}
+
+/// The hull facet nearest the origin by an expanding polytope (EPA, as in collision
+/// detection; `docs/design.md` §2.9): from the initial simplex of [`convex_hull`], repeatedly
+/// take the facet `F` of the partial hull with the smallest offset, query the support
+/// point `argmaxⱼ n_F·pⱼ`, and stop when it lies at most `tol` beyond `F`; otherwise add it
+/// (the quickhull step: visible facets removed, horizon coned to it). Only the region
+/// near the nearest facet is ever refined.
+///
+/// When the certified facet's offset `d` is positive, the origin is inside the partial hull
+/// `S`, so the inradius about the origin of the full hull `W ⊇ S` is at least `d`, and at
+/// most `h_W(n_F) ≤ d + tol`: `d` is the distance from the origin to the boundary of `W`
+/// (its minimum facet offset) up to `tol`, as [`ConvexHull::min_offset`] is. When `d ≤ 0`
+/// the origin is on or outside `W` (the facet's hyperplane separates it, within `tol`), but
+/// `F` need not be the facet of `W` with the smallest offset.
+pub fn nearest_facet<const D: usize>(points: &[[f64; D]], tol: f64) -> NearestFacetResult<D> {
+    let mut builder = Builder::new(points, tol);
+    builder.ridge_planes = true;
+    builder.expand_nearest()
+}
+
 impl<const D: usize> ConvexHull<D> {
     /// Smallest facet offset: the distance from the origin to the hull boundary when the
     /// origin is inside (positive), ≤ 0 when it is on or outside the boundary. `None` for
@@ -108,6 +154,9 @@ struct Builder<'a, const D: usize> {
     new_facets: Vec<u32>,
     ridges: Vec<(u64, [u32; D], u32, usize)>,
     pending: Vec<u32>,
+    /// New facets' planes from the two planes at their horizon ridge (checked on the
+    /// vertices; Gram–Schmidt when the check fails) instead of Gram–Schmidt always.
+    ridge_planes: bool,
 }
 
 #[inline]
@@ -161,6 +210,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             new_facets: Vec::new(),
             ridges: Vec::new(),
             pending: Vec::new(),
+            ridge_planes: false,
         }
     }
 
@@ -200,8 +250,43 @@ impl<'a, const D: usize> Builder<'a, D> {
         Some((n, offset))
     }
 
+    /// The plane of the new facet through horizon ridge `(v, nb)` (visible facet `v`, its
+    /// invisible neighbour `nb`) and `p`: both planes contain the ridge, so the new normal is
+    /// `d_v·n_nb − d_nb·n_v` with `d` the distances of `p` beyond them (zero on `p`, oriented
+    /// away from the interior). Accepted only if all `D` vertices lie on it within
+    /// `1e-3·tol`; `None` otherwise (then Gram–Schmidt decides).
+    fn ridge_plane(&self, vertices: &[u32; D], v: u32, nb: u32, p: u32) -> Option<([f64; D], f64)> {
+        let (d_v, d_nb) = (self.dist(v, p), self.dist(nb, p));
+        let (n_v, n_nb) = (
+            &self.facets[v as usize].normal,
+            &self.facets[nb as usize].normal,
+        );
+        let n: [f64; D] = std::array::from_fn(|i| d_v * n_nb[i] - d_nb * n_v[i]);
+        let len = dot(&n, &n).sqrt();
+        if !(len > 0.0 && len.is_finite()) {
+            return None;
+        }
+        let n = n.map(|x| x / len);
+        let heights = vertices.map(|x| dot(&n, &self.pts[x as usize]));
+        let offset = heights.iter().sum::<f64>() / D as f64;
+        let spread = heights
+            .iter()
+            .map(|h| (h - offset).abs())
+            .fold(0.0, f64::max);
+        (spread <= 1e-3 * self.tol && dot(&n, &self.interior) < offset).then_some((n, offset))
+    }
+
     fn push_facet(&mut self, vertices: [u32; D], neighbors: [u32; D]) -> Option<u32> {
-        let (normal, offset) = self.hyperplane(&vertices)?;
+        let plane = self.hyperplane(&vertices)?;
+        Some(self.push_plane(vertices, neighbors, plane))
+    }
+
+    fn push_plane(
+        &mut self,
+        vertices: [u32; D],
+        neighbors: [u32; D],
+        (normal, offset): ([f64; D], f64),
+    ) -> u32 {
         self.facets.push(WorkFacet {
             vertices,
             neighbors,
@@ -214,7 +299,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             stamp: 0,
             visible: false,
         });
-        Some((self.facets.len() - 1) as u32)
+        (self.facets.len() - 1) as u32
     }
 
     fn add_outside(&mut self, f: u32, p: u32, d: f64) {
@@ -227,16 +312,19 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
     }
 
-    fn run(mut self) -> HullResult<D> {
+    /// Validate the input, build the initial simplex (the same for [`convex_hull`] and
+    /// [`nearest_facet`], so both agree on the rank) and its `D + 1` facets. `Err` is the
+    /// final answer for invalid or rank-deficient input; `Ok` holds the simplex's vertices.
+    fn start(&mut self) -> Result<Vec<u32>, HullResult<D>> {
         let n = self.pts.len();
         if self.pts.iter().flatten().any(|x| !x.is_finite()) || self.tol.is_nan() || self.tol <= 0.0
         {
-            return HullResult::Failed {
+            return Err(HullResult::Failed {
                 reason: "non-finite coordinate or non-positive tolerance",
-            };
+            });
         }
         if n == 0 {
-            return HullResult::Degenerate { rank: 0 };
+            return Err(HullResult::Degenerate { rank: 0 });
         }
         // Initial simplex: first the two extremes along the axis of largest spread, then
         // repeatedly the point farthest from the affine hull of those chosen.
@@ -258,7 +346,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
         }
         if axis_best.0 <= self.tol {
-            return HullResult::Degenerate { rank: 0 };
+            return Err(HullResult::Degenerate { rank: 0 });
         }
         simplex[0] = axis_best.1 as u32;
         let origin = self.pts[axis_best.1];
@@ -280,7 +368,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 }
             }
             if best.0 <= self.tol {
-                return HullResult::Degenerate { rank: chosen };
+                return Err(HullResult::Degenerate { rank: chosen });
             }
             simplex[chosen] = extra;
             extra = best.1;
@@ -309,11 +397,20 @@ impl<'a, const D: usize> Builder<'a, D> {
                 }
             }
             if self.push_facet(vertices, neighbors).is_none() {
-                return HullResult::Failed {
+                return Err(HullResult::Failed {
                     reason: "degenerate initial simplex",
-                };
+                });
             }
         }
+        Ok(all)
+    }
+
+    fn run(mut self) -> HullResult<D> {
+        let n = self.pts.len();
+        let all = match self.start() {
+            Ok(all) => all,
+            Err(done) => return done,
+        };
         let mut in_simplex = vec![false; n];
         for &v in &all {
             in_simplex[v as usize] = true;
@@ -364,6 +461,74 @@ impl<'a, const D: usize> Builder<'a, D> {
         })
     }
 
+    /// [`nearest_facet`]'s loop on the builder (no outside sets: every support query scans
+    /// all points, which are few).
+    fn expand_nearest(mut self) -> NearestFacetResult<D> {
+        let all = match self.start() {
+            Ok(all) => all,
+            Err(HullResult::Degenerate { rank }) => return NearestFacetResult::Degenerate { rank },
+            Err(HullResult::Failed { reason }) => return NearestFacetResult::Failed { reason },
+            Err(HullResult::Full(_)) => {
+                return NearestFacetResult::Failed {
+                    reason: "start finished a hull",
+                };
+            }
+        };
+        let mut is_vertex = vec![false; self.pts.len()];
+        for &v in &all {
+            is_vertex[v as usize] = true;
+        }
+        let mut vertices = all.len();
+        let mut stamp = 0u32;
+        loop {
+            let mut nearest = (f64::INFINITY, NONE);
+            for (i, f) in self.facets.iter().enumerate() {
+                if f.alive && f.offset < nearest.0 {
+                    nearest = (f.offset, i as u32);
+                }
+            }
+            let f0 = nearest.1;
+            if f0 == NONE {
+                return NearestFacetResult::Failed {
+                    reason: "hull without facets",
+                };
+            }
+            let mut support = (f64::NEG_INFINITY, NONE);
+            for p in 0..self.pts.len() as u32 {
+                let d = self.dist(f0, p);
+                if d > support.0 {
+                    support = (d, p);
+                }
+            }
+            if support.0 <= self.tol {
+                let f = &self.facets[f0 as usize];
+                return NearestFacetResult::Found {
+                    facet: Facet {
+                        vertices: f.vertices.map(|v| v as usize),
+                        normal: f.normal,
+                        offset: f.offset,
+                    },
+                    facets: self.facets.iter().filter(|f| f.alive).count(),
+                    vertices,
+                };
+            }
+            let p = support.1;
+            if is_vertex[p as usize] {
+                // A vertex of the partial hull beyond one of its facets: round-off broke
+                // convexity.
+                return NearestFacetResult::Failed {
+                    reason: "support point is already a hull vertex",
+                };
+            }
+            stamp += 1;
+            if let Err(reason) = self.add_point(f0, p, stamp) {
+                return NearestFacetResult::Failed { reason };
+            }
+            is_vertex[p as usize] = true;
+            vertices += 1;
+        }
+    }
+
     /// Add point `p` (outside facet `f0`): remove the facets it sees, cone the horizon to
     /// `p`, and hand the orphaned outside points to the new facets.
     fn add_point(&mut self, f0: u32, p: u32, stamp: u32) -> Result<(), &'static str> {
@@ -409,9 +574,14 @@ impl<'a, const D: usize> Builder<'a, D> {
                 vertices[k] = p;
                 let mut neighbors = [NONE; D];
                 neighbors[k] = nb;
-                let nf = self
-                    .push_facet(vertices, neighbors)
-                    .ok_or("degenerate new facet")?;
+                let plane = match self.ridge_planes {
+                    true => self.ridge_plane(&vertices, v, nb, p),
+                    false => None,
+                };
+                let nf = match plane.or_else(|| self.hyperplane(&vertices)) {
+                    Some(plane) => self.push_plane(vertices, neighbors, plane),
+                    None => return Err("degenerate new facet"),
+                };
                 // The invisible neighbour now points to the new facet instead of v.
                 let slot = self.facets[nb as usize]
                     .neighbors
@@ -670,6 +840,90 @@ pub(crate) mod tests {
     #[test]
     fn random_6d_matches_brute_force() {
         random_against_brute_force::<6>(15, 10);
+    }
+
+    fn nearest<const D: usize>(pts: &[[f64; D]], tol: f64) -> (Facet<D>, usize) {
+        match nearest_facet(pts, tol) {
+            NearestFacetResult::Found { facet, facets, .. } => (facet, facets),
+            other => panic!("expected a facet, got {other:?}"),
+        }
+    }
+
+    /// The expanding polytope's nearest facet is the brute force's nearest hyperplane
+    /// whenever the origin is inside, on random point sets in 3-D to 6-D (points around a
+    /// shifted centre, so the origin is inside or outside); its facet supports every point.
+    #[test]
+    fn nearest_facet_matches_brute_force() {
+        fn check<const D: usize>(n: usize, trials: u64) {
+            let mut inside = 0;
+            for seed in 0..trials {
+                let mut rng = StdRng::seed_from_u64(77 * D as u64 + seed);
+                let shift: [f64; D] = std::array::from_fn(|_| rng.random_range(-0.15..0.15));
+                let pts: Vec<[f64; D]> = random_points::<D>(&mut rng, n, seed % 2 == 0)
+                    .iter()
+                    .map(|p| std::array::from_fn(|i| p[i] + shift[i]))
+                    .collect();
+                let (f, _) = nearest(&pts, 1e-10);
+                for p in &pts {
+                    assert!(dot(&f.normal, p) - f.offset <= 1e-10 + 1e-12);
+                }
+                let reference = brute_force_hyperplanes(&pts, 1e-9);
+                let min_ref = reference.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                if min_ref > 1e-9 {
+                    inside += 1;
+                    assert!(
+                        (f.offset - min_ref).abs() < 1e-9,
+                        "{} vs {min_ref}",
+                        f.offset
+                    );
+                    assert!(
+                        reference
+                            .iter()
+                            .any(|q| same_plane(q, &(f.normal, f.offset)))
+                    );
+                } else {
+                    assert!(f.offset <= 1e-9);
+                }
+            }
+            assert!(inside >= 2, "origin inside in {inside} of {trials}");
+        }
+        check::<3>(30, 20);
+        check::<4>(18, 15);
+        check::<6>(15, 10);
+    }
+
+    #[test]
+    fn nearest_facet_of_structured_6d_polytopes() {
+        let mut cross = Vec::new();
+        for i in 0..6 {
+            for s in [-1.0, 1.0] {
+                let mut p = [0.0; 6];
+                p[i] = s;
+                cross.push(p);
+            }
+        }
+        let (f, facets) = nearest(&cross, 1e-10);
+        assert!((f.offset - 1.0 / 6f64.sqrt()).abs() < 1e-12);
+        assert!(facets <= 64);
+        // The hypercube [−1, 1]⁶ with coplanar extra points: inradius 1.
+        let mut cube: Vec<[f64; 6]> = (0..64u32)
+            .map(|b| std::array::from_fn(|i| if b >> i & 1 == 1 { 1.0 } else { -1.0 }))
+            .collect();
+        cube.extend(cross.iter().copied());
+        cube.push([0.0; 6]);
+        let (f, _) = nearest(&cube, 1e-10);
+        assert!((f.offset - 1.0).abs() < 1e-12);
+        assert_eq!(
+            f.normal
+                .iter()
+                .filter(|x| (x.abs() - 1.0).abs() < 1e-12)
+                .count(),
+            1
+        );
+        assert!(matches!(
+            nearest_facet(&[[1.0; 6]; 5], 1e-10),
+            NearestFacetResult::Degenerate { rank: 0 }
+        ));
     }
 
     #[test]
