@@ -1,8 +1,8 @@
 //! numpy ↔ Rust conversions with the checks the stubs promise: a wrong dtype is a
 //! `TypeError`, a wrong shape a `ValueError`, both naming the expected shape.
 
-use nalgebra::{DMatrix, Isometry3, Matrix4};
-use numpy::ndarray::{Array1, Array2};
+use nalgebra::{Isometry3, Matrix4};
+use numpy::ndarray::{Array1, Array2, ShapeBuilder};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
     PyUntypedArray, PyUntypedArrayMethods,
@@ -73,6 +73,13 @@ fn shape_str(shape: &[usize]) -> String {
 
 /// A 1-D float64 vector of length `len` (`None`: any length).
 pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: Option<usize>) -> PyResult<Vec<f64>> {
+    // A 1-D float64 array (the common case, e.g. q in a loop): no shape vector.
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        let v = arr.readonly().as_array().to_vec();
+        if len.is_none_or(|n| v.len() == n) {
+            return Ok(v);
+        }
+    }
     let expected = len.map_or("(n,)".to_string(), |n| format!("({n},)"));
     let (shape, v) = read_f64(obj, name, &expected)?;
     if shape.len() != 1 || len.is_some_and(|n| shape[0] != n) {
@@ -141,9 +148,15 @@ pub fn array2_rows<'py, const C: usize>(
     Array2::from_shape_fn((rows.len(), C), |(i, j)| rows[i][j]).into_pyarray(py)
 }
 
-/// A C-ordered float64 array of an nalgebra matrix.
-pub fn array2_matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+/// A (rows, cols) array from column-major data (nalgebra's storage order) in one copy: the
+/// array is Fortran-ordered (the Jacobians, whose Python calls are timed against
+/// Pinocchio's).
+pub fn array2_col_major(rows: usize, cols: usize, data: &[f64]) -> PyResult<Array2<f64>> {
+    Array2::from_shape_vec((rows, cols).f(), data.to_vec()).map_err(|e| {
+        pyo3::exceptions::PyRuntimeError::new_err(format!(
+            "internal: a ({rows}, {cols}) matrix: {e}"
+        ))
+    })
 }
 
 /// The (4, 4) homogeneous matrix of a pose.

@@ -7,7 +7,7 @@ use grasp_robot::{
     FingertipSet, Matrix9xX, RobotData, RobotDescription, RobotModel, fingertip_jacobian,
     forward_kinematics, point_jacobian,
 };
-use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
+use nalgebra::{Matrix6xX, Point3, Vector3};
 use numpy::IntoPyArray;
 use numpy::PyArray2;
 use numpy::ndarray::Array2;
@@ -15,7 +15,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array2_matrix, array2_rows, isometry, pose_array, rows, vector};
+use crate::convert::{array2_col_major, array2_rows, isometry, pose_array, rows, vector};
 use crate::errors::{IntoPyResult, file_err, guard_call};
 
 /// A robot model read from URDF: joint tree, limits, collision shapes.
@@ -297,8 +297,7 @@ impl Robot {
             };
             let mut j = Matrix6xX::zeros(self.model.dof());
             point_jacobian(&self.model, data, li, &pw, &mut j).py_err(py)?;
-            let m = DMatrix::from_fn(6, j.ncols(), |r, c| j[(r, c)]);
-            Ok(array2_matrix(py, &m))
+            array2_col_major(6, j.ncols(), j.as_slice()).map(|a| a.into_pyarray(py))
         })
     }
 
@@ -318,8 +317,7 @@ impl Robot {
         self.with_fk("Robot.fingertip_jacobian", py, q, |data| {
             let mut j = Matrix9xX::zeros(self.model.dof());
             fingertip_jacobian(&self.model, data, &set, &mut j).py_err(py)?;
-            let m = DMatrix::from_fn(9, j.ncols(), |r, c| j[(r, c)]);
-            Ok(array2_matrix(py, &m))
+            array2_col_major(9, j.ncols(), j.as_slice()).map(|a| a.into_pyarray(py))
         })
     }
 
