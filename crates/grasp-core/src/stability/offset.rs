@@ -1089,8 +1089,8 @@ mod tests {
             positive += 1;
             let margin = |how| {
                 let (d, t, focus) =
-                    offset_lp_with(&tr, &frame, &mu_eff, interval, &s, how).unwrap();
-                (exact_margin(&tr, &frame, &mu_eff, d, &focus), t)
+                    offset_lp_with(tr, frame, mu_eff, interval, &s, how).unwrap();
+                (exact_margin(tr, frame, mu_eff, d, &focus), t)
             };
             let ((me, te), (mc, tc)) = (margin(FirstStage::Exact), margin(FirstStage::Clarabel));
             assert!(
@@ -1190,9 +1190,9 @@ mod tests {
             );
             let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
             let kept = exact_margin(
-                &tr,
-                &frame,
-                &mu_eff,
+                tr,
+                frame,
+                mu_eff,
                 h0 + sc * exact.0,
                 &(f0 + exact.1 * sc),
             );
