@@ -1088,8 +1088,7 @@ mod tests {
             }
             positive += 1;
             let margin = |how| {
-                let (d, t, focus) =
-                    offset_lp_with(tr, frame, mu_eff, interval, &s, how).unwrap();
+                let (d, t, focus) = offset_lp_with(tr, frame, mu_eff, interval, &s, how).unwrap();
                 (exact_margin(tr, frame, mu_eff, d, &focus), t)
             };
             let ((me, te), (mc, tc)) = (margin(FirstStage::Exact), margin(FirstStage::Clarabel));
@@ -1189,13 +1188,7 @@ mod tests {
                 objective(reference)
             );
             let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
-            let kept = exact_margin(
-                tr,
-                frame,
-                mu_eff,
-                h0 + sc * exact.0,
-                &(f0 + exact.1 * sc),
-            );
+            let kept = exact_margin(tr, frame, mu_eff, h0 + sc * exact.0, &(f0 + exact.1 * sc));
             assert!(
                 kept / sc >= first.t - 2.0 * tol - 1e-12,
                 "{f:?} μ {mu}: margin {kept} of t* {}",
