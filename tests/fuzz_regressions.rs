@@ -152,3 +152,34 @@ fn fuzz_stl_three_face_repair_is_refused() {
         Ok(p) => panic!("accepted with {} faces", p.face_count()),
     }
 }
+
+/// Found by the obj fuzz smoke (fuzz/corpus/obj/crash_folded_facets.obj): a mangled box
+/// OBJ (vertices at x = 204 and z = 250, a face line cut) whose hole-filled mesh was
+/// approximated by 5 facets planar within the large bound of a 250 m object but folded
+/// over themselves: the facets enclosed −1.3 m³ by the divergence theorem against the
+/// mesh's 425 m³. The approximation now proves its facets close (else the exact faces stay).
+#[test]
+fn fuzz_obj_folded_facets_keep_the_exact_faces() {
+    let bytes = std::fs::read(corpus("obj", "crash_folded_facets.obj")).unwrap();
+    let poly = obj(&bytes).expect("a repaired mesh with volume");
+    let d = poly.approximation().map_or(0.0, |a| a.max_plane_distance);
+    let (mut volume3, mut area) = (0.0, 0.0);
+    for f in poly.faces() {
+        volume3 += f.area * f.offset;
+        area += f.area;
+    }
+    let diag = {
+        let (mut lo, mut hi) = (poly.vertices()[0].coords, poly.vertices()[0].coords);
+        for v in poly.vertices() {
+            lo = lo.inf(&v.coords);
+            hi = hi.sup(&v.coords);
+        }
+        (hi - lo).norm()
+    };
+    assert!(
+        (volume3 / 3.0 - poly.volume()).abs() <= 1e-6 * diag.powi(3) + 2.0 * area * d,
+        "volume {} vs divergence {}",
+        poly.volume(),
+        volume3 / 3.0
+    );
+}

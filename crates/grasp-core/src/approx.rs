@@ -156,6 +156,7 @@ pub(crate) fn approximate(
         Some(&planes),
         &relaxed,
     )?;
+    check_closure(&poly, diag, max_plane_distance)?;
     let record = Approximation {
         deviation_bound: bound,
         max_plane_distance,
@@ -319,6 +320,44 @@ fn check_facets(
         }
     }
     Ok(worst)
+}
+
+/// The facets must close and enclose the true surface's volume V (from its triangles) to
+/// within their plane distance d: |⅓ Σ A_f h_f − V| ≤ 1e-6·D³ + 2·d·Σ A_f and
+/// ‖Σ A_f n_f‖ ≤ 1e-6·D² + 2·d·(perimeter) (divergence theorem; D the bounding-box
+/// diagonal). Facet loops of a degenerate mesh can be planar within a large d yet fold
+/// over themselves; then the approximation is refused and the caller keeps the exact faces
+/// (the error, about the whole facet set, says face 0).
+fn check_closure(poly: &Polyhedron, diag: f64, d: f64) -> Result<(), Error> {
+    let (mut volume3, mut area, mut perimeter) = (0.0, 0.0, 0.0);
+    let mut area_normal = Vector3::zeros();
+    for f in poly.faces() {
+        volume3 += f.area * f.offset;
+        area += f.area;
+        area_normal += f.normal * f.area;
+        let k = f.vertices.len();
+        for j in 0..k {
+            let (a, b) = (f.vertices[j], f.vertices[(j + 1) % k]);
+            perimeter += (poly.vertices()[b] - poly.vertices()[a]).norm();
+        }
+    }
+    let volume_gap = (volume3 / 3.0 - poly.volume()).abs();
+    let closes = volume_gap <= 1e-6 * diag.powi(3) + 2.0 * area * d
+        && area_normal.norm() <= 1e-6 * diag * diag + 2.0 * perimeter * d;
+    if closes {
+        Ok(())
+    } else {
+        Err(Error::BadFaceLoop {
+            face: 0,
+            reason: format!(
+                "the approximating facets do not close: volume {:e} by the divergence \
+                 theorem against {:e}, ‖Σ A n‖ = {:e} (plane distance {d:e})",
+                volume3 / 3.0,
+                poly.volume(),
+                area_normal.norm()
+            ),
+        })
+    }
 }
 
 /// One contact re-checked on the true surface ([`surface_check`]).
