@@ -6,6 +6,7 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use arrayvec::ArrayVec;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::*};
 
@@ -325,19 +326,17 @@ pub(crate) const DENSE_MAX_VARS: usize = 12;
 const DENSE_WIDTH: usize = DENSE_MAX_ROWS + DENSE_MAX_VARS + 1;
 
 /// Dense rows `a·z ≤ b` of a small LP in `N` variables, in a fixed-capacity stack buffer
-/// of [`DENSE_MAX_ROWS`] rows.
+/// of [`DENSE_MAX_ROWS`] rows (only the rows pushed are written: no zeroing of the rest).
 #[derive(Debug, Clone)]
 pub(crate) struct DenseRows<const N: usize> {
-    rows: [([f64; N], f64); DENSE_MAX_ROWS],
-    len: usize,
+    rows: ArrayVec<([f64; N], f64), DENSE_MAX_ROWS>,
     overflow: bool,
 }
 
 impl<const N: usize> Default for DenseRows<N> {
     fn default() -> Self {
         Self {
-            rows: [([0.0; N], 0.0); DENSE_MAX_ROWS],
-            len: 0,
+            rows: ArrayVec::new(),
             overflow: false,
         }
     }
@@ -347,16 +346,13 @@ impl<const N: usize> DenseRows<N> {
     /// Appends `a·z ≤ b`; past the capacity the rows are marked overflowed (see
     /// [`DenseRows::rows`]).
     pub(crate) fn push(&mut self, a: [f64; N], b: f64) {
-        if self.len < DENSE_MAX_ROWS {
-            self.rows[self.len] = (a, b);
-            self.len += 1;
-        } else {
+        if self.rows.try_push((a, b)).is_err() {
             self.overflow = true;
         }
     }
     /// The rows, or `None` when more were pushed than fit.
     pub(crate) fn rows(&self) -> Option<&[([f64; N], f64)]> {
-        (!self.overflow).then_some(&self.rows[..self.len])
+        (!self.overflow).then_some(&self.rows[..])
     }
 }
 
@@ -398,72 +394,214 @@ pub(crate) fn maximize3(c: [f64; 3], rows: &[([f64; 3], f64)]) -> Dense3 {
 /// answer is re-checked on the data: every row satisfied to 1e-9 (relative) and
 /// c·z = b·y (strong duality) to 1e-9; otherwise [`Dense::Undecided`].
 pub(crate) fn maximize<const N: usize>(c: [f64; N], rows: &[([f64; N], f64)]) -> Dense<N> {
-    let m = rows.len();
-    if N > DENSE_MAX_VARS || !(N..=DENSE_MAX_ROWS).contains(&m) {
-        return Dense::Undecided;
-    }
-    let w = m + N + 1;
-    let mut store = [[0.0; DENSE_WIDTH]; N];
-    let tab = &mut store.as_flattened_mut()[..N * w];
-    for (j, (a, _)) in rows.iter().enumerate() {
-        for i in 0..N {
-            tab[i * w + j] = a[i];
-        }
-    }
-    for (i, &ci) in c.iter().enumerate() {
-        let sgn = if ci < 0.0 { -1.0 } else { 1.0 };
-        for v in &mut tab[i * w..i * w + m] {
-            *v *= sgn;
-        }
-        tab[i * w + m + i] = 1.0;
-        tab[i * w + w - 1] = ci * sgn;
-    }
-    let mut basis = [0; N];
-    for (r, b) in basis.iter_mut().enumerate() {
-        *b = m + r;
-    }
-    // Phase 1: minimise the artificials.
-    let mut cost = [0.0; DENSE_MAX_ROWS + DENSE_MAX_VARS];
-    cost[m..m + N].iter_mut().for_each(|v| *v = 1.0);
-    if simplex(tab, &mut basis, &cost[..m + N], N, w, m + N).is_none() {
-        return Dense::Undecided;
-    }
-    let infeasible: f64 = (0..N)
-        .filter(|&r| basis[r] >= m)
-        .map(|r| tab[r * w + w - 1])
-        .sum();
-    if !(infeasible <= 1e-12) {
-        return Dense::Undecided;
-    }
-    drive_out_artificials(tab, &mut basis, N, w, m);
-    // Phase 2: minimise b·y over the real columns.
-    let mut cost2 = [0.0; DENSE_MAX_ROWS + DENSE_MAX_VARS];
-    for (j, (_, b)) in rows.iter().enumerate() {
-        cost2[j] = *b;
-    }
-    if simplex(tab, &mut basis, &cost2[..m + N], N, w, m).is_none() || basis.iter().any(|&j| j >= m)
-    {
-        return Dense::Undecided;
-    }
-    let mut y = [0.0; N];
-    for (r, yr) in y.iter_mut().enumerate() {
-        *yr = tab[r * w + w - 1].max(0.0);
-    }
-    let dual_value: f64 = (0..N).map(|r| rows[basis[r]].1 * y[r]).sum();
-    let a_b: [[f64; N]; N] = std::array::from_fn(|r| rows[basis[r]].0);
-    let b_b: [f64; N] = std::array::from_fn(|r| rows[basis[r]].1);
-    let Some(z) = solve_square(a_b, b_b) else {
+    let Some(mut t) = DualTableau::new(c, rows) else {
         return Dense::Undecided;
     };
-    let dot = |a: &[f64; N]| a.iter().zip(&z).map(|(a, z)| a * z).sum::<f64>();
-    let feasible = rows
-        .iter()
-        .all(|(a, b)| dot(a) <= b + 1e-9 * (1.0 + b.abs()));
-    let value = dot(&c);
-    if !feasible || !((value - dual_value).abs() <= 1e-9 * (1.0 + value.abs())) {
-        return Dense::Undecided;
+    t.cold(c, rows)
+}
+
+/// [`maximize`] started from a guessed optimal basis `guess` (N row indices, e.g. the
+/// optimal basis of the same rows under another `c`, or of a neighbouring problem with the
+/// same row layout): the dual tableau is put in canonical form on those columns by N
+/// pivots, then
+/// * primal feasible (y_B ≥ 0): the phase-2 simplex goes on from there;
+/// * dual feasible only (every reduced cost b_j − b_B·A_B⁻¹a_j ≥ 0 — always so when only
+///   `c` changed, since the reduced costs do not depend on it): the dual simplex restores
+///   y_B ≥ 0 (leaving row the most negative y, entering column by the ratio of reduced
+///   cost to pivot, ties to the lowest index);
+/// * neither, a singular or out-of-range guess, or a dual simplex that cannot go on: the
+///   two-phase [`maximize`] from scratch.
+///
+/// The answer is re-checked on the data exactly as [`maximize`]'s, so a guess changes only
+/// which optimal vertex is returned among ties and the work, never what is accepted.
+pub(crate) fn maximize_from<const N: usize>(
+    c: [f64; N],
+    rows: &[([f64; N], f64)],
+    guess: &[usize; N],
+) -> Dense<N> {
+    match warm_started(c, rows, guess) {
+        Some(answer) => answer,
+        None => maximize(c, rows),
     }
-    Dense::Optimal { z, value, basis, y }
+}
+
+/// [`maximize_from`] without the cold fallback: `None` when the guess cannot be used.
+fn warm_started<const N: usize>(
+    c: [f64; N],
+    rows: &[([f64; N], f64)],
+    guess: &[usize; N],
+) -> Option<Dense<N>> {
+    let mut t = DualTableau::new(c, rows)?;
+    t.start_from(rows, guess).then(|| t.finish(c, rows))
+}
+
+/// The dual tableau of [`maximize`]: min b·y s.t. Σⱼ yⱼ aⱼ = c, y ≥ 0, one row per primal
+/// variable (signs flipped so the right-hand side is ≥ 0), columns the m rows' duals, N
+/// artificials and the right-hand side; on the stack, only the N·w entries used written.
+struct DualTableau<const N: usize> {
+    store: [[f64; DENSE_WIDTH]; N],
+    basis: [usize; N],
+    m: usize,
+    w: usize,
+}
+
+impl<const N: usize> DualTableau<N> {
+    fn new(c: [f64; N], rows: &[([f64; N], f64)]) -> Option<Self> {
+        let m = rows.len();
+        if N > DENSE_MAX_VARS || !(N..=DENSE_MAX_ROWS).contains(&m) {
+            return None;
+        }
+        let w = m + N + 1;
+        // One zeroing memset of the fixed block (far cheaper than writing N·w entries
+        // one by one); the tableau is its first N·w entries.
+        let mut store = [[0.0; DENSE_WIDTH]; N];
+        let tab = &mut store.as_flattened_mut()[..N * w];
+        for (j, (a, _)) in rows.iter().enumerate() {
+            for i in 0..N {
+                tab[i * w + j] = a[i];
+            }
+        }
+        for (i, &ci) in c.iter().enumerate() {
+            let sgn = if ci < 0.0 { -1.0 } else { 1.0 };
+            for v in &mut tab[i * w..i * w + m] {
+                *v *= sgn;
+            }
+            tab[i * w + m + i] = 1.0;
+            tab[i * w + w - 1] = ci * sgn;
+        }
+        let basis = std::array::from_fn(|r| m + r);
+        Some(Self { store, basis, m, w })
+    }
+
+    /// Phase 2's costs: b on the real columns, 0 on the artificials.
+    fn phase2_costs(rows: &[([f64; N], f64)]) -> [f64; DENSE_MAX_ROWS + DENSE_MAX_VARS] {
+        let mut cost2 = [0.0; DENSE_MAX_ROWS + DENSE_MAX_VARS];
+        for (j, (_, b)) in rows.iter().enumerate() {
+            cost2[j] = *b;
+        }
+        cost2
+    }
+
+    /// The two-phase simplex from the artificial basis, then [`DualTableau::finish`]'s
+    /// extraction and check.
+    fn cold(&mut self, c: [f64; N], rows: &[([f64; N], f64)]) -> Dense<N> {
+        let (m, w) = (self.m, self.w);
+        let tab = &mut self.store.as_flattened_mut()[..N * w];
+        // Phase 1: minimise the artificials.
+        let mut cost = [0.0; DENSE_MAX_ROWS + DENSE_MAX_VARS];
+        cost[m..m + N].iter_mut().for_each(|v| *v = 1.0);
+        if simplex(tab, &mut self.basis, &cost[..m + N], N, w, m + N).is_none() {
+            return Dense::Undecided;
+        }
+        let infeasible: f64 = (0..N)
+            .filter(|&r| self.basis[r] >= m)
+            .map(|r| tab[r * w + w - 1])
+            .sum();
+        if !(infeasible <= 1e-12) {
+            return Dense::Undecided;
+        }
+        drive_out_artificials(tab, &mut self.basis, N, w, m);
+        self.finish(c, rows)
+    }
+
+    /// Canonical form on the guessed columns, then primal or dual simplex to an optimal
+    /// real basis; `false` when the guess cannot be used (see [`maximize_from`]).
+    fn start_from(&mut self, rows: &[([f64; N], f64)], guess: &[usize; N]) -> bool {
+        let (m, w) = (self.m, self.w);
+        if guess
+            .iter()
+            .enumerate()
+            .any(|(k, &j)| j >= m || guess[..k].contains(&j))
+        {
+            return false;
+        }
+        let tab = &mut self.store.as_flattened_mut()[..N * w];
+        let scale = tab.iter().fold(0.0, |s: f64, v| s.max(v.abs()));
+        for &j in guess {
+            // Partial pivoting among the rows still holding an artificial.
+            let Some(r) = (0..N)
+                .filter(|&r| self.basis[r] >= m)
+                .max_by(|&a, &b| tab[a * w + j].abs().total_cmp(&tab[b * w + j].abs()))
+            else {
+                return false;
+            };
+            if !(tab[r * w + j].abs() > 1e-9 * scale) {
+                return false;
+            }
+            pivot(tab, &mut self.basis, N, w, r, j);
+        }
+        let cost2 = Self::phase2_costs(rows);
+        let primal_feasible = (0..N).all(|r| tab[r * w + w - 1] >= 0.0);
+        if primal_feasible {
+            return true;
+        }
+        // Dual simplex: needs every reduced cost ≥ 0 at the start.
+        let reduced = |tab: &[f64], basis: &[usize; N], j: usize| {
+            cost2[j]
+                - (0..N)
+                    .map(|r| cost2[basis[r]] * tab[r * w + j])
+                    .sum::<f64>()
+        };
+        if (0..m).any(|j| reduced(tab, &self.basis, j) < -1e-11) {
+            return false;
+        }
+        for _ in 0..200 {
+            let (r, y) = (0..N)
+                .map(|r| (r, tab[r * w + w - 1]))
+                .fold((0, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
+            if y >= 0.0 {
+                return true;
+            }
+            let mut enter: Option<(usize, f64)> = None;
+            for j in 0..m {
+                let a = tab[r * w + j];
+                if a < -1e-9 && !self.basis.contains(&j) {
+                    let ratio = reduced(tab, &self.basis, j).max(0.0) / -a;
+                    if enter.is_none_or(|(_, best)| ratio < best) {
+                        enter = Some((j, ratio));
+                    }
+                }
+            }
+            let Some((j, _)) = enter else {
+                return false;
+            };
+            pivot(tab, &mut self.basis, N, w, r, j);
+        }
+        false
+    }
+
+    /// Phase 2 from a primal-feasible real (or artificial-free) basis, then the answer
+    /// extracted and re-checked on the data (see [`maximize`]).
+    fn finish(&mut self, c: [f64; N], rows: &[([f64; N], f64)]) -> Dense<N> {
+        let (m, w) = (self.m, self.w);
+        let tab = &mut self.store.as_flattened_mut()[..N * w];
+        let cost2 = Self::phase2_costs(rows);
+        if simplex(tab, &mut self.basis, &cost2[..m + N], N, w, m).is_none()
+            || self.basis.iter().any(|&j| j >= m)
+        {
+            return Dense::Undecided;
+        }
+        let basis = self.basis;
+        let mut y = [0.0; N];
+        for (r, yr) in y.iter_mut().enumerate() {
+            *yr = tab[r * w + w - 1].max(0.0);
+        }
+        let dual_value: f64 = (0..N).map(|r| rows[basis[r]].1 * y[r]).sum();
+        let a_b: [[f64; N]; N] = std::array::from_fn(|r| rows[basis[r]].0);
+        let b_b: [f64; N] = std::array::from_fn(|r| rows[basis[r]].1);
+        let Some(z) = solve_square(a_b, b_b) else {
+            return Dense::Undecided;
+        };
+        let dot = |a: &[f64; N]| a.iter().zip(&z).map(|(a, z)| a * z).sum::<f64>();
+        let feasible = rows
+            .iter()
+            .all(|(a, b)| dot(a) <= b + 1e-9 * (1.0 + b.abs()));
+        let value = dot(&c);
+        if !feasible || !((value - dual_value).abs() <= 1e-9 * (1.0 + value.abs())) {
+            return Dense::Undecided;
+        }
+        Dense::Optimal { z, value, basis, y }
+    }
 }
 
 /// LP vertices the outer model of [`min_linear_plus_norm`] may hold.
@@ -507,13 +645,21 @@ pub(crate) fn min_linear_plus_norm<const N: usize>(
     }; NORM_MAX_CUTS];
     let mut count = 0;
     let (mut u, mut model) = ([0.0; 2], f64::INFINITY);
+    // Each LP has the same rows and another cost: the last optimal basis stays dual
+    // feasible, so it is the start of the next ([`maximize_from`]).
+    let mut last_basis: Option<[usize; N]> = None;
     let lower = loop {
         let mut cost = c.map(|v| -v);
         cost[norm[0]] -= u[0];
         cost[norm[1]] -= u[1];
-        let Dense::Optimal { z, .. } = maximize(cost, rows) else {
+        let solved = match &last_basis {
+            Some(b) => maximize_from(cost, rows, b),
+            None => maximize(cost, rows),
+        };
+        let Dense::Optimal { z, basis, .. } = solved else {
             return None;
         };
+        last_basis = Some(basis);
         let a = c.iter().zip(&z).map(|(c, z)| c * z).sum::<f64>();
         let g = [z[norm[0]], z[norm[1]]];
         let value = a + u[0] * g[0] + u[1] * g[1];
@@ -696,6 +842,55 @@ pub(crate) fn solve_square<const N: usize>(
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// Started from the optimal basis of another cost on the same rows, the dense solver
+    /// finds the cold start's optimum, and the start is used (not thrown away) almost
+    /// always.
+    #[test]
+    fn a_warm_start_from_another_costs_basis_gives_the_same_optimum() {
+        let mut rng = StdRng::seed_from_u64(11);
+        let (mut warm, mut cases) = (0, 0);
+        for case in 0..3000 {
+            let mut rows: Vec<([f64; 4], f64)> = Vec::new();
+            for k in 0..4 {
+                let mut e = [0.0; 4];
+                e[k] = 1.0;
+                rows.push((e, 2.0));
+                e[k] = -1.0;
+                rows.push((e, 2.0));
+            }
+            for _ in 0..rng.random_range(0..30) {
+                let a: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                rows.push((a, rng.random_range(0.1..1.0)));
+            }
+            let c0: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let Dense::Optimal { basis, .. } = maximize(c0, &rows) else {
+                continue;
+            };
+            let step = rng.random_range(0.0..0.5);
+            let c1: [f64; 4] = std::array::from_fn(|i| c0[i] + step * rng.random_range(-1.0..1.0));
+            let cold = maximize(c1, &rows);
+            let hot = warm_started(c1, &rows, &basis);
+            cases += 1;
+            if let (Dense::Optimal { value: vc, .. }, Some(Dense::Optimal { value: vw, .. })) =
+                (cold, hot)
+            {
+                warm += 1;
+                assert!(
+                    (vc - vw).abs() <= 1e-9 * (1.0 + vc.abs()),
+                    "case {case}: cold {vc} warm {vw}"
+                );
+            }
+            assert_eq!(
+                maximize_from(c1, &rows, &basis) == Dense::Undecided,
+                cold == Dense::Undecided
+            );
+        }
+        assert!(
+            warm * 100 >= cases * 95,
+            "warm start used in {warm} of {cases}"
+        );
+    }
 
     /// Random bounded LPs (a box plus random cuts through a feasible point): the dense
     /// solver's optimum equals Clarabel's.

@@ -365,8 +365,23 @@ fn second_stage(
     Some((h0 + sc * d.clamp(dlo, dhi), t_own * sc, f0 + f * sc))
 }
 
-/// The offset LP's first stage by the dense simplex; `None` when it cannot decide.
+/// The offset LP's first stage by the dense simplex; `None` when it cannot decide. Only
+/// (t*, d, f) are read, so it solves the LP with the segment ends eliminated
+/// ([`eliminate_segment_ends`]: 4 columns, the same optimal set projected onto (f, d, t),
+/// so the same t* and the same answer to "is (f, d) unique"), else the 10 columns.
 fn exact_first_stage(rows: &[([f64; col::COUNT], f64)]) -> Option<FirstOptimum> {
+    if let Some(reduced) = eliminate_segment_ends(rows)
+        && let Some(r) = reduced.rows()
+        && let Dense::Optimal { z, basis, y, .. } = maximize([0.0, 0.0, 0.0, 1.0], r)
+    {
+        // The reduced columns are (F1, F2, D, T) = the first four of `col`.
+        return Some(FirstOptimum {
+            t: z[col::T],
+            d: z[col::D],
+            f: Vector2::new(z[col::F1], z[col::F2]),
+            unique: Some(optimum_is_unique(r, &basis, &y)),
+        });
+    }
     let mut c = [0.0; col::COUNT];
     c[col::T] = 1.0;
     match maximize(c, rows) {
@@ -470,12 +485,11 @@ const ZERO_MULTIPLIER: f64 = 1e-6;
 /// (complementary slackness), and those solutions form the vertex plus the span of the
 /// columns r of A_B⁻¹ with yᵣ = 0; (f, d) is unique when none of these moves f or d.
 /// A sufficient test: `false` sends the problem to the tie-break.
-fn optimum_is_unique(
-    rows: &[([f64; col::COUNT], f64)],
-    basis: &[usize; col::COUNT],
-    y: &[f64; col::COUNT],
+fn optimum_is_unique<const N: usize>(
+    rows: &[([f64; N], f64)],
+    basis: &[usize; N],
+    y: &[f64; N],
 ) -> bool {
-    const N: usize = col::COUNT;
     let y_max = y.iter().copied().fold(0.0, f64::max);
     if !(y_max > 0.0) {
         return false;
@@ -750,13 +764,49 @@ const TIE_EXACT_COUNT: usize = col::COUNT + 1;
 /// LP's rows with t ≥ `t_min` and e ≥ |d − `mid`| (w = [`TIE_OFFSET_WEIGHT`]), by
 /// [`min_linear_plus_norm`] (dense simplex only). Returns (d, f) scaled; `None` when it
 /// cannot decide.
+///
+/// Only (d, f) are read, so the segment ends are eliminated first
+/// ([`eliminate_segment_ends`]; the feasible (f, d, t) are the same): 5 columns
+/// (F1, F2, D, T, e) instead of 11, the 11 as they are when the elimination does not fit.
 fn exact_tie_break(
     rows: &[([f64; col::COUNT], f64)],
     t_min: f64,
     mid: f64,
 ) -> Option<(f64, Vector2<f64>)> {
-    const N: usize = TIE_EXACT_COUNT;
-    let e = col::COUNT;
+    if let Some(reduced) = eliminate_segment_ends(rows)
+        && let Some(r) = reduced.rows()
+        && let Some(answer) = tie_break_over(r, t_min, mid)
+    {
+        return Some(answer);
+    }
+    tie_break_over(rows, t_min, mid)
+}
+
+/// [`exact_tie_break`] over rows in M columns whose first four are (F1, F2, D, T): an
+/// extra column e ≥ |d − `mid`|, t ≥ `t_min`, min w·e + ‖f‖.
+fn tie_break_over<const M: usize>(
+    rows: &[([f64; M], f64)],
+    t_min: f64,
+    mid: f64,
+) -> Option<(f64, Vector2<f64>)> {
+    // N = M + 1 columns: const generic arithmetic is not stable, so both sizes are listed.
+    match M {
+        4 => tie_break_with::<M, 5>(rows, t_min, mid),
+        col::COUNT => tie_break_with::<M, TIE_EXACT_COUNT>(rows, t_min, mid),
+        _ => None,
+    }
+}
+
+/// [`tie_break_over`] with N = M + 1.
+fn tie_break_with<const M: usize, const N: usize>(
+    rows: &[([f64; M], f64)],
+    t_min: f64,
+    mid: f64,
+) -> Option<(f64, Vector2<f64>)> {
+    if N != M + 1 {
+        return None;
+    }
+    let e = M;
     let mut tie = DenseRows::<N>::default();
     let widen = |entries: &[(usize, f64)]| {
         let mut a = [0.0; N];
@@ -767,7 +817,7 @@ fn exact_tie_break(
     };
     for (a, b) in rows {
         let mut wide = [0.0; N];
-        wide[..col::COUNT].copy_from_slice(a);
+        wide[..M].copy_from_slice(a);
         tie.push(wide, *b);
     }
     tie.push(widen(&[(col::T, -1.0)]), -t_min);
