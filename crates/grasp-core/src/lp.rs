@@ -197,6 +197,8 @@ impl Problem {
 
 /// After phase 1: pivots zero artificials (columns ≥ `m`) out of the basis on the largest
 /// real column of their row; a row without one is redundant and keeps its artificial.
+// Inlined so the dense solver's fixed N unrolls the row loops.
+#[inline(always)]
 fn drive_out_artificials(tab: &mut [f64], basis: &mut [usize], n: usize, w: usize, m: usize) {
     for r in 0..n {
         if basis[r] < m {
@@ -213,6 +215,8 @@ fn drive_out_artificials(tab: &mut [f64], basis: &mut [usize], n: usize, w: usiz
 }
 
 /// Pivots the tableau on (row r, column j).
+// Inlined so the dense solver's fixed N unrolls the row loops.
+#[inline(always)]
 fn pivot(tab: &mut [f64], basis: &mut [usize], n: usize, w: usize, r: usize, j: usize) {
     let p = tab[r * w + j];
     for v in &mut tab[r * w..(r + 1) * w] {
@@ -233,6 +237,8 @@ fn pivot(tab: &mut [f64], basis: &mut [usize], n: usize, w: usize, r: usize, j: 
 
 /// Primal simplex on a tableau in canonical form: minimise `cost`·y over columns
 /// `0..ncols`; `None` when unbounded or out of pivots.
+// Inlined so the dense solver's fixed N unrolls the row loops.
+#[inline(always)]
 fn simplex(
     tab: &mut [f64],
     basis: &mut [usize],
@@ -293,6 +299,8 @@ const PRICING_WIDTH: usize = 128;
 /// into `out` (the same additions in the same order as the column-wise sum, so the same
 /// values, but along the rows in memory order); `None` when `ncols` exceeds
 /// [`PRICING_WIDTH`].
+// Inlined so the dense solver's fixed N unrolls the row loops.
+#[inline(always)]
 fn price<'a>(
     tab: &[f64],
     basis: &[usize],
