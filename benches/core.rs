@@ -97,13 +97,13 @@ criterion_group!(stability, stability_benches::stability);
 // ---------------------------------------------------------------------------------------
 // Quality (grasp_core::quality): Ferrari–Canny ε (expanding polytope; the full 6-D hull as
 // reference), minimum grip force
-// SOCP. Fixture: a 2×2×2 box held on +x, −x and +y with μ = 0.5 (24 wrenches in 6-D).
+// SOCP (exact three-contact solver; Clarabel as reference). Fixture: a 2×2×2 box held on +x, −x and +y with μ = 0.5 (24 wrenches in 6-D).
 // ---------------------------------------------------------------------------------------
 mod quality_benches {
     use criterion::Criterion;
     use grasp_rs::grasp_core::quality::{
         QualityContact, QualitySettings, epsilon_l1, epsilon_l1_full_hull, gravity_wrench,
-        min_grip_force,
+        min_grip_force, min_grip_force_clarabel,
     };
     use nalgebra::{Point3, Vector3};
     use std::hint::black_box;
@@ -140,8 +140,14 @@ mod quality_benches {
             })
         });
         let w = gravity_wrench(1.0, &Vector3::new(0.0, 0.0, -9.81));
+        // The fast path (exact three-contact barrier solver), then the Clarabel reference.
         c.bench_function("min_grip_force_socp", |b| {
             b.iter(|| min_grip_force(black_box(&contacts), black_box(0.5), &w, &centroid, &s))
+        });
+        c.bench_function("min_grip_force_clarabel", |b| {
+            b.iter(|| {
+                min_grip_force_clarabel(black_box(&contacts), black_box(0.5), &w, &centroid, &s)
+            })
         });
     }
 }

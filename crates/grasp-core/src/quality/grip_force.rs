@@ -1,4 +1,8 @@
-//! Minimum grip force with exact friction cones: a second-order-cone program (Clarabel).
+//! Minimum grip force with exact friction cones: a second-order-cone program, solved by an
+//! exact small barrier solver for three contacts ([`fast`]) with Clarabel as the reference
+//! and fallback.
+
+mod fast;
 
 use super::{QualityContact, QualitySettings, tangent_basis, validate_contacts, validate_point};
 use crate::Error;
@@ -112,6 +116,19 @@ pub fn gravity_wrench(mass: f64, g: &Vector3<f64>) -> Vector6<f64> {
 /// [`GripForceStatus::OnConeBoundary`] (held only on the cone boundary); otherwise
 /// `SolverFailed`. A zero external wrench is held by zero forces.
 ///
+/// **Solvers.** For three contacts, μ > 0, a full-rank equilibrium matrix and the
+/// `TotalNormalForce` objective, an exact small solver is tried first
+/// ([`min_grip_force_fast`]: the equalities eliminated, a 3-variable barrier method in
+/// fixed-size arithmetic, its answers certified by a duality gap or a Farkas vector
+/// checked on the raw data, `docs/design.md` §2.9). It answers only `Solved` (optimal to
+/// `s.socp_tolerance` relative, feasible with the cones shrunk by 10 ×
+/// [`GRIP_CONE_SHRINK`]) or `Infeasible` (even with the cones widened by 1e-3); everything
+/// else — borderline near the cone boundary, not converged within `s.socp_max_iter`
+/// Newton steps, other contact counts, μ = 0, rank-deficient contacts, `MaxNormalForce` —
+/// is decided by Clarabel exactly as [`min_grip_force_clarabel`] does. `iterations` is
+/// then the fast path's Newton steps (both phases) or Clarabel's interior-point
+/// iterations.
+///
 /// Never panics: invalid input gives [`GripForceStatus::InvalidInput`].
 pub fn min_grip_force(
     contacts: &[QualityContact],
@@ -120,15 +137,130 @@ pub fn min_grip_force(
     centroid: &Point3<f64>,
     s: &QualitySettings,
 ) -> GripForceResult {
+    min_grip_force_fast(contacts, mu, external_wrench, centroid, s)
+        .unwrap_or_else(|_| min_grip_force_clarabel(contacts, mu, external_wrench, centroid, s))
+}
+
+/// The exact small solver of [`min_grip_force`] alone: `Ok` with its certified answer
+/// (`Solved`, `Infeasible`, or the answers that need no solve: invalid input, zero
+/// wrench, no contacts), `Err` with the reason it leaves the problem to Clarabel.
+pub fn min_grip_force_fast(
+    contacts: &[QualityContact],
+    mu: f64,
+    external_wrench: &Vector6<f64>,
+    centroid: &Point3<f64>,
+    s: &QualitySettings,
+) -> Result<GripForceResult, &'static str> {
+    let objective = s.grip_objective;
+    if objective != GripForceObjective::TotalNormalForce {
+        return Err("MaxNormalForce objective");
+    }
+    let early = prepare(contacts, mu, external_wrench, centroid, s);
+    let problem = match early {
+        Early::Done(r) => return Ok(r),
+        Early::Problem(p) => p,
+    };
+    if problem.frames.len() != 3 {
+        return Err("not three contacts");
+    }
+    let data = fast::Data::new(
+        &problem.frames,
+        &problem.arms,
+        problem.lever,
+        problem.w_scale,
+        external_wrench,
+        mu,
+    );
+    match fast::solve(&data, s.socp_tolerance, s.socp_max_iter) {
+        fast::Fast::Solved { x, iterations } => {
+            let borrowed = problem.borrowed(external_wrench, mu, objective, s);
+            match borrowed.verify(&x, &"fast path", iterations) {
+                Attempt::Verified(r) => Ok(r),
+                _ => Err("fast answer rejected by the independent check"),
+            }
+        }
+        fast::Fast::Infeasible { iterations } => Ok(GripForceResult::unsolved(
+            GripForceStatus::Infeasible,
+            objective,
+            iterations,
+        )),
+        fast::Fast::Fallback(why) => Err(why),
+    }
+}
+
+/// The reference: [`min_grip_force`] with Clarabel only (the one re-solve with shrunk
+/// cones included), whatever the contact count.
+pub fn min_grip_force_clarabel(
+    contacts: &[QualityContact],
+    mu: f64,
+    external_wrench: &Vector6<f64>,
+    centroid: &Point3<f64>,
+    s: &QualitySettings,
+) -> GripForceResult {
+    let objective = s.grip_objective;
+    let owned = match prepare(contacts, mu, external_wrench, centroid, s) {
+        Early::Done(r) => return r,
+        Early::Problem(p) => p,
+    };
+    let problem = owned.borrowed(external_wrench, mu, objective, s);
+    decide(problem.solve(mu), || {
+        problem.solve(mu * (1.0 - GRIP_CONE_SHRINK))
+    })
+    .into_result(objective)
+}
+
+/// The validated, scaled problem data, or the answer that needs no solve.
+enum Early {
+    Done(GripForceResult),
+    Problem(OwnedProblem),
+}
+
+/// Frames `(−n, t₁, t₂)`, lever arms and scales of a validated problem.
+struct OwnedProblem {
+    frames: Vec<[Vector3<f64>; 3]>,
+    arms: Vec<Vector3<f64>>,
+    lever: f64,
+    w_scale: f64,
+}
+
+impl OwnedProblem {
+    fn borrowed<'a>(
+        &'a self,
+        external_wrench: &'a Vector6<f64>,
+        mu: f64,
+        objective: GripForceObjective,
+        settings: &'a QualitySettings,
+    ) -> GripProblem<'a> {
+        GripProblem {
+            frames: &self.frames,
+            arms: &self.arms,
+            lever: self.lever,
+            w_scale: self.w_scale,
+            external_wrench,
+            mu,
+            objective,
+            settings,
+        }
+    }
+}
+
+/// Validation, frames and scaling shared by both paths.
+fn prepare(
+    contacts: &[QualityContact],
+    mu: f64,
+    external_wrench: &Vector6<f64>,
+    centroid: &Point3<f64>,
+    s: &QualitySettings,
+) -> Early {
     let objective = s.grip_objective;
     if let Err(e) = validate_input(contacts, mu, external_wrench, centroid, s) {
-        return GripForceResult::unsolved(
+        return Early::Done(GripForceResult::unsolved(
             GripForceStatus::InvalidInput {
                 reason: e.to_string(),
             },
             objective,
             0,
-        );
+        ));
     }
     let m = contacts.len();
     // Local frames (−n, t₁, t₂) and lever arms.
@@ -148,7 +280,7 @@ pub fn min_grip_force(
         f.max(t)
     };
     if w_scale == 0.0 {
-        return GripForceResult {
+        return Early::Done(GripForceResult {
             status: GripForceStatus::Solved,
             objective,
             total_normal_force: Some(0.0),
@@ -157,26 +289,21 @@ pub fn min_grip_force(
             normal_forces: vec![0.0; m],
             equilibrium_residual: Some(0.0),
             iterations: 0,
-        };
+        });
     }
     if m == 0 {
-        return GripForceResult::unsolved(GripForceStatus::Infeasible, objective, 0);
+        return Early::Done(GripForceResult::unsolved(
+            GripForceStatus::Infeasible,
+            objective,
+            0,
+        ));
     }
-
-    let problem = GripProblem {
-        frames: &frames,
-        arms: &arms,
+    Early::Problem(OwnedProblem {
+        frames,
+        arms,
         lever,
         w_scale,
-        external_wrench,
-        mu,
-        objective,
-        settings: s,
-    };
-    decide(problem.solve(mu), || {
-        problem.solve(mu * (1.0 - GRIP_CONE_SHRINK))
     })
-    .into_result(objective)
 }
 
 /// Relative shrink of the friction cones (μ → μ(1 − δ)) for the one re-solve when the
@@ -381,7 +508,7 @@ impl GripProblem<'_> {
     /// The solver's scaled answer `x` back in physical units and the world frame, checked
     /// independently of the solver: equilibrium residual and violation of the true cones
     /// (μ) below `socp_accept_tolerance · ‖w_ext‖`, else [`Attempt::Rejected`].
-    fn verify(&self, x_all: &[f64], status: &SolverStatus, iterations: u32) -> Attempt {
+    fn verify(&self, x_all: &[f64], status: &dyn std::fmt::Debug, iterations: u32) -> Attempt {
         let (frames, arms, lever, w_scale, mu) =
             (self.frames, self.arms, self.lever, self.w_scale, self.mu);
         let (external_wrench, objective, s) = (self.external_wrench, self.objective, self.settings);

@@ -13,7 +13,9 @@
 //! [`epsilon_l1`] uses a linearised cone and the hull facet nearest the origin found by an
 //! expanding polytope ([`hull::nearest_facet`]), the full 6-D hull ([`hull::convex_hull`],
 //! [`epsilon_l1_full_hull`]) deciding the answers that are not force closure;
-//! [`min_grip_force`] uses the exact cone as a second-order-cone program in Clarabel.
+//! [`min_grip_force`] uses the exact cone as a second-order-cone program: an exact small
+//! barrier solver for three contacts, Clarabel ([`min_grip_force_clarabel`]) as reference
+//! and fallback.
 
 mod epsilon;
 mod grip_force;
@@ -25,7 +27,7 @@ pub use epsilon::{
 };
 pub use grip_force::{
     GRIP_CONE_SHRINK, GripForceObjective, GripForceResult, GripForceStatus, gravity_wrench,
-    min_grip_force,
+    min_grip_force, min_grip_force_clarabel, min_grip_force_fast,
 };
 
 use crate::Error;

@@ -1,0 +1,546 @@
+//! The exact small solver of the grip-force SOCP for three contacts (`docs/design.md` §2.9),
+//! tried first by [`super::min_grip_force`]; Clarabel decides everything it does not
+//! certify.
+//!
+//! **Elimination.** The scaled problem is `min cᵀx` s.t. `A x = b`, `x ∈ K`, with
+//! `x = (x₁, x₂, x₃) ∈ ℝ⁹`, `xᵢ = (fₙ, f₁, f₂)`, `A` the 6×9 equilibrium matrix (torque rows
+//! divided by the lever arm), `b = −w_ext` (normalised), `c = (1,0,0, 1,0,0, 1,0,0)` and
+//! `K = K₁×K₂×K₃`, `Kᵢ = {‖(f₁,f₂)‖ ≤ μ fₙ}`. A Householder QR `Aᵀ = Q [R; 0]` (fixed-size,
+//! no heap) gives, when `A` has full rank (`min |Rₖₖ| ≥ 1e-8 · max |Rₖₖ|`, else fallback),
+//! the minimum-norm particular solution `x₀ = Q₁ R⁻ᵀ b` and the null-space basis
+//! `N = Q₂` (9×3), so `x = x₀ + N z` with `z ∈ ℝ³`: a 3-variable problem with three
+//! 3-D cones.
+//!
+//! **Barrier.** With `aᵢ = Dᵢxᵢ = (μ fₙ, f₁, f₂)` the cone `Kᵢ` is the standard Lorentz cone
+//! `Q = {a₀ ≥ ‖(a₁,a₂)‖}` in `aᵢ`, with the logarithmic barrier
+//! `φ(a) = −log(a₀² − a₁² − a₂²)` (degree 2, so `θ = 6` for three cones). The primal
+//! barrier method minimises `t·cᵀx + Σᵢ φ(aᵢ)` over `z` by damped Newton (3×3 Cholesky,
+//! backtracking that keeps every `aᵢ` strictly inside `Q`), `t ← 20 t` after each
+//! centring (Newton decrement `λ ≤ ½`).
+//!
+//! **Phase I** (a strictly feasible start) minimises `σ` over `(z, σ)` with the cones
+//! enlarged and relaxed, `‖(f₁,f₂)ᵢ‖ ≤ μ₊ fₙ,ᵢ + σ`, `μ₊ = μ(1 + κ)`, `κ = 1e-3`, from
+//! `z = 0` and `σ` large. It ends
+//! * *feasible* as soon as `σ ≤ −3κ μ₊ maxᵢ fₙ,ᵢ`: then `‖(f₁,f₂)ᵢ‖ ≤ μ₊(1 − 3κ) fₙ,ᵢ <
+//!   μ(1 − κ) fₙ,ᵢ`, a point strictly inside the true cones shrunk by `κ` (ten times
+//!   [`super::GRIP_CONE_SHRINK`]), so the grasp is not on the cone boundary;
+//! * *infeasible* with a Farkas certificate: `y ∈ ℝ⁶` with `Aᵀy ∈ K₊*` (the dual cones
+//!   of the enlarged cones, `μ₊‖(Aᵀy)ₜ,ᵢ‖ ≤ (Aᵀy)ₙ,ᵢ`) and `bᵀy < 0`, checked on the raw
+//!   `A` and `b` (for any `x ∈ K₊` with `Ax = b`, `bᵀy = xᵀAᵀy ≥ 0`, a contradiction; and
+//!   `K ⊂ K₊`, so even cones a factor `1 + κ` wider could not hold the load);
+//! * otherwise (the phase-I optimum within the band, not converged, certificate not valid)
+//!   *borderline*: fallback.
+//!
+//! **Certificates from the barrier.** At a point with Newton step `Δ` and decrement
+//! `λ < 1`, the Newton-corrected dual `λᵢᵃ = (−∇φ(aᵢ) − ∇²φ(aᵢ) Mᵢ Δ)/t` lies in `Q`
+//! (the Dikin ellipsoid of the dual barrier) and satisfies the stationarity in `z`
+//! exactly (`g + HΔ = 0`), so `c − s`, `sᵢ = Dᵢλᵢᵃ`, lies in the range of `Aᵀ`:
+//! `y = R⁻¹Q₁ᵀ(c − s)`. Phase II is accepted only when `s' = c − Aᵀy` (recomputed from
+//! the raw `A`) is in `K*` and the duality gap `cᵀx − bᵀy ≤ socp_tolerance · cᵀx`: then
+//! `cᵀx` is the optimum to that relative tolerance. In phase I the same construction
+//! (stationarity in `σ` gives `Σᵢ λᵢ,₀ᵃ = 1`) yields the Farkas vector above with
+//! `bᵀy = (θ + Δᵀ∇φ)/t − σ`, negative once `σ` exceeds the gap bound.
+//!
+//! Every answer is checked again by the caller's independent `verify` (equilibrium and the
+//! true cones); `iterations` counts the Newton steps of both phases.
+
+use nalgebra::{SMatrix, SVector, Vector3, Vector6};
+
+/// Cone enlargement of phase I and margin unit of its feasibility test.
+const KAPPA: f64 = 1e-3;
+/// Phase I's regularisation `δ cᵀx`, `δ = REGULARISE / (1 + ‖x₀‖∞)` (not scaled by `t`):
+/// it keeps the barrier bounded below when two contacts can squeeze each other without
+/// bound (a recession direction of the feasible set), with forces up to ~`4/δ`.
+const REGULARISE: f64 = 1e-3;
+/// Barrier parameter growth per centring.
+const T_GROWTH: f64 = 20.0;
+/// Centring ends at Newton decrement² below this (λ ≤ ½: the dual certificates exist).
+const CENTRED: f64 = 0.25;
+/// When the Newton steps stall numerically (Hessian no longer positive definite in floating
+/// point, near the cone boundary at large `t`), a point certified to `ALMOST · tol` is
+/// accepted (cf. Clarabel's `AlmostSolved`).
+const ALMOST: f64 = 1e3;
+/// Barrier degree of three 3-D second-order cones.
+const THETA: f64 = 6.0;
+
+/// What the fast path concluded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Fast {
+    /// Certified optimum (scaled units), Newton steps.
+    Solved { x: [f64; 9], iterations: u32 },
+    /// Certified infeasible (Farkas vector checked on the raw data), Newton steps.
+    Infeasible { iterations: u32 },
+    /// Not decided here; Clarabel decides (the reason, for tests and debugging).
+    Fallback(&'static str),
+}
+
+/// The scaled data of the three-contact problem.
+#[derive(Clone, Copy)]
+pub(super) struct Data {
+    /// Equilibrium matrix, torque rows divided by the lever arm.
+    pub a: SMatrix<f64, 6, 9>,
+    /// Right-hand side `−w_ext` (normalised, torque rows divided by the lever arm).
+    pub b: Vector6<f64>,
+    /// Friction coefficient (> 0).
+    pub mu: f64,
+    /// Relative duality-gap tolerance.
+    tol: f64,
+    /// Newton-step cap over both phases.
+    max_iter: u32,
+}
+
+impl Data {
+    /// The scaled data from frames `(−n, t₁, t₂)`, lever arms, the lever scale and the
+    /// wrench scale, as in Clarabel's formulation.
+    pub fn new(
+        frames: &[[Vector3<f64>; 3]],
+        arms: &[Vector3<f64>],
+        lever: f64,
+        w_scale: f64,
+        w_ext: &Vector6<f64>,
+        mu: f64,
+    ) -> Self {
+        let mut a = SMatrix::<f64, 6, 9>::zeros();
+        for (i, (frame, arm)) in frames.iter().zip(arms).enumerate().take(3) {
+            for (k, d) in frame.iter().enumerate() {
+                let tau = arm.cross(d) / lever;
+                for r in 0..3 {
+                    a[(r, 3 * i + k)] = d[r];
+                    a[(r + 3, 3 * i + k)] = tau[r];
+                }
+            }
+        }
+        let b = Vector6::from_fn(|r, _| {
+            let scale = if r < 3 { 1.0 } else { lever };
+            -w_ext[r] / (w_scale * scale)
+        });
+        Self {
+            a,
+            b,
+            mu,
+            tol: 0.0,
+            max_iter: 0,
+        }
+    }
+}
+
+/// Cone arguments `aᵢ(w) = a0ᵢ + Mᵢ w` (i = 1..3) of a `V`-variable barrier problem
+/// `min t·cᵀw + rᵀw + Σᵢ −log(aᵢ₀² − aᵢ₁² − aᵢ₂²)` (`r`: a regularisation not scaled by `t`).
+struct Barrier<const V: usize> {
+    a0: [[f64; 3]; 3],
+    m: [[[f64; V]; 3]; 3],
+    c: [f64; V],
+    r: [f64; V],
+}
+
+/// One Newton step's data.
+struct Step<const V: usize> {
+    /// Newton direction.
+    dw: [f64; V],
+    /// Newton decrement squared, `−gᵀΔ`.
+    dec2: f64,
+    /// Gradient·direction, for the line search.
+    slope: f64,
+    /// Newton-corrected duals `λᵢᵃ` per cone.
+    dual: [[f64; 3]; 3],
+}
+
+impl<const V: usize> Barrier<V> {
+    fn args(&self, w: &[f64; V]) -> [[f64; 3]; 3] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|r| {
+                self.a0[i][r] + (0..V).map(|k| self.m[i][r][k] * w[k]).sum::<f64>()
+            })
+        })
+    }
+
+    /// `t·cᵀw + Σ φ(aᵢ)`, `None` outside the open cones.
+    fn value(&self, w: &[f64; V], t: f64) -> Option<f64> {
+        let mut f = (0..V)
+            .map(|k| (t * self.c[k] + self.r[k]) * w[k])
+            .sum::<f64>();
+        for a in self.args(w) {
+            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            if !(a[0] > 0.0 && det > 0.0) {
+                return None;
+            }
+            f -= det.ln();
+        }
+        f.is_finite().then_some(f)
+    }
+
+    /// The Newton step at a strictly feasible `w`, `None` if the Hessian is not positive
+    /// definite numerically.
+    fn newton(&self, w: &[f64; V], t: f64) -> Option<Step<V>> {
+        let args = self.args(w);
+        let mut g: [f64; V] = std::array::from_fn(|k| t * self.c[k] + self.r[k]);
+        let mut h = [[0.0; V]; V];
+        let mut ga = [[0.0; 3]; 3];
+        let mut ha = [[[0.0; 3]; 3]; 3];
+        for (i, a) in args.iter().enumerate() {
+            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            let ja = [a[0], -a[1], -a[2]];
+            let jd = [1.0, -1.0, -1.0];
+            for r in 0..3 {
+                ga[i][r] = -2.0 * ja[r] / det;
+                for q in 0..3 {
+                    let diag = if r == q { -2.0 * jd[r] / det } else { 0.0 };
+                    ha[i][r][q] = diag + 4.0 * ja[r] * ja[q] / (det * det);
+                }
+            }
+            let m = &self.m[i];
+            for k in 0..V {
+                g[k] += (0..3).map(|r| m[r][k] * ga[i][r]).sum::<f64>();
+                // (H Mᵢ)[r][l] for the Hessian block Mᵢᵀ Hᵢ Mᵢ.
+                for l in k..V {
+                    let mut s = 0.0;
+                    for r in 0..3 {
+                        let hm: f64 = (0..3).map(|q| ha[i][r][q] * m[q][l]).sum();
+                        s += m[r][k] * hm;
+                    }
+                    h[k][l] += s;
+                }
+            }
+        }
+        for k in 0..V {
+            for l in 0..k {
+                h[k][l] = h[l][k];
+            }
+        }
+        let dw = cholesky_solve(h, g.map(|x| -x))?;
+        let slope: f64 = (0..V).map(|k| g[k] * dw[k]).sum();
+        let dual = std::array::from_fn(|i| {
+            let md: [f64; 3] =
+                std::array::from_fn(|r| (0..V).map(|k| self.m[i][r][k] * dw[k]).sum());
+            std::array::from_fn(|r| {
+                (-ga[i][r] - (0..3).map(|q| ha[i][r][q] * md[q]).sum::<f64>()) / t
+            })
+        });
+        Some(Step {
+            dw,
+            dec2: -slope,
+            slope,
+            dual,
+        })
+    }
+
+    /// One damped Newton step (Armijo backtracking inside the cones); the step taken's data
+    /// (computed at the old point), or `None` when no step makes progress.
+    fn damped_step(&self, w: &mut [f64; V], t: f64) -> Option<Step<V>> {
+        let f0 = self.value(w, t)?;
+        let step = self.newton(w, t)?;
+        if !(step.dec2 >= 0.0 && step.dec2.is_finite()) {
+            return None;
+        }
+        let mut alpha = 1.0;
+        for _ in 0..60 {
+            let trial: [f64; V] = std::array::from_fn(|k| w[k] + alpha * step.dw[k]);
+            if let Some(f) = self.value(&trial, t)
+                && f <= f0 + 0.25 * alpha * step.slope
+            {
+                *w = trial;
+                return Some(step);
+            }
+            alpha *= 0.5;
+        }
+        // At machine precision the decrement is ~0 and no step decreases f: centred.
+        (step.dec2 < 1e-12).then_some(step)
+    }
+}
+
+/// Solves `H x = r` for a symmetric positive definite `H` (Cholesky of the
+/// diagonally scaled `D H D`, `D = diag(H)^{-1/2}`, as the barrier Hessian's entries span
+/// many orders near the cone boundary), `None` otherwise.
+fn cholesky_solve<const V: usize>(h: [[f64; V]; V], r: [f64; V]) -> Option<[f64; V]> {
+    let mut dsc = [0.0; V];
+    for k in 0..V {
+        if !(h[k][k] > 0.0 && h[k][k].is_finite()) {
+            return None;
+        }
+        dsc[k] = 1.0 / h[k][k].sqrt();
+    }
+    let mut l = [[0.0; V]; V];
+    for j in 0..V {
+        let d = h[j][j] * dsc[j] * dsc[j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        l[j][j] = d.sqrt();
+        for i in j + 1..V {
+            let hij = h[i][j] * dsc[i] * dsc[j];
+            l[i][j] = (hij - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / l[j][j];
+        }
+    }
+    let mut y = [0.0; V];
+    for i in 0..V {
+        y[i] = (r[i] * dsc[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
+    }
+    let mut x = [0.0; V];
+    for i in (0..V).rev() {
+        x[i] = (y[i] - (i + 1..V).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
+    }
+    Some(x.map_with_index(&dsc))
+}
+
+/// `[xₖ · dₖ]`.
+trait ScaleBy<const V: usize> {
+    fn map_with_index(self, d: &[f64; V]) -> [f64; V];
+}
+
+impl<const V: usize> ScaleBy<V> for [f64; V] {
+    fn map_with_index(self, d: &[f64; V]) -> [f64; V] {
+        std::array::from_fn(|k| self[k] * d[k])
+    }
+}
+
+/// The eliminated problem: `x = x₀ + N z`, with the QR factors for `y = R⁻¹Q₁ᵀ r`.
+struct Elimination {
+    x0: SVector<f64, 9>,
+    /// Null-space basis (columns).
+    n: SMatrix<f64, 9, 3>,
+    /// First six columns of `Q`.
+    q1: SMatrix<f64, 9, 6>,
+    r: SMatrix<f64, 6, 6>,
+}
+
+impl Elimination {
+    fn new(d: &Data) -> Option<Self> {
+        let qr = d.a.transpose().qr();
+        let r = qr.r();
+        let diag = r.diagonal().abs();
+        if !(diag.min() >= 1e-8 * diag.max() && diag.max().is_finite()) {
+            return None;
+        }
+        let mut qt = SMatrix::<f64, 9, 9>::identity();
+        qr.q_tr_mul(&mut qt);
+        let q = qt.transpose();
+        let q1: SMatrix<f64, 9, 6> = q.fixed_columns::<6>(0).into_owned();
+        let n: SMatrix<f64, 9, 3> = q.fixed_columns::<3>(6).into_owned();
+        let u = r.tr_solve_upper_triangular(&d.b)?;
+        let x0 = q1 * u;
+        Some(Self { x0, n, q1, r })
+    }
+
+    fn x(&self, z: &[f64; 3]) -> SVector<f64, 9> {
+        self.x0 + self.n * Vector3::from(*z)
+    }
+
+    /// `y` with `Aᵀy = r` for `r` in the range of `Aᵀ` (least squares otherwise).
+    fn y(&self, rhs: &SVector<f64, 9>) -> Option<Vector6<f64>> {
+        self.r.solve_upper_triangular(&(self.q1.transpose() * rhs))
+    }
+}
+
+/// `μ‖(vₜ)ᵢ‖ ≤ vₙ,ᵢ` for every contact (the dual cone of the μ-cone).
+fn in_dual_cones(v: &SVector<f64, 9>, mu: f64) -> bool {
+    (0..3).all(|i| mu * v[3 * i + 1].hypot(v[3 * i + 2]) <= v[3 * i])
+}
+
+/// The fast path (module docs): a certified optimum, a certified infeasibility, or
+/// fallback.
+/// `tol`: relative duality gap accepted; `max_iter`: Newton steps over both phases.
+pub(super) fn solve(d: &Data, tol: f64, max_iter: u32) -> Fast {
+    let d = &Data {
+        tol,
+        max_iter,
+        ..*d
+    };
+    if !(d.mu > 0.0) {
+        return Fast::Fallback("mu = 0");
+    }
+    let Some(e) = Elimination::new(d) else {
+        return Fast::Fallback("equilibrium matrix rank-deficient");
+    };
+    let mut iterations = 0u32;
+    // Phase I on the shrunk cones: a strictly feasible point there has the margin 2κ.
+    let z = match phase_one(d, &e, d.mu * (1.0 - 2.0 * KAPPA), false, &mut iterations) {
+        PhaseOne::Feasible(z) => z,
+        PhaseOne::NotFeasible => {
+            // Phase I on the widened cones, for a Farkas certificate.
+            return match phase_one(d, &e, d.mu * (1.0 + KAPPA), true, &mut iterations) {
+                PhaseOne::Infeasible => Fast::Infeasible { iterations },
+                PhaseOne::Feasible(_) => Fast::Fallback("feasible only within the margin band"),
+                PhaseOne::NotFeasible => Fast::Fallback("phase I: no certificate"),
+                PhaseOne::Borderline(why) => Fast::Fallback(why),
+            };
+        }
+        PhaseOne::Infeasible => unreachable!("no certificate asked"),
+        PhaseOne::Borderline(why) => return Fast::Fallback(why),
+    };
+    phase_two(d, &e, z, &mut iterations)
+}
+
+enum PhaseOne {
+    /// A point strictly inside the phase's cones.
+    Feasible([f64; 3]),
+    /// Proved: no point strictly inside (the gap bound), no certificate asked.
+    NotFeasible,
+    /// Farkas certificate checked on the raw data.
+    Infeasible,
+    Borderline(&'static str),
+}
+
+/// The cone data `a0ᵢ`, `Mᵢ = Dᵢ Nᵢ` of the eliminated problem for coefficient `mu`.
+fn cone_data(e: &Elimination, mu: f64) -> ([[f64; 3]; 3], [[[f64; 3]; 3]; 3]) {
+    let scale = |r: usize| if r == 0 { mu } else { 1.0 };
+    let a0 = std::array::from_fn(|i| std::array::from_fn(|r| scale(r) * e.x0[3 * i + r]));
+    let m = std::array::from_fn(|i| {
+        std::array::from_fn(|r| std::array::from_fn(|k| scale(r) * e.n[(3 * i + r, k)]))
+    });
+    (a0, m)
+}
+
+fn max_normal(x: &SVector<f64, 9>) -> f64 {
+    x[0].max(x[3]).max(x[6])
+}
+
+/// Phase I for the cones of coefficient `mu_c`: `min σ` s.t. `‖(f₁,f₂)ᵢ‖ ≤ μ_c fₙ,ᵢ + σ`
+/// (module docs); `cert`: when `σ* > 0` is proved, look for the Farkas vector.
+fn phase_one(d: &Data, e: &Elimination, mu_c: f64, cert: bool, iterations: &mut u32) -> PhaseOne {
+    let strictly_inside = |z: &[f64; 3]| {
+        let x = e.x(z);
+        (0..3).all(|i| x[3 * i + 1].hypot(x[3 * i + 2]) < mu_c * x[3 * i])
+    };
+    if strictly_inside(&[0.0; 3]) {
+        return PhaseOne::Feasible([0.0; 3]);
+    }
+    let (a0, m3) = cone_data(e, mu_c);
+    let m: [[[f64; 4]; 3]; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|r| {
+            let s = if r == 0 { 1.0 } else { 0.0 };
+            [m3[i][r][0], m3[i][r][1], m3[i][r][2], s]
+        })
+    });
+    let scale = 1.0 + e.x0.amax();
+    let c9 = SVector::<f64, 9>::from_fn(|j, _| if j % 3 == 0 { 1.0 } else { 0.0 });
+    let cz = e.n.transpose() * c9 * (REGULARISE / scale);
+    let barrier = Barrier {
+        a0,
+        m,
+        c: [0.0, 0.0, 0.0, 1.0],
+        r: [cz[0], cz[1], cz[2], 0.0],
+    };
+    let sigma0 = (0..3)
+        .map(|i| a0[i][1].hypot(a0[i][2]) - a0[i][0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut w = [0.0, 0.0, 0.0, sigma0 + scale];
+    let mut t = THETA / scale;
+    while *iterations < d.max_iter {
+        *iterations += 1;
+        let start = w;
+        let Some(step) = barrier.damped_step(&mut w, t) else {
+            return PhaseOne::Borderline("phase I: Newton failed");
+        };
+        let z = [w[0], w[1], w[2]];
+        if strictly_inside(&z) {
+            return PhaseOne::Feasible(z);
+        }
+        if !(w.iter().map(|v| v.abs()).fold(0.0, f64::max) <= 1e10 * scale) {
+            return PhaseOne::Borderline("phase I: diverged");
+        }
+        if step.dec2 > CENTRED {
+            continue;
+        }
+        // Centred (at the step's start point): the gap bound (θ + λ√θ)/t on σ − σ*.
+        let gap = (THETA + step.dec2.sqrt() * THETA.sqrt()) / t;
+        let zs = [start[0], start[1], start[2]];
+        if start[3] - gap > 0.0 {
+            if !cert {
+                return PhaseOne::NotFeasible;
+            }
+            if farkas(d, e, &step.dual, mu_c, REGULARISE / (scale * t)) {
+                return PhaseOne::Infeasible;
+            }
+        } else if gap < 1e-3 * KAPPA * mu_c * max_normal(&e.x(&zs)).max(1e-300) {
+            return PhaseOne::Borderline("phase I: optimum within the margin band");
+        }
+        t *= T_GROWTH;
+    }
+    PhaseOne::Borderline("phase I: iteration limit")
+}
+
+/// The Farkas certificate from phase I's duals: `vᵢ = D₊λᵢᵃ − (δ/t) c`, `y = R⁻¹Q₁ᵀv`,
+/// checked on the raw data (`Aᵀy ∈ K₊*`, `bᵀy < 0` beyond rounding); `reg = δ/t`.
+fn farkas(d: &Data, e: &Elimination, dual: &[[f64; 3]; 3], mu_plus: f64, reg: f64) -> bool {
+    let v = SVector::<f64, 9>::from_fn(|j, _| {
+        let (i, r) = (j / 3, j % 3);
+        if r == 0 {
+            dual[i][r] * mu_plus - reg
+        } else {
+            dual[i][r]
+        }
+    });
+    let Some(y) = e.y(&v) else { return false };
+    let aty = d.a.transpose() * y;
+    let by = d.b.dot(&y);
+    in_dual_cones(&aty, mu_plus) && by < -1e-9 * d.b.norm() * y.norm()
+}
+
+fn phase_two(d: &Data, e: &Elimination, z0: [f64; 3], iterations: &mut u32) -> Fast {
+    let (a0, m) = cone_data(e, d.mu);
+    let c9 = SVector::<f64, 9>::from_fn(|j, _| if j % 3 == 0 { 1.0 } else { 0.0 });
+    let cz = e.n.transpose() * c9;
+    let barrier = Barrier {
+        a0,
+        m,
+        c: [cz[0], cz[1], cz[2]],
+        r: [0.0; 3],
+    };
+    // The certified relative gap (of the point of objective `obj` where `step` started)
+    // with the duals of `step` (module docs), if the dual point is valid.
+    let certify = |obj: f64, step: &Step<3>| {
+        let s = SVector::<f64, 9>::from_fn(|j, _| {
+            let (i, r) = (j / 3, j % 3);
+            step.dual[i][r] * if r == 0 { d.mu } else { 1.0 }
+        });
+        let y = e.y(&(c9 - s))?;
+        let s_raw = c9 - d.a.transpose() * y;
+        let gap = (obj - d.b.dot(&y)) / obj;
+        (in_dual_cones(&s_raw, d.mu) && gap.is_finite()).then_some(gap.abs())
+    };
+    let mut z = z0;
+    let obj0 = c9.dot(&e.x(&z));
+    if !(obj0 > 0.0) {
+        return Fast::Fallback("phase II: start objective not positive");
+    }
+    let mut t = THETA / obj0;
+    // The last point certified to ALMOST · tol, kept for when the Newton steps stall.
+    let mut almost: Option<SVector<f64, 9>> = None;
+    let solved = |x: SVector<f64, 9>, iterations: u32| {
+        let mut out = [0.0; 9];
+        out.copy_from_slice(x.as_slice());
+        Fast::Solved { x: out, iterations }
+    };
+    while *iterations < d.max_iter {
+        *iterations += 1;
+        let start = z;
+        let Some(step) = barrier.damped_step(&mut z, t) else {
+            return match almost {
+                Some(x) => solved(x, *iterations),
+                None => Fast::Fallback("phase II: Newton failed"),
+            };
+        };
+        if step.dec2 > CENTRED {
+            continue;
+        }
+        // Centred: the duals (computed at the step's start point) certify that point.
+        let x = e.x(&start);
+        let obj = c9.dot(&x);
+        let gap_bound = (THETA + step.dec2.sqrt() * THETA.sqrt()) / t;
+        if gap_bound <= 0.5 * ALMOST * d.tol * obj {
+            match certify(obj, &step) {
+                Some(gap) if gap <= d.tol => return solved(x, *iterations),
+                Some(gap) if gap <= ALMOST * d.tol => almost = Some(x),
+                _ => {}
+            }
+            if gap_bound <= 0.5 * d.tol * obj {
+                return match almost {
+                    Some(x) => solved(x, *iterations),
+                    None => Fast::Fallback("phase II: certificate not valid"),
+                };
+            }
+        }
+        t *= T_GROWTH;
+    }
+    Fast::Fallback("phase II: iteration limit")
+}
