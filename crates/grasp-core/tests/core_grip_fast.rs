@@ -239,3 +239,64 @@ fn fast_grip_force_agrees_with_clarabel_on_random_problems() {
     );
     assert!(t.fast * 10 >= random * 9, "most problems go the fast path");
 }
+
+fn contact(p: [f64; 3], n: [f64; 3]) -> QualityContact {
+    QualityContact {
+        point: Point3::from(p),
+        normal: Vector3::from(n),
+    }
+}
+
+/// The bench's box grasp goes the fast path; two contacts, μ = 0, the `MaxNormalForce`
+/// objective, collinear contacts (rank-deficient equilibrium matrix) and an iteration cap
+/// of 1 fall back to Clarabel, whose answer `min_grip_force` then returns unchanged.
+#[test]
+fn fast_path_scope_and_fallbacks() {
+    use grasp_core::quality::GripForceObjective;
+    let s = QualitySettings::default();
+    let w = gravity_wrench(1.0, &Vector3::new(0.0, 0.0, -9.81));
+    let c = Point3::origin();
+    let bench = [
+        contact([1.0, 0.3, 0.1], [1.0, 0.0, 0.0]),
+        contact([-1.0, 0.3, -0.1], [-1.0, 0.0, 0.0]),
+        contact([0.2, 1.0, 0.0], [0.0, 1.0, 0.0]),
+    ];
+    let fast = min_grip_force_fast(&bench, 0.5, &w, &c, &s).expect("fast path");
+    assert_eq!(fast.status, GripForceStatus::Solved);
+    assert!(fast.iterations > 0 && fast.iterations <= s.socp_max_iter);
+    eprintln!("bench box: {} Newton steps", fast.iterations);
+    let reference = min_grip_force_clarabel(&bench, 0.5, &w, &c, &s);
+    let (a, b) = (
+        fast.total_normal_force.unwrap(),
+        reference.total_normal_force.unwrap(),
+    );
+    assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
+
+    let collinear = [
+        contact([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        contact([-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        contact([0.5, 0.0, 0.0], [0.0, 1.0, 0.0]),
+    ];
+    let max_normal = s
+        .clone()
+        .with_grip_objective(GripForceObjective::MaxNormalForce);
+    let capped = QualitySettings {
+        socp_max_iter: 1,
+        ..s.clone()
+    };
+    let cases: [(&[QualityContact], f64, QualitySettings); 5] = [
+        (&bench[..2], 0.5, s.clone()),
+        (&bench, 0.0, s.clone()),
+        (&bench, 0.5, max_normal),
+        (&collinear, 0.5, s.clone()),
+        (&bench, 0.5, capped),
+    ];
+    for (cs, mu, st) in cases {
+        let why = min_grip_force_fast(cs, mu, &w, &c, &st).expect_err("fallback");
+        assert_eq!(
+            min_grip_force(cs, mu, &w, &c, &st),
+            min_grip_force_clarabel(cs, mu, &w, &c, &st),
+            "{why}"
+        );
+    }
+}

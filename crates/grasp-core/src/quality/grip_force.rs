@@ -66,7 +66,8 @@ pub struct GripForceResult {
     pub normal_forces: Vec<f64>,
     /// `‖Σᵢ wᵢ + w_ext‖` of the returned forces, recomputed here (`Some` iff `Solved`).
     pub equilibrium_residual: Option<f64>,
-    /// Interior-point iterations.
+    /// Newton steps of the exact three-contact solver (both phases) when it answered, else
+    /// Clarabel's interior-point iterations (see [`min_grip_force`]).
     pub iterations: u32,
 }
 
@@ -121,7 +122,7 @@ pub fn gravity_wrench(mass: f64, g: &Vector3<f64>) -> Vector6<f64> {
 /// ([`min_grip_force_fast`]: the equalities eliminated, a 3-variable barrier method in
 /// fixed-size arithmetic, its answers certified by a duality gap or a Farkas vector
 /// checked on the raw data, `docs/design.md` §2.9). It answers only `Solved` (optimal to
-/// `s.socp_tolerance` relative, feasible with the cones shrunk by 10 ×
+/// `s.socp_tolerance` relative, feasible with the cones shrunk by 20 ×
 /// [`GRIP_CONE_SHRINK`]) or `Infeasible` (even with the cones widened by 1e-3); everything
 /// else — borderline near the cone boundary, not converged within `s.socp_max_iter`
 /// Newton steps, other contact counts, μ = 0, rank-deficient contacts, `MaxNormalForce` —

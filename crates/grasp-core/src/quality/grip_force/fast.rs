@@ -18,18 +18,24 @@
 //! backtracking that keeps every `aᵢ` strictly inside `Q`), `t ← 20 t` after each
 //! centring (Newton decrement `λ ≤ ½`).
 //!
-//! **Phase I** (a strictly feasible start) minimises `σ` over `(z, σ)` with the cones
-//! enlarged and relaxed, `‖(f₁,f₂)ᵢ‖ ≤ μ₊ fₙ,ᵢ + σ`, `μ₊ = μ(1 + κ)`, `κ = 1e-3`, from
-//! `z = 0` and `σ` large. It ends
-//! * *feasible* as soon as `σ ≤ −3κ μ₊ maxᵢ fₙ,ᵢ`: then `‖(f₁,f₂)ᵢ‖ ≤ μ₊(1 − 3κ) fₙ,ᵢ <
-//!   μ(1 − κ) fₙ,ᵢ`, a point strictly inside the true cones shrunk by `κ` (ten times
-//!   [`super::GRIP_CONE_SHRINK`]), so the grasp is not on the cone boundary;
-//! * *infeasible* with a Farkas certificate: `y ∈ ℝ⁶` with `Aᵀy ∈ K₊*` (the dual cones
-//!   of the enlarged cones, `μ₊‖(Aᵀy)ₜ,ᵢ‖ ≤ (Aᵀy)ₙ,ᵢ`) and `bᵀy < 0`, checked on the raw
-//!   `A` and `b` (for any `x ∈ K₊` with `Ax = b`, `bᵀy = xᵀAᵀy ≥ 0`, a contradiction; and
-//!   `K ⊂ K₊`, so even cones a factor `1 + κ` wider could not hold the load);
-//! * otherwise (the phase-I optimum within the band, not converged, certificate not valid)
-//!   *borderline*: fallback.
+//! **Phase I** for cones of coefficient `μ_c` minimises `σ` over `(z, σ)` with the cones
+//! relaxed, `‖(f₁,f₂)ᵢ‖ ≤ μ_c fₙ,ᵢ + σ`, from `z = 0` and `σ` large, plus a regularisation
+//! `δ cᵀx` not scaled by `t` (`δ = 10⁻³/(1 + ‖x₀‖∞)`), which keeps the barrier bounded
+//! below when two contacts can squeeze each other without bound. It stops as soon as an
+//! iterate is strictly inside the `μ_c` cones, or when the gap bound proves `σ* > 0`. It
+//! runs first with the cones shrunk, `μ₋ = μ(1 − 2κ)`, `κ = 10⁻³`:
+//! * *feasible*: a point with `‖(f₁,f₂)ᵢ‖ < μ(1 − 2κ) fₙ,ᵢ`, strictly inside the true cones
+//!   shrunk by 20 × [`super::GRIP_CONE_SHRINK`], so the grasp is not on the cone boundary
+//!   (Clarabel would answer `Solved` too) and phase II starts there;
+//! * `σ* > 0` proved: phase I runs again with the cones widened, `μ₊ = μ(1 + κ)`, for a
+//!   Farkas certificate `y ∈ ℝ⁶`: `Aᵀy ∈ K₊*` (`μ₊‖(Aᵀy)ₜ,ᵢ‖ ≤ (Aᵀy)ₙ,ᵢ`) and `bᵀy < 0`,
+//!   checked on the raw `A` and `b` (for any `x ∈ K₊` with `Ax = b`, `bᵀy = xᵀAᵀy ≥ 0`, a
+//!   contradiction; `K ⊂ K₊`, so even cones a factor `1 + κ` wider could not hold the
+//!   load) → `Infeasible`;
+//! * anything else — feasible only for the widened cones (the band `μ(1 ± κ)` around the
+//!   critical coefficient), no valid certificate (e.g. one that lies on the boundary of
+//!   the dual cones, when two contacts squeeze each other freely), not converged within
+//!   the iteration cap, Newton stalled — is left to Clarabel.
 //!
 //! **Certificates from the barrier.** At a point with Newton step `Δ` and decrement
 //! `λ < 1`, the Newton-corrected dual `λᵢᵃ = (−∇φ(aᵢ) − ∇²φ(aᵢ) Mᵢ Δ)/t` lies in `Q`
@@ -39,14 +45,17 @@
 //! the raw `A`) is in `K*` and the duality gap `cᵀx − bᵀy ≤ socp_tolerance · cᵀx`: then
 //! `cᵀx` is the optimum to that relative tolerance. In phase I the same construction
 //! (stationarity in `σ` gives `Σᵢ λᵢ,₀ᵃ = 1`) yields the Farkas vector above with
-//! `bᵀy = (θ + Δᵀ∇φ)/t − σ`, negative once `σ` exceeds the gap bound.
+//! `bᵀy = (θ + Δᵀ∇φ)/t − σ − (δ/t) cᵀx` for `vᵢ = D₊λᵢᵃ − (δ/t)(1, 0, 0)`, negative once
+//! `σ` exceeds the gap bound. If the Newton steps of phase II stall numerically (at large
+//! `t` near the cone boundary) a point already certified to `10³ · socp_tolerance` is
+//! accepted (Clarabel's `AlmostSolved` in spirit); otherwise fallback.
 //!
 //! Every answer is checked again by the caller's independent `verify` (equilibrium and the
 //! true cones); `iterations` counts the Newton steps of both phases.
 
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
-/// Cone enlargement of phase I and margin unit of its feasibility test.
+/// Relative shrink (×2) and widening (×1) of the cones in the two phase-I runs.
 const KAPPA: f64 = 1e-3;
 /// Phase I's regularisation `δ cᵀx`, `δ = REGULARISE / (1 + ‖x₀‖∞)` (not scaled by `t`):
 /// it keeps the barrier bounded below when two contacts can squeeze each other without
@@ -364,7 +373,8 @@ pub(super) fn solve(d: &Data, tol: f64, max_iter: u32) -> Fast {
                 PhaseOne::Borderline(why) => Fast::Fallback(why),
             };
         }
-        PhaseOne::Infeasible => unreachable!("no certificate asked"),
+        // (Not produced without a certificate asked.)
+        PhaseOne::Infeasible => return Fast::Fallback("phase I: unexpected"),
         PhaseOne::Borderline(why) => return Fast::Fallback(why),
     };
     phase_two(d, &e, z, &mut iterations)
