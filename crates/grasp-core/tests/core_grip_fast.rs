@@ -264,7 +264,6 @@ fn fast_path_scope_and_fallbacks() {
     let fast = min_grip_force_fast(&bench, 0.5, &w, &c, &s).expect("fast path");
     assert_eq!(fast.status, GripForceStatus::Solved);
     assert!(fast.iterations > 0 && fast.iterations <= s.socp_max_iter);
-    eprintln!("bench box: {} Newton steps", fast.iterations);
     let reference = min_grip_force_clarabel(&bench, 0.5, &w, &c, &s);
     let (a, b) = (
         fast.total_normal_force.unwrap(),

@@ -211,11 +211,7 @@ impl<const V: usize> Barrier<V> {
                 }
             }
         }
-        for k in 0..V {
-            for l in 0..k {
-                h[k][l] = h[l][k];
-            }
-        }
+        symmetrise(&mut h);
         let dw = cholesky_solve(h, g.map(|x| -x))?;
         let slope: f64 = (0..V).map(|k| g[k] * dw[k]).sum();
         let dual = std::array::from_fn(|i| {
@@ -254,6 +250,16 @@ impl<const V: usize> Barrier<V> {
         }
         // At machine precision the decrement is ~0 and no step decreases f: centred.
         (step.dec2 < 1e-12).then_some(step)
+    }
+}
+
+/// Copies the upper triangle of `h` to the lower one.
+#[allow(clippy::needless_range_loop)]
+fn symmetrise<const V: usize>(h: &mut [[f64; V]; V]) {
+    for k in 0..V {
+        for l in 0..k {
+            h[k][l] = h[l][k];
+        }
     }
 }
 
@@ -354,7 +360,7 @@ pub(super) fn solve(d: &Data, tol: f64, max_iter: u32) -> Fast {
         max_iter,
         ..*d
     };
-    if !(d.mu > 0.0) {
+    if d.mu.is_nan() || d.mu <= 0.0 {
         return Fast::Fallback("mu = 0");
     }
     let Some(e) = Elimination::new(d) else {
@@ -445,7 +451,8 @@ fn phase_one(d: &Data, e: &Elimination, mu_c: f64, cert: bool, iterations: &mut 
         if strictly_inside(&z) {
             return PhaseOne::Feasible(z);
         }
-        if !(w.iter().map(|v| v.abs()).fold(0.0, f64::max) <= 1e10 * scale) {
+        let w_max = w.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        if w_max.is_nan() || w_max > 1e10 * scale {
             return PhaseOne::Borderline("phase I: diverged");
         }
         if step.dec2 > CENTRED {
@@ -510,7 +517,7 @@ fn phase_two(d: &Data, e: &Elimination, z0: [f64; 3], iterations: &mut u32) -> F
     };
     let mut z = z0;
     let obj0 = c9.dot(&e.x(&z));
-    if !(obj0 > 0.0) {
+    if obj0.is_nan() || obj0 <= 0.0 {
         return Fast::Fallback("phase II: start objective not positive");
     }
     let mut t = THETA / obj0;
