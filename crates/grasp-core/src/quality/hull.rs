@@ -141,6 +141,9 @@ struct WorkFacet<const D: usize> {
     /// Iteration stamp of the last visibility test and its answer.
     stamp: u32,
     visible: bool,
+    /// While this facet is visible from the point being added: `cone[k]` is the new facet
+    /// on its horizon ridge opposite `vertices[k]` (set only for horizon slots).
+    cone: [u32; D],
 }
 
 struct Builder<'a, const D: usize> {
@@ -152,8 +155,11 @@ struct Builder<'a, const D: usize> {
     // Scratch reused across iterations.
     visible: Vec<u32>,
     new_facets: Vec<u32>,
-    ridges: Vec<(u64, [u32; D], u32, usize)>,
+    /// For each new facet: the visible facet and slot of its horizon ridge.
+    cone_of: Vec<(u32, u8)>,
     pending: Vec<u32>,
+    /// Residuals of the points while the initial simplex is chosen.
+    residual: Vec<[f64; D]>,
     /// New facets' planes from the two planes at their horizon ridge (checked on the
     /// vertices; Gram–Schmidt when the check fails) instead of Gram–Schmidt always.
     ridge_planes: bool,
@@ -190,14 +196,6 @@ fn orthogonalise<const D: usize>(v: &mut [f64; D], basis: &[[f64; D]]) -> f64 {
     dot(v, v).sqrt()
 }
 
-/// FNV-1a of a ridge key, to sort ridges by a `u64` before comparing whole keys.
-#[inline]
-fn ridge_hash(key: &[u32]) -> u64 {
-    key.iter().fold(0xcbf2_9ce4_8422_2325, |h, &x| {
-        (h ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
 impl<'a, const D: usize> Builder<'a, D> {
     fn new(pts: &'a [[f64; D]], tol: f64) -> Self {
         Self {
@@ -208,10 +206,18 @@ impl<'a, const D: usize> Builder<'a, D> {
             next_outside: vec![NONE; pts.len()],
             visible: Vec::new(),
             new_facets: Vec::new(),
-            ridges: Vec::new(),
+            cone_of: Vec::new(),
             pending: Vec::new(),
+            residual: Vec::new(),
             ridge_planes: false,
         }
+    }
+
+    /// Facet `f` was found visible in the visibility search stamped `stamp`.
+    #[inline]
+    fn is_visible(&self, f: u32, stamp: u32) -> bool {
+        let f = &self.facets[f as usize];
+        f.visible && f.stamp == stamp
     }
 
     #[inline]
@@ -298,6 +304,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             furthest_dist: 0.0,
             stamp: 0,
             visible: false,
+            cone: [NONE; D],
         });
         (self.facets.len() - 1) as u32
     }
@@ -358,23 +365,44 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
         let mut chosen = 1usize; // basis vectors so far
         let mut extra = axis_best.2 as u32;
+        // Residuals of every point against the basis so far, one modified Gram–Schmidt
+        // step per new basis vector (the first pass of `orthogonalise`, done
+        // incrementally); the winner's residual is then recomputed in full (second pass
+        // included) for its basis vector.
+        let mut residual = std::mem::take(&mut self.residual);
+        residual.clear();
+        residual.extend(self.pts.iter().map(|p| sub(p, &origin)));
         while chosen < D {
-            let mut best = (0.0, NONE, [0.0; D]);
-            for (i, p) in self.pts.iter().enumerate() {
-                let mut v = sub(p, &origin);
-                let r = orthogonalise(&mut v, &basis[..chosen]);
+            let q = basis[chosen - 1];
+            let mut best = (0.0, NONE);
+            for (i, v) in residual.iter_mut().enumerate() {
+                let c = dot(v, &q);
+                for (vi, qi) in v.iter_mut().zip(&q) {
+                    *vi -= c * qi;
+                }
+                let r = dot(v, v);
                 if r > best.0 {
-                    best = (r, i as u32, v);
+                    best = (r, i as u32);
                 }
             }
-            if best.0 <= self.tol {
+            let mut v = [0.0; D];
+            let r = match best.1 {
+                NONE => 0.0,
+                i => {
+                    v = sub(&self.pts[i as usize], &origin);
+                    orthogonalise(&mut v, &basis[..chosen])
+                }
+            };
+            if r <= self.tol {
+                self.residual = residual;
                 return Err(HullResult::Degenerate { rank: chosen });
             }
             simplex[chosen] = extra;
             extra = best.1;
-            basis[chosen] = best.2.map(|x| x / best.0);
+            basis[chosen] = v.map(|x| x / r);
             chosen += 1;
         }
+        self.residual = residual;
         // Vertices: simplex[0..D] plus `extra` (the D+1-th).
         let all: Vec<u32> = simplex
             .iter()
@@ -562,12 +590,12 @@ impl<'a, const D: usize> Builder<'a, D> {
         // visible. The new facet keeps the visible facet's vertices with slot k → p, so its
         // neighbour opposite p is that invisible facet.
         self.new_facets.clear();
-        self.ridges.clear();
+        self.cone_of.clear();
         for vi in 0..self.visible.len() {
             let v = self.visible[vi];
             for k in 0..D {
                 let nb = self.facets[v as usize].neighbors[k];
-                if self.facets[nb as usize].visible && self.facets[nb as usize].stamp == stamp {
+                if self.is_visible(nb, stamp) {
                     continue;
                 }
                 let mut vertices = self.facets[v as usize].vertices;
@@ -589,48 +617,62 @@ impl<'a, const D: usize> Builder<'a, D> {
                     .position(|&x| x == v)
                     .ok_or("broken adjacency")?;
                 self.facets[nb as usize].neighbors[slot] = nf;
+                self.facets[v as usize].cone[k] = nf;
                 self.new_facets.push(nf);
-                // Ridges through p: opposite vertices[i], i ≠ k; key = the other D−2
-                // horizon vertices, sorted.
-                for i in 0..D {
-                    if i == k {
-                        continue;
-                    }
-                    let mut key = [NONE; D];
-                    let mut s = 0;
-                    for (j, &x) in vertices.iter().enumerate() {
-                        if j != i && j != k {
-                            key[s] = x;
-                            s += 1;
-                        }
-                    }
-                    // Insertion sort: s = D − 2 is tiny.
-                    for a in 1..s {
-                        let mut b = a;
-                        while b > 0 && key[b - 1] > key[b] {
-                            key.swap(b - 1, b);
-                            b -= 1;
-                        }
-                    }
-                    self.ridges.push((ridge_hash(&key[..s]), key, nf, i));
+                self.cone_of.push((v, k as u8));
+            }
+        }
+        // The new facets' mutual neighbours, across the ridges through p, by walking the
+        // old hull around each horizon subridge (no search): for new facet nf on horizon
+        // ridge (v, k) and a slot i ≠ k, let S = v's vertices without v[i] and v[k] (D − 2
+        // vertices, a face of the horizon). The facets of the old hull containing S form a
+        // cycle; from v, cross the ridge opposite v[i] and keep rotating about S through
+        // visible facets until the next facet is invisible. That last visible facet `cur`
+        // and its crossing slot are a horizon ridge S ∪ {y}, whose new facet S ∪ {y, p}
+        // shares the ridge S ∪ {p} with nf (opposite y in it, opposite v[i] in nf).
+        let limit = self.visible.len();
+        for ni in 0..self.new_facets.len() {
+            let nf = self.new_facets[ni];
+            let (v, k) = self.cone_of[ni];
+            let k = k as usize;
+            for i in 0..D {
+                if i == k || self.facets[nf as usize].neighbors[i] != NONE {
+                    continue;
                 }
+                let (mut cur, mut out, mut y) = (v, i, self.facets[v as usize].vertices[k]);
+                let mut steps = 0;
+                let (other, slot_y) = loop {
+                    let cf = &self.facets[cur as usize];
+                    let g = cf.neighbors[out];
+                    if !self.is_visible(g, stamp) {
+                        let y_slot = cf.vertices.iter().position(|&x| x == y);
+                        break (cf.cone[out], y_slot.ok_or("broken adjacency")?);
+                    }
+                    steps += 1;
+                    if steps > limit {
+                        return Err("horizon is not a closed ridge cycle");
+                    }
+                    let gf = &self.facets[g as usize];
+                    let z = gf
+                        .neighbors
+                        .iter()
+                        .position(|&x| x == cur)
+                        .ok_or("broken adjacency")?;
+                    out = gf
+                        .vertices
+                        .iter()
+                        .position(|&x| x == y)
+                        .ok_or("broken adjacency")?;
+                    y = gf.vertices[z];
+                    cur = g;
+                };
+                let back = self.facets[other as usize].neighbors[slot_y];
+                if other == nf || (back != NONE && back != nf) {
+                    return Err("horizon is not a closed ridge cycle");
+                }
+                self.facets[nf as usize].neighbors[i] = other;
+                self.facets[other as usize].neighbors[slot_y] = nf;
             }
-        }
-        // Each ridge through p is shared by exactly two new facets.
-        self.ridges
-            .sort_unstable_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-        if !self.ridges.len().is_multiple_of(2) {
-            return Err("horizon is not a closed ridge cycle");
-        }
-        for (c, pair) in self.ridges.chunks_exact(2).enumerate() {
-            let ((_, ka, fa, ia), (_, kb, fb, ib)) = (pair[0], pair[1]);
-            // Exactly two: the next pair must start with another ridge.
-            let shared_again = self.ridges.get(2 * c + 2).is_some_and(|r| r.1 == ka);
-            if ka != kb || shared_again {
-                return Err("horizon is not a closed ridge cycle");
-            }
-            self.facets[fa as usize].neighbors[ia] = fb;
-            self.facets[fb as usize].neighbors[ib] = fa;
         }
         // Orphaned outside points go to the first new facet they are beyond (as qhull
         // does; any outside facet is correct, the farthest only saves iterations): a point
