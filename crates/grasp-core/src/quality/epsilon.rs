@@ -1,9 +1,10 @@
 //! Force closure and the Ferrari–Canny ε in the L1 grasp wrench space.
 
-use super::hull::{HullResult, NearestFacetResult, convex_hull, nearest_facet};
+use super::hull::{HullResult, HullWorkspace, NearestFacetResult, convex_hull, nearest_facet_in};
 use super::{QualityContact, QualitySettings, tangent_basis, validate_contacts, validate_point};
 use crate::Error;
 use nalgebra::{Point3, Vector3, Vector6};
+use std::cell::RefCell;
 
 /// How [`epsilon_l1`] came out.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,6 +150,11 @@ fn validate_epsilon_input(
 /// 6 dimensions is [`EpsilonStatus::RankDeficient`].
 ///
 /// Never panics: invalid input gives [`EpsilonStatus::InvalidInput`] with ε = 0.
+///
+/// Allocation-free once warm: the wrenches, the cone edges' `(cos aⱼ, sin aⱼ)` (recomputed
+/// only when `s.cone_edges` changes) and the expanding polytope's storage live in a
+/// per-thread scratch reused across calls (a fresh one if that is unavailable, e.g. during
+/// thread teardown).
 pub fn epsilon_l1(
     contacts: &[QualityContact],
     mu: f64,
@@ -156,14 +162,72 @@ pub fn epsilon_l1(
     torque_scale_radius: f64,
     s: &QualitySettings,
 ) -> EpsilonResult {
-    let (points, tol) = match wrench_points(contacts, mu, centroid, torque_scale_radius, s) {
-        Ok(p) => p,
-        Err(result) => return *result,
+    let run = |scratch: &mut Scratch| {
+        epsilon_l1_in(contacts, mu, centroid, torque_scale_radius, s, scratch)
     };
-    let wrenches = points.len();
-    let scale = tol / s.hull_tolerance;
+    SCRATCH
+        .try_with(|cell| match cell.try_borrow_mut() {
+            Ok(mut scratch) => Some(run(&mut scratch)),
+            Err(_) => None,
+        })
+        .ok()
+        .flatten()
+        .unwrap_or_else(|| run(&mut Scratch::default()))
+}
+
+/// Reusable storage of [`epsilon_l1`].
+#[derive(Default)]
+struct Scratch {
+    points: Vec<[f64; 6]>,
+    /// `(cos aⱼ, sin aⱼ)` of the cone edges for `trig.len()` edges.
+    trig: Vec<(f64, f64)>,
+    hull: HullWorkspace<6>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::default();
+}
+
+fn epsilon_l1_in(
+    contacts: &[QualityContact],
+    mu: f64,
+    centroid: &Point3<f64>,
+    torque_scale_radius: f64,
+    s: &QualitySettings,
+    scratch: &mut Scratch,
+) -> EpsilonResult {
+    let wrenches = contacts.len() * s.cone_edges;
+    if let Err(e) = validate_epsilon_input(contacts, mu, centroid, torque_scale_radius, s) {
+        return invalid(e);
+    }
+    let k = s.cone_edges;
+    if scratch.trig.len() != k {
+        scratch.trig.clear();
+        scratch.trig.extend((0..k).map(|j| {
+            let a = std::f64::consts::TAU * j as f64 / k as f64;
+            (a.cos(), a.sin())
+        }));
+    }
+    // The same arithmetic as `grasp_wrenches`, so the same wrenches bit for bit.
+    let points = &mut scratch.points;
+    points.clear();
+    for c in contacts {
+        let arm = (c.point - centroid) / torque_scale_radius;
+        let n = c.normal.normalize();
+        let (t1, t2) = tangent_basis(&n);
+        for &(cos, sin) in &scratch.trig {
+            let f = -n + mu * (cos * t1 + sin * t2);
+            let t = arm.cross(&f);
+            points.push([f.x, f.y, f.z, t.x, t.y, t.z]);
+        }
+    }
+    let scale = max_norm(points);
+    if scale == 0.0 {
+        return EpsilonResult::without_hull(EpsilonStatus::RankDeficient, 0, wrenches);
+    }
+    let tol = s.hull_tolerance * scale;
     let certain = s.epsilon_tolerance.max(NEAR_BOUNDARY * scale);
-    match nearest_facet::<6>(&points, tol) {
+    match nearest_facet_in::<6>(points, tol, &mut scratch.hull) {
         NearestFacetResult::Degenerate { rank } => {
             EpsilonResult::without_hull(EpsilonStatus::RankDeficient, rank, wrenches)
         }
@@ -180,7 +244,7 @@ pub fn epsilon_l1(
         }
         // Not force closure, near the boundary, or a numerical breakdown: the full hull
         // decides.
-        _ => from_full_hull(&points, tol, s),
+        _ => from_full_hull(points, tol, s),
     }
 }
 
@@ -219,23 +283,14 @@ fn wrench_points(
 ) -> Result<(Vec<[f64; 6]>, f64), Box<EpsilonResult>> {
     let wrenches = contacts.len() * s.cone_edges;
     if let Err(e) = validate_epsilon_input(contacts, mu, centroid, torque_scale_radius, s) {
-        return Err(Box::new(EpsilonResult::without_hull(
-            EpsilonStatus::InvalidInput {
-                reason: e.to_string(),
-            },
-            0,
-            0,
-        )));
+        return Err(Box::new(invalid(e)));
     }
     let points: Vec<[f64; 6]> =
         grasp_wrenches(contacts, mu, centroid, torque_scale_radius, s.cone_edges)
             .iter()
             .map(|w| (*w).into())
             .collect();
-    let scale = points
-        .iter()
-        .map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt())
-        .fold(0.0, f64::max);
+    let scale = max_norm(&points);
     if scale == 0.0 {
         return Err(Box::new(EpsilonResult::without_hull(
             EpsilonStatus::RankDeficient,
@@ -244,6 +299,24 @@ fn wrench_points(
         )));
     }
     Ok((points, s.hull_tolerance * scale))
+}
+
+fn invalid(e: Error) -> EpsilonResult {
+    EpsilonResult::without_hull(
+        EpsilonStatus::InvalidInput {
+            reason: e.to_string(),
+        },
+        0,
+        0,
+    )
+}
+
+/// Largest Euclidean norm of the wrenches (0 for none).
+fn max_norm(points: &[[f64; 6]]) -> f64 {
+    points
+        .iter()
+        .map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt())
+        .fold(0.0, f64::max)
 }
 
 /// ε, status and weakest direction from the full hull of `points`.

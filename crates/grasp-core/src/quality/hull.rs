@@ -67,7 +67,7 @@ pub enum HullResult<const D: usize> {
 /// Convex hull of `points` with absolute distance tolerance `tol` (> 0; see the module
 /// docs). Non-finite coordinates or a non-positive tolerance give [`HullResult::Failed`].
 pub fn convex_hull<const D: usize>(points: &[[f64; D]], tol: f64) -> HullResult<D> {
-    Builder::new(points, tol).run()
+    Builder::new(points, tol, HullWorkspace::default()).run()
 }
 
 /// Outcome of [`nearest_facet`].
@@ -110,9 +110,35 @@ pub enum NearestFacetResult<const D: usize> {
 /// the origin is on or outside `W` (the facet's hyperplane separates it, within `tol`), but
 /// `F` need not be the facet of `W` with the smallest offset.
 pub fn nearest_facet<const D: usize>(points: &[[f64; D]], tol: f64) -> NearestFacetResult<D> {
-    let mut builder = Builder::new(points, tol);
+    nearest_facet_in(points, tol, &mut HullWorkspace::default())
+}
+
+/// [`nearest_facet`] with its storage taken from (and left in) `ws`, so that repeated calls
+/// reusing one workspace allocate nothing once it has grown to the problem's size.
+pub fn nearest_facet_in<const D: usize>(
+    points: &[[f64; D]],
+    tol: f64,
+    ws: &mut HullWorkspace<D>,
+) -> NearestFacetResult<D> {
+    let mut builder = Builder::new(points, tol, std::mem::take(ws));
     builder.ridge_planes = true;
-    builder.expand_nearest()
+    let result = builder.expand_nearest();
+    *ws = builder.into_workspace();
+    result
+}
+
+/// Reusable storage of the hull builder (facets, links and scratch lists): see
+/// [`nearest_facet_in`]. Contents between calls are meaningless; only capacity is kept.
+#[derive(Debug, Default)]
+pub struct HullWorkspace<const D: usize> {
+    facets: Vec<WorkFacet<D>>,
+    next_outside: Vec<u32>,
+    visible: Vec<u32>,
+    new_facets: Vec<u32>,
+    cone_of: Vec<(u32, u8)>,
+    pending: Vec<u32>,
+    residual: Vec<[f64; D]>,
+    is_vertex: Vec<bool>,
 }
 
 impl<const D: usize> ConvexHull<D> {
@@ -123,6 +149,15 @@ impl<const D: usize> ConvexHull<D> {
         self.facets
             .iter()
             .min_by(|a, b| a.offset.total_cmp(&b.offset))
+    }
+}
+
+/// The `D + 1` vertices of the initial simplex: `.0` then `.1`.
+struct Simplex<const D: usize>([u32; D], u32);
+
+impl<const D: usize> Simplex<D> {
+    fn iter(&self) -> impl Iterator<Item = u32> + '_ {
+        self.0.iter().copied().chain(std::iter::once(self.1))
     }
 }
 
@@ -160,6 +195,8 @@ struct Builder<'a, const D: usize> {
     pending: Vec<u32>,
     /// Residuals of the points while the initial simplex is chosen.
     residual: Vec<[f64; D]>,
+    /// Points of the partial hull ([`nearest_facet`]).
+    is_vertex: Vec<bool>,
     /// New facets' planes from the two planes at their horizon ridge (checked on the
     /// vertices; Gram–Schmidt when the check fails) instead of Gram–Schmidt always.
     ridge_planes: bool,
@@ -197,19 +234,54 @@ fn orthogonalise<const D: usize>(v: &mut [f64; D], basis: &[[f64; D]]) -> f64 {
 }
 
 impl<'a, const D: usize> Builder<'a, D> {
-    fn new(pts: &'a [[f64; D]], tol: f64) -> Self {
+    fn new(pts: &'a [[f64; D]], tol: f64, ws: HullWorkspace<D>) -> Self {
+        let HullWorkspace {
+            mut facets,
+            mut next_outside,
+            mut visible,
+            mut new_facets,
+            mut cone_of,
+            mut pending,
+            mut residual,
+            mut is_vertex,
+        } = ws;
+        facets.clear();
+        facets.reserve(16 * D);
+        next_outside.clear();
+        next_outside.resize(pts.len(), NONE);
+        visible.clear();
+        new_facets.clear();
+        cone_of.clear();
+        pending.clear();
+        residual.clear();
+        is_vertex.clear();
         Self {
             pts,
             tol,
             interior: [0.0; D],
-            facets: Vec::with_capacity(16 * D),
-            next_outside: vec![NONE; pts.len()],
-            visible: Vec::new(),
-            new_facets: Vec::new(),
-            cone_of: Vec::new(),
-            pending: Vec::new(),
-            residual: Vec::new(),
+            facets,
+            next_outside,
+            visible,
+            new_facets,
+            cone_of,
+            pending,
+            residual,
+            is_vertex,
             ridge_planes: false,
+        }
+    }
+
+    /// The storage back, for the next call.
+    fn into_workspace(self) -> HullWorkspace<D> {
+        HullWorkspace {
+            facets: self.facets,
+            next_outside: self.next_outside,
+            visible: self.visible,
+            new_facets: self.new_facets,
+            cone_of: self.cone_of,
+            pending: self.pending,
+            residual: self.residual,
+            is_vertex: self.is_vertex,
         }
     }
 
@@ -322,7 +394,7 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// Validate the input, build the initial simplex (the same for [`convex_hull`] and
     /// [`nearest_facet`], so both agree on the rank) and its `D + 1` facets. `Err` is the
     /// final answer for invalid or rank-deficient input; `Ok` holds the simplex's vertices.
-    fn start(&mut self) -> Result<Vec<u32>, HullResult<D>> {
+    fn start(&mut self) -> Result<Simplex<D>, HullResult<D>> {
         let n = self.pts.len();
         if self.pts.iter().flatten().any(|x| !x.is_finite()) || self.tol.is_nan() || self.tol <= 0.0
         {
@@ -404,20 +476,16 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
         self.residual = residual;
         // Vertices: simplex[0..D] plus `extra` (the D+1-th).
-        let all: Vec<u32> = simplex
-            .iter()
-            .copied()
-            .chain(std::iter::once(extra))
-            .collect();
+        let all = Simplex(simplex, extra);
         for (k, c) in self.interior.iter_mut().enumerate() {
-            *c = all.iter().map(|&v| self.pts[v as usize][k]).sum::<f64>() / (D + 1) as f64;
+            *c = all.iter().map(|v| self.pts[v as usize][k]).sum::<f64>() / (D + 1) as f64;
         }
         // Facet i omits vertex all[i]; its neighbour opposite all[j] is facet j.
         for i in 0..=D {
             let mut vertices = [0u32; D];
             let mut neighbors = [0u32; D];
             let mut slot = 0;
-            for (j, &v) in all.iter().enumerate() {
+            for (j, v) in all.iter().enumerate() {
                 if j != i {
                     vertices[slot] = v;
                     neighbors[slot] = j as u32;
@@ -440,7 +508,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             Err(done) => return done,
         };
         let mut in_simplex = vec![false; n];
-        for &v in &all {
+        for v in all.iter() {
             in_simplex[v as usize] = true;
         }
         for p in 0..n as u32 {
@@ -491,7 +559,7 @@ impl<'a, const D: usize> Builder<'a, D> {
 
     /// [`nearest_facet`]'s loop on the builder (no outside sets: every support query scans
     /// all points, which are few).
-    fn expand_nearest(mut self) -> NearestFacetResult<D> {
+    fn expand_nearest(&mut self) -> NearestFacetResult<D> {
         let all = match self.start() {
             Ok(all) => all,
             Err(HullResult::Degenerate { rank }) => return NearestFacetResult::Degenerate { rank },
@@ -502,11 +570,12 @@ impl<'a, const D: usize> Builder<'a, D> {
                 };
             }
         };
-        let mut is_vertex = vec![false; self.pts.len()];
-        for &v in &all {
-            is_vertex[v as usize] = true;
+        self.is_vertex.clear();
+        self.is_vertex.resize(self.pts.len(), false);
+        for v in all.iter() {
+            self.is_vertex[v as usize] = true;
         }
-        let mut vertices = all.len();
+        let mut vertices = D + 1;
         let mut stamp = 0u32;
         loop {
             let mut nearest = (f64::INFINITY, NONE);
@@ -541,7 +610,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 };
             }
             let p = support.1;
-            if is_vertex[p as usize] {
+            if self.is_vertex[p as usize] {
                 // A vertex of the partial hull beyond one of its facets: round-off broke
                 // convexity.
                 return NearestFacetResult::Failed {
@@ -552,7 +621,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             if let Err(reason) = self.add_point(f0, p, stamp) {
                 return NearestFacetResult::Failed { reason };
             }
-            is_vertex[p as usize] = true;
+            self.is_vertex[p as usize] = true;
             vertices += 1;
         }
     }
