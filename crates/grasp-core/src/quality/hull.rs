@@ -18,7 +18,13 @@
 //! The result is exact up to `tol`: every input point lies at most `tol` beyond every
 //! facet hyperplane. [`nearest_facet`] runs the same steps as an expanding polytope that
 //! builds only the part of the hull near the facet nearest the origin. Dimension is a const generic (`D = 6` for wrenches); the inner loops
-//! run on fixed-size arrays and scratch vectors reused across iterations.
+//! run on fixed-size arrays and scratch vectors reused across iterations (and across calls
+//! with [`nearest_facet_in`] and a [`HullWorkspace`]).
+//!
+//! Adjacency is explicit (each facet knows its `D` neighbours), so adding a point walks
+//! rather than searches: the visible facets by breadth-first search from the facet it is
+//! beyond, the horizon as the visible facets' slots with invisible neighbours, and the new
+//! facets' mutual neighbours by rotating about each horizon subridge (see `add_point`).
 
 /// "No facet / no point" marker in the index links.
 const NONE: u32 = u32::MAX;
