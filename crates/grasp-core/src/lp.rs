@@ -358,6 +358,11 @@ impl<const N: usize> DenseRows<N> {
             self.overflow = true;
         }
     }
+    /// Removes every row (and the overflow mark).
+    pub(crate) fn clear(&mut self) {
+        self.rows.clear();
+        self.overflow = false;
+    }
     /// The rows, or `None` when more were pushed than fit.
     pub(crate) fn rows(&self) -> Option<&[([f64; N], f64)]> {
         (!self.overflow).then_some(&self.rows[..])

@@ -54,7 +54,15 @@ pub(super) struct AtOffset {
     pub(super) focus: FocusResult,
     /// The contact edges of the three faces (plane coordinates).
     pub(super) edges: [ContactEdge2; 3],
+    /// An optimal basis of the offset LP with the segment ends eliminated, when its first
+    /// stage was solved that way: a hint for the orientation bounds of the triple's other
+    /// orientations ([`BoundLp::dual_bound`]).
+    pub(super) basis: Option<LpBasis>,
 }
+
+/// An optimal basis (row indices, N = 4) of the offset LP with the segment ends eliminated
+/// ([`eliminate_segment_ends`]).
+pub(super) type LpBasis = [usize; 4];
 
 /// The offset d and the focus there, for orientation `frame.normal` with effective
 /// frictions `mu_eff` and offset interval `interval`: on convex faces the offset LP
@@ -78,7 +86,7 @@ pub(super) fn offset_and_focus(
         let at = focus_at(tr, frame, mu_eff, d, s).ok_or(NoGraspReason::PlaneMissesFaces)?;
         return Ok((d, at));
     }
-    let (d, t, f) = match s.method {
+    let (d, t, f, basis) = match s.method {
         FocusMethod::Lp => offset_lp(tr, frame, mu_eff, interval, s),
         FocusMethod::Regions => regions_offset(tr, frame, mu_eff, interval, s),
     }
@@ -101,7 +109,14 @@ pub(super) fn offset_and_focus(
         margin,
         optimum: t,
     };
-    Ok((d, AtOffset { focus, edges }))
+    Ok((
+        d,
+        AtOffset {
+            focus,
+            edges,
+            basis,
+        },
+    ))
 }
 
 /// The contact edges (plane coordinates) of the three faces at offset d: one list of
@@ -205,7 +220,11 @@ fn focus_at(
                     .as_ref()
                     .is_none_or(|b| key(&r) > key(&b.focus) * (1.0 + 1e-12) + 1e-300)
                 {
-                    best = Some(AtOffset { focus: r, edges });
+                    best = Some(AtOffset {
+                        focus: r,
+                        edges,
+                        basis: None,
+                    });
                 }
             }
         }
@@ -231,7 +250,7 @@ fn offset_lp(
     mu_eff: &[f64; 3],
     interval: (f64, f64),
     s: &StabilitySettings,
-) -> Option<(f64, f64, Point2<f64>)> {
+) -> Option<OffsetChoice> {
     offset_lp_with(tr, frame, mu_eff, interval, s, FirstStage::Exact)
 }
 
@@ -245,14 +264,20 @@ enum FirstStage {
     Clarabel,
 }
 
-/// A first-stage optimum of the offset LP (scaled): t*, one optimal (d, f), and whether
-/// that (d, f) is the only optimal one (`None`: not decided by the first stage).
+/// A first-stage optimum of the offset LP (scaled): t*, one optimal (d, f), whether
+/// that (d, f) is the only optimal one (`None`: not decided by the first stage), and the
+/// reduced LP's optimal basis when it was solved that way.
 struct FirstOptimum {
     t: f64,
     d: f64,
     f: Vector2<f64>,
     unique: Option<bool>,
+    basis: Option<LpBasis>,
 }
+
+/// The offset chosen by [`offset_lp`] or [`regions_offset`]: (d, t*, focus) in world
+/// units and the first stage's [`LpBasis`] when it has one.
+type OffsetChoice = (f64, f64, Point2<f64>, Option<LpBasis>);
 
 /// [`offset_lp`] with the first stage solved by `how`, then [`second_stage`].
 fn offset_lp_with(
@@ -262,7 +287,7 @@ fn offset_lp_with(
     interval: (f64, f64),
     s: &StabilitySettings,
     how: FirstStage,
-) -> Option<(f64, f64, Point2<f64>)> {
+) -> Option<OffsetChoice> {
     let lp = OffsetLp::new(tr, frame, mu_eff, interval)?;
     let exact = match (how, lp.dense.rows()) {
         (FirstStage::Exact, Some(rows)) => exact_first_stage(rows),
@@ -279,6 +304,7 @@ fn offset_lp_with(
                 d: z[col::D],
                 f: Vector2::new(z[col::F1], z[col::F2]),
                 unique: Some(false),
+                basis: None,
             }
         }
     };
@@ -308,16 +334,14 @@ impl<'a> OffsetLp<'a> {
     ) -> Option<Self> {
         let mut dense = OffsetRows::default();
         offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| dense.push(a, b))?;
-        let h0 = frame.normal.dot(&tr.p0.coords);
-        let sc = tr.scale;
         Some(Self {
             tr,
             frame,
             mu_eff,
             interval,
             dense,
-            h0,
-            d_range: ((interval.0 - h0) / sc, (interval.1 - h0) / sc),
+            h0: frame.normal.dot(&tr.p0.coords),
+            d_range: scaled_interval(tr, frame, interval),
         })
     }
     /// The rows as a Clarabel problem (no cost).
@@ -342,7 +366,7 @@ fn second_stage(
     lp: &OffsetLp,
     mut first: FirstOptimum,
     s: &StabilitySettings,
-) -> Option<(f64, f64, Point2<f64>)> {
+) -> Option<OffsetChoice> {
     let (tr, sc, h0) = (lp.tr, lp.tr.scale, lp.h0);
     let (dlo, dhi) = lp.d_range;
     let t_own = first.t;
@@ -362,7 +386,12 @@ fn second_stage(
         };
         offset_tie_break(lp, t_star, (first.d, first.f), margin_at, s, TIE_BREAK)?
     };
-    Some((h0 + sc * d.clamp(dlo, dhi), t_own * sc, f0 + f * sc))
+    Some((
+        h0 + sc * d.clamp(dlo, dhi),
+        t_own * sc,
+        f0 + f * sc,
+        first.basis,
+    ))
 }
 
 /// The offset LP's first stage by the dense simplex; `None` when it cannot decide. Only
@@ -370,7 +399,8 @@ fn second_stage(
 /// ([`eliminate_segment_ends`]: 4 columns, the same optimal set projected onto (f, d, t),
 /// so the same t* and the same answer to "is (f, d) unique"), else the 10 columns.
 fn exact_first_stage(rows: &[([f64; col::COUNT], f64)]) -> Option<FirstOptimum> {
-    if let Some(reduced) = eliminate_segment_ends(rows)
+    let mut reduced = DenseRows::default();
+    if eliminate_segment_ends(rows, &mut reduced)
         && let Some(r) = reduced.rows()
         && let Dense::Optimal { z, basis, y, .. } = maximize([0.0, 0.0, 0.0, 1.0], r)
     {
@@ -380,6 +410,7 @@ fn exact_first_stage(rows: &[([f64; col::COUNT], f64)]) -> Option<FirstOptimum> 
             d: z[col::D],
             f: Vector2::new(z[col::F1], z[col::F2]),
             unique: Some(optimum_is_unique(r, &basis, &y)),
+            basis: Some(basis),
         });
     }
     let mut c = [0.0; col::COUNT];
@@ -390,66 +421,146 @@ fn exact_first_stage(rows: &[([f64; col::COUNT], f64)]) -> Option<FirstOptimum> 
             d: z[col::D],
             f: Vector2::new(z[col::F1], z[col::F2]),
             unique: Some(optimum_is_unique(rows, &basis, &y)),
+            basis: None,
         }),
         Dense::Undecided => None,
     }
 }
 
-/// The offset LP's optimum t* (scaled) of [`offset_lp_optimum`].
+/// The offset LP's optimum t* (scaled) of [`BoundLp::optimum`].
 pub(super) enum OffsetOptimum {
     /// t* by the dense simplex.
     Value(f64),
-    /// A face is parallel to the plane (no rows).
-    FacesParallel,
     /// The rows do not fit the dense solver or it cannot decide.
     Undecided,
 }
 
-/// The offset LP's optimum t* (scaled) by the dense simplex on the stack, for the
-/// orientation bound: no allocation. Only t* is asked for, so it solves the offset LP
-/// with the segment ends eliminated ([`eliminate_segment_ends`]: 4 columns instead of
-/// 10, the same optimum), else the rows of [`offset_lp_rows`] as they are.
-pub(super) fn offset_lp_optimum(
-    tr: &Triple,
-    frame: &PlaneFrame,
-    mu_eff: &[f64; 3],
-    interval: (f64, f64),
-) -> OffsetOptimum {
-    let mut dense = OffsetRows::default();
-    if offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| dense.push(a, b)).is_none() {
-        return OffsetOptimum::FacesParallel;
+/// The offset LP of one orientation as the orientation bound reads it (scaled
+/// coordinates, on the stack): the rows of [`offset_lp_rows`] and, when they reduce, the
+/// same LP with the segment ends eliminated ([`eliminate_segment_ends`]: 4 columns
+/// instead of 10, the same optimum t*).
+#[derive(Default)]
+pub(super) struct BoundLp {
+    full: OffsetRows,
+    reduced: DenseRows<4>,
+    /// Whether `reduced` holds the reduced rows.
+    reduces: bool,
+    /// max(|d_lo|, |d_hi|) of the scaled offset interval: |D| ≤ this at every feasible
+    /// point (the LP has both rows).
+    d_abs: f64,
+}
+
+impl BoundLp {
+    /// Fills in the rows for orientation `frame.normal` (in place: the buffers are a few
+    /// KB, not moved); `None` when a face is parallel to the plane (no rows).
+    pub(super) fn fill(
+        &mut self,
+        tr: &Triple,
+        frame: &PlaneFrame,
+        mu_eff: &[f64; 3],
+        interval: (f64, f64),
+    ) -> Option<()> {
+        self.full.clear();
+        offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| {
+            self.full.push(a, b)
+        })?;
+        self.reduces = match self.full.rows() {
+            Some(rows) => eliminate_segment_ends(rows, &mut self.reduced),
+            None => false,
+        };
+        let (dlo, dhi) = scaled_interval(tr, frame, interval);
+        self.d_abs = dlo.abs().max(dhi.abs());
+        Some(())
     }
-    let Some(rows) = dense.rows() else {
-        return OffsetOptimum::Undecided;
-    };
-    let value = match eliminate_segment_ends(rows) {
-        Some(reduced) => match reduced.rows().map(|r| maximize([0.0, 0.0, 0.0, 1.0], r)) {
-            Some(Dense::Optimal { value, .. }) => Some(value),
-            _ => None,
-        },
-        None => None,
-    };
-    let value = value.or_else(|| {
+
+    fn reduced_rows(&self) -> Option<&[([f64; 4], f64)]> {
+        if self.reduces {
+            self.reduced.rows()
+        } else {
+            None
+        }
+    }
+
+    /// t* by the dense simplex (no allocation), and the reduced LP's optimal basis when
+    /// it was solved that way: the reduced rows, else the full rows.
+    pub(super) fn optimum(&self) -> (OffsetOptimum, Option<LpBasis>) {
+        const T: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+        if let Some(r) = self.reduced_rows()
+            && let Dense::Optimal { value, basis, .. } = maximize(T, r)
+        {
+            return (OffsetOptimum::Value(value), Some(basis));
+        }
+        let Some(rows) = self.full.rows() else {
+            return (OffsetOptimum::Undecided, None);
+        };
         let mut c = [0.0; col::COUNT];
         c[col::T] = 1.0;
         match maximize(c, rows) {
-            Dense::Optimal { value, .. } => Some(value),
-            Dense::Undecided => None,
+            Dense::Optimal { value, .. } => (OffsetOptimum::Value(value), None),
+            Dense::Undecided => (OffsetOptimum::Undecided, None),
         }
-    });
-    value.map_or(OffsetOptimum::Undecided, OffsetOptimum::Value)
+    }
+
+    /// An upper bound on t* (scaled) from a basis `basis` of the reduced rows that need
+    /// not be optimal, or even feasible, here — typically the optimal basis of another
+    /// orientation of the same triple — without solving the LP. With A_B, b_B the basis
+    /// rows and y the solution of A_Bᵀy = e_T: when y ≥ 0 (dual feasible), weak duality
+    /// gives, for every feasible x = (f, d, t), t = yᵀA_B x − rᵀx ≤ yᵀb_B − rᵀx, where
+    /// r = A_Bᵀy − e_T is the solve's round-off; |rᵀx| is bounded by |r_T||t| plus the
+    /// box rows |fₖ| ≤ [`FOCUS_BOX`] and |d| ≤ `d_abs`, so
+    /// t ≤ u/(1 ∓ |r_T|) with u = yᵀb_B + |r_F|·4 + |r_D|·d_abs (− for u ≥ 0).
+    /// Entries of y in [−10⁻⁹ max|y|, 0) (a degenerate basis) are set to 0 first; r is
+    /// computed after that, so the bound stays valid. `None` when y has a negative entry
+    /// beyond that, the basis is singular or out of range, or the rows did not reduce.
+    pub(super) fn dual_bound(&self, basis: &LpBasis) -> Option<f64> {
+        let rows = self.reduced_rows()?;
+        if basis.iter().any(|&k| k >= rows.len()) {
+            return None;
+        }
+        let a_bt: [[f64; 4]; 4] =
+            std::array::from_fn(|c| std::array::from_fn(|r| rows[basis[r]].0[c]));
+        let mut y = solve_square(a_bt, [0.0, 0.0, 0.0, 1.0])?;
+        // A degenerate basis has multipliers that are 0 up to round-off: clamped to 0 (the
+        // residual r below accounts for the change, so the bound stays valid).
+        let y_max = y.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        for v in &mut y {
+            if *v < 0.0 && *v >= -1e-9 * y_max {
+                *v = 0.0;
+            }
+        }
+        if !y.iter().all(|&v| v >= 0.0) {
+            return None;
+        }
+        let resid = |c: usize| {
+            let e = if c == col::T { 1.0 } else { 0.0 };
+            ((0..4).map(|r| a_bt[c][r] * y[r]).sum::<f64>() - e).abs()
+        };
+        let u = (0..4).map(|r| y[r] * rows[basis[r]].1).sum::<f64>()
+            + (resid(col::F1) + resid(col::F2)) * FOCUS_BOX
+            + resid(col::D) * self.d_abs;
+        let r_t = resid(col::T);
+        if !(r_t < 0.5) || !u.is_finite() {
+            return None;
+        }
+        Some(if u >= 0.0 {
+            u / (1.0 - r_t)
+        } else {
+            u / (1.0 + r_t)
+        })
+    }
 }
 
 /// The offset LP's rows in the columns (F1, F2, D, T) only, the segment ends Uᵢ, Wᵢ
 /// eliminated by Fourier–Motzkin: each face's row t − Uᵢ + Wᵢ ≤ 0 plus one upper bound
 /// Uᵢ + g·x ≤ b and one lower bound −Wᵢ + h·x ≤ c gives t + (g + h)·x ≤ b + c, for
 /// every pair (exact: given such x and t, Uᵢ = the least upper bound and Wᵢ = the
-/// greatest lower bound are feasible). `None` when the rows are not of that form (a
-/// coefficient other than ±1 on Uᵢ or Wᵢ) or the pairs do not fit a [`DenseRows`].
-fn eliminate_segment_ends(rows: &[([f64; col::COUNT], f64)]) -> Option<DenseRows<4>> {
+/// greatest lower bound are feasible). Written into `out` (in place: no copy of the
+/// buffer); `false` when the rows are not of that form (a coefficient other than ±1 on
+/// Uᵢ or Wᵢ) or the pairs do not fit a [`DenseRows`].
+fn eliminate_segment_ends(rows: &[([f64; col::COUNT], f64)], out: &mut DenseRows<4>) -> bool {
     const KEEP: [usize; 4] = [col::F1, col::F2, col::D, col::T];
     let project = |a: &[f64; col::COUNT]| KEEP.map(|k| a[k]);
-    let mut out = DenseRows::<4>::default();
+    out.clear();
     for (a, b) in rows {
         if (0..3).all(|i| a[col::u(i)] == 0.0 && a[col::w(i)] == 0.0) {
             out.push(project(a), *b);
@@ -462,10 +573,12 @@ fn eliminate_segment_ends(rows: &[([f64; col::COUNT], f64)]) -> Option<DenseRows
             match (a[u], a[w]) {
                 (0.0, 0.0) | (1.0, 0.0) | (0.0, -1.0) => {}
                 (-1.0, 1.0) if t_row.is_none() => t_row = Some((a, *b)),
-                _ => return None,
+                _ => return false,
             }
         }
-        let (ta, tb) = t_row?;
+        let Some((ta, tb)) = t_row else {
+            return false;
+        };
         for (pa, pb) in rows.iter().filter(|(a, _)| a[u] == 1.0) {
             for (qa, qb) in rows.iter().filter(|(a, _)| a[w] == -1.0) {
                 let row: [f64; col::COUNT] = std::array::from_fn(|k| ta[k] + pa[k] + qa[k]);
@@ -473,7 +586,7 @@ fn eliminate_segment_ends(rows: &[([f64; col::COUNT], f64)]) -> Option<DenseRows
             }
         }
     }
-    out.rows().is_some().then_some(out)
+    out.rows().is_some()
 }
 
 /// Dual multipliers at most this fraction of the largest count as zero in
@@ -559,10 +672,7 @@ fn offset_lp_rows(
     interval: (f64, f64),
     push: &mut impl FnMut([f64; col::COUNT], f64),
 ) -> Option<()> {
-    let sc = tr.scale;
-    let h0 = frame.normal.dot(&tr.p0.coords);
-    // Scaled coordinates x' = (x − p0)/S: d' = (d − m·p0)/S.
-    let (dlo, dhi) = ((interval.0 - h0) / sc, (interval.1 - h0) / sc);
+    let (dlo, dhi) = scaled_interval(tr, frame, interval);
     for (i, &mu) in mu_eff.iter().enumerate() {
         add_face_rows(push, tr, frame, i, mu)?;
     }
@@ -573,6 +683,13 @@ fn offset_lp_rows(
         push(dense_row(&[(k, -1.0)]), FOCUS_BOX);
     }
     Some(())
+}
+
+/// The offset interval in the LP's scaled coordinates x' = (x − p0)/S:
+/// d' = (d − **m**·p0)/S.
+fn scaled_interval(tr: &Triple, frame: &PlaneFrame, interval: (f64, f64)) -> (f64, f64) {
+    let h0 = frame.normal.dot(&tr.p0.coords);
+    ((interval.0 - h0) / tr.scale, (interval.1 - h0) / tr.scale)
 }
 
 /// Bound on each scaled focus coordinate |fₖ| of the offset LP (the faces lie within 1).
@@ -773,7 +890,8 @@ fn exact_tie_break(
     t_min: f64,
     mid: f64,
 ) -> Option<(f64, Vector2<f64>)> {
-    if let Some(reduced) = eliminate_segment_ends(rows)
+    let mut reduced = DenseRows::default();
+    if eliminate_segment_ends(rows, &mut reduced)
         && let Some(r) = reduced.rows()
         && let Some(answer) = tie_break_over(r, t_min, mid)
     {
@@ -880,7 +998,7 @@ fn regions_offset(
     mu_eff: &[f64; 3],
     interval: (f64, f64),
     s: &StabilitySettings,
-) -> Option<(f64, f64, Point2<f64>)> {
+) -> Option<OffsetChoice> {
     let (lo, hi) = interval;
     let m = frame.normal;
     // v(d) by the regions' first stage (convex faces: one chord each); −∞ off the faces.
@@ -929,6 +1047,7 @@ fn regions_offset(
         d: (d - h0) / sc,
         f: (f - f0) / sc,
         unique: None,
+        basis: None,
     };
     second_stage(&lp, first, s)
 }
@@ -1138,7 +1257,8 @@ mod tests {
             }
             positive += 1;
             let margin = |how| {
-                let (d, t, focus) = offset_lp_with(tr, frame, mu_eff, interval, &s, how).unwrap();
+                let (d, t, focus, _) =
+                    offset_lp_with(tr, frame, mu_eff, interval, &s, how).unwrap();
                 (exact_margin(tr, frame, mu_eff, d, &focus), t)
             };
             let ((me, te), (mc, tc)) = (margin(FirstStage::Exact), margin(FirstStage::Clarabel));
@@ -1169,7 +1289,11 @@ mod tests {
                 return false;
             };
             cases += 1;
-            let four = eliminate_segment_ends(rows).expect("rows of the offset form");
+            let mut four = DenseRows::default();
+            assert!(
+                eliminate_segment_ends(rows, &mut four),
+                "rows of the offset form"
+            );
             if let Dense::Optimal { value, .. } =
                 maximize([0.0, 0.0, 0.0, 1.0], four.rows().unwrap())
             {

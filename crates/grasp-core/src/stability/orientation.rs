@@ -5,7 +5,7 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::offset::{OffsetOptimum, col, offset_lp_base, offset_lp_optimum};
+use super::offset::{BoundLp, LpBasis, OffsetOptimum, col, offset_lp_base};
 use super::outcome::{CandidateOrientation, OrientationSource};
 use super::settings::StabilitySettings;
 use super::triple::{Triple, effective_mus};
@@ -161,11 +161,46 @@ fn leeway_candidates(list: &mut CandidateList, m: &Vector3<f64>, s: &StabilitySe
 /// −∞ when it certainly fails (μ'ᵢ = 0, the plane misses a face, a face ∥ plane), the
 /// offset LP's optimum t* for the LP method on convex faces (inflated by 1e-7 relative
 /// against round-off), +∞ otherwise. t* comes from the dense simplex on the stack
-/// ([`offset_lp_optimum`]); only when its rows do not fit or it cannot decide, from the
+/// ([`BoundLp::optimum`]); only when its rows do not fit or it cannot decide, from the
 /// heap-built dual simplex ([`crate::lp::Problem::max_upper_bound`]). Valid because every
 /// returned margin minᵢ sᵢ(**f**) at an offset d in the interval is a feasible t of the
 /// offset LP (it relaxes the segment sizes).
 pub(super) fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySettings) -> f64 {
+    orientation_bound_below(tr, m, s, f64::NEG_INFINITY, &mut BasisHints::default())
+}
+
+/// Optimal bases of the reduced offset LP seen so far for one triple: the first (normally
+/// the natural orientation's) and the latest, the dual hints of
+/// [`orientation_bound_below`].
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct BasisHints {
+    first: Option<LpBasis>,
+    last: Option<LpBasis>,
+}
+
+impl BasisHints {
+    /// Records an optimal basis (none: nothing to record).
+    pub(super) fn record(&mut self, basis: Option<LpBasis>) {
+        if basis.is_some() {
+            self.first = self.first.or(basis);
+            self.last = basis;
+        }
+    }
+}
+
+/// [`orientation_bound`], or a cheaper, larger upper bound when that one is already
+/// ≤ `level` (the caller prunes at `level` either way, so the decision is the same): the
+/// dual bound of [`BoundLp::dual_bound`] from the `hints`, optimal bases of other
+/// orientations of the same triple (the rows keep their layout across orientations, so
+/// such a basis often stays dual feasible; validity does not depend on it). When the LP
+/// is solved, its optimal basis is recorded in `hints`.
+pub(super) fn orientation_bound_below(
+    tr: &Triple,
+    m: &Vector3<f64>,
+    s: &StabilitySettings,
+    level: f64,
+    hints: &mut BasisHints,
+) -> f64 {
     let Ok(mu_eff) = effective_mus(tr, m) else {
         return f64::NEG_INFINITY;
     };
@@ -177,10 +212,27 @@ pub(super) fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySett
         return f64::INFINITY;
     }
     let frame = PlaneFrame::new(m);
-    let t = match offset_lp_optimum(tr, &frame, &mu_eff, interval) {
-        OffsetOptimum::Value(t) => Some(t),
-        OffsetOptimum::FacesParallel => return f64::NEG_INFINITY,
-        OffsetOptimum::Undecided => {
+    let mut lp = BoundLp::default();
+    if lp.fill(tr, &frame, &mu_eff, interval).is_none() {
+        return f64::NEG_INFINITY; // a face parallel to the plane
+    }
+    let world = |t: f64| (t + 1e-7 * (1.0 + t.abs())) * tr.scale;
+    for hint in [hints.first, hints.last].into_iter().flatten() {
+        if let Some(b) = lp.dual_bound(&hint)
+            && world(b) <= level
+        {
+            return world(b);
+        }
+        if hints.first == hints.last {
+            break;
+        }
+    }
+    let t = match lp.optimum() {
+        (OffsetOptimum::Value(t), basis) => {
+            hints.record(basis);
+            Some(t)
+        }
+        (OffsetOptimum::Undecided, _) => {
             let Some(mut p) = offset_lp_base(tr, &frame, &mu_eff, interval) else {
                 return f64::NEG_INFINITY;
             };
@@ -189,7 +241,7 @@ pub(super) fn orientation_bound(tr: &Triple, m: &Vector3<f64>, s: &StabilitySett
         }
     };
     match t {
-        Some(t) if t.is_finite() => (t + 1e-7 * (1.0 + t.abs())) * tr.scale,
+        Some(t) if t.is_finite() => world(t),
         _ => f64::INFINITY,
     }
 }
@@ -214,7 +266,13 @@ mod tests {
                         let tr = Triple::new(poly, [i, j, k], 0.6, &s).unwrap();
                         for c in candidates(&tr, &s) {
                             let b = orientation_bound(&tr, &c.normal, &s);
-                            if let Ok(g) = plan_orientation(&tr, &c.normal, c.source, &s) {
+                            if let Ok(g) = plan_orientation(
+                                &tr,
+                                &c.normal,
+                                c.source,
+                                &s,
+                                &mut BasisHints::default(),
+                            ) {
                                 planned += 1;
                                 assert!(
                                     g.margin <= b,
@@ -236,5 +294,74 @@ mod tests {
             }
         }
         assert!(planned > 20, "only {planned} planned orientations");
+    }
+
+    /// The dual bound from another orientation's optimal basis (the hint of
+    /// [`orientation_bound_below`]) is never below the exact bound (to round-off), on the box and random
+    /// hulls (every triple, μ 0.3 and 0.8), and it decides most of the prunes the exact
+    /// bound makes against the natural orientation's t*.
+    #[test]
+    fn dual_bound_from_another_orientations_basis_is_an_upper_bound() {
+        let s = StabilitySettings::default().without_quality();
+        let mut polys = vec![Polyhedron::cuboid(0.08, 0.05, 0.04).unwrap()];
+        polys.extend((11..15).map(crate::stability::test_shapes::random_hull));
+        let (mut checked, mut prunable, mut pruned_by_dual) = (0, 0, 0);
+        for poly in &polys {
+            let nf = poly.face_count();
+            for mu in [0.3, 0.8] {
+                for i in 0..nf {
+                    for j in i + 1..nf {
+                        for k in j + 1..nf {
+                            let tr = Triple::new(poly, [i, j, k], mu, &s).unwrap();
+                            let cands = candidates(&tr, &s);
+                            let Some(first) = cands.first() else { continue };
+                            let mut hints = BasisHints::default();
+                            let natural = orientation_bound_below(
+                                &tr,
+                                &first.normal,
+                                &s,
+                                f64::NEG_INFINITY,
+                                &mut hints,
+                            );
+                            if hints.first.is_none() {
+                                continue;
+                            }
+                            for c in &cands[1..] {
+                                let exact = orientation_bound(&tr, &c.normal, &s);
+                                if !exact.is_finite() {
+                                    continue;
+                                }
+                                // With level +∞ any dual bound is accepted: the cheap bound.
+                                let cheap = orientation_bound_below(
+                                    &tr,
+                                    &c.normal,
+                                    &s,
+                                    f64::INFINITY,
+                                    &mut hints.clone(),
+                                );
+                                checked += 1;
+                                // Both are computed numbers: equal optima may differ
+                                // in the last bits (the 1e-7 inflation covers that).
+                                assert!(
+                                    cheap >= exact - 1e-12 * tr.scale,
+                                    "{:?} μ {mu}: dual bound {cheap} < exact bound {exact}",
+                                    tr.faces
+                                );
+                                if exact <= natural {
+                                    prunable += 1;
+                                    pruned_by_dual += usize::from(cheap <= natural);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        eprintln!("dual bound: {checked} checked, {pruned_by_dual} of {prunable} prunes decided");
+        assert!(checked > 2000, "only {checked} orientations checked");
+        assert!(
+            pruned_by_dual * 2 > prunable,
+            "dual bound decided only {pruned_by_dual} of {prunable} prunes"
+        );
     }
 }

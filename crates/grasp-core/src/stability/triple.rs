@@ -7,7 +7,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::offset::{AtOffset, offset_and_focus};
-use super::orientation::{candidates, orientation_bound};
+use super::orientation::{BasisHints, candidates, orientation_bound_below};
 use super::outcome::{
     Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource, StabilityOutcome,
     StableGrasp,
@@ -193,15 +193,18 @@ pub(super) fn plan_triple(tr: &Triple, s: &StabilitySettings) -> StabilityOutcom
     }
     let mut best: Option<StableGrasp> = None;
     let mut worst_reason: Option<NoGraspReason> = None;
+    // Optimal offset-LP bases of this triple so far: the bounds' dual hints.
+    let mut hints = BasisHints::default();
     for c in &cands {
         // Skip an orientation whose margin bound cannot beat the best so far (its margin
         // is ≤ the bound, so it would not be `better` below): same result, fewer solves.
-        if let Some(b) = &best
-            && orientation_bound(tr, &c.normal, s) <= b.margin * CLEARLY_BETTER
-        {
-            continue;
+        if let Some(b) = &best {
+            let level = b.margin * CLEARLY_BETTER;
+            if orientation_bound_below(tr, &c.normal, s, level, &mut hints) <= level {
+                continue;
+            }
         }
-        match plan_orientation(tr, &c.normal, c.source, s) {
+        match plan_orientation(tr, &c.normal, c.source, s, &mut hints) {
             Ok(g) => {
                 let better = best
                     .as_ref()
@@ -248,7 +251,13 @@ pub fn grasp_for_orientation(
     }
     let tr = Triple::new(poly, faces, mu, settings)?;
     let m = m / len;
-    let mut out = match plan_orientation(&tr, &m, OrientationSource::Given, settings) {
+    let mut out = match plan_orientation(
+        &tr,
+        &m,
+        OrientationSource::Given,
+        settings,
+        &mut BasisHints::default(),
+    ) {
         Ok(g) => StabilityOutcome::Stable(Box::new(g)),
         Err(reason) => StabilityOutcome::NoStableGrasp { faces, mu, reason },
     };
@@ -262,17 +271,20 @@ pub fn grasp_for_orientation(
 
 /// The grasp of one plane orientation **m** (unit): μ'ᵢ (eq. 1), the offset and focus
 /// ([`offset_and_focus`]), the contact points (§3.3–3.4) and the grasp in world
-/// coordinates; no quality.
+/// coordinates; no quality. When the offset LP's first stage was solved on the reduced
+/// rows, its optimal basis is recorded in `hints` (for [`orientation_bound_below`]).
 pub(super) fn plan_orientation(
     tr: &Triple,
     m: &Vector3<f64>,
     source: OrientationSource,
     s: &StabilitySettings,
+    hints: &mut BasisHints,
 ) -> Result<StableGrasp, NoGraspReason> {
     let mu_eff = effective_mus(tr, m)?;
     let interval = offset_interval(tr.poly, &tr.faces, m).ok_or(NoGraspReason::PlaneMissesFaces)?;
     let frame = PlaneFrame::new(m);
     let (d, at) = offset_and_focus(tr, &frame, &mu_eff, interval, s)?;
+    hints.record(at.basis);
     check_focus(tr, &at, s)?;
     let (segments, points, forces) = contact_points(&at, s)?;
     let f = at.focus.focus;
