@@ -13,10 +13,21 @@
 //!
 //! **Barrier.** With `aᵢ = Dᵢxᵢ = (μ fₙ, f₁, f₂)` the cone `Kᵢ` is the standard Lorentz cone
 //! `Q = {a₀ ≥ ‖(a₁,a₂)‖}` in `aᵢ`, with the logarithmic barrier
-//! `φ(a) = −log(a₀² − a₁² − a₂²)` (degree 2, so `θ = 6` for three cones). The primal
-//! barrier method minimises `t·cᵀx + Σᵢ φ(aᵢ)` over `z` by damped Newton (3×3 Cholesky,
-//! backtracking that keeps every `aᵢ` strictly inside `Q`), `t ← 20 t` after each
-//! centring (Newton decrement `λ ≤ ½`).
+//! `φ(a) = −log q(a)`, `q(a) = a₀² − a₁² − a₂²` (degree 2, so `θ = 6` for three cones). The
+//! primal barrier method minimises `t·cᵀx + Σᵢ φ(aᵢ)` over `z` by damped Newton (3×3
+//! Cholesky; with `aᵢ = a0ᵢ + Mᵢz`, `uᵢ = MᵢᵀJaᵢ`, `J = diag(1, −1, −1)`, the Hessian is
+//! `Σᵢ −(2/qᵢ) MᵢᵀJMᵢ + (4/qᵢ²) uᵢuᵢᵀ` with `MᵢᵀJMᵢ` computed once), `t ← 100 t` after each
+//! centring in phase II (`20 t` in phase I; centred: Newton decrement `λ ≤ ½`).
+//!
+//! **Exact line search.** Along the Newton direction `Δ` each cone argument moves as
+//! `aᵢ + α dᵢ`, `dᵢ = MᵢΔ`, so `qᵢ(α) = Cᵢ + 2Bᵢα + Aᵢα²` is a quadratic and
+//! `f(α) = α (tc + r)ᵀΔ − Σᵢ log qᵢ(α)` is convex on `[0, α_max)`, `α_max` the smallest
+//! positive root of the `qᵢ` (the cone boundary, in closed form; the cone is left through
+//! `q = 0` before `a₀ = 0`). `f` is minimised by safeguarded 1-D Newton steps in the
+//! bracket `[0, α_max)` (to 10⁻³ relative): no logarithms, and after each increase of `t`
+//! the first step goes as far along the (over-long) Newton direction as pays, where
+//! Armijo halving took ≈ 7 evaluations and left ≈ 5 steps per centring (≈ 2–3 now). This
+//! is what makes the larger growth `100` pay (32 → 16 Newton steps on the bench box).
 //!
 //! **Phase I** for cones of coefficient `μ_c` minimises `σ` over `(z, σ)` with the cones
 //! relaxed, `‖(f₁,f₂)ᵢ‖ ≤ μ_c fₙ,ᵢ + σ`, from `z = 0` and `σ` large, plus a regularisation
@@ -46,7 +57,11 @@
 //! `cᵀx` is the optimum to that relative tolerance. In phase I the same construction
 //! (stationarity in `σ` gives `Σᵢ λᵢ,₀ᵃ = 1`) yields the Farkas vector above with
 //! `bᵀy = (θ + Δᵀ∇φ)/t − σ − (δ/t) cᵀx` for `vᵢ = D₊λᵢᵃ − (δ/t)(1, 0, 0)`, negative once
-//! `σ` exceeds the gap bound. If the Newton steps of phase II stall numerically (at large
+//! `σ` exceeds the gap bound. Phase II checks the certificate after *every* step whose
+//! `λ < 1` and whose predicted gap `Σᵢ aᵢᵀλᵢᵃ = (θ + ∇Φᵀ Δ)/t` (`Φ = Σᵢ φ(aᵢ)`; equal to
+//! `cᵀx − bᵀy` in exact arithmetic, by `aᵀ∇φ(a) = −2` and `∇²φ(a) a = −∇φ(a)`) is within
+//! the tolerance, not only at the centres: the certified gap decides, so stopping early is
+//! safe. If the Newton steps of phase II stall numerically (at large
 //! `t` near the cone boundary) a point already certified to `10³ · socp_tolerance` is
 //! accepted (Clarabel's `AlmostSolved` in spirit); otherwise fallback.
 //!
@@ -61,14 +76,18 @@ const KAPPA: f64 = 1e-3;
 /// it keeps the barrier bounded below when two contacts can squeeze each other without
 /// bound (a recession direction of the feasible set), with forces up to ~`4/δ`.
 const REGULARISE: f64 = 1e-3;
-/// Barrier parameter growth per centring.
-const T_GROWTH: f64 = 20.0;
+/// Barrier parameter growth per centring in phase II.
+const T_GROWTH: f64 = 100.0;
+/// Barrier parameter growth per centring in phase I.
+const T_GROWTH_PHASE_ONE: f64 = 20.0;
 /// Centring ends at Newton decrement² below this (λ ≤ ½: the dual certificates exist).
 const CENTRED: f64 = 0.25;
 /// When the Newton steps stall numerically (Hessian no longer positive definite in floating
 /// point, near the cone boundary at large `t`), a point certified to `ALMOST · tol` is
 /// accepted (cf. Clarabel's `AlmostSolved`).
 const ALMOST: f64 = 1e3;
+/// 1-D Newton steps of the exact line search (it stops earlier at 10⁻³ relative).
+const LINE_SEARCH_STEPS: usize = 12;
 /// Barrier degree of three 3-D second-order cones.
 const THETA: f64 = 6.0;
 
@@ -140,6 +159,8 @@ struct Barrier<const V: usize> {
     m: [[[f64; V]; 3]; 3],
     c: [f64; V],
     r: [f64; V],
+    /// `MᵢᵀJMᵢ`, `J = diag(1, −1, −1)` (the constant part of the Hessian blocks).
+    mjm: [[[f64; V]; V]; 3],
 }
 
 /// One Newton step's data.
@@ -148,108 +169,215 @@ struct Step<const V: usize> {
     dw: [f64; V],
     /// Newton decrement squared, `−gᵀΔ`.
     dec2: f64,
-    /// Gradient·direction, for the line search.
-    slope: f64,
     /// Newton-corrected duals `λᵢᵃ` per cone.
     dual: [[f64; 3]; 3],
+    /// `dᵢ = MᵢΔ`, the direction of the cone arguments.
+    da: [[f64; 3]; 3],
+    /// `Σᵢ aᵢᵀλᵢᵃ = (θ + ∇Φᵀ Δ)/t` (`Φ = Σᵢ φ(aᵢ)`): in phase II the duality gap `sᵀx` of
+    /// the Newton-corrected dual at the step's start point (exact arithmetic).
+    gap: f64,
 }
 
 impl<const V: usize> Barrier<V> {
-    fn args(&self, w: &[f64; V]) -> [[f64; 3]; 3] {
-        std::array::from_fn(|i| {
-            std::array::from_fn(|r| {
-                self.a0[i][r] + (0..V).map(|k| self.m[i][r][k] * w[k]).sum::<f64>()
+    fn new(a0: [[f64; 3]; 3], m: [[[f64; V]; 3]; 3], c: [f64; V], r: [f64; V]) -> Self {
+        let mjm = std::array::from_fn(|i| {
+            let mi: &[[f64; V]; 3] = &m[i];
+            std::array::from_fn(|k| {
+                std::array::from_fn(|l| {
+                    mi[0][k] * mi[0][l] - mi[1][k] * mi[1][l] - mi[2][k] * mi[2][l]
+                })
             })
-        })
+        });
+        Self { a0, m, c, r, mjm }
     }
 
-    /// `t·cᵀw + Σ φ(aᵢ)`, `None` outside the open cones.
-    fn value(&self, w: &[f64; V], t: f64) -> Option<f64> {
-        let mut f = (0..V)
-            .map(|k| (t * self.c[k] + self.r[k]) * w[k])
-            .sum::<f64>();
-        for a in self.args(w) {
-            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
-            if !(a[0] > 0.0 && det > 0.0) {
-                return None;
-            }
-            f -= det.ln();
-        }
-        f.is_finite().then_some(f)
-    }
-
-    /// The Newton step at a strictly feasible `w`, `None` if the Hessian is not positive
-    /// definite numerically.
-    fn newton(&self, w: &[f64; V], t: f64) -> Option<Step<V>> {
-        let args = self.args(w);
-        let mut g: [f64; V] = std::array::from_fn(|k| t * self.c[k] + self.r[k]);
-        let mut h = [[0.0; V]; V];
-        let mut ga = [[0.0; 3]; 3];
-        let mut ha = [[[0.0; 3]; 3]; 3];
-        for (i, a) in args.iter().enumerate() {
-            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
-            let ja = [a[0], -a[1], -a[2]];
-            let jd = [1.0, -1.0, -1.0];
+    // (Plain loops here and below: `std::array::from_fn` is not fully inlined.)
+    #[allow(clippy::needless_range_loop)]
+    fn args(&self, w: &[f64; V]) -> [[f64; 3]; 3] {
+        let mut out = self.a0;
+        for i in 0..3 {
             for r in 0..3 {
-                ga[i][r] = -2.0 * ja[r] / det;
-                for q in 0..3 {
-                    let diag = if r == q { -2.0 * jd[r] / det } else { 0.0 };
-                    ha[i][r][q] = diag + 4.0 * ja[r] * ja[q] / (det * det);
+                for k in 0..V {
+                    out[i][r] += self.m[i][r][k] * w[k];
                 }
             }
+        }
+        out
+    }
+
+    /// `dᵢ = MᵢΔ`.
+    #[allow(clippy::needless_range_loop)]
+    fn directions(&self, dw: &[f64; V]) -> [[f64; 3]; 3] {
+        let mut out = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for r in 0..3 {
+                for k in 0..V {
+                    out[i][r] += self.m[i][r][k] * dw[k];
+                }
+            }
+        }
+        out
+    }
+
+    /// `t·cᵀw + rᵀw`, the linear part of the objective.
+    fn linear(&self, w: &[f64; V], t: f64) -> f64 {
+        (0..V).map(|k| (t * self.c[k] + self.r[k]) * w[k]).sum()
+    }
+
+    /// The Newton step at a strictly feasible point with cone arguments `args`, `None` if
+    /// the Hessian is not positive definite numerically. With `Δᵢ = q(aᵢ)`, `uᵢ = MᵢᵀJaᵢ`:
+    /// `∇φ = −(2/Δᵢ) uᵢ` and `∇²φ = −(2/Δᵢ) MᵢᵀJMᵢ + (4/Δᵢ²) uᵢuᵢᵀ` (no 3×3 temporaries).
+    #[allow(clippy::needless_range_loop)]
+    fn newton(&self, args: &[[f64; 3]; 3], t: f64) -> Option<Step<V>> {
+        let mut g = [0.0; V];
+        for k in 0..V {
+            g[k] = t * self.c[k] + self.r[k];
+        }
+        let mut h = [[0.0; V]; V];
+        let mut inv_det = [0.0; 3];
+        for (i, a) in args.iter().enumerate() {
+            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            let id = 1.0 / det;
+            inv_det[i] = id;
             let m = &self.m[i];
+            let mut u = [0.0; V];
             for k in 0..V {
-                g[k] += (0..3).map(|r| m[r][k] * ga[i][r]).sum::<f64>();
-                // (H Mᵢ)[r][l] for the Hessian block Mᵢᵀ Hᵢ Mᵢ.
+                u[k] = m[0][k] * a[0] - m[1][k] * a[1] - m[2][k] * a[2];
+            }
+            let (c1, c2) = (-2.0 * id, 4.0 * id * id);
+            for k in 0..V {
+                g[k] += c1 * u[k];
                 for l in k..V {
-                    let mut s = 0.0;
-                    for r in 0..3 {
-                        let hm: f64 = (0..3).map(|q| ha[i][r][q] * m[q][l]).sum();
-                        s += m[r][k] * hm;
-                    }
-                    h[k][l] += s;
+                    h[k][l] += c1 * self.mjm[i][k][l] + c2 * u[k] * u[l];
                 }
             }
         }
         symmetrise(&mut h);
-        let dw = cholesky_solve(h, g.map(|x| -x))?;
+        let mut dw = cholesky_solve(h, g)?;
+        for k in 0..V {
+            dw[k] = -dw[k];
+        }
         let slope: f64 = (0..V).map(|k| g[k] * dw[k]).sum();
-        let dual = std::array::from_fn(|i| {
-            let md: [f64; 3] =
-                std::array::from_fn(|r| (0..V).map(|k| self.m[i][r][k] * dw[k]).sum());
-            std::array::from_fn(|r| {
-                (-ga[i][r] - (0..3).map(|q| ha[i][r][q] * md[q]).sum::<f64>()) / t
-            })
-        });
+        let gap = (THETA + slope - self.linear(&dw, t)) / t;
+        let da = self.directions(&dw);
+        // λᵢ = (−∇φ(aᵢ) − ∇²φ(aᵢ) dᵢ)/t, ∇φ(a) = −2Ja/q(a), ∇²φ(a) = −2J/q(a) + 4JaaᵀJ/q(a)².
+        let mut dual = [[0.0; 3]; 3];
+        for i in 0..3 {
+            let (a, d, id) = (&args[i], &da[i], inv_det[i]);
+            let jad = a[0] * d[0] - a[1] * d[1] - a[2] * d[2];
+            let k = 2.0 * id * (1.0 - 2.0 * id * jad) / t;
+            let l = 2.0 * id / t;
+            dual[i] = [
+                k * a[0] + l * d[0],
+                -(k * a[1] + l * d[1]),
+                -(k * a[2] + l * d[2]),
+            ];
+        }
         Some(Step {
             dw,
             dec2: -slope,
-            slope,
             dual,
+            da,
+            gap,
         })
     }
 
-    /// One damped Newton step (Armijo backtracking inside the cones); the step taken's data
-    /// (computed at the old point), or `None` when no step makes progress.
-    fn damped_step(&self, w: &mut [f64; V], t: f64) -> Option<Step<V>> {
-        let f0 = self.value(w, t)?;
-        let step = self.newton(w, t)?;
+    /// One damped Newton step with an exact line search (below) at `w` with cone arguments
+    /// `args` (both updated); the step taken's data (computed at the old point), or `None`
+    /// when no step makes progress.
+    #[allow(clippy::needless_range_loop)]
+    fn damped_step(&self, w: &mut [f64; V], args: &mut [[f64; 3]; 3], t: f64) -> Option<Step<V>> {
+        let step = self.newton(args, t)?;
         if !(step.dec2 >= 0.0 && step.dec2.is_finite()) {
             return None;
         }
-        let mut alpha = 1.0;
-        for _ in 0..60 {
-            let trial: [f64; V] = std::array::from_fn(|k| w[k] + alpha * step.dw[k]);
-            if let Some(f) = self.value(&trial, t)
-                && f <= f0 + 0.25 * alpha * step.slope
-            {
-                *w = trial;
-                return Some(step);
-            }
-            alpha *= 0.5;
+        let alpha = self.line_search(args, &step, t)?;
+        let mut trial = [0.0; V];
+        for k in 0..V {
+            trial[k] = w[k] + alpha * step.dw[k];
         }
-        // At machine precision the decrement is ~0 and no step decreases f: centred.
-        (step.dec2 < 1e-12).then_some(step)
+        let new_args = self.args(&trial);
+        let inside = new_args.iter().all(|a| {
+            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            a[0] > 0.0 && det > 0.0 && det.is_finite()
+        });
+        if inside {
+            *w = trial;
+            // Recomputed from `w` (no drift of the arguments from the data).
+            *args = new_args;
+            Some(step)
+        } else {
+            // At machine precision the decrement is ~0 and no step stays inside: centred.
+            (step.dec2 < 1e-12).then_some(step)
+        }
+    }
+
+    /// Exact line search along `Δ`: `f(α) = α·(tc + r)ᵀΔ + Σᵢ −log qᵢ(α)`,
+    /// `qᵢ(α) = Cᵢ + 2Bᵢα + Aᵢα²` (`Cᵢ = q(aᵢ)`, `Bᵢ = ⟨aᵢ, dᵢ⟩_J`, `Aᵢ = q(dᵢ)`,
+    /// `dᵢ = MᵢΔ`, `q(v) = v₀² − v₁² − v₂²`), convex on `[0, α_max)` where `α_max` is the
+    /// smallest positive root of the `qᵢ` (the cone boundary, in closed form); minimised
+    /// by safeguarded 1-D Newton steps in the bracket `[0, α_max)`. `None` if
+    /// `f'(0) = −λ² ≥ 0`.
+    fn line_search(&self, args: &[[f64; 3]; 3], step: &Step<V>, t: f64) -> Option<f64> {
+        let lin = self.linear(&step.dw, t);
+        let mut quad = [[0.0; 3]; 3];
+        let mut hi = f64::INFINITY;
+        for (i, a) in args.iter().enumerate() {
+            let d = &step.da[i];
+            let c = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            let b = a[0] * d[0] - a[1] * d[1] - a[2] * d[2];
+            let aa = d[0] * d[0] - d[1] * d[1] - d[2] * d[2];
+            quad[i] = [c, b, aa];
+            let disc = b * b - aa * c;
+            if disc >= 0.0 {
+                // Roots of c + 2bα + aα² as c/q and q/a, q = −(b + sign(b)√disc).
+                let q = -(b + b.signum() * disc.sqrt());
+                for r in [c / q, q / aa] {
+                    if r > 0.0 && r < hi {
+                        hi = r;
+                    }
+                }
+            }
+        }
+        // f'(α), f''(α).
+        let derivs = |alpha: f64| {
+            let (mut d1, mut d2) = (lin, 0.0);
+            for [c, b, aa] in quad {
+                let q = c + alpha * (2.0 * b + alpha * aa);
+                let dq = 2.0 * (b + alpha * aa);
+                d1 -= dq / q;
+                d2 += (dq * dq / q - 2.0 * aa) / q;
+            }
+            (d1, d2)
+        };
+        // f'(0) = gᵀΔ = −λ² (also rejects a NaN decrement).
+        if step.dec2.is_nan() || step.dec2 <= 0.0 {
+            return None;
+        }
+        let mut lo = 0.0;
+        let hi_cap = if hi.is_finite() { hi } else { 1e6 };
+        let mut hi = hi_cap;
+        let mut alpha = if hi < 2.0 { 0.5 * hi } else { 1.0 };
+        for _ in 0..LINE_SEARCH_STEPS {
+            let (d1, d2) = derivs(alpha);
+            if d1 < 0.0 {
+                lo = alpha;
+            } else {
+                hi = alpha;
+            }
+            let next = alpha - d1 / d2;
+            let next = if next > lo && next < hi && d2 > 0.0 {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            let done = (next - alpha).abs() <= 1e-3 * alpha;
+            alpha = next;
+            if done {
+                break;
+            }
+        }
+        (alpha > 0.0 && alpha < hi_cap).then_some(alpha)
     }
 }
 
@@ -294,18 +422,10 @@ fn cholesky_solve<const V: usize>(h: [[f64; V]; V], r: [f64; V]) -> Option<[f64;
     for i in (0..V).rev() {
         x[i] = (y[i] - (i + 1..V).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
     }
-    Some(x.map_with_index(&dsc))
-}
-
-/// `[xₖ · dₖ]`.
-trait ScaleBy<const V: usize> {
-    fn map_with_index(self, d: &[f64; V]) -> [f64; V];
-}
-
-impl<const V: usize> ScaleBy<V> for [f64; V] {
-    fn map_with_index(self, d: &[f64; V]) -> [f64; V] {
-        std::array::from_fn(|k| self[k] * d[k])
+    for k in 0..V {
+        x[k] *= dsc[k];
     }
+    Some(x)
 }
 
 /// The eliminated problem: `x = x₀ + N z`, with the QR factors for `y = R⁻¹Q₁ᵀ r`.
@@ -319,18 +439,55 @@ struct Elimination {
 }
 
 impl Elimination {
+    /// Householder QR of `Aᵀ` on plain arrays (`Hₖ = I − 2vvᵀ/vᵀv`, `Q = H₀⋯H₅`
+    /// accumulated from the right), `None` when `A` is rank-deficient.
+    #[allow(clippy::needless_range_loop)]
     fn new(d: &Data) -> Option<Self> {
-        let qr = d.a.transpose().qr();
-        let r = qr.r();
+        // Columns of Aᵀ (= rows of A), each a 9-vector.
+        let mut m: [[f64; 9]; 6] = std::array::from_fn(|j| std::array::from_fn(|r| d.a[(j, r)]));
+        let mut vs = [[0.0; 9]; 6];
+        let mut vv = [0.0; 6];
+        for k in 0..6 {
+            let norm = (k..9).map(|r| m[k][r] * m[k][r]).sum::<f64>().sqrt();
+            let alpha = if m[k][k] > 0.0 { -norm } else { norm };
+            let mut v = [0.0; 9];
+            v[k..9].copy_from_slice(&m[k][k..9]);
+            v[k] -= alpha;
+            let v2: f64 = (k..9).map(|r| v[r] * v[r]).sum();
+            m[k][k] = alpha;
+            m[k][k + 1..9].fill(0.0);
+            if v2 > 0.0 {
+                for j in k + 1..6 {
+                    let f = 2.0 * (k..9).map(|r| v[r] * m[j][r]).sum::<f64>() / v2;
+                    for r in k..9 {
+                        m[j][r] -= f * v[r];
+                    }
+                }
+            }
+            vs[k] = v;
+            vv[k] = v2;
+        }
+        let r = SMatrix::<f64, 6, 6>::from_fn(|i, j| if i <= j { m[j][i] } else { 0.0 });
         let diag = r.diagonal().abs();
         if !(diag.min() >= 1e-8 * diag.max() && diag.max().is_finite()) {
             return None;
         }
-        let mut qt = SMatrix::<f64, 9, 9>::identity();
-        qr.q_tr_mul(&mut qt);
-        let q = qt.transpose();
-        let q1: SMatrix<f64, 9, 6> = q.fixed_columns::<6>(0).into_owned();
-        let n: SMatrix<f64, 9, 3> = q.fixed_columns::<3>(6).into_owned();
+        // Q's columns: qc[j] = H₀⋯H₅ eⱼ.
+        let mut qc = [[0.0; 9]; 9];
+        for (j, col) in qc.iter_mut().enumerate() {
+            col[j] = 1.0;
+            for k in (0..6).rev() {
+                if vv[k] > 0.0 {
+                    let v = &vs[k];
+                    let f = 2.0 * (k..9).map(|r| v[r] * col[r]).sum::<f64>() / vv[k];
+                    for r in k..9 {
+                        col[r] -= f * v[r];
+                    }
+                }
+            }
+        }
+        let q1 = SMatrix::<f64, 9, 6>::from_fn(|i, j| qc[j][i]);
+        let n = SMatrix::<f64, 9, 3>::from_fn(|i, j| qc[6 + j][i]);
         let u = r.tr_solve_upper_triangular(&d.b)?;
         let x0 = q1 * u;
         Some(Self { x0, n, q1, r })
@@ -415,7 +572,10 @@ fn max_normal(x: &SVector<f64, 9>) -> f64 {
 fn phase_one(d: &Data, e: &Elimination, mu_c: f64, cert: bool, iterations: &mut u32) -> PhaseOne {
     let strictly_inside = |z: &[f64; 3]| {
         let x = e.x(z);
-        (0..3).all(|i| x[3 * i + 1].hypot(x[3 * i + 2]) < mu_c * x[3 * i])
+        (0..3).all(|i| {
+            let n = mu_c * x[3 * i];
+            n > 0.0 && x[3 * i + 1] * x[3 * i + 1] + x[3 * i + 2] * x[3 * i + 2] < n * n
+        })
     };
     if strictly_inside(&[0.0; 3]) {
         return PhaseOne::Feasible([0.0; 3]);
@@ -430,21 +590,17 @@ fn phase_one(d: &Data, e: &Elimination, mu_c: f64, cert: bool, iterations: &mut 
     let scale = 1.0 + e.x0.amax();
     let c9 = SVector::<f64, 9>::from_fn(|j, _| if j % 3 == 0 { 1.0 } else { 0.0 });
     let cz = e.n.transpose() * c9 * (REGULARISE / scale);
-    let barrier = Barrier {
-        a0,
-        m,
-        c: [0.0, 0.0, 0.0, 1.0],
-        r: [cz[0], cz[1], cz[2], 0.0],
-    };
+    let barrier = Barrier::new(a0, m, [0.0, 0.0, 0.0, 1.0], [cz[0], cz[1], cz[2], 0.0]);
     let sigma0 = (0..3)
         .map(|i| a0[i][1].hypot(a0[i][2]) - a0[i][0])
         .fold(f64::NEG_INFINITY, f64::max);
     let mut w = [0.0, 0.0, 0.0, sigma0 + scale];
     let mut t = THETA / scale;
+    let mut args = barrier.args(&w);
     while *iterations < d.max_iter {
         *iterations += 1;
         let start = w;
-        let Some(step) = barrier.damped_step(&mut w, t) else {
+        let Some(step) = barrier.damped_step(&mut w, &mut args, t) else {
             return PhaseOne::Borderline("phase I: Newton failed");
         };
         let z = [w[0], w[1], w[2]];
@@ -471,7 +627,7 @@ fn phase_one(d: &Data, e: &Elimination, mu_c: f64, cert: bool, iterations: &mut 
         } else if gap < 1e-3 * KAPPA * mu_c * max_normal(&e.x(&zs)).max(1e-300) {
             return PhaseOne::Borderline("phase I: optimum within the margin band");
         }
-        t *= T_GROWTH;
+        t *= T_GROWTH_PHASE_ONE;
     }
     PhaseOne::Borderline("phase I: iteration limit")
 }
@@ -497,12 +653,7 @@ fn phase_two(d: &Data, e: &Elimination, z0: [f64; 3], iterations: &mut u32) -> F
     let (a0, m) = cone_data(e, d.mu);
     let c9 = SVector::<f64, 9>::from_fn(|j, _| if j % 3 == 0 { 1.0 } else { 0.0 });
     let cz = e.n.transpose() * c9;
-    let barrier = Barrier {
-        a0,
-        m,
-        c: [cz[0], cz[1], cz[2]],
-        r: [0.0; 3],
-    };
+    let barrier = Barrier::new(a0, m, [cz[0], cz[1], cz[2]], [0.0; 3]);
     // The certified relative gap (of the point of objective `obj` where `step` started)
     // with the duals of `step` (module docs), if the dual point is valid.
     let certify = |obj: f64, step: &Step<3>| {
@@ -516,11 +667,13 @@ fn phase_two(d: &Data, e: &Elimination, z0: [f64; 3], iterations: &mut u32) -> F
         (in_dual_cones(&s_raw, d.mu) && gap.is_finite()).then_some(gap.abs())
     };
     let mut z = z0;
-    let obj0 = c9.dot(&e.x(&z));
+    let obj_at = |z: &[f64; 3]| c9.dot(&e.x0) + (0..3).map(|k| cz[k] * z[k]).sum::<f64>();
+    let obj0 = obj_at(&z);
     if obj0.is_nan() || obj0 <= 0.0 {
         return Fast::Fallback("phase II: start objective not positive");
     }
     let mut t = THETA / obj0;
+    let mut args = barrier.args(&z);
     // The last point certified to ALMOST · tol, kept for when the Newton steps stall.
     let mut almost: Option<SVector<f64, 9>> = None;
     let solved = |x: SVector<f64, 9>, iterations: u32| {
@@ -531,12 +684,22 @@ fn phase_two(d: &Data, e: &Elimination, z0: [f64; 3], iterations: &mut u32) -> F
     while *iterations < d.max_iter {
         *iterations += 1;
         let start = z;
-        let Some(step) = barrier.damped_step(&mut z, t) else {
+        let Some(step) = barrier.damped_step(&mut z, &mut args, t) else {
             return match almost {
                 Some(x) => solved(x, *iterations),
                 None => Fast::Fallback("phase II: Newton failed"),
             };
         };
+        // Early exit: the Newton-corrected dual's gap is small at the step's start point
+        // (checked on the raw data, as at the centres).
+        if step.dec2 < 1.0 && step.gap <= d.tol * obj_at(&start) {
+            let x = e.x(&start);
+            if let Some(gap) = certify(c9.dot(&x), &step)
+                && gap <= d.tol
+            {
+                return solved(x, *iterations);
+            }
+        }
         if step.dec2 > CENTRED {
             continue;
         }
