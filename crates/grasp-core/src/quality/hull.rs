@@ -182,6 +182,8 @@ struct WorkFacet<const D: usize> {
     /// Iteration stamp of the last visibility test and its answer.
     stamp: u32,
     visible: bool,
+    /// Distance of the point being added beyond this facet (set with `stamp`).
+    dist: f64,
     /// While this facet is visible from the point being added: `cone[k]` is the new facet
     /// on its horizon ridge opposite `vertices[k]` (set only for horizon slots).
     cone: [u32; D],
@@ -216,6 +218,60 @@ fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
 #[inline]
 fn sub<const D: usize>(a: &[f64; D], b: &[f64; D]) -> [f64; D] {
     std::array::from_fn(|i| a[i] - b[i])
+}
+
+/// Gradients of the barycentric coordinates `λ₀, …, λ_D` of the initial simplex `all`
+/// (`all[0] = origin`), from the orthonormal `basis` its greedy construction produced:
+/// `qₖ` is `all[k + 1] − origin` orthogonalised against `q₀, …, qₖ₋₁`, so the edge matrix
+/// `M = [all[1] − origin, …, all[D] − origin]` is `Q T` with `T = QᵀM` upper triangular, and
+/// `M⁻¹ = T⁻¹Qᵀ`: `∇λ_{c+1} = Σᵢ (T⁻¹)_{ci} qᵢ`, `∇λ₀ = −Σ_c ∇λ_{c+1}`. One triangular solve
+/// for all `D + 1` facets instead of a Gram–Schmidt per facet. `None` if `T` has a
+/// non-finite inverse (the caller then falls back to Gram–Schmidt).
+fn simplex_gradients<const D: usize>(
+    pts: &[[f64; D]],
+    all: &Simplex<D>,
+    origin: &[f64; D],
+    basis: &[[f64; D]; D],
+) -> Option<[[f64; D]; 8]> {
+    if D + 1 > 8 {
+        return None;
+    }
+    let mut t = [[0.0; D]; D];
+    for c in 0..D {
+        let u = sub(
+            &pts[if c + 1 < D { all.0[c + 1] } else { all.1 } as usize],
+            origin,
+        );
+        for (i, row) in t.iter_mut().enumerate().take(c + 1) {
+            row[c] = dot(&basis[i], &u);
+        }
+    }
+    // X = T⁻¹ (upper triangular) by back substitution, row by row from the last.
+    let mut x = [[0.0; D]; D];
+    for c in (0..D).rev() {
+        let d = 1.0 / t[c][c];
+        x[c][c] = d;
+        // Row c is written from the rows below it (x[m][i], m > c): indices, not iterators.
+        #[allow(clippy::needless_range_loop)]
+        for i in c + 1..D {
+            let s: f64 = (c + 1..=i).map(|m| t[c][m] * x[m][i]).sum();
+            x[c][i] = -s * d;
+        }
+    }
+    let mut g = [[0.0; D]; 8];
+    for c in 0..D {
+        let mut v = [0.0; D];
+        for i in c..D {
+            for (vk, qk) in v.iter_mut().zip(&basis[i]) {
+                *vk += x[c][i] * qk;
+            }
+        }
+        for (g0, vk) in g[0].iter_mut().zip(&v) {
+            *g0 -= vk;
+        }
+        g[c + 1] = v;
+    }
+    g.iter().flatten().all(|x| x.is_finite()).then_some(g)
 }
 
 /// Remove from `v` its components along the orthonormal `basis` by modified Gram–Schmidt
@@ -339,30 +395,42 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// `d_v·n_nb − d_nb·n_v` with `d` the distances of `p` beyond them (zero on `p`, oriented
     /// away from the interior). Accepted only if all `D` vertices lie on it within
     /// `1e-3·tol`; `None` otherwise (then Gram–Schmidt decides).
-    fn ridge_plane(&self, vertices: &[u32; D], v: u32, nb: u32, p: u32) -> Option<([f64; D], f64)> {
-        let (d_v, d_nb) = (self.dist(v, p), self.dist(nb, p));
+    fn ridge_plane(&self, vertices: &[u32; D], v: u32, nb: u32) -> Option<([f64; D], f64)> {
+        // Both distances were computed by the visibility search (`WorkFacet::dist`).
+        let (d_v, d_nb) = (self.facets[v as usize].dist, self.facets[nb as usize].dist);
         let (n_v, n_nb) = (
             &self.facets[v as usize].normal,
             &self.facets[nb as usize].normal,
         );
-        let n: [f64; D] = std::array::from_fn(|i| d_v * n_nb[i] - d_nb * n_v[i]);
+        self.checked_plane(
+            vertices,
+            std::array::from_fn(|i| d_v * n_nb[i] - d_nb * n_v[i]),
+        )
+    }
+
+    /// The plane with normal along `n` (any length, pointing away from the interior)
+    /// through `vertices`: `None` unless all of them lie on it within `1e-3·tol` and the
+    /// interior point is strictly inside.
+    #[inline]
+    fn checked_plane(&self, vertices: &[u32; D], n: [f64; D]) -> Option<([f64; D], f64)> {
         let len = dot(&n, &n).sqrt();
         if !(len > 0.0 && len.is_finite()) {
             return None;
         }
-        let n = n.map(|x| x / len);
-        let heights = vertices.map(|x| dot(&n, &self.pts[x as usize]));
+        let mut n = n;
+        for x in &mut n {
+            *x /= len;
+        }
+        let mut heights = [0.0; D];
+        for (h, &v) in heights.iter_mut().zip(vertices) {
+            *h = dot(&n, &self.pts[v as usize]);
+        }
         let offset = heights.iter().sum::<f64>() / D as f64;
         let spread = heights
             .iter()
             .map(|h| (h - offset).abs())
             .fold(0.0, f64::max);
         (spread <= 1e-3 * self.tol && dot(&n, &self.interior) < offset).then_some((n, offset))
-    }
-
-    fn push_facet(&mut self, vertices: [u32; D], neighbors: [u32; D]) -> Option<u32> {
-        let plane = self.hyperplane(&vertices)?;
-        Some(self.push_plane(vertices, neighbors, plane))
     }
 
     fn push_plane(
@@ -382,6 +450,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             furthest_dist: 0.0,
             stamp: 0,
             visible: false,
+            dist: 0.0,
             cone: [NONE; D],
         });
         (self.facets.len() - 1) as u32
@@ -417,15 +486,16 @@ impl<'a, const D: usize> Builder<'a, D> {
         let mut axis_best = (0.0, 0, 0);
         for a in 0..D {
             let (mut lo, mut hi) = (0usize, 0usize);
+            let (mut min, mut max) = (self.pts[0][a], self.pts[0][a]);
             for (i, p) in self.pts.iter().enumerate() {
-                if p[a] < self.pts[lo][a] {
-                    lo = i;
+                if p[a] < min {
+                    (lo, min) = (i, p[a]);
                 }
-                if p[a] > self.pts[hi][a] {
-                    hi = i;
+                if p[a] > max {
+                    (hi, max) = (i, p[a]);
                 }
             }
-            let spread = self.pts[hi][a] - self.pts[lo][a];
+            let spread = max - min;
             if spread > axis_best.0 {
                 axis_best = (spread, lo, hi);
             }
@@ -486,6 +556,10 @@ impl<'a, const D: usize> Builder<'a, D> {
         for (k, c) in self.interior.iter_mut().enumerate() {
             *c = all.iter().map(|v| self.pts[v as usize][k]).sum::<f64>() / (D + 1) as f64;
         }
+        let gradients = match self.ridge_planes {
+            true => simplex_gradients(self.pts, &all, &origin, &basis),
+            false => None,
+        };
         // Facet i omits vertex all[i]; its neighbour opposite all[j] is facet j.
         for i in 0..=D {
             let mut vertices = [0u32; D];
@@ -498,11 +572,16 @@ impl<'a, const D: usize> Builder<'a, D> {
                     slot += 1;
                 }
             }
-            if self.push_facet(vertices, neighbors).is_none() {
+            // λᵢ vanishes on facet i and is positive inside, so −∇λᵢ points out.
+            let plane = gradients
+                .as_ref()
+                .and_then(|g| self.checked_plane(&vertices, g[i].map(|x| -x)));
+            let Some(plane) = plane.or_else(|| self.hyperplane(&vertices)) else {
                 return Err(HullResult::Failed {
                     reason: "degenerate initial simplex",
                 });
-            }
+            };
+            self.push_plane(vertices, neighbors, plane);
         }
         Ok(all)
     }
@@ -582,8 +661,11 @@ impl<'a, const D: usize> Builder<'a, D> {
             self.is_vertex[v as usize] = true;
         }
         let mut vertices = D + 1;
+        let mut alive = D + 1;
         let mut stamp = 0u32;
         loop {
+            // A linear scan: the few iterations (≈ 4 points added on a triple) make a heap
+            // dearer than scanning the facets.
             let mut nearest = (f64::INFINITY, NONE);
             for (i, f) in self.facets.iter().enumerate() {
                 if f.alive && f.offset < nearest.0 {
@@ -611,7 +693,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                         normal: f.normal,
                         offset: f.offset,
                     },
-                    facets: self.facets.iter().filter(|f| f.alive).count(),
+                    facets: alive,
                     vertices,
                 };
             }
@@ -629,6 +711,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
             self.is_vertex[p as usize] = true;
             vertices += 1;
+            alive = alive + self.new_facets.len() - self.visible.len();
         }
     }
 
@@ -639,9 +722,11 @@ impl<'a, const D: usize> Builder<'a, D> {
         self.visible.clear();
         self.visible.push(f0);
         {
+            let d = self.dist(f0, p);
             let f = &mut self.facets[f0 as usize];
             f.stamp = stamp;
             f.visible = true;
+            f.dist = d;
         }
         let mut head = 0;
         while head < self.visible.len() {
@@ -652,10 +737,12 @@ impl<'a, const D: usize> Builder<'a, D> {
                 if self.facets[nb as usize].stamp == stamp {
                     continue;
                 }
-                let vis = self.dist(nb, p) > self.tol;
+                let d = self.dist(nb, p);
+                let vis = d > self.tol;
                 let f = &mut self.facets[nb as usize];
                 f.stamp = stamp;
                 f.visible = vis;
+                f.dist = d;
                 if vis {
                     self.visible.push(nb);
                 }
@@ -678,7 +765,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 let mut neighbors = [NONE; D];
                 neighbors[k] = nb;
                 let plane = match self.ridge_planes {
-                    true => self.ridge_plane(&vertices, v, nb, p),
+                    true => self.ridge_plane(&vertices, v, nb),
                     false => None,
                 };
                 let nf = match plane.or_else(|| self.hyperplane(&vertices)) {
