@@ -6,10 +6,27 @@ use grasp_plan::batch::{self, BatchItem, ItemResult};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use serde::Serialize;
 
-use crate::convert::json_to_py;
 use crate::errors::{IntoPyResult, guard_call, invalid_input};
 use crate::plan::Scene;
+use crate::to_py::to_py;
+
+/// A report with the `physics` key added (what `serde_json` gave by inserting it into the
+/// report's object: a map, so the keys end up sorted either way).
+#[derive(Serialize)]
+struct WithPhysics<'a, R, P> {
+    #[serde(flatten)]
+    report: &'a R,
+    physics: &'a P,
+}
+
+/// One object of `plan_dataset`: `{"object": summary, "grasps": records}`.
+#[derive(Serialize)]
+struct DatasetObject<'a, S, G> {
+    object: &'a S,
+    grasps: &'a G,
+}
 
 /// Plans every item in parallel on `jobs` threads (default: one per core) with the GIL
 /// released, and returns one dict per item, in input order.
@@ -80,14 +97,18 @@ pub fn plan_many<'py>(
                         if let Some(ms) = load {
                             r.timings.load_ms = ms;
                         }
-                        let mut v = serde_json::to_value(&*r)
-                            .map_err(|e| invalid_input(py, e.to_string()))?;
-                        if let (Some(p), Some(obj)) = (&o.record.physics, v.as_object_mut()) {
-                            let p = serde_json::to_value(p)
-                                .map_err(|e| invalid_input(py, e.to_string()))?;
-                            obj.insert("physics".into(), p);
+                        match &o.record.physics {
+                            // The report's fields and `physics`, in one sorted dict.
+                            Some(physics) => to_py(
+                                py,
+                                &WithPhysics {
+                                    report: &*r,
+                                    physics,
+                                },
+                                false,
+                            ),
+                            None => to_py(py, &*r, false),
                         }
-                        json_to_py(py, &v, false)
                     }
                     ItemResult::Error(e) => {
                         let d = PyDict::new(py);
@@ -159,8 +180,14 @@ pub fn plan_dataset<'py>(
                         &o.record,
                         o.elapsed.as_secs_f64() * 1e3,
                     );
-                    let v = serde_json::json!({ "object": summary, "grasps": records });
-                    json_to_py(py, &v, false)
+                    to_py(
+                        py,
+                        &DatasetObject {
+                            object: &summary,
+                            grasps: &records,
+                        },
+                        false,
+                    )
                 })
                 .collect()
         },

@@ -14,6 +14,7 @@ mod poly;
 mod render;
 mod robot;
 mod stability;
+mod to_py;
 
 use pyo3::prelude::*;
 

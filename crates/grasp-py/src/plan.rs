@@ -12,8 +12,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::Deserialize;
 
-use crate::convert::{json_to_py, py_to_json};
+use crate::convert::py_to_json;
 use crate::errors::{IntoPyResult, guard_call, invalid_input};
+use crate::to_py::to_py;
 
 /// A planning scene: robot (URDF), base pose, target object with μ, obstacles, settings.
 #[pyclass(module = "grasp_rs", frozen)]
@@ -86,9 +87,7 @@ impl Scene {
     /// `stability`), every field present (defaults filled in).
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = serde_json::to_value(&self.inner.file.settings)
-            .map_err(|e| invalid_input(py, e.to_string()))?;
-        json_to_py(py, &v, false)
+        to_py(py, &self.inner.file.settings, false)
     }
 
     /// The robot's actuated joint names (the order of `q`).
@@ -212,9 +211,7 @@ impl Plan {
     /// lists and floats, not numpy).
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = serde_json::to_value(&self.plan.report)
-            .map_err(|e| invalid_input(py, e.to_string()))?;
-        json_to_py(py, &v, false)
+        to_py(py, &self.plan.report, false)
     }
 
     /// `"feasible"`, `"infeasible"` or `"no_stable_grasp"`.
@@ -235,9 +232,7 @@ impl Plan {
     /// `stable_grasp`), or None when there is none.
     #[getter]
     fn grasp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = serde_json::to_value(&self.plan.report.stability)
-            .map_err(|e| invalid_input(py, e.to_string()))?;
-        json_to_py(py, &v, true)
+        to_py(py, &self.plan.report.stability, true)
     }
 
     /// The per-iteration trace of the reported candidate (all rounds), N iterations:
@@ -277,9 +272,7 @@ impl Plan {
         d.set_item("fingertip_error", floats(&|i| it[i].fingertip_error))?;
         d.set_item("torque_norm", floats(&|i| it[i].torque_norm))?;
         d.set_item("damping", floats(&|i| it[i].damping))?;
-        let rounds = serde_json::to_value(&self.plan.trace.rounds)
-            .map_err(|e| invalid_input(py, e.to_string()))?;
-        d.set_item("rounds", json_to_py(py, &rounds, true)?)?;
+        d.set_item("rounds", to_py(py, &self.plan.trace.rounds, true)?)?;
         Ok(d)
     }
 
@@ -426,8 +419,7 @@ pub fn verify<'py>(
             let v = py
                 .detach(|| grasp_plan::physics::verify_report_stability(&scene, &stability, &s))
                 .py_err(py)?;
-            let j = serde_json::to_value(&v).map_err(|e| invalid_input(py, e.to_string()))?;
-            json_to_py(py, &j, false)
+            to_py(py, &v, false)
         },
     )
 }
@@ -453,13 +445,7 @@ pub fn recheck<'py>(
             let checked = py
                 .detach(|| grasp_plan::verify::recheck_configuration(&scene, &planned))
                 .py_err(py)?;
-            checked
-                .map(|c| {
-                    let j = serde_json::to_value(&c.report)
-                        .map_err(|e| invalid_input(py, e.to_string()))?;
-                    json_to_py(py, &j, false)
-                })
-                .transpose()
+            checked.map(|c| to_py(py, &c.report, false)).transpose()
         },
     )
 }

@@ -5,9 +5,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::json_to_py;
 use crate::errors::{IntoPyResult, NoGraspError, guard_call};
 use crate::poly::Polyhedron;
+use crate::to_py::to_py;
 
 fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
     let m: FocusMethod = method
@@ -49,8 +49,7 @@ pub fn stable_grasp<'py>(
             "faces {faces:?}: no stable grasp: {reason}"
         )));
     }
-    let value = serde_json::to_value(&out).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(json_to_py(py, &value, true)?.cast_into::<PyDict>()?)
+    Ok(to_py(py, &out, true)?.cast_into::<PyDict>()?)
 }
 
 /// All unordered face triples ranked by stability margin (then ε, then face indices); the
@@ -72,10 +71,11 @@ pub fn rank_triples<'py>(
         py.detach(move || grasp_core::rank_triples(&p, mu, &s, top))
             .py_err(py)
     })?;
-    let list = PyList::empty(py);
-    for g in &ranked {
-        let value = serde_json::to_value(g).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        list.append(json_to_py(py, &value, true)?)?;
-    }
-    Ok(list)
+    PyList::new(
+        py,
+        ranked
+            .iter()
+            .map(|g| to_py(py, g, true))
+            .collect::<PyResult<Vec<_>>>()?,
+    )
 }
