@@ -288,7 +288,8 @@ fn offset_lp_with(
     s: &StabilitySettings,
     how: FirstStage,
 ) -> Option<OffsetChoice> {
-    let lp = OffsetLp::new(tr, frame, mu_eff, interval)?;
+    let mut rows = OffsetRows::default();
+    let lp = OffsetLp::new(tr, frame, mu_eff, interval, &mut rows)?;
     let exact = match (how, lp.dense.rows()) {
         (FirstStage::Exact, Some(rows)) => exact_first_stage(rows),
         _ => None,
@@ -318,7 +319,9 @@ struct OffsetLp<'a> {
     frame: &'a PlaneFrame,
     mu_eff: &'a [f64; 3],
     interval: (f64, f64),
-    dense: OffsetRows,
+    /// The dense rows, in storage the caller owns (filled in place: the fixed-size row
+    /// buffer is never moved).
+    dense: &'a OffsetRows,
     /// m·p0: the offset of the scaled origin.
     h0: f64,
     /// The scaled offset interval.
@@ -331,8 +334,9 @@ impl<'a> OffsetLp<'a> {
         frame: &'a PlaneFrame,
         mu_eff: &'a [f64; 3],
         interval: (f64, f64),
+        dense: &'a mut OffsetRows,
     ) -> Option<Self> {
-        let mut dense = OffsetRows::default();
+        dense.clear();
         offset_lp_rows(tr, frame, mu_eff, interval, &mut |a, b| dense.push(a, b))?;
         Some(Self {
             tr,
@@ -1040,7 +1044,8 @@ fn regions_offset(
         return None;
     }
     // Scaled coordinates of the common stage 2.
-    let lp = OffsetLp::new(tr, frame, mu_eff, interval)?;
+    let mut rows = OffsetRows::default();
+    let lp = OffsetLp::new(tr, frame, mu_eff, interval, &mut rows)?;
     let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
     let first = FirstOptimum {
         t: t / sc,
@@ -1180,7 +1185,8 @@ mod tests {
                     ) else {
                         continue;
                     };
-                    let Some(lp) = OffsetLp::new(&tr, &frame, &mu_eff, interval) else {
+                    let mut rows = OffsetRows::default();
+                    let Some(lp) = OffsetLp::new(&tr, &frame, &mu_eff, interval, &mut rows) else {
                         continue;
                     };
                     let problem = RandomLp {
