@@ -14,8 +14,11 @@ use super::triple::Triple;
 use crate::focus::{
     ContactEdge2, FocusMethod, FocusResult, FocusStatus, focus_point, regions_optimum,
 };
-use crate::lp::{Dense, DenseRows, Problem, maximize, min_linear_plus_norm, solve_square};
+use crate::lp::{
+    DENSE_MAX_ROWS, Dense, DenseRows, Problem, maximize, min_linear_plus_norm, solve_square,
+};
 use crate::plane::{PlaneFrame, edge_frame, polygon_chords};
+use arrayvec::ArrayVec;
 use nalgebra::{Point2, Vector2, Vector3};
 
 /// Columns (variables) of the offset LP of [`offset_lp`], in scaled coordinates
@@ -563,30 +566,45 @@ impl BoundLp {
 /// Uᵢ or Wᵢ) or the pairs do not fit a [`DenseRows`].
 fn eliminate_segment_ends(rows: &[([f64; col::COUNT], f64)], out: &mut DenseRows<4>) -> bool {
     const KEEP: [usize; 4] = [col::F1, col::F2, col::D, col::T];
-    let project = |a: &[f64; col::COUNT]| KEEP.map(|k| a[k]);
     out.clear();
-    for (a, b) in rows {
-        if (0..3).all(|i| a[col::u(i)] == 0.0 && a[col::w(i)] == 0.0) {
-            out.push(project(a), *b);
+    // One pass: the rows free of every Uᵢ, Wᵢ go straight out; per face, the row indices
+    // of its t row and of its upper (Uᵢ coefficient 1) and lower (Wᵢ coefficient −1)
+    // bounds, in row order (so the pairs come out in the order of a nested scan).
+    let mut t_row: [Option<usize>; 3] = [None; 3];
+    let mut upper: [ArrayVec<usize, DENSE_MAX_ROWS>; 3] = Default::default();
+    let mut lower: [ArrayVec<usize, DENSE_MAX_ROWS>; 3] = Default::default();
+    for (j, (a, b)) in rows.iter().enumerate() {
+        let mut free = true;
+        for i in 0..3 {
+            let pushed = match (a[col::u(i)], a[col::w(i)]) {
+                (0.0, 0.0) => continue,
+                (1.0, 0.0) => upper[i].try_push(j).is_ok(),
+                (0.0, -1.0) => lower[i].try_push(j).is_ok(),
+                (-1.0, 1.0) if t_row[i].is_none() => {
+                    t_row[i] = Some(j);
+                    true
+                }
+                _ => false,
+            };
+            if !pushed {
+                return false;
+            }
+            free = false;
+        }
+        if free {
+            out.push(KEEP.map(|k| a[k]), *b);
         }
     }
     for i in 0..3 {
-        let (u, w) = (col::u(i), col::w(i));
-        let mut t_row = None;
-        for (a, b) in rows {
-            match (a[u], a[w]) {
-                (0.0, 0.0) | (1.0, 0.0) | (0.0, -1.0) => {}
-                (-1.0, 1.0) if t_row.is_none() => t_row = Some((a, *b)),
-                _ => return false,
-            }
-        }
-        let Some((ta, tb)) = t_row else {
+        let Some(t) = t_row[i] else {
             return false;
         };
-        for (pa, pb) in rows.iter().filter(|(a, _)| a[u] == 1.0) {
-            for (qa, qb) in rows.iter().filter(|(a, _)| a[w] == -1.0) {
-                let row: [f64; col::COUNT] = std::array::from_fn(|k| ta[k] + pa[k] + qa[k]);
-                out.push(project(&row), tb + pb + qb);
+        let (ta, tb) = &rows[t];
+        for &p in &upper[i] {
+            let (pa, pb) = &rows[p];
+            for &q in &lower[i] {
+                let (qa, qb) = &rows[q];
+                out.push(KEEP.map(|k| ta[k] + pa[k] + qa[k]), tb + pb + qb);
             }
         }
     }
