@@ -347,13 +347,6 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
     }
 
-    /// Facet `f` was found visible in the visibility search stamped `stamp`.
-    #[inline]
-    fn is_visible(&self, f: u32, stamp: u32) -> bool {
-        let f = &self.facets[f as usize];
-        f.visible && f.stamp == stamp
-    }
-
     #[inline]
     fn dist(&self, f: u32, p: u32) -> f64 {
         let f = &self.facets[f as usize];
@@ -390,18 +383,19 @@ impl<'a, const D: usize> Builder<'a, D> {
         Some((n, offset))
     }
 
-    /// The plane of the new facet through horizon ridge `(v, nb)` (visible facet `v`, its
-    /// invisible neighbour `nb`) and `p`: both planes contain the ridge, so the new normal is
-    /// `d_v·n_nb − d_nb·n_v` with `d` the distances of `p` beyond them (zero on `p`, oriented
+    /// The plane of the new facet through a horizon ridge and `p`, from the planes of the
+    /// ridge's visible facet `v` and its invisible neighbour `nb` (normal and distance of `p`
+    /// beyond it, as the visibility search computed them in `WorkFacet::dist`): both planes
+    /// contain the ridge, so the new normal is `d_v·n_nb − d_nb·n_v` (zero on `p`, oriented
     /// away from the interior). Accepted only if all `D` vertices lie on it within
     /// `1e-3·tol`; `None` otherwise (then Gram–Schmidt decides).
-    fn ridge_plane(&self, vertices: &[u32; D], v: u32, nb: u32) -> Option<([f64; D], f64)> {
-        // Both distances were computed by the visibility search (`WorkFacet::dist`).
-        let (d_v, d_nb) = (self.facets[v as usize].dist, self.facets[nb as usize].dist);
-        let (n_v, n_nb) = (
-            &self.facets[v as usize].normal,
-            &self.facets[nb as usize].normal,
-        );
+    #[inline]
+    fn ridge_plane(
+        &self,
+        vertices: &[u32; D],
+        (n_v, d_v): (&[f64; D], f64),
+        (n_nb, d_nb): (&[f64; D], f64),
+    ) -> Option<([f64; D], f64)> {
         self.checked_plane(
             vertices,
             std::array::from_fn(|i| d_v * n_nb[i] - d_nb * n_v[i]),
@@ -718,28 +712,30 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// Add point `p` (outside facet `f0`): remove the facets it sees, cone the horizon to
     /// `p`, and hand the orphaned outside points to the new facets.
     fn add_point(&mut self, f0: u32, p: u32, stamp: u32) -> Result<(), &'static str> {
+        // The facets' small arrays are copied into locals once per facet visited (one
+        // bounds check each, no re-indexing of `self.facets` inside the slot loops).
+        let pp = self.pts[p as usize];
+        let tol = self.tol;
         // Visible region: breadth-first from f0 through visible facets.
         self.visible.clear();
         self.visible.push(f0);
         {
-            let d = self.dist(f0, p);
             let f = &mut self.facets[f0 as usize];
+            f.dist = dot(&f.normal, &pp) - f.offset;
             f.stamp = stamp;
             f.visible = true;
-            f.dist = d;
         }
         let mut head = 0;
-        while head < self.visible.len() {
-            let v = self.visible[head];
+        while let Some(&v) = self.visible.get(head) {
             head += 1;
-            for k in 0..D {
-                let nb = self.facets[v as usize].neighbors[k];
-                if self.facets[nb as usize].stamp == stamp {
+            let nbs = self.facets[v as usize].neighbors;
+            for nb in nbs {
+                let f = &mut self.facets[nb as usize];
+                if f.stamp == stamp {
                     continue;
                 }
-                let d = self.dist(nb, p);
-                let vis = d > self.tol;
-                let f = &mut self.facets[nb as usize];
+                let d = dot(&f.normal, &pp) - f.offset;
+                let vis = d > tol;
                 f.stamp = stamp;
                 f.visible = vis;
                 f.dist = d;
@@ -750,39 +746,56 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
         // Horizon ridges: (visible facet, slot k) whose neighbour across slot k is not
         // visible. The new facet keeps the visible facet's vertices with slot k → p, so its
-        // neighbour opposite p is that invisible facet.
+        // neighbour opposite p is that invisible facet. Two horizon ridges (v, k), (v, i) of
+        // one visible facet give new facets sharing the ridge v − {v[i], v[k]} + p (opposite
+        // v[i] in the first, v[k] in the second): those links are set here, as the new
+        // facets are pushed (their indices are known in advance), and only the links
+        // between new facets of different visible facets are left to the walk below.
         self.new_facets.clear();
         self.cone_of.clear();
         for vi in 0..self.visible.len() {
             let v = self.visible[vi];
-            for k in 0..D {
-                let nb = self.facets[v as usize].neighbors[k];
-                if self.is_visible(nb, stamp) {
+            let (v_nbs, v_verts, n_v, d_v) = {
+                let f = &self.facets[v as usize];
+                (f.neighbors, f.vertices, f.normal, f.dist)
+            };
+            let mut cone = [NONE; D];
+            let mut next = self.facets.len() as u32;
+            for (c, &nb) in cone.iter_mut().zip(&v_nbs) {
+                let nbf = &self.facets[nb as usize];
+                if !(nbf.visible && nbf.stamp == stamp) {
+                    *c = next;
+                    next += 1;
+                }
+            }
+            if next == self.facets.len() as u32 {
+                continue;
+            }
+            for (k, &nb) in v_nbs.iter().enumerate() {
+                if cone[k] == NONE {
                     continue;
                 }
-                let mut vertices = self.facets[v as usize].vertices;
+                let nbf = &self.facets[nb as usize];
+                let mut vertices = v_verts;
                 vertices[k] = p;
-                let mut neighbors = [NONE; D];
+                let mut neighbors = cone;
                 neighbors[k] = nb;
+                // The invisible neighbour's slot towards v, to point it to the new facet.
+                let slot = nbf.neighbors.iter().position(|&x| x == v);
                 let plane = match self.ridge_planes {
-                    true => self.ridge_plane(&vertices, v, nb),
+                    true => self.ridge_plane(&vertices, (&n_v, d_v), (&nbf.normal, nbf.dist)),
                     false => None,
                 };
                 let nf = match plane.or_else(|| self.hyperplane(&vertices)) {
                     Some(plane) => self.push_plane(vertices, neighbors, plane),
                     None => return Err("degenerate new facet"),
                 };
-                // The invisible neighbour now points to the new facet instead of v.
-                let slot = self.facets[nb as usize]
-                    .neighbors
-                    .iter()
-                    .position(|&x| x == v)
-                    .ok_or("broken adjacency")?;
-                self.facets[nb as usize].neighbors[slot] = nf;
-                self.facets[v as usize].cone[k] = nf;
+                debug_assert_eq!(nf, cone[k]);
+                self.facets[nb as usize].neighbors[slot.ok_or("broken adjacency")?] = nf;
                 self.new_facets.push(nf);
                 self.cone_of.push((v, k as u8));
             }
+            self.facets[v as usize].cone = cone;
         }
         // The new facets' mutual neighbours, across the ridges through p, by walking the
         // old hull around each horizon subridge (no search): for new facet nf on horizon
@@ -797,16 +810,21 @@ impl<'a, const D: usize> Builder<'a, D> {
             let nf = self.new_facets[ni];
             let (v, k) = self.cone_of[ni];
             let k = k as usize;
+            // nf's own links change only here (the walks below write other facets'), so
+            // they are kept in a local and stored once.
+            let mut nf_nbs = self.facets[nf as usize].neighbors;
+            let y0 = self.facets[v as usize].vertices[k];
             for i in 0..D {
-                if i == k || self.facets[nf as usize].neighbors[i] != NONE {
+                if i == k || nf_nbs[i] != NONE {
                     continue;
                 }
-                let (mut cur, mut out, mut y) = (v, i, self.facets[v as usize].vertices[k]);
+                let (mut cur, mut out, mut y) = (v, i, y0);
                 let mut steps = 0;
                 let (other, slot_y) = loop {
                     let cf = &self.facets[cur as usize];
                     let g = cf.neighbors[out];
-                    if !self.is_visible(g, stamp) {
+                    let gf = &self.facets[g as usize];
+                    if !(gf.visible && gf.stamp == stamp) {
                         let y_slot = cf.vertices.iter().position(|&x| x == y);
                         break (cf.cone[out], y_slot.ok_or("broken adjacency")?);
                     }
@@ -814,7 +832,6 @@ impl<'a, const D: usize> Builder<'a, D> {
                     if steps > limit {
                         return Err("horizon is not a closed ridge cycle");
                     }
-                    let gf = &self.facets[g as usize];
                     let z = gf
                         .neighbors
                         .iter()
@@ -828,13 +845,17 @@ impl<'a, const D: usize> Builder<'a, D> {
                     y = gf.vertices[z];
                     cur = g;
                 };
-                let back = self.facets[other as usize].neighbors[slot_y];
-                if other == nf || (back != NONE && back != nf) {
+                if other == nf {
                     return Err("horizon is not a closed ridge cycle");
                 }
-                self.facets[nf as usize].neighbors[i] = other;
-                self.facets[other as usize].neighbors[slot_y] = nf;
+                let back = &mut self.facets[other as usize].neighbors[slot_y];
+                if *back != NONE && *back != nf {
+                    return Err("horizon is not a closed ridge cycle");
+                }
+                *back = nf;
+                nf_nbs[i] = other;
             }
+            self.facets[nf as usize].neighbors = nf_nbs;
         }
         // Orphaned outside points go to the first new facet they are beyond (as qhull
         // does; any outside facet is correct, the farthest only saves iterations): a point
