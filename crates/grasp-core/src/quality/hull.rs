@@ -464,34 +464,42 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// [`nearest_facet`], so both agree on the rank) and its `D + 1` facets. `Err` is the
     /// final answer for invalid or rank-deficient input; `Ok` holds the simplex's vertices.
     fn start(&mut self) -> Result<Simplex<D>, HullResult<D>> {
-        let n = self.pts.len();
-        if self.pts.iter().flatten().any(|x| !x.is_finite()) || self.tol.is_nan() || self.tol <= 0.0
-        {
-            return Err(HullResult::Failed {
-                reason: "non-finite coordinate or non-positive tolerance",
+        let bad_tol = self.tol.is_nan() || self.tol <= 0.0;
+        let failed = HullResult::Failed {
+            reason: "non-finite coordinate or non-positive tolerance",
+        };
+        let Some(&first) = self.pts.first() else {
+            return Err(if bad_tol {
+                failed
+            } else {
+                HullResult::Degenerate { rank: 0 }
             });
+        };
+        // One pass for the finiteness check (`x − x` is 0 exactly when x is finite, NaN
+        // otherwise) and the coordinates' extremes (`min`/`max` as the select chains
+        // `if x < m { x } else { m }`, which vectorise).
+        let (mut min, mut max, mut nonfinite) = (first, first, [0.0; D]);
+        for p in self.pts {
+            for a in 0..D {
+                nonfinite[a] += p[a] - p[a];
+                min[a] = if p[a] < min[a] { p[a] } else { min[a] };
+                max[a] = if p[a] > max[a] { p[a] } else { max[a] };
+            }
         }
-        if n == 0 {
-            return Err(HullResult::Degenerate { rank: 0 });
+        if nonfinite.iter().any(|&x| x != 0.0) || bad_tol {
+            return Err(failed);
         }
         // Initial simplex: first the two extremes along the axis of largest spread, then
-        // repeatedly the point farthest from the affine hull of those chosen.
+        // repeatedly the point farthest from the affine hull of those chosen. The extreme
+        // points are the first attaining the extreme value (those a strict-comparison scan
+        // keeps).
         let mut simplex = [0u32; D];
         let mut axis_best = (0.0, 0, 0);
         for a in 0..D {
-            let (mut lo, mut hi) = (0usize, 0usize);
-            let (mut min, mut max) = (self.pts[0][a], self.pts[0][a]);
-            for (i, p) in self.pts.iter().enumerate() {
-                if p[a] < min {
-                    (lo, min) = (i, p[a]);
-                }
-                if p[a] > max {
-                    (hi, max) = (i, p[a]);
-                }
-            }
-            let spread = max - min;
+            let spread = max[a] - min[a];
             if spread > axis_best.0 {
-                axis_best = (spread, lo, hi);
+                let at = |v: f64| self.pts.iter().position(|p| p[a] == v).unwrap_or(0);
+                axis_best = (spread, at(min[a]), at(max[a]));
             }
         }
         if axis_best.0 <= self.tol {
@@ -556,16 +564,8 @@ impl<'a, const D: usize> Builder<'a, D> {
         };
         // Facet i omits vertex all[i]; its neighbour opposite all[j] is facet j.
         for i in 0..=D {
-            let mut vertices = [0u32; D];
-            let mut neighbors = [0u32; D];
-            let mut slot = 0;
-            for (j, v) in all.iter().enumerate() {
-                if j != i {
-                    vertices[slot] = v;
-                    neighbors[slot] = j as u32;
-                    slot += 1;
-                }
-            }
+            let neighbors: [u32; D] = std::array::from_fn(|s| (s + usize::from(s >= i)) as u32);
+            let vertices = neighbors.map(|j| all.0.get(j as usize).copied().unwrap_or(all.1));
             // λᵢ vanishes on facet i and is positive inside, so −∇λᵢ points out.
             let plane = gradients
                 .as_ref()
@@ -673,10 +673,14 @@ impl<'a, const D: usize> Builder<'a, D> {
                 };
             }
             let mut support = (f64::NEG_INFINITY, NONE);
-            for p in 0..self.pts.len() as u32 {
-                let d = self.dist(f0, p);
+            let (n0, o0) = {
+                let f = &self.facets[f0 as usize];
+                (f.normal, f.offset)
+            };
+            for (p, x) in self.pts.iter().enumerate() {
+                let d = dot(&n0, x) - o0;
                 if d > support.0 {
-                    support = (d, p);
+                    support = (d, p as u32);
                 }
             }
             if support.0 <= self.tol {
