@@ -140,8 +140,7 @@ pub struct HullWorkspace<const D: usize> {
     facets: Vec<WorkFacet<D>>,
     next_outside: Vec<u32>,
     visible: Vec<u32>,
-    new_facets: Vec<u32>,
-    cone_of: Vec<(u32, u8)>,
+    cone_of: Vec<(u32, u32, u8)>,
     pending: Vec<u32>,
     residual: Vec<[f64; D]>,
     is_vertex: Vec<bool>,
@@ -197,9 +196,11 @@ struct Builder<'a, const D: usize> {
     next_outside: Vec<u32>,
     // Scratch reused across iterations.
     visible: Vec<u32>,
-    new_facets: Vec<u32>,
-    /// For each new facet: the visible facet and slot of its horizon ridge.
-    cone_of: Vec<(u32, u8)>,
+    /// New facets of `add_point` (the facets pushed by it, `first_new..facets.len()`).
+    first_new: u32,
+    /// For each new facet: the visible facet of its horizon ridge, that facet's vertex the
+    /// new facet replaced by the point, and its slot.
+    cone_of: Vec<(u32, u32, u8)>,
     pending: Vec<u32>,
     /// Residuals of the points while the initial simplex is chosen.
     residual: Vec<[f64; D]>,
@@ -301,7 +302,6 @@ impl<'a, const D: usize> Builder<'a, D> {
             mut facets,
             mut next_outside,
             mut visible,
-            mut new_facets,
             mut cone_of,
             mut pending,
             mut residual,
@@ -312,7 +312,6 @@ impl<'a, const D: usize> Builder<'a, D> {
         next_outside.clear();
         next_outside.resize(pts.len(), NONE);
         visible.clear();
-        new_facets.clear();
         cone_of.clear();
         pending.clear();
         residual.clear();
@@ -324,7 +323,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             facets,
             next_outside,
             visible,
-            new_facets,
+            first_new: 0,
             cone_of,
             pending,
             residual,
@@ -339,7 +338,6 @@ impl<'a, const D: usize> Builder<'a, D> {
             facets: self.facets,
             next_outside: self.next_outside,
             visible: self.visible,
-            new_facets: self.new_facets,
             cone_of: self.cone_of,
             pending: self.pending,
             residual: self.residual,
@@ -709,7 +707,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
             self.is_vertex[p as usize] = true;
             vertices += 1;
-            alive = alive + self.new_facets.len() - self.visible.len();
+            alive = alive + self.facets.len() - self.first_new as usize - self.visible.len();
         }
     }
 
@@ -755,7 +753,7 @@ impl<'a, const D: usize> Builder<'a, D> {
         // v[i] in the first, v[k] in the second): those links are set here, as the new
         // facets are pushed (their indices are known in advance), and only the links
         // between new facets of different visible facets are left to the walk below.
-        self.new_facets.clear();
+        self.first_new = self.facets.len() as u32;
         self.cone_of.clear();
         for vi in 0..self.visible.len() {
             let v = self.visible[vi];
@@ -796,8 +794,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 };
                 debug_assert_eq!(nf, cone[k]);
                 self.facets[nb as usize].neighbors[slot.ok_or("broken adjacency")?] = nf;
-                self.new_facets.push(nf);
-                self.cone_of.push((v, k as u8));
+                self.cone_of.push((v, v_verts[k], k as u8));
             }
             self.facets[v as usize].cone = cone;
         }
@@ -810,14 +807,12 @@ impl<'a, const D: usize> Builder<'a, D> {
         // and its crossing slot are a horizon ridge S ∪ {y}, whose new facet S ∪ {y, p}
         // shares the ridge S ∪ {p} with nf (opposite y in it, opposite v[i] in nf).
         let limit = self.visible.len();
-        for ni in 0..self.new_facets.len() {
-            let nf = self.new_facets[ni];
-            let (v, k) = self.cone_of[ni];
+        for (ni, nf) in (self.first_new..self.facets.len() as u32).enumerate() {
+            let (v, y0, k) = self.cone_of[ni];
             let k = k as usize;
             // nf's own links change only here (the walks below write other facets'), so
             // they are kept in a local and stored once.
             let mut nf_nbs = self.facets[nf as usize].neighbors;
-            let y0 = self.facets[v as usize].vertices[k];
             for i in 0..D {
                 if i == k || nf_nbs[i] != NONE {
                     continue;
@@ -873,8 +868,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             while q != NONE {
                 let next = self.next_outside[q as usize];
                 if q != p {
-                    for ni in 0..self.new_facets.len() {
-                        let nf = self.new_facets[ni];
+                    for nf in self.first_new..self.facets.len() as u32 {
                         let d = self.dist(nf, q);
                         if d > self.tol {
                             self.add_outside(nf, q, d);
@@ -885,8 +879,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 q = next;
             }
         }
-        for ni in 0..self.new_facets.len() {
-            let nf = self.new_facets[ni];
+        for nf in self.first_new..self.facets.len() as u32 {
             if self.facets[nf as usize].outside != NONE {
                 self.pending.push(nf);
             }
