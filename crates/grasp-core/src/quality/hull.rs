@@ -403,7 +403,7 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// The plane with normal along `n` (any length, pointing away from the interior)
     /// through `vertices`: `None` unless all of them lie on it within `1e-3·tol` and the
     /// interior point is strictly inside.
-    #[inline]
+    #[inline(always)]
     fn checked_plane(&self, vertices: &[u32; D], n: [f64; D]) -> Option<([f64; D], f64)> {
         let len = dot(&n, &n).sqrt();
         if !(len > 0.0 && len.is_finite()) {
