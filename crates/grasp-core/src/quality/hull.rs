@@ -813,36 +813,42 @@ impl<'a, const D: usize> Builder<'a, D> {
             // nf's own links change only here (the walks below write other facets'), so
             // they are kept in a local and stored once.
             let mut nf_nbs = self.facets[nf as usize].neighbors;
+            let v_nbs = self.facets[v as usize].neighbors;
             for i in 0..D {
                 if i == k || nf_nbs[i] != NONE {
                     continue;
                 }
-                let (mut cur, mut out, mut y) = (v, i, y0);
+                // Unlinked, so v's neighbour across slot i is visible (the links towards
+                // invisible ones were set with the horizon): step into it, then on until
+                // the next crossing leaves the visible region. In the last visible facet
+                // the crossing slot is `out` and y (its vertex off the ridge) is at slot z.
+                let (mut cur, mut g, mut y) = (v, v_nbs[i], y0);
                 let mut steps = 0;
                 let (other, slot_y) = loop {
-                    let cf = &self.facets[cur as usize];
-                    let g = cf.neighbors[out];
-                    let gf = &self.facets[g as usize];
-                    if !(gf.visible && gf.stamp == stamp) {
-                        let y_slot = cf.vertices.iter().position(|&x| x == y);
-                        break (cf.cone[out], y_slot.ok_or("broken adjacency")?);
-                    }
                     steps += 1;
                     if steps > limit {
                         return Err("horizon is not a closed ridge cycle");
                     }
+                    let gf = &self.facets[g as usize];
+                    debug_assert!(gf.visible && gf.stamp == stamp);
                     let z = gf
                         .neighbors
                         .iter()
                         .position(|&x| x == cur)
                         .ok_or("broken adjacency")?;
-                    out = gf
+                    let out = gf
                         .vertices
                         .iter()
                         .position(|&x| x == y)
                         .ok_or("broken adjacency")?;
+                    let h = gf.neighbors[out];
+                    let hf = &self.facets[h as usize];
+                    if !(hf.visible && hf.stamp == stamp) {
+                        break (gf.cone[out], z);
+                    }
                     y = gf.vertices[z];
                     cur = g;
+                    g = h;
                 };
                 if other == nf {
                     return Err("horizon is not a closed ridge cycle");
