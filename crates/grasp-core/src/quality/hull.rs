@@ -810,14 +810,19 @@ impl<'a, const D: usize> Builder<'a, D> {
         for (ni, nf) in (self.first_new..self.facets.len() as u32).enumerate() {
             let (v, y0, k) = self.cone_of[ni];
             let k = k as usize;
-            // nf's own links change only here (the walks below write other facets'), so
-            // they are kept in a local and stored once.
-            let mut nf_nbs = self.facets[nf as usize].neighbors;
+            // nf's unlinked slots (other than k, towards the invisible facet): those left
+            // by the horizon and by the earlier walks' back links. The walks below write
+            // only other facets' links, so the set is read once.
+            let mut unlinked = self.facets[nf as usize]
+                .neighbors
+                .iter()
+                .enumerate()
+                .fold(0u32, |m, (i, &x)| m | (u32::from(x == NONE) << i));
+            unlinked &= !(1 << k);
             let v_nbs = self.facets[v as usize].neighbors;
-            for i in 0..D {
-                if i == k || nf_nbs[i] != NONE {
-                    continue;
-                }
+            while unlinked != 0 {
+                let i = unlinked.trailing_zeros() as usize;
+                unlinked &= unlinked - 1;
                 // Unlinked, so v's neighbour across slot i is visible (the links towards
                 // invisible ones were set with the horizon): step into it, then on until
                 // the next crossing leaves the visible region. In the last visible facet
@@ -858,9 +863,8 @@ impl<'a, const D: usize> Builder<'a, D> {
                     return Err("horizon is not a closed ridge cycle");
                 }
                 *back = nf;
-                nf_nbs[i] = other;
+                self.facets[nf as usize].neighbors[i] = other;
             }
-            self.facets[nf as usize].neighbors = nf_nbs;
         }
         // Orphaned outside points go to the first new facet they are beyond (as qhull
         // does; any outside facet is correct, the farthest only saves iterations): a point
