@@ -870,11 +870,14 @@ impl<'a, const D: usize> Builder<'a, D> {
         // does; any outside facet is correct, the farthest only saves iterations): a point
         // beyond a removed facet and beyond no new facet is inside the new hull (Barber et
         // al. 1996, §3).
+        // (The expanding polytope keeps no outside sets: then nothing is handed on.)
+        let mut orphans = false;
         for vi in 0..self.visible.len() {
             let v = self.visible[vi] as usize;
             self.facets[v].alive = false;
             let mut q = self.facets[v].outside;
             self.facets[v].outside = NONE;
+            orphans |= q != NONE;
             while q != NONE {
                 let next = self.next_outside[q as usize];
                 if q != p {
@@ -889,9 +892,11 @@ impl<'a, const D: usize> Builder<'a, D> {
                 q = next;
             }
         }
-        for nf in self.first_new..self.facets.len() as u32 {
-            if self.facets[nf as usize].outside != NONE {
-                self.pending.push(nf);
+        if orphans {
+            for nf in self.first_new..self.facets.len() as u32 {
+                if self.facets[nf as usize].outside != NONE {
+                    self.pending.push(nf);
+                }
             }
         }
         Ok(())
