@@ -298,6 +298,8 @@ fn orthogonalise<const D: usize>(v: &mut [f64; D], basis: &[[f64; D]]) -> f64 {
 
 impl<'a, const D: usize> Builder<'a, D> {
     fn new(pts: &'a [[f64; D]], tol: f64, ws: HullWorkspace<D>) -> Self {
+        // Sets of facet slots are bit masks in a `u32`.
+        const { assert!(D <= 32, "hull dimension above 32") };
         let HullWorkspace {
             mut facets,
             mut next_outside,
