@@ -24,7 +24,8 @@
 //! Adjacency is explicit (each facet knows its `D` neighbours), so adding a point walks
 //! rather than searches: the visible facets by breadth-first search from the facet it is
 //! beyond, the horizon as the visible facets' slots with invisible neighbours, and the new
-//! facets' mutual neighbours by rotating about each horizon subridge (see `add_point`).
+//! facets' mutual neighbours directly when they come from one visible facet, otherwise by
+//! rotating about their horizon subridge (see `add_point`).
 
 /// "No facet / no point" marker in the index links.
 const NONE: u32 = u32::MAX;
@@ -475,13 +476,13 @@ impl<'a, const D: usize> Builder<'a, D> {
                 HullResult::Degenerate { rank: 0 }
             });
         };
-        // One pass for the finiteness check (`x − x` is 0 exactly when x is finite, NaN
+        // One pass for the finiteness check (`0·x` is ±0 exactly when x is finite, NaN
         // otherwise) and the coordinates' extremes (`min`/`max` as the select chains
         // `if x < m { x } else { m }`, which vectorise).
         let (mut min, mut max, mut nonfinite) = (first, first, [0.0; D]);
         for p in self.pts {
             for a in 0..D {
-                nonfinite[a] += p[a] - p[a];
+                nonfinite[a] += p[a] * 0.0;
                 min[a] = if p[a] < min[a] { p[a] } else { min[a] };
                 max[a] = if p[a] > max[a] { p[a] } else { max[a] };
             }
