@@ -24,7 +24,8 @@
 //! Adjacency is explicit (each facet knows its `D` neighbours), so adding a point walks
 //! rather than searches: the visible facets by breadth-first search from the facet it is
 //! beyond, the horizon as the visible facets' slots with invisible neighbours, and the new
-//! facets' mutual neighbours by rotating about each horizon subridge (see `add_point`).
+//! facets' mutual neighbours directly when they come from one visible facet, otherwise by
+//! rotating about their horizon subridge (see `add_point`).
 
 /// "No facet / no point" marker in the index links.
 const NONE: u32 = u32::MAX;
@@ -140,8 +141,7 @@ pub struct HullWorkspace<const D: usize> {
     facets: Vec<WorkFacet<D>>,
     next_outside: Vec<u32>,
     visible: Vec<u32>,
-    new_facets: Vec<u32>,
-    cone_of: Vec<(u32, u8)>,
+    cone_of: Vec<(u32, u32, u8)>,
     pending: Vec<u32>,
     residual: Vec<[f64; D]>,
     is_vertex: Vec<bool>,
@@ -197,9 +197,11 @@ struct Builder<'a, const D: usize> {
     next_outside: Vec<u32>,
     // Scratch reused across iterations.
     visible: Vec<u32>,
-    new_facets: Vec<u32>,
-    /// For each new facet: the visible facet and slot of its horizon ridge.
-    cone_of: Vec<(u32, u8)>,
+    /// New facets of `add_point` (the facets pushed by it, `first_new..facets.len()`).
+    first_new: u32,
+    /// For each new facet: the visible facet of its horizon ridge, that facet's vertex the
+    /// new facet replaced by the point, and its slot.
+    cone_of: Vec<(u32, u32, u8)>,
     pending: Vec<u32>,
     /// Residuals of the points while the initial simplex is chosen.
     residual: Vec<[f64; D]>,
@@ -297,11 +299,12 @@ fn orthogonalise<const D: usize>(v: &mut [f64; D], basis: &[[f64; D]]) -> f64 {
 
 impl<'a, const D: usize> Builder<'a, D> {
     fn new(pts: &'a [[f64; D]], tol: f64, ws: HullWorkspace<D>) -> Self {
+        // Sets of facet slots are bit masks in a `u32`.
+        const { assert!(D <= 32, "hull dimension above 32") };
         let HullWorkspace {
             mut facets,
             mut next_outside,
             mut visible,
-            mut new_facets,
             mut cone_of,
             mut pending,
             mut residual,
@@ -312,7 +315,6 @@ impl<'a, const D: usize> Builder<'a, D> {
         next_outside.clear();
         next_outside.resize(pts.len(), NONE);
         visible.clear();
-        new_facets.clear();
         cone_of.clear();
         pending.clear();
         residual.clear();
@@ -324,7 +326,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             facets,
             next_outside,
             visible,
-            new_facets,
+            first_new: 0,
             cone_of,
             pending,
             residual,
@@ -339,19 +341,11 @@ impl<'a, const D: usize> Builder<'a, D> {
             facets: self.facets,
             next_outside: self.next_outside,
             visible: self.visible,
-            new_facets: self.new_facets,
             cone_of: self.cone_of,
             pending: self.pending,
             residual: self.residual,
             is_vertex: self.is_vertex,
         }
-    }
-
-    /// Facet `f` was found visible in the visibility search stamped `stamp`.
-    #[inline]
-    fn is_visible(&self, f: u32, stamp: u32) -> bool {
-        let f = &self.facets[f as usize];
-        f.visible && f.stamp == stamp
     }
 
     #[inline]
@@ -390,18 +384,19 @@ impl<'a, const D: usize> Builder<'a, D> {
         Some((n, offset))
     }
 
-    /// The plane of the new facet through horizon ridge `(v, nb)` (visible facet `v`, its
-    /// invisible neighbour `nb`) and `p`: both planes contain the ridge, so the new normal is
-    /// `d_v·n_nb − d_nb·n_v` with `d` the distances of `p` beyond them (zero on `p`, oriented
+    /// The plane of the new facet through a horizon ridge and `p`, from the planes of the
+    /// ridge's visible facet `v` and its invisible neighbour `nb` (normal and distance of `p`
+    /// beyond it, as the visibility search computed them in `WorkFacet::dist`): both planes
+    /// contain the ridge, so the new normal is `d_v·n_nb − d_nb·n_v` (zero on `p`, oriented
     /// away from the interior). Accepted only if all `D` vertices lie on it within
     /// `1e-3·tol`; `None` otherwise (then Gram–Schmidt decides).
-    fn ridge_plane(&self, vertices: &[u32; D], v: u32, nb: u32) -> Option<([f64; D], f64)> {
-        // Both distances were computed by the visibility search (`WorkFacet::dist`).
-        let (d_v, d_nb) = (self.facets[v as usize].dist, self.facets[nb as usize].dist);
-        let (n_v, n_nb) = (
-            &self.facets[v as usize].normal,
-            &self.facets[nb as usize].normal,
-        );
+    #[inline]
+    fn ridge_plane(
+        &self,
+        vertices: &[u32; D],
+        (n_v, d_v): (&[f64; D], f64),
+        (n_nb, d_nb): (&[f64; D], f64),
+    ) -> Option<([f64; D], f64)> {
         self.checked_plane(
             vertices,
             std::array::from_fn(|i| d_v * n_nb[i] - d_nb * n_v[i]),
@@ -411,7 +406,7 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// The plane with normal along `n` (any length, pointing away from the interior)
     /// through `vertices`: `None` unless all of them lie on it within `1e-3·tol` and the
     /// interior point is strictly inside.
-    #[inline]
+    #[inline(always)]
     fn checked_plane(&self, vertices: &[u32; D], n: [f64; D]) -> Option<([f64; D], f64)> {
         let len = dot(&n, &n).sqrt();
         if !(len > 0.0 && len.is_finite()) {
@@ -470,34 +465,42 @@ impl<'a, const D: usize> Builder<'a, D> {
     /// [`nearest_facet`], so both agree on the rank) and its `D + 1` facets. `Err` is the
     /// final answer for invalid or rank-deficient input; `Ok` holds the simplex's vertices.
     fn start(&mut self) -> Result<Simplex<D>, HullResult<D>> {
-        let n = self.pts.len();
-        if self.pts.iter().flatten().any(|x| !x.is_finite()) || self.tol.is_nan() || self.tol <= 0.0
-        {
-            return Err(HullResult::Failed {
-                reason: "non-finite coordinate or non-positive tolerance",
+        let bad_tol = self.tol.is_nan() || self.tol <= 0.0;
+        let failed = HullResult::Failed {
+            reason: "non-finite coordinate or non-positive tolerance",
+        };
+        let Some(&first) = self.pts.first() else {
+            return Err(if bad_tol {
+                failed
+            } else {
+                HullResult::Degenerate { rank: 0 }
             });
+        };
+        // One pass for the finiteness check (`0·x` is ±0 exactly when x is finite, NaN
+        // otherwise) and the coordinates' extremes (`min`/`max` as the select chains
+        // `if x < m { x } else { m }`, which vectorise).
+        let (mut min, mut max, mut nonfinite) = (first, first, [0.0; D]);
+        for p in self.pts {
+            for a in 0..D {
+                nonfinite[a] += p[a] * 0.0;
+                min[a] = if p[a] < min[a] { p[a] } else { min[a] };
+                max[a] = if p[a] > max[a] { p[a] } else { max[a] };
+            }
         }
-        if n == 0 {
-            return Err(HullResult::Degenerate { rank: 0 });
+        if nonfinite.iter().any(|&x| x != 0.0) || bad_tol {
+            return Err(failed);
         }
         // Initial simplex: first the two extremes along the axis of largest spread, then
-        // repeatedly the point farthest from the affine hull of those chosen.
+        // repeatedly the point farthest from the affine hull of those chosen. The extreme
+        // points are the first attaining the extreme value (those a strict-comparison scan
+        // keeps).
         let mut simplex = [0u32; D];
         let mut axis_best = (0.0, 0, 0);
         for a in 0..D {
-            let (mut lo, mut hi) = (0usize, 0usize);
-            let (mut min, mut max) = (self.pts[0][a], self.pts[0][a]);
-            for (i, p) in self.pts.iter().enumerate() {
-                if p[a] < min {
-                    (lo, min) = (i, p[a]);
-                }
-                if p[a] > max {
-                    (hi, max) = (i, p[a]);
-                }
-            }
-            let spread = max - min;
+            let spread = max[a] - min[a];
             if spread > axis_best.0 {
-                axis_best = (spread, lo, hi);
+                let at = |v: f64| self.pts.iter().position(|p| p[a] == v).unwrap_or(0);
+                axis_best = (spread, at(min[a]), at(max[a]));
             }
         }
         if axis_best.0 <= self.tol {
@@ -562,16 +565,8 @@ impl<'a, const D: usize> Builder<'a, D> {
         };
         // Facet i omits vertex all[i]; its neighbour opposite all[j] is facet j.
         for i in 0..=D {
-            let mut vertices = [0u32; D];
-            let mut neighbors = [0u32; D];
-            let mut slot = 0;
-            for (j, v) in all.iter().enumerate() {
-                if j != i {
-                    vertices[slot] = v;
-                    neighbors[slot] = j as u32;
-                    slot += 1;
-                }
-            }
+            let neighbors: [u32; D] = std::array::from_fn(|s| (s + usize::from(s >= i)) as u32);
+            let vertices = neighbors.map(|j| all.0.get(j as usize).copied().unwrap_or(all.1));
             // λᵢ vanishes on facet i and is positive inside, so −∇λᵢ points out.
             let plane = gradients
                 .as_ref()
@@ -679,10 +674,14 @@ impl<'a, const D: usize> Builder<'a, D> {
                 };
             }
             let mut support = (f64::NEG_INFINITY, NONE);
-            for p in 0..self.pts.len() as u32 {
-                let d = self.dist(f0, p);
+            let (n0, o0) = {
+                let f = &self.facets[f0 as usize];
+                (f.normal, f.offset)
+            };
+            for (p, x) in self.pts.iter().enumerate() {
+                let d = dot(&n0, x) - o0;
                 if d > support.0 {
-                    support = (d, p);
+                    support = (d, p as u32);
                 }
             }
             if support.0 <= self.tol {
@@ -711,35 +710,37 @@ impl<'a, const D: usize> Builder<'a, D> {
             }
             self.is_vertex[p as usize] = true;
             vertices += 1;
-            alive = alive + self.new_facets.len() - self.visible.len();
+            alive = alive + self.facets.len() - self.first_new as usize - self.visible.len();
         }
     }
 
     /// Add point `p` (outside facet `f0`): remove the facets it sees, cone the horizon to
     /// `p`, and hand the orphaned outside points to the new facets.
     fn add_point(&mut self, f0: u32, p: u32, stamp: u32) -> Result<(), &'static str> {
+        // The facets' small arrays are copied into locals once per facet visited (one
+        // bounds check each, no re-indexing of `self.facets` inside the slot loops).
+        let pp = self.pts[p as usize];
+        let tol = self.tol;
         // Visible region: breadth-first from f0 through visible facets.
         self.visible.clear();
         self.visible.push(f0);
         {
-            let d = self.dist(f0, p);
             let f = &mut self.facets[f0 as usize];
+            f.dist = dot(&f.normal, &pp) - f.offset;
             f.stamp = stamp;
             f.visible = true;
-            f.dist = d;
         }
         let mut head = 0;
-        while head < self.visible.len() {
-            let v = self.visible[head];
+        while let Some(&v) = self.visible.get(head) {
             head += 1;
-            for k in 0..D {
-                let nb = self.facets[v as usize].neighbors[k];
-                if self.facets[nb as usize].stamp == stamp {
+            let nbs = self.facets[v as usize].neighbors;
+            for nb in nbs {
+                let f = &mut self.facets[nb as usize];
+                if f.stamp == stamp {
                     continue;
                 }
-                let d = self.dist(nb, p);
-                let vis = d > self.tol;
-                let f = &mut self.facets[nb as usize];
+                let d = dot(&f.normal, &pp) - f.offset;
+                let vis = d > tol;
                 f.stamp = stamp;
                 f.visible = vis;
                 f.dist = d;
@@ -750,39 +751,55 @@ impl<'a, const D: usize> Builder<'a, D> {
         }
         // Horizon ridges: (visible facet, slot k) whose neighbour across slot k is not
         // visible. The new facet keeps the visible facet's vertices with slot k → p, so its
-        // neighbour opposite p is that invisible facet.
-        self.new_facets.clear();
+        // neighbour opposite p is that invisible facet. Two horizon ridges (v, k), (v, i) of
+        // one visible facet give new facets sharing the ridge v − {v[i], v[k]} + p (opposite
+        // v[i] in the first, v[k] in the second): those links are set here, as the new
+        // facets are pushed (their indices are known in advance), and only the links
+        // between new facets of different visible facets are left to the walk below.
+        self.first_new = self.facets.len() as u32;
         self.cone_of.clear();
         for vi in 0..self.visible.len() {
             let v = self.visible[vi];
-            for k in 0..D {
-                let nb = self.facets[v as usize].neighbors[k];
-                if self.is_visible(nb, stamp) {
+            let (v_nbs, v_verts, n_v, d_v) = {
+                let f = &self.facets[v as usize];
+                (f.neighbors, f.vertices, f.normal, f.dist)
+            };
+            let mut cone = [NONE; D];
+            let mut next = self.facets.len() as u32;
+            for (c, &nb) in cone.iter_mut().zip(&v_nbs) {
+                let nbf = &self.facets[nb as usize];
+                if !(nbf.visible && nbf.stamp == stamp) {
+                    *c = next;
+                    next += 1;
+                }
+            }
+            if next == self.facets.len() as u32 {
+                continue;
+            }
+            for (k, &nb) in v_nbs.iter().enumerate() {
+                if cone[k] == NONE {
                     continue;
                 }
-                let mut vertices = self.facets[v as usize].vertices;
+                let nbf = &self.facets[nb as usize];
+                let mut vertices = v_verts;
                 vertices[k] = p;
-                let mut neighbors = [NONE; D];
+                let mut neighbors = cone;
                 neighbors[k] = nb;
+                // The invisible neighbour's slot towards v, to point it to the new facet.
+                let slot = nbf.neighbors.iter().position(|&x| x == v);
                 let plane = match self.ridge_planes {
-                    true => self.ridge_plane(&vertices, v, nb),
+                    true => self.ridge_plane(&vertices, (&n_v, d_v), (&nbf.normal, nbf.dist)),
                     false => None,
                 };
                 let nf = match plane.or_else(|| self.hyperplane(&vertices)) {
                     Some(plane) => self.push_plane(vertices, neighbors, plane),
                     None => return Err("degenerate new facet"),
                 };
-                // The invisible neighbour now points to the new facet instead of v.
-                let slot = self.facets[nb as usize]
-                    .neighbors
-                    .iter()
-                    .position(|&x| x == v)
-                    .ok_or("broken adjacency")?;
-                self.facets[nb as usize].neighbors[slot] = nf;
-                self.facets[v as usize].cone[k] = nf;
-                self.new_facets.push(nf);
-                self.cone_of.push((v, k as u8));
+                debug_assert_eq!(nf, cone[k]);
+                self.facets[nb as usize].neighbors[slot.ok_or("broken adjacency")?] = nf;
+                self.cone_of.push((v, v_verts[k], k as u8));
             }
+            self.facets[v as usize].cone = cone;
         }
         // The new facets' mutual neighbours, across the ridges through p, by walking the
         // old hull around each horizon subridge (no search): for new facet nf on horizon
@@ -793,63 +810,81 @@ impl<'a, const D: usize> Builder<'a, D> {
         // and its crossing slot are a horizon ridge S ∪ {y}, whose new facet S ∪ {y, p}
         // shares the ridge S ∪ {p} with nf (opposite y in it, opposite v[i] in nf).
         let limit = self.visible.len();
-        for ni in 0..self.new_facets.len() {
-            let nf = self.new_facets[ni];
-            let (v, k) = self.cone_of[ni];
+        for (ni, nf) in (self.first_new..self.facets.len() as u32).enumerate() {
+            let (v, y0, k) = self.cone_of[ni];
             let k = k as usize;
-            for i in 0..D {
-                if i == k || self.facets[nf as usize].neighbors[i] != NONE {
-                    continue;
-                }
-                let (mut cur, mut out, mut y) = (v, i, self.facets[v as usize].vertices[k]);
+            // nf's unlinked slots (other than k, towards the invisible facet): those left
+            // by the horizon and by the earlier walks' back links. The walks below write
+            // only other facets' links, so the set is read once.
+            let mut unlinked = self.facets[nf as usize]
+                .neighbors
+                .iter()
+                .enumerate()
+                .fold(0u32, |m, (i, &x)| m | (u32::from(x == NONE) << i));
+            unlinked &= !(1 << k);
+            let v_nbs = self.facets[v as usize].neighbors;
+            while unlinked != 0 {
+                let i = unlinked.trailing_zeros() as usize;
+                unlinked &= unlinked - 1;
+                // Unlinked, so v's neighbour across slot i is visible (the links towards
+                // invisible ones were set with the horizon): step into it, then on until
+                // the next crossing leaves the visible region. In the last visible facet
+                // the crossing slot is `out` and y (its vertex off the ridge) is at slot z.
+                let (mut cur, mut g, mut y) = (v, v_nbs[i], y0);
                 let mut steps = 0;
                 let (other, slot_y) = loop {
-                    let cf = &self.facets[cur as usize];
-                    let g = cf.neighbors[out];
-                    if !self.is_visible(g, stamp) {
-                        let y_slot = cf.vertices.iter().position(|&x| x == y);
-                        break (cf.cone[out], y_slot.ok_or("broken adjacency")?);
-                    }
                     steps += 1;
                     if steps > limit {
                         return Err("horizon is not a closed ridge cycle");
                     }
                     let gf = &self.facets[g as usize];
+                    debug_assert!(gf.visible && gf.stamp == stamp);
                     let z = gf
                         .neighbors
                         .iter()
                         .position(|&x| x == cur)
                         .ok_or("broken adjacency")?;
-                    out = gf
+                    let out = gf
                         .vertices
                         .iter()
                         .position(|&x| x == y)
                         .ok_or("broken adjacency")?;
+                    let h = gf.neighbors[out];
+                    let hf = &self.facets[h as usize];
+                    if !(hf.visible && hf.stamp == stamp) {
+                        break (gf.cone[out], z);
+                    }
                     y = gf.vertices[z];
                     cur = g;
+                    g = h;
                 };
-                let back = self.facets[other as usize].neighbors[slot_y];
-                if other == nf || (back != NONE && back != nf) {
+                if other == nf {
                     return Err("horizon is not a closed ridge cycle");
                 }
+                let back = &mut self.facets[other as usize].neighbors[slot_y];
+                if *back != NONE && *back != nf {
+                    return Err("horizon is not a closed ridge cycle");
+                }
+                *back = nf;
                 self.facets[nf as usize].neighbors[i] = other;
-                self.facets[other as usize].neighbors[slot_y] = nf;
             }
         }
         // Orphaned outside points go to the first new facet they are beyond (as qhull
         // does; any outside facet is correct, the farthest only saves iterations): a point
         // beyond a removed facet and beyond no new facet is inside the new hull (Barber et
         // al. 1996, §3).
+        // (The expanding polytope keeps no outside sets: then nothing is handed on.)
+        let mut orphans = false;
         for vi in 0..self.visible.len() {
             let v = self.visible[vi] as usize;
             self.facets[v].alive = false;
             let mut q = self.facets[v].outside;
             self.facets[v].outside = NONE;
+            orphans |= q != NONE;
             while q != NONE {
                 let next = self.next_outside[q as usize];
                 if q != p {
-                    for ni in 0..self.new_facets.len() {
-                        let nf = self.new_facets[ni];
+                    for nf in self.first_new..self.facets.len() as u32 {
                         let d = self.dist(nf, q);
                         if d > self.tol {
                             self.add_outside(nf, q, d);
@@ -860,10 +895,11 @@ impl<'a, const D: usize> Builder<'a, D> {
                 q = next;
             }
         }
-        for ni in 0..self.new_facets.len() {
-            let nf = self.new_facets[ni];
-            if self.facets[nf as usize].outside != NONE {
-                self.pending.push(nf);
+        if orphans {
+            for nf in self.first_new..self.facets.len() as u32 {
+                if self.facets[nf as usize].outside != NONE {
+                    self.pending.push(nf);
+                }
             }
         }
         Ok(())
