@@ -183,3 +183,37 @@ fn fuzz_obj_folded_facets_keep_the_exact_faces() {
         volume3 / 3.0
     );
 }
+
+/// Found by the stl fuzz smoke (fuzz/corpus/stl/crash_far_volume.stl): a binary STL with a
+/// few box triangles near the origin, degenerate ones, and a sliver 8·10¹¹ long at
+/// 1.5·10¹⁴. Repair keeps only the far part, but the facet approximation took its deviation
+/// bound from the bounding box of every vertex, unused ones near the origin included
+/// (diagonal 2·10¹⁴): a bound of 1.3·10¹² on an object 8·10¹¹ long, whose 4 "facets"
+/// enclosed 1.5× the mesh's volume. Tolerances now scale with the vertices the triangles
+/// use: the exact faces stay, and their volume agrees with the divergence theorem.
+#[test]
+fn fuzz_stl_unused_far_vertices_do_not_widen_the_deviation_bound() {
+    let bytes = std::fs::read(corpus("stl", "crash_far_volume.stl")).unwrap();
+    let poly = stl(&bytes).expect("the repaired far sliver");
+    let (mut lo, mut hi) = (poly.vertices()[0].coords, poly.vertices()[0].coords);
+    for v in poly.vertices() {
+        lo = lo.inf(&v.coords);
+        hi = hi.sup(&v.coords);
+    }
+    let diag = (hi - lo).norm();
+    if let Some(a) = poly.approximation() {
+        assert!(
+            a.deviation_bound <= MeshSettings::default().deviation * diag * (1.0 + 1e-12),
+            "deviation bound {} on a {diag} object",
+            a.deviation_bound
+        );
+    }
+    // Divergence theorem about the origin, as the fuzz check computes it.
+    let volume3: f64 = poly.faces().iter().map(|f| f.area * f.offset).sum();
+    assert!(
+        (volume3 / 3.0 - poly.volume()).abs() <= 1e-6 * diag.powi(3),
+        "volume {} vs divergence {}",
+        poly.volume(),
+        volume3 / 3.0
+    );
+}

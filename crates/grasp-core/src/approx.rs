@@ -27,7 +27,7 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::polyhedron::{FacePlane, bbox_diagonal, triangle_normals};
+use crate::polyhedron::{FacePlane, bbox_diagonal, referenced_bbox_diagonal, triangle_normals};
 use crate::{Error, MeshSettings, Polyhedron, StableGrasp};
 use nalgebra::{Point3, Vector3};
 use rustc_hash::FxHashMap;
@@ -134,7 +134,8 @@ pub(crate) fn approximate(
     settings: &MeshSettings,
 ) -> Result<Polyhedron, Error> {
     let (normals, edge_owner) = triangle_normals(&vertices, triangles, settings)?;
-    let diag = bbox_diagonal(&vertices);
+    // The object's own extent: unreferenced vertices must not widen the bound.
+    let diag = referenced_bbox_diagonal(&vertices, triangles);
     let bound = settings.deviation * diag;
     let half = 0.5 * bound;
     let (groups, planes) = grow_facets(&vertices, triangles, &normals, &edge_owner, bound);

@@ -255,7 +255,7 @@ impl Polyhedron {
         settings: &MeshSettings,
     ) -> Result<Self, Error> {
         let (normals, edge_owner) = triangle_normals(&vertices, triangles, settings)?;
-        let diag = bbox_diagonal(&vertices);
+        let diag = referenced_bbox_diagonal(&vertices, triangles);
         // Region growing.
         let n = triangles.len();
         let mut group = vec![usize::MAX; n];
@@ -749,6 +749,20 @@ pub(crate) fn bbox_diagonal(vertices: &[Point3<f64>]) -> f64 {
     if d.is_finite() && d > 0.0 { d } else { 1.0 }
 }
 
+/// [`bbox_diagonal`] of the vertices that `triangles` use (valid indices): vertices no
+/// triangle uses — left behind by welding or by dropped degenerate triangles, possibly far
+/// away — do not widen the tolerances scaled by it.
+pub(crate) fn referenced_bbox_diagonal(vertices: &[Point3<f64>], triangles: &[[usize; 3]]) -> f64 {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for &i in triangles.iter().flatten() {
+        lo = lo.inf(&vertices[i].coords);
+        hi = hi.sup(&vertices[i].coords);
+    }
+    let d = (hi - lo).norm();
+    if d.is_finite() && d > 0.0 { d } else { 1.0 }
+}
+
 /// Drops unreferenced vertices, keeping the order of the others.
 fn compact(
     vertices: Vec<Point3<f64>>,
@@ -905,7 +919,7 @@ pub(crate) fn triangle_normals(
     check_finite(vertices)?;
     let loops: Vec<Vec<usize>> = triangles.iter().map(|t| t.to_vec()).collect();
     check_indices(&loops, vertices.len())?;
-    let diag = bbox_diagonal(vertices);
+    let diag = referenced_bbox_diagonal(vertices, triangles);
     let mut normals = Vec::with_capacity(triangles.len());
     for (ti, t) in triangles.iter().enumerate() {
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
