@@ -191,28 +191,26 @@ impl<const V: usize> Barrier<V> {
         Self { a0, m, c, r, mjm }
     }
 
+    /// The cone arguments `aᵢ = a0ᵢ + Mᵢw`.
+    fn args(&self, w: &[f64; V]) -> [[f64; 3]; 3] {
+        self.affine(self.a0, w)
+    }
+
+    /// `dᵢ = MᵢΔ`.
+    fn directions(&self, dw: &[f64; V]) -> [[f64; 3]; 3] {
+        self.affine([[0.0; 3]; 3], dw)
+    }
+
+    /// `startᵢ + Mᵢw`.
     // (Plain loops here and below: `std::array::from_fn` is not fully inlined.)
     #[allow(clippy::needless_range_loop)]
-    fn args(&self, w: &[f64; V]) -> [[f64; 3]; 3] {
-        let mut out = self.a0;
+    #[inline]
+    fn affine(&self, start: [[f64; 3]; 3], w: &[f64; V]) -> [[f64; 3]; 3] {
+        let mut out = start;
         for i in 0..3 {
             for r in 0..3 {
                 for k in 0..V {
                     out[i][r] += self.m[i][r][k] * w[k];
-                }
-            }
-        }
-        out
-    }
-
-    /// `dᵢ = MᵢΔ`.
-    #[allow(clippy::needless_range_loop)]
-    fn directions(&self, dw: &[f64; V]) -> [[f64; 3]; 3] {
-        let mut out = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for r in 0..3 {
-                for k in 0..V {
-                    out[i][r] += self.m[i][r][k] * dw[k];
                 }
             }
         }
@@ -236,7 +234,7 @@ impl<const V: usize> Barrier<V> {
         let mut h = [[0.0; V]; V];
         let mut inv_det = [0.0; 3];
         for (i, a) in args.iter().enumerate() {
-            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            let det = lorentz(a, a);
             let id = 1.0 / det;
             inv_det[i] = id;
             let m = &self.m[i];
@@ -264,7 +262,7 @@ impl<const V: usize> Barrier<V> {
         let mut dual = [[0.0; 3]; 3];
         for i in 0..3 {
             let (a, d, id) = (&args[i], &da[i], inv_det[i]);
-            let jad = a[0] * d[0] - a[1] * d[1] - a[2] * d[2];
+            let jad = lorentz(a, d);
             let k = 2.0 * id * (1.0 - 2.0 * id * jad) / t;
             let l = 2.0 * id / t;
             dual[i] = [
@@ -298,7 +296,7 @@ impl<const V: usize> Barrier<V> {
         }
         let new_args = self.args(&trial);
         let inside = new_args.iter().all(|a| {
-            let det = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
+            let det = lorentz(a, a);
             a[0] > 0.0 && det > 0.0 && det.is_finite()
         });
         if inside {
@@ -324,9 +322,7 @@ impl<const V: usize> Barrier<V> {
         let mut hi = f64::INFINITY;
         for (i, a) in args.iter().enumerate() {
             let d = &step.da[i];
-            let c = a[0] * a[0] - a[1] * a[1] - a[2] * a[2];
-            let b = a[0] * d[0] - a[1] * d[1] - a[2] * d[2];
-            let aa = d[0] * d[0] - d[1] * d[1] - d[2] * d[2];
+            let (c, b, aa) = (lorentz(a, a), lorentz(a, d), lorentz(d, d));
             quad[i] = [c, b, aa];
             let disc = b * b - aa * c;
             if disc >= 0.0 {
@@ -379,6 +375,12 @@ impl<const V: usize> Barrier<V> {
         }
         (alpha > 0.0 && alpha < hi_cap).then_some(alpha)
     }
+}
+
+/// The Lorentz form `⟨a, b⟩_J = a₀b₀ − a₁b₁ − a₂b₂` (`J = diag(1, −1, −1)`; `q(a) = ⟨a, a⟩_J`).
+#[inline]
+fn lorentz(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] - a[1] * b[1] - a[2] * b[2]
 }
 
 /// Copies the upper triangle of `h` to the lower one.
