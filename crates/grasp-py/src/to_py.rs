@@ -558,6 +558,18 @@ fn key_error() -> Error {
     ser::Error::custom("key must be a string")
 }
 
+/// `fn serialize_X(self, v: T) -> Result<String>` writing `v` as its `Display` text, for
+/// the integer types (serde_json's map keys).
+macro_rules! key_as_text {
+    ($($name:ident: $ty:ty),* $(,)?) => {
+        $(
+            fn $name(self, v: $ty) -> Result<String> {
+                Ok(v.to_string())
+            }
+        )*
+    };
+}
+
 impl ser::Serializer for KeySer {
     type Ok = String;
     type Error = Error;
@@ -572,36 +584,19 @@ impl ser::Serializer for KeySer {
     fn serialize_bool(self, v: bool) -> Result<String> {
         Ok(if v { "true" } else { "false" }.to_owned())
     }
-    fn serialize_i8(self, v: i8) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_i16(self, v: i16) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_i32(self, v: i32) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_i64(self, v: i64) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_i128(self, v: i128) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_u8(self, v: u8) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_u16(self, v: u16) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_u32(self, v: u32) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_u64(self, v: u64) -> Result<String> {
-        Ok(v.to_string())
-    }
-    fn serialize_u128(self, v: u128) -> Result<String> {
-        Ok(v.to_string())
-    }
+    // Integer keys as their decimal text.
+    key_as_text!(
+        serialize_i8: i8,
+        serialize_i16: i16,
+        serialize_i32: i32,
+        serialize_i64: i64,
+        serialize_i128: i128,
+        serialize_u8: u8,
+        serialize_u16: u16,
+        serialize_u32: u32,
+        serialize_u64: u64,
+        serialize_u128: u128,
+    );
     fn serialize_f32(self, v: f32) -> Result<String> {
         // serde_json formats a finite float key as its JSON number text.
         if v.is_finite() {
