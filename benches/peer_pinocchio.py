@@ -5,7 +5,8 @@
    `computeJointJacobians` (FK included) + three `getFrameJacobian` calls for the fingertip
    frames, on the same URDF (assets/robots/puma560_salisbury.urdf) and the same q.
 2. Stability: `grasp_rs.stable_grasp(box, faces=(0, 1, 4), mu=0.5)` (plane, offset, focus,
-   contacts, quality; and with `quality=False`) against scipy's HiGHS solving only a focus LP of §3.2 (the 3-variable
+   contacts, quality; and with `quality=False`; and with every entry of the result
+   converted to Python objects, `.to_dict()`) against scipy's HiGHS solving only a focus LP of §3.2 (the 3-variable
    LP max t s.t. t ≤ each concave piece of the three contact-segment sizes, yᵢ ≥ 0, a box on
    the focus) built once in NumPy: `linprog(method="highs")` per call.
 
@@ -148,14 +149,20 @@ def stability(number: int, repeat: int) -> dict[str, float]:
     def ours_without_quality():
         return grasp_rs.stable_grasp(box, (0, 1, 4), 0.5, quality=False)
 
+    def ours_whole_dict():
+        return grasp_rs.stable_grasp(box, (0, 1, 4), 0.5).to_dict()
+
     t_ours = median_us(ours, number, repeat)
+    t_dict = median_us(ours_whole_dict, number, repeat)
     t_plain = median_us(ours_without_quality, number, repeat)
     t_highs = median_us(highs, max(1, number // 4), repeat)
     return {
         "grasp_rs_stable_grasp_no_quality_us": t_plain,
         "grasp_rs_stable_grasp_quality_us": t_ours,
+        "grasp_rs_stable_grasp_quality_to_dict_us": t_dict,
         "scipy_highs_focus_lp_us": t_highs,
         "ratio": t_ours / t_highs,
+        "ratio_to_dict": t_dict / t_highs,
         "ratio_no_quality": t_plain / t_highs,
     }
 

@@ -9,6 +9,8 @@ wrong shape ``ValueError``. An internal error (a Rust panic, i.e. a bug in grasp
 :class:`InternalError` naming the function and its input.
 """
 
+from collections.abc import Mapping
+
 from grasp_rs._grasp_rs import (
     GraspError,
     InternalError,
@@ -18,6 +20,7 @@ from grasp_rs._grasp_rs import (
     Polyhedron,
     Robot,
     Scene,
+    StabilityResult,
     __version__,
     manifest_objects,
     plan,
@@ -39,6 +42,7 @@ __all__ = [
     "Polyhedron",
     "Robot",
     "Scene",
+    "StabilityResult",
     "__version__",
     "manifest_objects",
     "plan",
@@ -50,3 +54,6 @@ __all__ = [
     "stable_grasp",
     "verify",
 ]
+
+# A `StabilityResult` is a read-only mapping (the native class cannot inherit the ABC).
+Mapping.register(StabilityResult)

@@ -2,7 +2,7 @@
 ``python -m mypy.stubtest grasp_rs._grasp_rs``)."""
 
 import os
-from collections.abc import Sequence
+from collections.abc import ItemsView, Iterator, KeysView, Mapping, Sequence, ValuesView
 from typing import Any, Literal, NotRequired, TypedDict, final
 
 import numpy as np
@@ -16,6 +16,7 @@ __all__ = [
     "InternalError",
     "Polyhedron",
     "Robot",
+    "StabilityResult",
     "stable_grasp",
     "rank_triples",
     "recheck",
@@ -134,8 +135,9 @@ class Robot:
         offsets: _ArrayLike | None = None,
     ) -> _F64: ...
 
-# ---- Typed report parts (TypedDicts; only in the stubs). Two forms: `stable_grasp`,
-# `rank_triples` and `Plan.grasp` give float vectors as float64 ndarrays; `Plan.report`,
+# ---- Typed report parts (TypedDicts; only in the stubs). Two forms: `stable_grasp` and
+# `rank_triples` (a `StabilityResult`'s entries and `to_dict()`) and `Plan.grasp` give float
+# vectors as float64 ndarrays; `Plan.report`,
 # `plan_many`, `verify` and `recheck` give plain JSON values (lists), as `json.loads` would.
 
 class _OrientationSource(TypedDict, total=False):
@@ -369,6 +371,25 @@ class _PlanReport(TypedDict):
     timings: _Timings
     grasps: NotRequired[list[_SetGrasp]]
 
+@final
+class StabilityResult(Mapping[str, Any]):
+    """The stable grasp of one face triple (or why there is none): a read-only mapping with
+    the keys and values of `_StableGrasp` / `_NoStableGrasp` (the JSON contract, float
+    vectors as float64 ndarrays). Each entry is converted when first read and then kept;
+    `to_dict()` is the whole dict. Pickles as that dict."""
+
+    def __getitem__(self, key: str, /) -> Any: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __contains__(self, key: object, /) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def keys(self) -> KeysView[str]: ...
+    def values(self) -> ValuesView[Any]: ...
+    def items(self) -> ItemsView[str, Any]: ...
+    def get(self, key: str, default: Any = None) -> Any: ...
+    def to_dict(self) -> _StableGrasp | _NoStableGrasp: ...
+    def __reduce__(self) -> tuple[type[dict[str, Any]], tuple[dict[str, Any]]]: ...
+
 def stable_grasp(
     poly: Polyhedron,
     faces: tuple[int, int, int],
@@ -377,14 +398,14 @@ def stable_grasp(
     method: Literal["lp", "regions"] = "lp",
     quality: bool = True,
     raise_on_failure: bool = False,
-) -> _StableGrasp | _NoStableGrasp: ...
+) -> StabilityResult: ...
 def rank_triples(
     poly: Polyhedron,
     mu: float,
     top: int = 10,
     *,
     method: Literal["lp", "regions"] = "lp",
-) -> list[_StableGrasp]: ...
+) -> list[StabilityResult]: ...
 
 class _McapStats(TypedDict):
     messages: int

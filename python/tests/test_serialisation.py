@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import itertools
 import json
+import pickle
 import subprocess
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -67,7 +69,25 @@ def assert_identical(got: Any, want: Any, path: str = "") -> None:
         assert got == want, (path, got, want)
 
 
-def count_outcomes(outs: list[dict[str, Any]]) -> tuple[int, int]:
+def assert_result_identical(got: Any, want: dict[str, Any], path: str = "") -> None:
+    """A `StabilityResult` read entry by entry (each converted on its own, in reverse key
+    order), then as a whole: both exactly the JSON path's dict."""
+    assert isinstance(got, grasp_rs.StabilityResult) and isinstance(got, Mapping), (path, type(got))
+    assert list(got) == list(want) and list(got.keys()) == list(want) and len(got) == len(want), path
+    for k in reversed(list(want)):
+        assert k in got, (path, k)
+        assert_identical(got[k], want[k], f"{path}.{k}")
+        assert got[k] is got[k] and got.get(k) is got[k], (path, k)  # converted once
+    assert "no such key" not in got and got.get("no such key", 7) == 7
+    with pytest.raises(KeyError):
+        got["no such key"]
+    whole = got.to_dict()
+    assert_identical(whole, want, f"{path} to_dict")
+    assert all(whole[k] is got[k] for k in want), path
+    assert [k for k, _ in got.items()] == list(want), path
+
+
+def count_outcomes(outs: list[Any]) -> tuple[int, int]:
     stable = sum(o["status"] == "stable" for o in outs)
     return stable, len(outs) - stable
 
@@ -77,13 +97,15 @@ def check_triple(poly: grasp_rs.Polyhedron, source: list[str], triple: tuple[int
     faces = (a, b, c)
     want = json_path(cli_json("stability", *source, "--faces", ",".join(map(str, faces)), "--mu", repr(mu)))
     got = grasp_rs.stable_grasp(poly, faces, mu)
-    assert_identical(got, want, str(faces))
+    assert_result_identical(got, want, str(faces))
+    # The whole dict first (no entry read before): the same.
+    assert_identical(grasp_rs.stable_grasp(poly, faces, mu).to_dict(), want, f"{faces} fresh to_dict")
     # Without quality: the same dict with the quality's fields null (the JSON path's
     # `QualityRepr` of no quality).
     plain = grasp_rs.stable_grasp(poly, faces, mu, quality=False)
     if want["status"] == "stable":
         want = dict(want, quality={k: None for k in want["quality"]})
-    assert_identical(plain, want, f"{faces} without quality")
+    assert_result_identical(plain, want, f"{faces} without quality")
     return got
 
 
@@ -116,10 +138,29 @@ def test_stable_grasp_and_rank_identical_to_json_path_on_random_hulls(tmp_path, 
         for i in rng.choice(len(triples), size=20, replace=False):
             outs.append(check_triple(poly, ["--mesh", str(path)], triples[i], mu))
         ranked = grasp_rs.rank_triples(poly, mu, 6)
-        assert_identical(ranked, json_path(cli_json("rank", str(path), "--mu", repr(mu), "--top", "6")), f"rank mu={mu}")
+        want = json_path(cli_json("rank", str(path), "--mu", repr(mu), "--top", "6"))
+        assert isinstance(want, list) and len(ranked) == len(want), f"rank mu={mu}"
+        for i, (g, w) in enumerate(zip(ranked, want)):
+            assert_result_identical(g, w, f"rank mu={mu} [{i}]")
         assert ranked
     stable, failed = count_outcomes(outs)
     assert stable > 0 and failed > 0, (stable, failed)
+
+
+def test_stability_result_pickles_as_its_dict_and_compares_as_one() -> None:
+    poly = grasp_rs.Polyhedron.box(*BOX)
+    for faces in [(0, 1, 4), (0, 2, 4)]:
+        r = grasp_rs.stable_grasp(poly, faces, 0.5 if faces == (0, 1, 4) else 0.05)
+        back = pickle.loads(pickle.dumps(r))
+        assert type(back) is dict
+        assert_identical(back, r.to_dict(), f"{faces} pickled")
+        assert repr(r).startswith(f"StabilityResult(status='{r['status']}', faces=[{faces[0]}, {faces[1]}, {faces[2]}]")
+        assert dict(r).keys() == r.to_dict().keys()
+    fail = grasp_rs.stable_grasp(poly, (0, 2, 4), 0.05)
+    assert fail == fail.to_dict() and fail == grasp_rs.stable_grasp(poly, (0, 2, 4), 0.05)
+    assert fail != {"status": "stable"} and fail != 3
+    with pytest.raises(TypeError):
+        hash(fail)
 
 
 def assert_keys_sorted(v: Any, path: str = "") -> None:

@@ -12,6 +12,7 @@ mod errors;
 mod plan;
 mod poly;
 mod render;
+mod result;
 mod robot;
 mod stability;
 mod to_py;
@@ -25,6 +26,7 @@ fn _grasp_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<poly::Polyhedron>()?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<result::StabilityResult>()?;
     m.add_function(wrap_pyfunction!(stability::stable_grasp, m)?)?;
     m.add_function(wrap_pyfunction!(stability::rank_triples, m)?)?;
     m.add_class::<plan::Scene>()?;

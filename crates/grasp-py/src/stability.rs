@@ -3,11 +3,11 @@
 use grasp_core::{FocusMethod, StabilityOutcome, StabilitySettings, StableGrasp};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyList;
 
 use crate::errors::{IntoPyResult, NoGraspError, guard_call};
 use crate::poly::Polyhedron;
-use crate::to_py::to_py;
+use crate::result::{Payload, StabilityResult};
 
 fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
     let m: FocusMethod = method
@@ -18,9 +18,10 @@ fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
     Ok(s)
 }
 
-/// The stable grasp of §3 for one face triple, as the dict of the Rust JSON contract
-/// (`StabilityOutcome`'s serde form, the CLI's `grasp stability --json`): float vectors
-/// are float64 ndarrays, integers (faces) stay ints.
+/// The stable grasp of §3 for one face triple as a `StabilityResult`: a read-only mapping
+/// with the keys and values of the Rust JSON contract (`StabilityOutcome`'s serde form, the
+/// CLI's `grasp stability --json`; float vectors are float64 ndarrays, integers (faces)
+/// stay ints), each entry converted when first read; `to_dict()` is the whole dict.
 ///
 /// A triple with no stable grasp returns `{"status": "no_stable_grasp", "reason", …}`, or
 /// raises `NoGraspError` when `raise_on_failure=True`. Bad input raises
@@ -35,7 +36,7 @@ pub fn stable_grasp<'py>(
     method: &str,
     quality: bool,
     raise_on_failure: bool,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, StabilityResult>> {
     let s = settings(method, quality)?;
     let p = poly.inner.clone();
     let faces = [faces.0, faces.1, faces.2];
@@ -49,11 +50,11 @@ pub fn stable_grasp<'py>(
             "faces {faces:?}: no stable grasp: {reason}"
         )));
     }
-    Ok(to_py(py, &out, true)?.cast_into::<PyDict>()?)
+    Bound::new(py, StabilityResult::new(Payload::Outcome(out)))
 }
 
 /// All unordered face triples ranked by stability margin (then ε, then face indices); the
-/// best `top` stable grasps as dicts (same keys as `stable_grasp`). The GIL is released
+/// best `top` stable grasps as `StabilityResult`s (same keys as `stable_grasp`). The GIL is released
 /// while ranking (which runs in parallel).
 #[pyfunction]
 #[pyo3(signature = (poly, mu, top=10, *, method="lp"))]
@@ -74,8 +75,8 @@ pub fn rank_triples<'py>(
     PyList::new(
         py,
         ranked
-            .iter()
-            .map(|g| to_py(py, g, true))
+            .into_iter()
+            .map(|g| Bound::new(py, StabilityResult::new(Payload::Grasp(Box::new(g)))))
             .collect::<PyResult<Vec<_>>>()?,
     )
 }

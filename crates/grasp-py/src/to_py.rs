@@ -698,3 +698,212 @@ impl ser::Serializer for KeySer {
         Ok(value.to_string())
     }
 }
+
+/// The top-level keys of `value`'s serde form, which must be a struct (as
+/// [`to_py`]'s dict has them: sorted, each once).
+pub fn field_names<T: Serialize + ?Sized>(value: &T) -> PyResult<Vec<&'static str>> {
+    // Keys are collected without touching Python (no `py` needed, no value serialised).
+    let picked = value
+        .serialize(FieldSer::<'_, '_> {
+            want: None,
+            ser: None,
+        })
+        .map_err(|e| e.0)?;
+    let mut keys = picked.keys;
+    keys.sort_unstable();
+    keys.dedup();
+    Ok(keys)
+}
+
+/// The Python object of field `key` of `value`'s serde form (a struct), exactly as it is
+/// in [`to_py`]'s dict (a repeated key: its last value); `None` when there is no such key.
+/// Only that field's value is serialised.
+pub fn field_to_py<'py, T: Serialize + ?Sized>(
+    py: Python<'py>,
+    value: &T,
+    key: &str,
+    numpy_floats: bool,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let picked = value
+        .serialize(FieldSer {
+            want: Some(key),
+            ser: Some(ValueSer {
+                py,
+                numpy: numpy_floats,
+            }),
+        })
+        .map_err(|e| e.0)?;
+    Ok(picked.found.map(|b| b.into_object(py)))
+}
+
+/// The serializer of [`field_names`] (`want` = None) and [`field_to_py`]: it accepts only
+/// a struct (through transparent wrappers) and serialises at most the wanted field.
+struct FieldSer<'k, 'py> {
+    want: Option<&'k str>,
+    ser: Option<ValueSer<'py>>,
+}
+
+/// What [`FieldSer`] found: every key (names mode) or the wanted field's value.
+struct Picked<'py> {
+    keys: Vec<&'static str>,
+    found: Option<Built<'py>>,
+}
+
+struct FieldPick<'k, 'py> {
+    want: Option<&'k str>,
+    ser: Option<ValueSer<'py>>,
+    picked: Picked<'py>,
+}
+
+fn not_a_struct() -> Error {
+    ser::Error::custom("the value is not a struct")
+}
+
+/// `fn serialize_X(self, v: T) -> Result<Picked>` failing with [`not_a_struct`].
+macro_rules! refuse_scalars {
+    ($($name:ident: $ty:ty),* $(,)?) => {
+        $(
+            fn $name(self, _v: $ty) -> Result<Picked<'py>> {
+                Err(not_a_struct())
+            }
+        )*
+    };
+}
+
+impl<'k, 'py> ser::Serializer for FieldSer<'k, 'py> {
+    type Ok = Picked<'py>;
+    type Error = Error;
+    type SerializeSeq = Impossible<Picked<'py>, Error>;
+    type SerializeTuple = Impossible<Picked<'py>, Error>;
+    type SerializeTupleStruct = Impossible<Picked<'py>, Error>;
+    type SerializeTupleVariant = Impossible<Picked<'py>, Error>;
+    type SerializeMap = Impossible<Picked<'py>, Error>;
+    type SerializeStruct = FieldPick<'k, 'py>;
+    type SerializeStructVariant = Impossible<Picked<'py>, Error>;
+
+    refuse_scalars!(
+        serialize_bool: bool,
+        serialize_i8: i8,
+        serialize_i16: i16,
+        serialize_i32: i32,
+        serialize_i64: i64,
+        serialize_i128: i128,
+        serialize_u8: u8,
+        serialize_u16: u16,
+        serialize_u32: u32,
+        serialize_u64: u64,
+        serialize_u128: u128,
+        serialize_f32: f32,
+        serialize_f64: f64,
+        serialize_char: char,
+        serialize_str: &str,
+        serialize_bytes: &[u8],
+        serialize_unit_struct: &'static str,
+    );
+    fn serialize_none(self) -> Result<Picked<'py>> {
+        Err(not_a_struct())
+    }
+    fn serialize_some<T: Serialize + ?Sized>(self, value: &T) -> Result<Picked<'py>> {
+        value.serialize(self)
+    }
+    fn serialize_unit(self) -> Result<Picked<'py>> {
+        Err(not_a_struct())
+    }
+    fn serialize_unit_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        _variant: &'static str,
+    ) -> Result<Picked<'py>> {
+        Err(not_a_struct())
+    }
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(
+        self,
+        _name: &'static str,
+        value: &T,
+    ) -> Result<Picked<'py>> {
+        value.serialize(self)
+    }
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _name: &'static str,
+        _index: u32,
+        _variant: &'static str,
+        _value: &T,
+    ) -> Result<Picked<'py>> {
+        Err(not_a_struct())
+    }
+    fn serialize_seq(self, _len: Option<usize>) -> Result<Self::SerializeSeq> {
+        Err(not_a_struct())
+    }
+    fn serialize_tuple(self, _len: usize) -> Result<Self::SerializeTuple> {
+        Err(not_a_struct())
+    }
+    fn serialize_tuple_struct(
+        self,
+        _name: &'static str,
+        _len: usize,
+    ) -> Result<Self::SerializeTupleStruct> {
+        Err(not_a_struct())
+    }
+    fn serialize_tuple_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        _variant: &'static str,
+        _len: usize,
+    ) -> Result<Self::SerializeTupleVariant> {
+        Err(not_a_struct())
+    }
+    fn serialize_map(self, _len: Option<usize>) -> Result<Self::SerializeMap> {
+        Err(not_a_struct())
+    }
+    fn serialize_struct(self, _name: &'static str, len: usize) -> Result<FieldPick<'k, 'py>> {
+        Ok(FieldPick {
+            want: self.want,
+            ser: self.ser,
+            picked: Picked {
+                keys: if self.want.is_none() {
+                    Vec::with_capacity(len)
+                } else {
+                    Vec::new()
+                },
+                found: None,
+            },
+        })
+    }
+    fn serialize_struct_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        _variant: &'static str,
+        _len: usize,
+    ) -> Result<Self::SerializeStructVariant> {
+        Err(not_a_struct())
+    }
+    fn collect_str<T: fmt::Display + ?Sized>(self, _value: &T) -> Result<Picked<'py>> {
+        Err(not_a_struct())
+    }
+}
+
+impl<'py> ser::SerializeStruct for FieldPick<'_, 'py> {
+    type Ok = Picked<'py>;
+    type Error = Error;
+    fn serialize_field<T: Serialize + ?Sized>(
+        &mut self,
+        key: &'static str,
+        value: &T,
+    ) -> Result<()> {
+        match (self.want, self.ser) {
+            (None, _) => self.picked.keys.push(key),
+            (Some(want), Some(ser)) if want == key => {
+                self.picked.found = Some(value.serialize(ser)?);
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+    fn end(self) -> Result<Picked<'py>> {
+        Ok(self.picked)
+    }
+}
