@@ -324,27 +324,54 @@ fn check_facets(
 }
 
 /// The facets must close and enclose the true surface's volume V (from its triangles) to
-/// within their plane distance d: |⅓ Σ A_f h_f − V| ≤ 1e-6·D³ + 2·d·Σ A_f and
-/// ‖Σ A_f n_f‖ ≤ 1e-6·D² + 2·d·(perimeter) (divergence theorem; D the bounding-box
-/// diagonal). Facet loops of a degenerate mesh can be planar within a large d yet fold
-/// over themselves; then the approximation is refused and the caller keeps the exact faces
-/// (the error, about the whole facet set, says face 0).
+/// within their plane distance d (divergence theorem; D the bounding-box diagonal, A the
+/// facets' total area, P their total perimeter):
+///
+/// * |⅓ Σ A_f (h_f − n_f·c) − V| ≤ τ = 1e-6·D³ + 2·d·A, the facet planes' volume about
+///   the centre c of the facets' bounding box. Facets that close only to within
+///   s = Σ A_f n_f (their planes are fitted, the loops are not planar) have no single
+///   divergence volume: about a point o it moves by s·(o − c)/3. About c it is the
+///   object's own measure, the same wherever the mesh sits (about the origin, a scan in
+///   world coordinates 80 m away would be refused for s·c, not for its facets).
+/// * ‖s‖ ≤ 1e-6·D² + 2·d·P.
+/// * τ ≤ V/2: the allowed error is a small part of the volume, i.e. d is small against the
+///   object's mean thickness V/A (τ/V is 0.02–0.16 on the generated corpus of curved
+///   meshes; a degenerate mesh whose facet loops are planar within a large d yet fold over
+///   themselves fails here).
+///
+/// Otherwise the approximation is refused and the caller keeps the exact faces (the error,
+/// about the whole facet set, says face 0).
 fn check_closure(poly: &Polyhedron, diag: f64, d: f64) -> Result<(), Error> {
+    let verts = poly.vertices();
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for f in poly.faces() {
+        for &v in &f.vertices {
+            lo = lo.inf(&verts[v].coords);
+            hi = hi.sup(&verts[v].coords);
+        }
+    }
+    let centre = (lo + hi) * 0.5;
     let (mut volume3, mut area, mut perimeter) = (0.0, 0.0, 0.0);
     let mut area_normal = Vector3::zeros();
     for f in poly.faces() {
-        volume3 += f.area * f.offset;
+        volume3 += f.area * (f.offset - f.normal.dot(&centre));
         area += f.area;
         area_normal += f.normal * f.area;
         let k = f.vertices.len();
         for j in 0..k {
             let (a, b) = (f.vertices[j], f.vertices[(j + 1) % k]);
-            perimeter += (poly.vertices()[b] - poly.vertices()[a]).norm();
+            perimeter += (verts[b] - verts[a]).norm();
         }
     }
-    let volume_gap = (volume3 / 3.0 - poly.volume()).abs();
-    let closes = volume_gap <= 1e-6 * diag.powi(3) + 2.0 * area * d
-        && area_normal.norm() <= 1e-6 * diag * diag + 2.0 * perimeter * d;
+    let volume = poly.volume();
+    let tolerance = 1e-6 * diag.powi(3) + 2.0 * area * d;
+    let volume_gap = (volume3 / 3.0 - volume).abs();
+    let closes = volume_gap <= tolerance
+        && area_normal.norm() <= 1e-6 * diag * diag + 2.0 * perimeter * d
+        && tolerance <= 0.5 * volume;
     if closes {
         Ok(())
     } else {
@@ -352,9 +379,9 @@ fn check_closure(poly: &Polyhedron, diag: f64, d: f64) -> Result<(), Error> {
             face: 0,
             reason: format!(
                 "the approximating facets do not close: volume {:e} by the divergence \
-                 theorem against {:e}, ‖Σ A n‖ = {:e} (plane distance {d:e})",
+                 theorem against {volume:e} (allowed error {tolerance:e}), ‖Σ A n‖ = {:e} \
+                 (plane distance {d:e})",
                 volume3 / 3.0,
-                poly.volume(),
                 area_normal.norm()
             ),
         })

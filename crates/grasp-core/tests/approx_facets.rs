@@ -172,3 +172,77 @@ fn surface_check_of_an_exact_box_grasp() {
     // With a much smaller μ the same forces leave the true cones.
     assert!(!surface_check(&b, &g, 0.05).passed);
 }
+
+/// Where a mesh sits does not change its approximation: every curved mesh of the generated
+/// corpus moved 10³ and 10⁵ of its own size from the origin (a scan in world coordinates)
+/// keeps its approximation, with the same facets — the same count, normals to 1e-9,
+/// offsets moved by n·t — as at the origin (an open mesh's hull stand-in: as many). (The facets' closure check once measured the divergence volume about the
+/// origin, and every one of these, moved 80 m, fell back to its exact faces.)
+#[test]
+fn approximation_does_not_depend_on_where_the_mesh_sits() {
+    let settings = MeshSettings::default();
+    let mut approximated = 0;
+    for (name, (v, t)) in grasp_testkit::meshes::corpus() {
+        let here = Polyhedron::from_triangle_soup(v.clone(), &t, &settings).unwrap();
+        let Some(a) = here.approximation() else {
+            continue;
+        };
+        approximated += 1;
+        let size = {
+            let (mut lo, mut hi) = (v[0].coords, v[0].coords);
+            for p in &v {
+                lo = lo.inf(&p.coords);
+                hi = hi.sup(&p.coords);
+            }
+            (hi - lo).norm()
+        };
+        for far in [1e3, 1e5] {
+            let shift = Vector3::new(0.6, -0.48, 0.64) * (far * size);
+            let moved: Vec<_> = v.iter().map(|p| p + shift).collect();
+            let there = Polyhedron::from_triangle_soup(moved, &t, &settings).unwrap();
+            let b = there
+                .approximation()
+                .unwrap_or_else(|| panic!("{name} moved {far}× its size: exact faces kept"));
+            if here.repair().stand_in.is_some() {
+                // An open mesh is planned on its convex hull, whose triangulation of
+                // coplanar points (a cup's rim and bottom) follows the hull's round-off, and
+                // facets grow from the lowest-index triangle: other facets, as many.
+                assert!(
+                    b.facets.abs_diff(a.facets) <= a.facets / 10,
+                    "{name} at {far}×"
+                );
+                continue;
+            }
+            assert_eq!(b.facets, a.facets, "{name} at {far}×");
+            // The same facets; not always in the same order (an open mesh's convex-hull
+            // stand-in lists its faces as the hull's round-off decides).
+            for f in here.faces() {
+                let moved_offset = f.offset + f.normal.dot(&shift);
+                // The nearest by normal and offset (a washer's flat side is two faces of one
+                // normal).
+                let apart = |g: &&grasp_core::Face| {
+                    (g.normal - f.normal).norm() + (g.offset - moved_offset).abs() / size
+                };
+                let g = there
+                    .faces()
+                    .iter()
+                    .min_by(|g, h| apart(g).total_cmp(&apart(h)))
+                    .unwrap();
+                assert!(
+                    (f.normal - g.normal).norm() <= 1e-9,
+                    "{name} at {far}×: normal moved {:e}",
+                    (f.normal - g.normal).norm()
+                );
+                assert!(
+                    (g.offset - moved_offset).abs() <= 1e-9 * (far * size).max(1.0),
+                    "{name} at {far}×: offset {} vs {moved_offset}",
+                    g.offset
+                );
+            }
+        }
+    }
+    assert!(
+        approximated >= 15,
+        "{approximated} corpus meshes approximated"
+    );
+}
