@@ -646,10 +646,17 @@ struct NormCut<const N: usize> {
 /// form and each triangle's point with (z_{k₁}, z_{k₂}) = 0 ([`norm_recover`]). The answer is
 /// feasible by construction (a convex combination of vertices) and certified: its value
 /// exceeds the lower bound L(u) by at most 1e-10 (relative).
+///
+/// `start`, when given, is a feasible vertex z₀ of the rows and its basis (N row
+/// indices): z₀ is the first cut in place of the LP at u = 0 (any feasible point is an
+/// upper bound on L, so the model stays an outer one and the certificate is the same),
+/// and the basis starts the first LP ([`maximize_from`]: an unusable guess falls back to
+/// the cold solve, and the answer is checked the same way either way).
 pub(crate) fn min_linear_plus_norm<const N: usize>(
     c: [f64; N],
     norm: [usize; 2],
     rows: &[([f64; N], f64)],
+    start: Option<(&[usize; N], [f64; N])>,
 ) -> Option<[f64; N]> {
     let mut cuts = [NormCut {
         a: 0.0,
@@ -658,9 +665,20 @@ pub(crate) fn min_linear_plus_norm<const N: usize>(
     }; NORM_MAX_CUTS];
     let mut count = 0;
     let (mut u, mut model) = ([0.0; 2], f64::INFINITY);
+    if let Some((_, z)) = start {
+        let a = c.iter().zip(&z).map(|(c, z)| c * z).sum::<f64>();
+        cuts[0] = NormCut {
+            a,
+            g: [z[norm[0]], z[norm[1]]],
+            z,
+        };
+        count = 1;
+        (u, model) = norm_master(&cuts[..count]);
+    }
     // Each LP has the same rows and another cost: the last optimal basis stays dual
-    // feasible, so it is the start of the next ([`maximize_from`]).
-    let mut last_basis: Option<[usize; N]> = None;
+    // feasible, so it is the start of the next ([`maximize_from`]); the first starts from
+    // `start` when given.
+    let mut last_basis: Option<[usize; N]> = start.map(|(b, _)| *b);
     let lower = loop {
         let mut cost = c.map(|v| -v);
         cost[norm[0]] -= u[0];

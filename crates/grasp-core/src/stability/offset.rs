@@ -391,7 +391,16 @@ fn second_stage(
         let margin_at = |d: f64, f: Vector2<f64>| {
             exact_margin(tr, lp.frame, lp.mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc
         };
-        offset_tie_break(lp, t_star, (first.d, first.f), margin_at, s, TIE_BREAK)?
+        let start = first.basis.map(|b| (b, first.d, first.f, first.t));
+        offset_tie_break(
+            lp,
+            t_star,
+            (first.d, first.f),
+            start,
+            margin_at,
+            s,
+            TIE_BREAK,
+        )?
     };
     Some((
         h0 + sc * d.clamp(dlo, dhi),
@@ -857,11 +866,14 @@ enum TieBreak {
 /// dominate. The answer is checked with `margin_at(d, f)` (scaled margin recomputed from
 /// the face polygons): when round-off lost more than 2·tol, the given (d, f) is kept
 /// instead. Falls back to the given (d, f) when t* ≤ the tie tolerance or the solver
-/// fails; `None` only when the LP's rows cannot be built.
+/// fails; `None` only when the LP's rows cannot be built. `start`: the first stage's
+/// optimal basis of the reduced rows and its vertex (d, f, t), a warm start of
+/// [`exact_tie_break`].
 fn offset_tie_break(
     lp: &OffsetLp,
     t_star: f64,
     first: (f64, Vector2<f64>),
+    start: Option<(LpBasis, f64, Vector2<f64>, f64)>,
     margin_at: impl Fn(f64, Vector2<f64>) -> f64,
     s: &StabilitySettings,
     how: TieBreak,
@@ -873,7 +885,7 @@ fn offset_tie_break(
     let (dlo, dhi) = lp.d_range;
     let mid = 0.5 * (dlo + dhi);
     let exact = match (how, lp.dense.rows()) {
-        (TieBreak::Exact, Some(rows)) => exact_tie_break(rows, t_star - tol, mid),
+        (TieBreak::Exact, Some(rows)) => exact_tie_break(rows, t_star - tol, mid, start),
         _ => None,
     };
     let second = match exact {
@@ -907,32 +919,46 @@ const TIE_EXACT_COUNT: usize = col::COUNT + 1;
 /// Only (d, f) are read, so the segment ends are eliminated first
 /// ([`eliminate_segment_ends`]; the feasible (f, d, t) are the same): 5 columns
 /// (F1, F2, D, T, e) instead of 11, the 11 as they are when the elimination does not fit.
+///
+/// `start`: an optimal basis of the first stage on the reduced rows and its vertex
+/// (d, f, t). That vertex, with e = |d − mid|, is a vertex of the tie-break's LP
+/// (t ≥ `t_min`; the basis plus the active e row): [`min_linear_plus_norm`] starts there.
 fn exact_tie_break(
     rows: &[([f64; col::COUNT], f64)],
     t_min: f64,
     mid: f64,
+    start: Option<(LpBasis, f64, Vector2<f64>, f64)>,
 ) -> Option<(f64, Vector2<f64>)> {
     let mut reduced = DenseRows::default();
     if eliminate_segment_ends(rows, &mut reduced)
         && let Some(r) = reduced.rows()
-        && let Some(answer) = tie_break_over(r, t_min, mid)
+        && let Some(answer) = tie_break_over(
+            r,
+            t_min,
+            mid,
+            start
+                .as_ref()
+                .map(|(b, d, f, t)| (&b[..], [f.x, f.y, *d, *t])),
+        )
     {
         return Some(answer);
     }
-    tie_break_over(rows, t_min, mid)
+    tie_break_over(rows, t_min, mid, None)
 }
 
 /// [`exact_tie_break`] over rows in M columns whose first four are (F1, F2, D, T): an
-/// extra column e ≥ |d − `mid`|, t ≥ `t_min`, min w·e + ‖f‖.
+/// extra column e ≥ |d − `mid`|, t ≥ `t_min`, min w·e + ‖f‖; `start` a vertex of `rows`
+/// (M row indices) and its (F1, F2, D, T).
 fn tie_break_over<const M: usize>(
     rows: &[([f64; M], f64)],
     t_min: f64,
     mid: f64,
+    start: Option<(&[usize], [f64; 4])>,
 ) -> Option<(f64, Vector2<f64>)> {
     // N = M + 1 columns: const generic arithmetic is not stable, so both sizes are listed.
     match M {
-        4 => tie_break_with::<M, 5>(rows, t_min, mid),
-        col::COUNT => tie_break_with::<M, TIE_EXACT_COUNT>(rows, t_min, mid),
+        4 => tie_break_with::<M, 5>(rows, t_min, mid, start),
+        col::COUNT => tie_break_with::<M, TIE_EXACT_COUNT>(rows, t_min, mid, start),
         _ => None,
     }
 }
@@ -942,10 +968,24 @@ fn tie_break_with<const M: usize, const N: usize>(
     rows: &[([f64; M], f64)],
     t_min: f64,
     mid: f64,
+    start: Option<(&[usize], [f64; 4])>,
 ) -> Option<(f64, Vector2<f64>)> {
     if N != M + 1 {
         return None;
     }
+    // The start vertex (zero beyond its (F1, F2, D, T), e = |d − mid|) and its basis: its
+    // rows, then the e row active there, d − e ≤ mid when d ≥ mid, else −d − e ≤ −mid
+    // (rows m + 1 and m + 2 below). Only for the reduced rows (M = 4).
+    let m = rows.len();
+    let guess = start.filter(|(b, _)| M == 4 && b.len() == M).map(|(b, x)| {
+        let (mut g, mut z) = ([0; N], [0.0; N]);
+        g[..M].copy_from_slice(b);
+        z[..4].copy_from_slice(&x);
+        let d = x[col::D];
+        g[M] = if d >= mid { m + 1 } else { m + 2 };
+        z[M] = (d - mid).abs();
+        (g, z)
+    });
     let e = M;
     let mut tie = DenseRows::<N>::default();
     let widen = |entries: &[(usize, f64)]| {
@@ -965,7 +1005,12 @@ fn tie_break_with<const M: usize, const N: usize>(
     tie.push(widen(&[(col::D, -1.0), (e, -1.0)]), -mid);
     let mut c = [0.0; N];
     c[e] = TIE_OFFSET_WEIGHT;
-    let z = min_linear_plus_norm(c, [col::F1, col::F2], tie.rows()?)?;
+    let z = min_linear_plus_norm(
+        c,
+        [col::F1, col::F2],
+        tie.rows()?,
+        guess.as_ref().map(|(g, z)| (g, *z)),
+    )?;
     Some((z[col::D], Vector2::new(z[col::F1], z[col::F2])))
 }
 
@@ -1341,7 +1386,9 @@ mod tests {
     #[test]
     fn exact_tie_break_matches_clarabel_on_random_triples() {
         let s = StabilitySettings::default().without_quality();
-        let (mut cases, mut undecided, mut clarabel_behind, mut exact_behind) = (0, 0, 0, 0);
+        let (mut cases, mut clarabel_behind, mut exact_behind) = (0, 0, 0);
+        // Undecided cold and warm-started (see below).
+        let mut undecided = [0usize; 2];
         let (mut worst_above, mut worst_below) = (0.0f64, 0.0f64);
         for_random_offset_lps(1515, 5000, 10_000, |p| {
             let RandomLp {
@@ -1367,38 +1414,44 @@ mod tests {
             let reference =
                 clarabel_tie_break(lp.problem().unwrap(), first.t - tol, mid, (1e-12, 400))
                     .expect("Clarabel solves the tie-break");
-            let Some(exact) = exact_tie_break(rows, first.t - tol, mid) else {
-                undecided += 1;
-                return true;
-            };
-            // Relative gap: > 0 when the exact answer is worse than Clarabel's.
-            let gap = (objective(exact) - objective(reference)) / (1.0 + objective(reference));
-            worst_above = worst_above.max(gap);
-            worst_below = worst_below.min(gap);
-            clarabel_behind += usize::from(gap < -1e-9);
-            exact_behind += usize::from(gap > 1e-9);
-            assert!(
-                (-1e-7..=1e-8).contains(&gap),
-                "{f:?} μ {mu}: exact {:?} ({}) Clarabel {:?} ({})",
-                exact,
-                objective(exact),
-                reference,
-                objective(reference)
-            );
-            let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
-            let kept = exact_margin(tr, frame, mu_eff, h0 + sc * exact.0, &(f0 + exact.1 * sc));
-            assert!(
-                kept / sc >= first.t - 2.0 * tol - 1e-12,
-                "{f:?} μ {mu}: margin {kept} of t* {}",
-                first.t * sc
-            );
+            // Cold, and warm from the first stage's basis as the pipeline solves it.
+            let starts = [None, first.basis.map(|b| (b, first.d, first.f, first.t))];
+            for (k, start) in starts.into_iter().enumerate() {
+                let Some(exact) = exact_tie_break(rows, first.t - tol, mid, start) else {
+                    undecided[k] += 1;
+                    continue;
+                };
+                // Relative gap: > 0 when the exact answer is worse than Clarabel's.
+                let gap = (objective(exact) - objective(reference)) / (1.0 + objective(reference));
+                worst_above = worst_above.max(gap);
+                worst_below = worst_below.min(gap);
+                clarabel_behind += usize::from(gap < -1e-9);
+                exact_behind += usize::from(gap > 1e-9);
+                assert!(
+                    (-1e-7..=1e-8).contains(&gap),
+                    "{f:?} μ {mu}: exact {:?} ({}) Clarabel {:?} ({})",
+                    exact,
+                    objective(exact),
+                    reference,
+                    objective(reference)
+                );
+                let (sc, h0, f0) = (tr.scale, lp.h0, frame.to_plane(&tr.p0));
+                let kept = exact_margin(tr, frame, mu_eff, h0 + sc * exact.0, &(f0 + exact.1 * sc));
+                assert!(
+                    kept / sc >= first.t - 2.0 * tol - 1e-12,
+                    "{f:?} μ {mu}: margin {kept} of t* {}",
+                    first.t * sc
+                );
+            }
             true
         });
         eprintln!(
-            "{cases} tie-breaks: {undecided} undecided; exact − Clarabel objective (relative) \
+            "{cases} tie-breaks: {undecided:?} undecided (cold, warm); exact − Clarabel objective (relative) \
              in [{worst_below:e}, {worst_above:e}]; Clarabel behind by > 1e-9 in {clarabel_behind}, \
              exact behind by > 1e-9 in {exact_behind}"
         );
-        assert!(undecided * 100 <= cases, "{undecided} of {cases} undecided");
+        for u in undecided {
+            assert!(u * 100 <= cases, "{u} of {cases} undecided");
+        }
     }
 }

@@ -341,8 +341,11 @@ impl<const V: usize> Barrier<V> {
             for [c, b, aa] in quad {
                 let q = c + alpha * (2.0 * b + alpha * aa);
                 let dq = 2.0 * (b + alpha * aa);
-                d1 -= dq / q;
-                d2 += (dq * dq / q - 2.0 * aa) / q;
+                // One division per cone: (−log q)' = −q'/q, (−log q)'' = (q'²/q − q'')/q.
+                let iq = 1.0 / q;
+                let slope = dq * iq;
+                d1 -= slope;
+                d2 += (dq * slope - 2.0 * aa) * iq;
             }
             (d1, d2)
         };
