@@ -412,20 +412,23 @@ impl<'a, const D: usize> Builder<'a, D> {
         if !(len > 0.0 && len.is_finite()) {
             return None;
         }
-        let mut n = n;
-        for x in &mut n {
-            *x /= len;
-        }
+        // Heights along the raw n, so they do not wait for the square root and the
+        // normalisation (a latency chain per new facet); all compared scaled by `len`.
         let mut heights = [0.0; D];
         for (h, &v) in heights.iter_mut().zip(vertices) {
             *h = dot(&n, &self.pts[v as usize]);
         }
-        let offset = heights.iter().sum::<f64>() / D as f64;
+        let raw_offset = heights.iter().sum::<f64>() / D as f64;
         let spread = heights
             .iter()
-            .map(|h| (h - offset).abs())
+            .map(|h| (h - raw_offset).abs())
             .fold(0.0, f64::max);
-        (spread <= 1e-3 * self.tol && dot(&n, &self.interior) < offset).then_some((n, offset))
+        let inside = dot(&n, &self.interior) < raw_offset;
+        let mut n = n;
+        for x in &mut n {
+            *x /= len;
+        }
+        (spread <= 1e-3 * self.tol * len && inside).then_some((n, raw_offset / len))
     }
 
     fn push_plane(
