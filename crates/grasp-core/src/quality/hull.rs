@@ -424,11 +424,9 @@ impl<'a, const D: usize> Builder<'a, D> {
             .map(|h| (h - raw_offset).abs())
             .fold(0.0, f64::max);
         let inside = dot(&n, &self.interior) < raw_offset;
-        let mut n = n;
-        for x in &mut n {
-            *x /= len;
-        }
-        (spread <= 1e-3 * self.tol * len && inside).then_some((n, raw_offset / len))
+        let inv = 1.0 / len;
+        (spread <= 1e-3 * self.tol * len && inside)
+            .then_some((n.map(|x| x * inv), raw_offset * inv))
     }
 
     fn push_plane(

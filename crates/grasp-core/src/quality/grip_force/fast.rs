@@ -24,8 +24,8 @@
 //! `f(α) = α (tc + r)ᵀΔ − Σᵢ log qᵢ(α)` is convex on `[0, α_max)`, `α_max` the smallest
 //! positive root of the `qᵢ` (the cone boundary, in closed form; the cone is left through
 //! `q = 0` before `a₀ = 0`). `f` is minimised by safeguarded 1-D Newton steps in the
-//! bracket `[0, α_max)` (to 10⁻³ relative): no logarithms, and after each increase of `t`
-//! the first step goes as far along the (over-long) Newton direction as pays, where
+//! bracket `[0, α_max)` (to a 10⁻² relative step): no logarithms, and after each increase
+//! of `t` the first step goes as far along the (over-long) Newton direction as pays, where
 //! Armijo halving took ≈ 7 evaluations and left ≈ 5 steps per centring (≈ 2–3 now). This
 //! is what makes the larger growth `100` pay (32 → 16 Newton steps on the bench box).
 //!
@@ -86,7 +86,10 @@ const CENTRED: f64 = 0.25;
 /// point, near the cone boundary at large `t`), a point certified to `ALMOST · tol` is
 /// accepted (cf. Clarabel's `AlmostSolved`).
 const ALMOST: f64 = 1e3;
-/// 1-D Newton steps of the exact line search (it stops earlier at 10⁻³ relative).
+/// 1-D Newton steps of the exact line search. It stops earlier, at a step below 10⁻² of α
+/// (the minimiser is then within ~10⁻⁴ relative: quadratic convergence); 10⁻³ took one
+/// more 1-D step per search and no fewer Newton steps (15.2 against 14.8 on the agreement
+/// test's 12 400 problems).
 const LINE_SEARCH_STEPS: usize = 12;
 /// Barrier degree of three 3-D second-order cones.
 const THETA: f64 = 6.0;
@@ -370,7 +373,7 @@ impl<const V: usize> Barrier<V> {
             } else {
                 0.5 * (lo + hi)
             };
-            let done = (next - alpha).abs() <= 1e-3 * alpha;
+            let done = (next - alpha).abs() <= 1e-2 * alpha;
             alpha = next;
             if done {
                 break;
