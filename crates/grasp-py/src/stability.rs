@@ -23,8 +23,8 @@ fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
 /// CLI's `grasp stability --json`; float vectors are float64 ndarrays, integers (faces)
 /// stay ints), each entry converted when first read; `to_dict()` is the whole dict.
 ///
-/// A triple with no stable grasp returns `{"status": "no_stable_grasp", "reason", …}`, or
-/// raises `NoGraspError` when `raise_on_failure=True`. Bad input raises
+/// A triple with no stable grasp gives a result with `status` "no_stable_grasp",
+/// `reason`, `reason_code`, …, or raises `NoGraspError` when `raise_on_failure=True`. Bad input raises
 /// `InvalidInputError`. The GIL is released while planning.
 #[pyfunction]
 #[pyo3(signature = (poly, faces, mu, *, method="lp", quality=true, raise_on_failure=false))]
