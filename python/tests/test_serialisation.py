@@ -72,7 +72,8 @@ def assert_identical(got: Any, want: Any, path: str = "") -> None:
 def assert_result_identical(got: Any, want: dict[str, Any], path: str = "") -> None:
     """A `StabilityResult` read entry by entry (each converted on its own, in reverse key
     order), then as a whole: both exactly the JSON path's dict."""
-    assert isinstance(got, grasp_rs.StabilityResult) and isinstance(got, Mapping), (path, type(got))
+    assert isinstance(got, Mapping), (path, type(got))
+    assert isinstance(got, grasp_rs.StabilityResult), (path, type(got))
     assert list(got) == list(want) and list(got.keys()) == list(want) and len(got) == len(want), path
     for k in reversed(list(want)):
         assert k in got, (path, k)
@@ -81,7 +82,7 @@ def assert_result_identical(got: Any, want: dict[str, Any], path: str = "") -> N
     assert "no such key" not in got and got.get("no such key", 7) == 7
     with pytest.raises(KeyError):
         got["no such key"]
-    whole = got.to_dict()
+    whole: Any = got.to_dict()
     assert_identical(whole, want, f"{path} to_dict")
     assert all(whole[k] is got[k] for k in want), path
     assert [k for k, _ in got.items()] == list(want), path
