@@ -21,13 +21,18 @@ use std::path::PathBuf;
 use grasp_testkit::stability::{finite3, recheck, recheck_exact};
 
 fn bbox_diagonal(poly: &Polyhedron) -> f64 {
+    let (lo, hi) = bbox(poly);
+    (hi - lo).norm()
+}
+
+fn bbox(poly: &Polyhedron) -> (Vector3<f64>, Vector3<f64>) {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for v in poly.vertices() {
         lo = lo.inf(&v.coords);
         hi = hi.sup(&v.coords);
     }
-    (hi - lo).norm()
+    (lo, hi)
 }
 
 /// Invariants of every `Polyhedron` the library hands out: finite data, unit normals,
@@ -49,6 +54,12 @@ pub fn check_polyhedron(poly: &Polyhedron) {
     if let Some(a) = poly.approximation() {
         assert!(d <= a.deviation_bound / 2.0 * (1.0 + 1e-9), "{d} > bound/2");
     }
+    // The divergence volume about the bounding-box centre: approximating facets close only
+    // to within d, so about a far origin o their volume is off by (Σ A n)·o.
+    let centre = {
+        let (lo, hi) = bbox(poly);
+        (lo + hi) * 0.5
+    };
     let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
     let mut area_normal = Vector3::zeros();
     let mut volume3 = 0.0;
@@ -73,7 +84,7 @@ pub fn check_polyhedron(poly: &Polyhedron) {
         }
         total_area += f.area;
         area_normal += f.normal * f.area;
-        volume3 += f.area * f.offset;
+        volume3 += f.area * (f.offset - f.normal.dot(&centre));
     }
     for (&(a, b), &count) in &edges {
         assert_eq!(count, 1, "directed edge ({a}, {b}) used {count} times");
@@ -81,7 +92,7 @@ pub fn check_polyhedron(poly: &Polyhedron) {
     }
     let vol = poly.volume();
     assert!(vol.is_finite() && vol > 0.0, "volume {vol}");
-    // Divergence theorem: V = (1/3) Σ A_f h_f; the surface closes: Σ A_f n_f = 0.
+    // Divergence theorem: V = (1/3) Σ A_f (h_f − n_f·c); the surface closes: Σ A_f n_f = 0.
     let scale = diag * diag * diag;
     assert!(
         (volume3 / 3.0 - vol).abs() <= 1e-6 * scale + 2.0 * total_area * d,
