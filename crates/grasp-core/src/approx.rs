@@ -27,7 +27,9 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::polyhedron::{FacePlane, bbox_diagonal, referenced_bbox_diagonal, triangle_normals};
+use crate::polyhedron::{
+    FacePlane, bbox_diagonal, bounding_box, referenced_bbox_diagonal, triangle_normals,
+};
 use crate::{Error, MeshSettings, Polyhedron, StableGrasp};
 use nalgebra::{Point3, Vector3};
 use rustc_hash::FxHashMap;
@@ -343,16 +345,11 @@ fn check_facets(
 /// about the whole facet set, says face 0).
 fn check_closure(poly: &Polyhedron, diag: f64, d: f64) -> Result<(), Error> {
     let verts = poly.vertices();
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
+    let (lo, hi) = bounding_box(
+        poly.faces()
+            .iter()
+            .flat_map(|f| f.vertices.iter().map(|&v| &verts[v])),
     );
-    for f in poly.faces() {
-        for &v in &f.vertices {
-            lo = lo.inf(&verts[v].coords);
-            hi = hi.sup(&verts[v].coords);
-        }
-    }
     let centre = (lo + hi) * 0.5;
     let (mut volume3, mut area, mut perimeter) = (0.0, 0.0, 0.0);
     let mut area_normal = Vector3::zeros();

@@ -739,26 +739,30 @@ fn check_indices(faces: &[Vec<usize>], n: usize) -> Result<(), Error> {
 }
 
 pub(crate) fn bbox_diagonal(vertices: &[Point3<f64>]) -> f64 {
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for v in vertices {
-        lo = lo.inf(&v.coords);
-        hi = hi.sup(&v.coords);
-    }
+    let (lo, hi) = bounding_box(vertices);
     let d = (hi - lo).norm();
     if d.is_finite() && d > 0.0 { d } else { 1.0 }
+}
+
+/// The lowest and highest corners of the axis-aligned box of `points` (±∞ when there
+/// are none).
+pub(crate) fn bounding_box<'a>(
+    points: impl IntoIterator<Item = &'a Point3<f64>>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in points {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    (lo, hi)
 }
 
 /// [`bbox_diagonal`] of the vertices that `triangles` use (valid indices): vertices no
 /// triangle uses — left behind by welding or by dropped degenerate triangles, possibly far
 /// away — do not widen the tolerances scaled by it.
 pub(crate) fn referenced_bbox_diagonal(vertices: &[Point3<f64>], triangles: &[[usize; 3]]) -> f64 {
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for &i in triangles.iter().flatten() {
-        lo = lo.inf(&vertices[i].coords);
-        hi = hi.sup(&vertices[i].coords);
-    }
+    let (lo, hi) = bounding_box(triangles.iter().flatten().map(|&i| &vertices[i]));
     let d = (hi - lo).norm();
     if d.is_finite() && d > 0.0 { d } else { 1.0 }
 }
