@@ -278,6 +278,18 @@ struct FirstOptimum {
     basis: Option<LpBasis>,
 }
 
+/// An optimal basis of the first stage on the reduced rows and its vertex in the reduced
+/// columns (F1, F2, D, T): the warm start of [`exact_tie_break`].
+type TieStart = (LpBasis, [f64; 4]);
+
+impl FirstOptimum {
+    /// The [`TieStart`] of this optimum, when it was solved on the reduced rows.
+    fn tie_start(&self) -> Option<TieStart> {
+        self.basis
+            .map(|b| (b, [self.f.x, self.f.y, self.d, self.t]))
+    }
+}
+
 /// The offset chosen by [`offset_lp`] or [`regions_offset`]: (d, t*, focus) in world
 /// units and the first stage's [`LpBasis`] when it has one.
 type OffsetChoice = (f64, f64, Point2<f64>, Option<LpBasis>);
@@ -391,7 +403,7 @@ fn second_stage(
         let margin_at = |d: f64, f: Vector2<f64>| {
             exact_margin(tr, lp.frame, lp.mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc
         };
-        let start = first.basis.map(|b| (b, first.d, first.f, first.t));
+        let start = first.tie_start();
         offset_tie_break(
             lp,
             t_star,
@@ -866,14 +878,13 @@ enum TieBreak {
 /// dominate. The answer is checked with `margin_at(d, f)` (scaled margin recomputed from
 /// the face polygons): when round-off lost more than 2·tol, the given (d, f) is kept
 /// instead. Falls back to the given (d, f) when t* ≤ the tie tolerance or the solver
-/// fails; `None` only when the LP's rows cannot be built. `start`: the first stage's
-/// optimal basis of the reduced rows and its vertex (d, f, t), a warm start of
+/// fails; `None` only when the LP's rows cannot be built. `start`: the warm start of
 /// [`exact_tie_break`].
 fn offset_tie_break(
     lp: &OffsetLp,
     t_star: f64,
     first: (f64, Vector2<f64>),
-    start: Option<(LpBasis, f64, Vector2<f64>, f64)>,
+    start: Option<TieStart>,
     margin_at: impl Fn(f64, Vector2<f64>) -> f64,
     s: &StabilitySettings,
     how: TieBreak,
@@ -920,26 +931,19 @@ const TIE_EXACT_COUNT: usize = col::COUNT + 1;
 /// ([`eliminate_segment_ends`]; the feasible (f, d, t) are the same): 5 columns
 /// (F1, F2, D, T, e) instead of 11, the 11 as they are when the elimination does not fit.
 ///
-/// `start`: an optimal basis of the first stage on the reduced rows and its vertex
-/// (d, f, t). That vertex, with e = |d − mid|, is a vertex of the tie-break's LP
+/// `start`: an optimal basis of the first stage on the reduced rows and its vertex. That
+/// vertex, with e = |d − mid|, is a vertex of the tie-break's LP
 /// (t ≥ `t_min`; the basis plus the active e row): [`min_linear_plus_norm`] starts there.
 fn exact_tie_break(
     rows: &[([f64; col::COUNT], f64)],
     t_min: f64,
     mid: f64,
-    start: Option<(LpBasis, f64, Vector2<f64>, f64)>,
+    start: Option<TieStart>,
 ) -> Option<(f64, Vector2<f64>)> {
     let mut reduced = DenseRows::default();
     if eliminate_segment_ends(rows, &mut reduced)
         && let Some(r) = reduced.rows()
-        && let Some(answer) = tie_break_over(
-            r,
-            t_min,
-            mid,
-            start
-                .as_ref()
-                .map(|(b, d, f, t)| (&b[..], [f.x, f.y, *d, *t])),
-        )
+        && let Some(answer) = tie_break_over(r, t_min, mid, start.as_ref())
     {
         return Some(answer);
     }
@@ -947,13 +951,13 @@ fn exact_tie_break(
 }
 
 /// [`exact_tie_break`] over rows in M columns whose first four are (F1, F2, D, T): an
-/// extra column e ≥ |d − `mid`|, t ≥ `t_min`, min w·e + ‖f‖; `start` a vertex of `rows`
-/// (M row indices) and its (F1, F2, D, T).
+/// extra column e ≥ |d − `mid`|, t ≥ `t_min`, min w·e + ‖f‖; `start` (used only when the
+/// rows are the reduced ones, M = 4) a vertex of `rows`.
 fn tie_break_over<const M: usize>(
     rows: &[([f64; M], f64)],
     t_min: f64,
     mid: f64,
-    start: Option<(&[usize], [f64; 4])>,
+    start: Option<&TieStart>,
 ) -> Option<(f64, Vector2<f64>)> {
     // N = M + 1 columns: const generic arithmetic is not stable, so both sizes are listed.
     match M {
@@ -968,7 +972,7 @@ fn tie_break_with<const M: usize, const N: usize>(
     rows: &[([f64; M], f64)],
     t_min: f64,
     mid: f64,
-    start: Option<(&[usize], [f64; 4])>,
+    start: Option<&TieStart>,
 ) -> Option<(f64, Vector2<f64>)> {
     if N != M + 1 {
         return None;
@@ -977,10 +981,10 @@ fn tie_break_with<const M: usize, const N: usize>(
     // rows, then the e row active there, d − e ≤ mid when d ≥ mid, else −d − e ≤ −mid
     // (rows m + 1 and m + 2 below). Only for the reduced rows (M = 4).
     let m = rows.len();
-    let guess = start.filter(|(b, _)| M == 4 && b.len() == M).map(|(b, x)| {
+    let guess = start.filter(|_| M == 4).map(|(b, x)| {
         let (mut g, mut z) = ([0; N], [0.0; N]);
-        g[..M].copy_from_slice(b);
-        z[..4].copy_from_slice(&x);
+        g[..4].copy_from_slice(b);
+        z[..4].copy_from_slice(x);
         let d = x[col::D];
         g[M] = if d >= mid { m + 1 } else { m + 2 };
         z[M] = (d - mid).abs();
@@ -1415,7 +1419,7 @@ mod tests {
                 clarabel_tie_break(lp.problem().unwrap(), first.t - tol, mid, (1e-12, 400))
                     .expect("Clarabel solves the tie-break");
             // Cold, and warm from the first stage's basis as the pipeline solves it.
-            let starts = [None, first.basis.map(|b| (b, first.d, first.f, first.t))];
+            let starts = [None, first.tie_start()];
             for (k, start) in starts.into_iter().enumerate() {
                 let Some(exact) = exact_tie_break(rows, first.t - tol, mid, start) else {
                     undecided[k] += 1;
