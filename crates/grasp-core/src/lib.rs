@@ -23,8 +23,9 @@ pub mod polyhedron;
 pub mod quality;
 pub mod repair;
 pub mod stability;
+pub mod surface;
+pub mod surface_check;
 
-pub use approx::{Approximation, SurfaceCheck, SurfaceMesh, surface_check};
 pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
 pub use plane::{RankCase, admissible};
@@ -35,3 +36,5 @@ pub use stability::{
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
     grasp_for_orientation, rank_triples, stable_grasp,
 };
+pub use surface::{Approximation, SurfaceMesh};
+pub use surface_check::{SurfaceCheck, surface_check};

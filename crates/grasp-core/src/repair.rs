@@ -157,7 +157,7 @@ pub(crate) struct Repaired {
     pub repair: MeshRepair,
     /// With the convex-hull stand-in: the repaired open (or non-manifold) mesh it stands
     /// in for, the true surface contacts are re-checked on.
-    pub open_surface: Option<crate::approx::SurfaceMesh>,
+    pub open_surface: Option<crate::surface::SurfaceMesh>,
 }
 
 /// Repairs a triangle soup (see the module docs). Errors only for what cannot be an
@@ -250,7 +250,7 @@ pub(crate) fn repair_soup(
         let hull = crate::hull3::hull_triangles(&points).ok_or(Error::DegenerateHull {
             count: points.len(),
         })?;
-        let open_surface = Some(crate::approx::SurfaceMesh {
+        let open_surface = Some(crate::surface::SurfaceMesh {
             vertices: vertices.clone(),
             triangles: tris,
         });
