@@ -164,5 +164,31 @@ fn end_to_end(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, load_and_merge, ranking, ranking_large, end_to_end);
+/// The true-surface check (`docs/design.md` §2.14) of the best grasp of approximated
+/// curved meshes of 10³–10⁴ triangles: what `surface_check` adds to each grasp a command
+/// reports (the in-search form runs inside every ranking above).
+fn true_surface(c: &mut Criterion) {
+    use grasp_testkit::meshes::uv_sphere;
+    let mut g = c.benchmark_group("true_surface");
+    for (v, t) in [uv_sphere(0.035, 22, 24), uv_sphere(0.035, 70, 72)] {
+        let poly = Polyhedron::from_triangle_soup(v, &t, &MeshSettings::default()).unwrap();
+        let s = StabilitySettings::for_fingertip(0.01, 0.5);
+        let best = rank_triples(&poly, 0.5, &s, 1).unwrap().remove(0);
+        g.bench_with_input(
+            BenchmarkId::new("surface_check", t.len()),
+            &(&poly, &best),
+            |b, (p, g)| b.iter(|| grasp_rs::grasp_core::surface_check(p, g, 0.5)),
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    load_and_merge,
+    ranking,
+    ranking_large,
+    end_to_end,
+    true_surface
+);
 criterion_main!(benches);

@@ -184,6 +184,7 @@ class _StableGrasp(TypedDict):
     margin: float
     contacts: list[_GraspContact]
     quality: _GraspQuality
+    surface_check: _SurfaceCheck | None
 
 class _NoStableGrasp(TypedDict):
     schema_version: int
@@ -249,6 +250,7 @@ class _ContactSurfaceCheck(TypedDict):
     distance: float
     true_normal: list[float]
     cone_margin: float
+    triangles_checked: int
     ok: bool
 
 class _SurfaceCheck(TypedDict):
@@ -398,6 +400,7 @@ def stable_grasp(
     method: Literal["lp", "regions"] = "lp",
     quality: bool = True,
     raise_on_failure: bool = False,
+    tip_radius: float | None = None,
 ) -> StabilityResult: ...
 def rank_triples(
     poly: Polyhedron,
@@ -405,6 +408,7 @@ def rank_triples(
     top: int = 10,
     *,
     method: Literal["lp", "regions"] = "lp",
+    tip_radius: float | None = None,
 ) -> list[StabilityResult]: ...
 
 class _McapStats(TypedDict):

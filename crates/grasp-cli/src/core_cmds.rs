@@ -70,6 +70,12 @@ pub struct StabilityArgs {
     /// Focus-point method: `lp` (single LP) or `regions` (the paper's 64 regions).
     #[arg(long, default_value_t = FocusMethod::Lp)]
     pub method: FocusMethod,
+    /// Fingertip ball radius r (m): contacts keep the edge margin r·sin(atan μ) from their
+    /// faces' edges, with per-edge margins for r, as `grasp plan` plans for a robot with
+    /// this tip radius (`docs/design.md` §2.14). Default: the built-in default robot's;
+    /// 0 gives the paper's point contacts.
+    #[arg(long, value_name = "R")]
+    pub tip_radius: Option<f64>,
     /// Write the JSON report to PATH (`-` for stdout).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -87,7 +93,7 @@ impl StabilityArgs {
             (None, None) => bail!("give --mesh PATH or --box X,Y,Z"),
         };
         let f = parse_list::<usize>(&self.faces, 3, "--faces")?;
-        let settings = StabilitySettings::default().with_method(self.method);
+        let settings = fingertip_settings(&poly, self.mu, self.tip_radius, self.method)?;
         let out = grasp_core::stable_grasp(&poly, [f[0], f[1], f[2]], self.mu, &settings)?;
         let to_stdout = self.json.as_deref() == Some(Path::new("-"));
         if !to_stdout {
@@ -119,6 +125,12 @@ pub struct RankArgs {
     /// Focus-point method: `lp` (single LP) or `regions` (the paper's 64 regions).
     #[arg(long, default_value_t = FocusMethod::Lp)]
     pub method: FocusMethod,
+    /// Fingertip ball radius r (m): contacts keep the edge margin r·sin(atan μ) from their
+    /// faces' edges, with per-edge margins for r, as `grasp plan` plans for a robot with
+    /// this tip radius (`docs/design.md` §2.14). Default: the built-in default robot's;
+    /// 0 gives the paper's point contacts.
+    #[arg(long, value_name = "R")]
+    pub tip_radius: Option<f64>,
     /// Write the ranked grasps as a JSON list to PATH (`-` for stdout).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -128,7 +140,7 @@ impl RankArgs {
     /// Ranks all face triples by margin (then ε) and lists the best.
     pub fn run(self) -> anyhow::Result<()> {
         let poly = load_mesh(&self.mesh)?;
-        let settings = StabilitySettings::default().with_method(self.method);
+        let settings = fingertip_settings(&poly, self.mu, self.tip_radius, self.method)?;
         let n = poly.face_count() as u64;
         let total = n * n.saturating_sub(1) * n.saturating_sub(2) / 6;
         let to_stdout = self.json.as_deref() == Some(Path::new("-"));
@@ -162,19 +174,21 @@ impl RankArgs {
                 total,
                 ranked.len()
             );
+            println!("{}", surface_line(&poly, settings.tip_radius));
             println!(
-                "{:>4}  {:<14} {:>12} {:>12} {:>6}  plane normal",
-                "#", "faces", "margin (m)", "epsilon", "rank"
+                "{:>4}  {:<14} {:>12} {:>12} {:>6}  {:<16} plane normal",
+                "#", "faces", "margin (m)", "epsilon", "rank", "true surface"
             );
             for (k, g) in ranked.iter().enumerate() {
                 let eps = g.quality.as_ref().map_or(f64::NAN, |q| q.epsilon_l1);
                 println!(
-                    "{:>4}  {:<14} {:>12.6e} {:>12.4e} {:>6}  {}",
+                    "{:>4}  {:<14} {:>12.6e} {:>12.4e} {:>6}  {:<16} {}",
                     k + 1,
                     format!("{:?}", g.faces),
                     g.margin,
                     eps,
                     g.plane.rank.as_u8(),
+                    surface_cell(g),
                     fmt3(g.plane.normal.as_slice())
                 );
             }
@@ -183,6 +197,62 @@ impl RankArgs {
             write_json(path, &serde_json::to_value(&ranked)?)?;
         }
         Ok(())
+    }
+}
+
+/// The stability settings `grasp plan` uses for a fingertip of radius `tip_radius`
+/// (default: the built-in robot's) at `mu` ([`grasp_plan::verdict::fingertip_stability`]).
+fn fingertip_settings(
+    poly: &Polyhedron,
+    mu: f64,
+    tip_radius: Option<f64>,
+    method: FocusMethod,
+) -> anyhow::Result<StabilitySettings> {
+    let r = tip_radius.unwrap_or_else(grasp_plan::verdict::default_tip_radius);
+    if !(r.is_finite() && r >= 0.0) {
+        bail!("--tip-radius: {r} must be finite and >= 0");
+    }
+    let options = grasp_plan::settings::StabilityOptions {
+        method,
+        ..Default::default()
+    };
+    Ok(grasp_plan::verdict::fingertip_stability(
+        poly, mu, r, &options,
+    ))
+}
+
+/// One line on the surface the contacts are checked on and the fingertip.
+fn surface_line(poly: &Polyhedron, tip_radius: f64) -> String {
+    let what = match (poly.approximation(), poly.surface()) {
+        (Some(a), _) => format!(
+            "approximated: {} facets of {} true triangles",
+            a.facets, a.surface_triangles
+        ),
+        (None, Some(s)) => format!(
+            "convex-hull stand-in of an open mesh ({} triangles)",
+            s.triangles.len()
+        ),
+        (None, None) => "exact faces".to_string(),
+    };
+    format!(
+        "{what}; contacts checked on the true surface within {:.3e} m; tip radius {tip_radius} m",
+        poly.surface_bound()
+    )
+}
+
+/// A grasp's true-surface verdict: `ok` and its smallest cone margin (degrees).
+fn surface_cell(g: &StableGrasp) -> String {
+    match &g.surface_check {
+        Some(c) => {
+            let margin = c
+                .contacts
+                .iter()
+                .map(|k| k.cone_margin)
+                .fold(f64::INFINITY, f64::min);
+            let verdict = if c.passed { "ok" } else { "FAILED" };
+            format!("{verdict} {:.1}°", margin.to_degrees())
+        }
+        None => "not checked".to_string(),
     }
 }
 
@@ -238,6 +308,17 @@ fn print_grasp(g: &StableGrasp) {
             c.segment_length,
             c.force_magnitude,
             fmt3(c.force_direction.as_slice())
+        );
+    }
+    if let Some(c) = &g.surface_check {
+        println!(
+            "  true surface ({}): {}",
+            if c.approximated {
+                "approximated facets"
+            } else {
+                "exact faces"
+            },
+            surface_cell(g)
         );
     }
     if let Some(q) = &g.quality {

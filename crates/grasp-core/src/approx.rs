@@ -34,7 +34,9 @@ use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
 pub use crate::surface::{Approximation, SurfaceMesh};
-pub use crate::surface_check::{ContactSurfaceCheck, SurfaceCheck, face_on_surface, surface_check};
+pub use crate::surface_check::{
+    CONE_TOLERANCE, ContactSurfaceCheck, SurfaceCheck, face_on_surface, surface_check,
+};
 
 /// Largest angle between a triangle's normal and its facet's normal (30°).
 pub const MAX_FACET_ANGLE: f64 = std::f64::consts::FRAC_PI_6;
@@ -62,7 +64,13 @@ pub(crate) fn approximate(
         vertices: vertices.clone(),
         triangles: triangles.to_vec(),
     };
-    let mut poly = Polyhedron::from_groups(
+    let view = MeshView {
+        vertices: &surface.vertices,
+        triangles,
+        normals: &normals,
+        edge_owner: &edge_owner,
+    };
+    let (mut poly, face_groups) = Polyhedron::from_groups(
         vertices,
         triangles,
         &edge_owner,
@@ -71,6 +79,8 @@ pub(crate) fn approximate(
         &relaxed,
     )?;
     check_closure(&poly, diag, max_plane_distance)?;
+    let facets = true_facet_data(&poly, &view, &groups, &face_groups);
+    poly.set_true_facets(facets);
     let record = Approximation {
         deviation_bound: bound,
         max_plane_distance,
@@ -79,6 +89,89 @@ pub(crate) fn approximate(
     };
     poly.set_approximation(record, surface);
     Ok(poly)
+}
+
+/// What the true triangles say about each facet (`docs/design.md` §2.14), as
+/// [`TrueFacets`]: per loop edge, the signed turn between the two true triangles that share
+/// it (the one of the face's group and the one across) and whether the edge is sharp (the
+/// triangle across is more than [`MAX_FACET_ANGLE`] off the facet's normal); per facet, its
+/// normal spread: the largest angle between the facet's normal and a triangle of its group
+/// or across one of its edges that is not sharp (a face split off a group gets the
+/// group's). An edge that is not a mesh edge gets NaN and counts as sharp.
+fn true_facet_data(
+    poly: &Polyhedron,
+    mesh: &MeshView,
+    groups: &[Vec<usize>],
+    face_groups: &[usize],
+) -> TrueFacets {
+    let mut group_of = vec![usize::MAX; mesh.triangles.len()];
+    for (gi, members) in groups.iter().enumerate() {
+        members.iter().for_each(|&t| group_of[t] = gi);
+    }
+    // The polyhedron keeps the vertices its loops use, in the mesh's order (`compact`):
+    // walk both lists to find each one's mesh vertex.
+    let mut mesh_vertex = Vec::with_capacity(poly.vertices().len());
+    let mut j = 0;
+    for p in poly.vertices() {
+        while j < mesh.vertices.len() && mesh.vertices[j] != *p {
+            j += 1;
+        }
+        mesh_vertex.push(j);
+    }
+    let angle = |n: &Vector3<f64>, t: usize| n.dot(&mesh.normals[t]).clamp(-1.0, 1.0).acos();
+    let mut spread_of_group = vec![0.0f64; groups.len()];
+    let mut turns = Vec::with_capacity(poly.face_count());
+    let mut sharp = Vec::with_capacity(poly.face_count());
+    for (f, &gi) in poly.faces().iter().zip(face_groups) {
+        let own = groups[gi].iter().map(|&t| angle(&f.normal, t));
+        let mut worst = own.fold(0.0, f64::max);
+        let k = f.vertices.len();
+        let (mut face_turns, mut face_sharp) = (Vec::with_capacity(k), Vec::with_capacity(k));
+        for j in 0..k {
+            let (va, vb) = (f.vertices[j], f.vertices[(j + 1) % k]);
+            let (a, b) = (mesh_vertex[va], mesh_vertex[vb]);
+            let (Some(&t1), Some(&t2)) =
+                (mesh.edge_owner.get(&(a, b)), mesh.edge_owner.get(&(b, a)))
+            else {
+                face_turns.push(f64::NAN);
+                face_sharp.push(true);
+                continue;
+            };
+            let (own, other) = if group_of[t1] == gi {
+                (t1, t2)
+            } else {
+                (t2, t1)
+            };
+            let (na, nb) = (mesh.normals[own], mesh.normals[other]);
+            // Along face A's loop (as `Polyhedron::edge_turn`).
+            let t = (poly.vertices()[vb] - poly.vertices()[va]).normalize();
+            face_turns.push(na.cross(&nb).dot(&t).atan2(na.dot(&nb)));
+            let across = angle(&f.normal, other);
+            let is_sharp = !(across <= MAX_FACET_ANGLE);
+            if !is_sharp {
+                worst = worst.max(across);
+            }
+            face_sharp.push(is_sharp);
+        }
+        spread_of_group[gi] = spread_of_group[gi].max(worst);
+        turns.push(face_turns);
+        sharp.push(face_sharp);
+    }
+    TrueFacets {
+        spread: face_groups.iter().map(|&g| spread_of_group[g]).collect(),
+        turns,
+        sharp,
+    }
+}
+
+/// The per-facet data of [`true_facet_data`].
+pub(crate) struct TrueFacets {
+    /// Per face, the normal spread (rad).
+    pub(crate) spread: Vec<f64>,
+    /// Per face, per loop edge, the true triangles' turn (rad; NaN when unknown).
+    pub(crate) turns: Vec<Vec<f64>>,
+    /// Per face, per loop edge, whether the edge is sharp.
+    pub(crate) sharp: Vec<Vec<bool>>,
 }
 
 /// The triangle mesh being grouped, with its triangle normals and directed-edge owners.

@@ -24,7 +24,8 @@ pub mod quality;
 pub mod repair;
 pub mod stability;
 pub mod surface;
-pub mod surface_check;
+mod surface_check;
+mod surface_index;
 
 pub use error::Error;
 pub use focus::{FocusMethod, FocusSettings};
@@ -37,4 +38,5 @@ pub use stability::{
     grasp_for_orientation, rank_triples, stable_grasp,
 };
 pub use surface::{Approximation, SurfaceMesh};
+pub use surface::{CONE_TOLERANCE, ContactSurfaceCheck};
 pub use surface_check::{SurfaceCheck, surface_check};

@@ -1,6 +1,7 @@
 //! The true surface behind a polyhedron's faces: the triangle mesh that planar facets
 //! approximate (or that a convex-hull stand-in covers), and the record of the approximation.
-//! Pure geometry, below [`crate::polyhedron`] and [`crate::approx`].
+//! Pure geometry and data (the contact check's result types), below
+//! [`crate::polyhedron`], [`crate::approx`] and [`crate::surface_check`].
 
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -133,4 +134,47 @@ pub(crate) fn closest_on_triangle(
     }
     let denom = 1.0 / (va + vb + vc);
     a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+/// Round-off allowance (rad) of the cone test: a force within this of a true cone's
+/// boundary is inside it (forces the planner places exactly on the boundary of a facet's
+/// reduced cone, `docs/design.md` §2.14, land on it up to round-off).
+pub const CONE_TOLERANCE: f64 = 1e-9;
+
+/// One contact re-checked on the true surface ([`crate::surface_check()`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSurfaceCheck {
+    /// Friction-cone margin (rad): atan μ minus the largest angle between the contact
+    /// force and the inward normal of a true-surface element within the bound of the
+    /// contact; ≥ 0 (to [`CONE_TOLERANCE`]) when the force is inside every such cone.
+    pub cone_margin: f64,
+    /// Distance (m) from the contact point to the true surface (its closest element).
+    pub distance: f64,
+    /// Distance within the bound and the force inside every true cone within it.
+    pub ok: bool,
+    /// How many true-surface elements (triangles; an exact polyhedron's faces) lie within
+    /// the bound of the contact, each of whose cones was checked (reports written before
+    /// the count existed read as 0).
+    #[serde(default)]
+    pub triangles_checked: usize,
+    /// Outward unit normal of the true surface where the cone margin is smallest (the
+    /// closest element when none is within the bound).
+    pub true_normal: [f64; 3],
+}
+
+/// The true-surface check of a grasp (see [`crate::surface_check()`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceCheck {
+    /// Whether the faces were approximating facets (else the check is against the exact
+    /// faces themselves, or the open mesh behind a convex-hull stand-in).
+    pub approximated: bool,
+    /// Per contact, contact order.
+    pub contacts: Vec<ContactSurfaceCheck>,
+    /// Distance bound (m): the approximation's `deviation_bound`, or for exact faces the
+    /// default planarity tolerance (10⁻⁶ × the bounding-box diagonal).
+    pub deviation_bound: f64,
+    /// Every contact ok.
+    pub passed: bool,
 }

@@ -24,6 +24,7 @@ pub mod record;
 pub mod render;
 pub mod report;
 pub mod trace;
+pub mod verdict;
 pub mod verify;
 pub mod wrist;
 pub mod wrist_whole_body;

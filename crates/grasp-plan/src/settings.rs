@@ -283,7 +283,7 @@ pub struct StabilityOptions {
 /// contact point along the face, so a contact that far from every edge stays on the face
 /// while the ball rolls through the whole cone.
 pub fn default_edge_margin(tip_radius: f64, mu: f64) -> f64 {
-    tip_radius * mu / (1.0 + mu * mu).sqrt()
+    grasp_core::StabilitySettings::for_fingertip(tip_radius, mu).edge_margin
 }
 
 impl StabilityOptions {

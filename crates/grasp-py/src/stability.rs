@@ -9,11 +9,29 @@ use crate::errors::{IntoPyResult, NoGraspError, guard_call};
 use crate::poly::Polyhedron;
 use crate::result::{Payload, StabilityResult};
 
-fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
+/// The stability settings `grasp plan` uses for a fingertip of radius `tip_radius` (None:
+/// the built-in default robot's) at `mu` (`grasp_plan::verdict::fingertip_stability`).
+fn settings(
+    poly: &grasp_core::Polyhedron,
+    mu: f64,
+    method: &str,
+    quality: bool,
+    tip_radius: Option<f64>,
+) -> PyResult<StabilitySettings> {
     let m: FocusMethod = method
         .parse()
         .map_err(|e| PyValueError::new_err(format!("method {e}")))?;
-    let mut s = StabilitySettings::default().with_method(m);
+    let r = tip_radius.unwrap_or_else(grasp_plan::verdict::default_tip_radius);
+    if !(r.is_finite() && r >= 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "tip_radius {r} must be finite and >= 0"
+        )));
+    }
+    let options = grasp_plan::settings::StabilityOptions {
+        method: m,
+        ..Default::default()
+    };
+    let mut s = grasp_plan::verdict::fingertip_stability(poly, mu, r, &options);
     s.compute_quality = quality;
     Ok(s)
 }
@@ -26,8 +44,15 @@ fn settings(method: &str, quality: bool) -> PyResult<StabilitySettings> {
 /// A triple with no stable grasp gives a result with `status` "no_stable_grasp",
 /// `reason`, `reason_code`, …, or raises `NoGraspError` when `raise_on_failure=True`. Bad input raises
 /// `InvalidInputError`. The GIL is released while planning.
+///
+/// `tip_radius` (m) is the fingertip ball's: contacts keep the edge margin r·sin(atan μ)
+/// from their faces' edges, as `grasp plan` plans for a robot with that tip radius, so the
+/// verdict is the planner's; default (None) the built-in default robot's, 0 the paper's
+/// point contacts. Every stable result carries `surface_check`, its contacts re-checked on
+/// the object's true surface.
 #[pyfunction]
-#[pyo3(signature = (poly, faces, mu, *, method="lp", quality=true, raise_on_failure=false))]
+#[pyo3(signature = (poly, faces, mu, *, method="lp", quality=true, raise_on_failure=false, tip_radius=None))]
+#[allow(clippy::too_many_arguments)] // the Python keyword arguments, one each
 pub fn stable_grasp<'py>(
     py: Python<'py>,
     poly: &Polyhedron,
@@ -36,8 +61,9 @@ pub fn stable_grasp<'py>(
     method: &str,
     quality: bool,
     raise_on_failure: bool,
+    tip_radius: Option<f64>,
 ) -> PyResult<Bound<'py, StabilityResult>> {
-    let s = settings(method, quality)?;
+    let s = settings(&poly.inner, mu, method, quality, tip_radius)?;
     let p = poly.inner.clone();
     let faces = [faces.0, faces.1, faces.2];
     let input = || format!("faces {faces:?}, mu = {mu}, method = {method:?}");
@@ -55,17 +81,18 @@ pub fn stable_grasp<'py>(
 
 /// All unordered face triples ranked by stability margin (then ε, then face indices); the
 /// best `top` stable grasps as `StabilityResult`s (same keys as `stable_grasp`). The GIL is released
-/// while ranking (which runs in parallel).
+/// while ranking (which runs in parallel). `tip_radius` as for `stable_grasp`.
 #[pyfunction]
-#[pyo3(signature = (poly, mu, top=10, *, method="lp"))]
+#[pyo3(signature = (poly, mu, top=10, *, method="lp", tip_radius=None))]
 pub fn rank_triples<'py>(
     py: Python<'py>,
     poly: &Polyhedron,
     mu: f64,
     top: usize,
     method: &str,
+    tip_radius: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let s = settings(method, true)?;
+    let s = settings(&poly.inner, mu, method, true, tip_radius)?;
     let p = poly.inner.clone();
     let input = || format!("mu = {mu}, top = {top}, method = {method:?}");
     let ranked: Vec<StableGrasp> = guard_call("rank_triples", input, || {

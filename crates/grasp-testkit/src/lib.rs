@@ -9,6 +9,7 @@
 //! * [`strip_timings`] — nulls a report's wall-clock fields, the only run-dependent values;
 //! * [`Cli`] — runs a built binary (the `grasp` CLI) and reads its output;
 //! * [`stability`] — the independent 3-D re-check of a stable grasp;
+//! * [`true_cone`] — the independent true-triangle friction-cone check and its corpus;
 //! * [`meshes`] — large generated meshes and the process's resident memory.
 //!
 //! Everything here is for tests: failures are `assert!`s and panics naming what went wrong,
@@ -21,6 +22,7 @@ mod paths;
 mod scenes;
 mod scratch;
 pub mod stability;
+pub mod true_cone;
 
 pub use cli::{Cli, OutputText};
 pub use json::{TIMING_FIELDS, strip_timings};

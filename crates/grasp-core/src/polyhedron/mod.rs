@@ -16,6 +16,7 @@
 mod files;
 mod settings;
 mod topology;
+mod true_surface;
 
 pub use settings::MeshSettings;
 pub(crate) use topology::{
@@ -63,6 +64,18 @@ pub struct Polyhedron {
     /// Per face, per loop edge j (vertex j → j + 1): the signed turn angle to the
     /// neighbouring face across it ([`Polyhedron::edge_turn`]).
     edge_turns: Vec<Vec<f64>>,
+    /// Per face, the largest angle (rad) between its normal and the normals of the
+    /// true-surface triangles it stands for ([`Polyhedron::normal_spread`]); empty for
+    /// exact faces (all 0).
+    normal_spread: Vec<f64>,
+    /// Per face, per loop edge: the signed turn across that edge between the true-surface
+    /// triangles on either side ([`Polyhedron::true_edge_turn`]); empty for exact faces.
+    true_turns: Vec<Vec<f64>>,
+    /// Per face, per loop edge: whether the true triangle across it is outside the
+    /// facet's angle ([`Polyhedron::true_edge_margin`]); empty for exact faces.
+    sharp_edges: Vec<Vec<bool>>,
+    /// The true surface near each face, built on first use by the true-surface checks.
+    surface_index: crate::surface_index::IndexCell,
 }
 
 impl Polyhedron {
@@ -173,6 +186,10 @@ impl Polyhedron {
             approximation: None,
             surface: None,
             edge_turns,
+            normal_spread: Vec::new(),
+            true_turns: Vec::new(),
+            sharp_edges: Vec::new(),
+            surface_index: Default::default(),
         })
     }
 
@@ -232,13 +249,15 @@ impl Polyhedron {
             groups.push(members);
         }
         Self::from_groups(vertices, triangles, &edge_owner, &groups, None, settings)
+            .map(|(poly, _)| poly)
     }
 
     /// The polyhedron whose faces are the boundary loops of `groups` (edge-connected sets of
     /// triangles of a closed, consistently oriented mesh; `edge_owner` maps each directed
     /// edge to its triangle). A group with a hole or a pinched boundary (a washer's flat
     /// side) is split into simple polygons, counted in [`MeshRepair::split_faces`]. With
-    /// `planes`, each group's faces get its plane (see [`Polyhedron::build`]).
+    /// `planes`, each group's faces get its plane (see [`Polyhedron::build`]). Also
+    /// returns the group of each face.
     pub(crate) fn from_groups(
         vertices: Vec<Point3<f64>>,
         triangles: &[[usize; 3]],
@@ -246,18 +265,20 @@ impl Polyhedron {
         groups: &[Vec<usize>],
         planes: Option<&[FacePlane]>,
         settings: &MeshSettings,
-    ) -> Result<Self, Error> {
+    ) -> Result<(Self, Vec<usize>), Error> {
         let mut group = vec![usize::MAX; triangles.len()];
         for (gi, members) in groups.iter().enumerate() {
             members.iter().for_each(|&t| group[t] = gi);
         }
         let mut faces = Vec::with_capacity(groups.len());
         let mut face_planes = Vec::new();
+        let mut face_groups = Vec::with_capacity(groups.len());
         let mut split_faces = 0;
         for (gi, members) in groups.iter().enumerate() {
             if let Some(l) = boundary_loop(members, |t| group[t] == gi, triangles, edge_owner) {
                 faces.push(l);
                 face_planes.extend(planes.map(|p| p[gi]));
+                face_groups.push(gi);
                 continue;
             }
             split_faces += 1;
@@ -267,12 +288,13 @@ impl Polyhedron {
                     .ok_or(Error::FaceWithHole { face: faces.len() })?;
                 faces.push(l);
                 face_planes.extend(planes.map(|p| p[gi]));
+                face_groups.push(gi);
             }
         }
         let planes = planes.map(|_| face_planes);
         let mut poly = Self::build(vertices, faces, planes, settings)?;
         poly.repair.split_faces = split_faces;
-        Ok(poly)
+        Ok((poly, face_groups))
     }
 
     /// The convex hull of a point cloud (incremental 3-D hull), with coplanar hull
@@ -426,6 +448,7 @@ impl Polyhedron {
     /// The polyhedron moved by a rigid motion (face indices unchanged).
     pub fn transformed(&self, iso: &Isometry3<f64>) -> Self {
         let mut out = self.clone();
+        out.surface_index = Default::default();
         for v in &mut out.vertices {
             *v = iso * *v;
         }
@@ -455,6 +478,7 @@ impl Polyhedron {
             });
         }
         let mut out = self.clone();
+        out.surface_index = Default::default();
         for v in &mut out.vertices {
             *v *= s;
         }

@@ -301,6 +301,7 @@ impl<'a> Ranking<'a> {
             faces,
             normals: faces.map(|f| self.normals[f]),
             mu: self.mu,
+            mus: faces.map(|f| poly.contact_friction(f, self.mu)),
             p0,
             scale,
             contact_polys: [Vec::new(), Vec::new(), Vec::new()],
@@ -544,7 +545,7 @@ impl Ranking<'_> {
 
     /// The kept grasps re-planned with every candidate orientation of `settings` (kept
     /// when not worse), with their quality, sorted by quantised margin, then ε, then
-    /// faces, and cut to `top_k`.
+    /// faces, cut to `top_k`, each with its true-surface check.
     pub(super) fn finish(
         &self,
         keep: TopK,
@@ -591,7 +592,12 @@ impl Ranking<'_> {
                 .then(a.2.faces.cmp(&b.2.faces))
         });
         kept.truncate(top_k);
-        kept.into_iter().map(|(_, _, g)| g).collect()
+        kept.into_iter()
+            .map(|(_, _, mut g)| {
+                g.surface_check = Some(crate::surface_check(self.poly, &g, g.mu));
+                g
+            })
+            .collect()
     }
 }
 

@@ -109,9 +109,15 @@ pub(super) fn contact_polygon_with<'c>(
 ) -> (Vec<Point3<f64>>, Vec<f64>) {
     let face = &poly.faces()[f];
     let mut pts: Vec<Point3<f64>> = poly.face_points(f).collect();
+    // The true surface's edges (`docs/design.md` §2.14): the sharper of the facet and
+    // true-triangle turns, and at least the approximated facets' floor.
     let mut margins: Vec<f64> = (0..pts.len())
-        .map(|j| edge_margin_across(e, tip_radius, poly.edge_turn(f, j)))
+        .map(|j| {
+            edge_margin_across(e, tip_radius, poly.margin_edge_turn(f, j))
+                .max(poly.true_edge_margin(f, j))
+        })
         .collect();
+    let floored = margins.iter().any(|&m| m > 0.0);
     for clip in clips {
         let (kept, labels) = clip_labelled(&pts, face.convex, clip);
         if kept.is_empty() {
@@ -122,7 +128,7 @@ pub(super) fn contact_polygon_with<'c>(
         pts = kept;
     }
     if face.convex {
-        let pts = if e > 0.0 {
+        let pts = if e > 0.0 || floored {
             inset_polygon(&pts, &face.normal, &margins)
         } else {
             pts

@@ -134,6 +134,18 @@ impl StabilitySettings {
         self.tip_radius = tip_radius;
         self
     }
+    /// The default settings for a fingertip ball of radius `tip_radius` (m) at friction
+    /// `mu`: the edge margin e = r·μ/√(1 + μ²) = r·sin(atan μ) (see [`Self::edge_margin`])
+    /// and per-edge margins for that radius ([`Self::tip_radius`]). What the planner uses
+    /// for a robot's fingertips, so `grasp rank`, `grasp stability`, Python and `grasp
+    /// plan` give one verdict for one triple.
+    pub fn for_fingertip(tip_radius: f64, mu: f64) -> Self {
+        Self {
+            edge_margin: tip_radius * mu / (1.0 + mu * mu).sqrt(),
+            tip_radius,
+            ..Self::default()
+        }
+    }
     /// These settings without the quality measures.
     pub fn without_quality(mut self) -> Self {
         self.compute_quality = false;

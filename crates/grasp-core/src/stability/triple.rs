@@ -33,6 +33,10 @@ pub(super) struct Triple<'a> {
     pub(super) normals: [Vector3<f64>; 3],
     /// Friction coefficient μ (finite, > 0).
     pub(super) mu: f64,
+    /// The friction of each face's reduced cone ([`Polyhedron::contact_friction`]): μ on
+    /// exact faces; on approximated facets the cone inside every true triangle's, the
+    /// fallback of [`plan_orientation`] (`docs/design.md` §2.14).
+    pub(super) mus: [f64; 3],
     /// Reference point of the three faces (mean centroid; origin of the scaled LPs).
     pub(super) p0: Point3<f64>,
     /// Scale of the three faces about `p0` (for scaled LPs and tolerances).
@@ -87,6 +91,7 @@ impl<'a> Triple<'a> {
             }
         }
         let normals = faces.map(|f| poly.faces()[f].normal);
+        let mus = faces.map(|f| poly.contact_friction(f, mu));
         let (p0, scale) = reference_point_and_scale(poly, faces);
         let [(c0, m0), (c1, m1), (c2, m2)] = faces.map(|f| contact_polygon(poly, f, s));
         Ok(Self {
@@ -94,6 +99,7 @@ impl<'a> Triple<'a> {
             faces,
             normals,
             mu,
+            mus,
             p0,
             scale,
             contact_polys: [c0, c1, c2],
@@ -168,10 +174,8 @@ pub fn stable_grasp(
     settings.validate()?;
     let tr = Triple::new(poly, faces, mu, settings)?;
     let mut out = plan_triple(&tr, settings);
-    if let StabilityOutcome::Stable(g) = &mut out
-        && settings.compute_quality
-    {
-        g.quality = Some(grasp_quality(poly, g, settings));
+    if let StabilityOutcome::Stable(g) = &mut out {
+        finish_grasp(poly, g, settings);
     }
     Ok(out)
 }
@@ -261,18 +265,29 @@ pub fn grasp_for_orientation(
         Ok(g) => StabilityOutcome::Stable(Box::new(g)),
         Err(reason) => StabilityOutcome::NoStableGrasp { faces, mu, reason },
     };
-    if let StabilityOutcome::Stable(g) = &mut out
-        && settings.compute_quality
-    {
-        g.quality = Some(grasp_quality(poly, g, settings));
+    if let StabilityOutcome::Stable(g) = &mut out {
+        finish_grasp(poly, g, settings);
     }
     Ok(out)
 }
 
-/// The grasp of one plane orientation **m** (unit): μ'ᵢ (eq. 1), the offset and focus
-/// ([`offset_and_focus`]), the contact points (§3.3–3.4) and the grasp in world
-/// coordinates; no quality. When the offset LP's first stage was solved on the reduced
-/// rows, its optimal basis is recorded in `hints` (for [`orientation_bound_below`]).
+/// What every entry point adds to a grasp it returns: the quality figures (when
+/// `settings.compute_quality`) and the true-surface check ([`crate::surface_check()`]).
+pub(super) fn finish_grasp(poly: &Polyhedron, g: &mut StableGrasp, settings: &StabilitySettings) {
+    if settings.compute_quality {
+        g.quality = Some(grasp_quality(poly, g, settings));
+    }
+    g.surface_check = Some(crate::surface_check(poly, g, g.mu));
+}
+
+/// The grasp of one plane orientation **m** (unit) on the true surface
+/// (`docs/design.md` §2.14): planned with μ ([`plan_with_friction`]); when a contact's
+/// force then leaves the cone of a true-surface triangle within the distance bound, planned
+/// again with each face's reduced cone (`Triple::mus`, whose forces are inside every
+/// triangle's cone of the facet) and checked again; [`NoGraspReason::OutsideTrueCone`]
+/// when neither holds. When the offset LP's first stage was solved on the reduced rows,
+/// the first plan's optimal basis is recorded in `hints` (for [`orientation_bound_below`],
+/// whose bounds are μ's, hence bounds of the fallback too).
 pub(super) fn plan_orientation(
     tr: &Triple,
     m: &Vector3<f64>,
@@ -280,11 +295,36 @@ pub(super) fn plan_orientation(
     s: &StabilitySettings,
     hints: &mut BasisHints,
 ) -> Result<StableGrasp, NoGraspReason> {
-    let mu_eff = effective_mus(tr, m)?;
+    let full = [tr.mu; 3];
+    let g = plan_with_friction(tr, m, source, s, Some(hints), &full)?;
+    let Err(outside) = check_true_cones(tr, &g.contacts) else {
+        return Ok(g);
+    };
+    if tr.mus == full {
+        return Err(outside);
+    }
+    let g = plan_with_friction(tr, m, source, s, None, &tr.mus)?;
+    check_true_cones(tr, &g.contacts).map(|()| g)
+}
+
+/// [`plan_orientation`] with the friction coefficients `mus` of the three faces: μ'ᵢ
+/// (eq. 1), the offset and focus ([`offset_and_focus`]), the contact points (§3.3–3.4)
+/// and the grasp in world coordinates; no quality, no true-surface check.
+fn plan_with_friction(
+    tr: &Triple,
+    m: &Vector3<f64>,
+    source: OrientationSource,
+    s: &StabilitySettings,
+    hints: Option<&mut BasisHints>,
+    mus: &[f64; 3],
+) -> Result<StableGrasp, NoGraspReason> {
+    let mu_eff = effective_mus_with(tr, m, mus)?;
     let interval = offset_interval(tr.poly, &tr.faces, m).ok_or(NoGraspReason::PlaneMissesFaces)?;
     let frame = PlaneFrame::new(m);
     let (d, at) = offset_and_focus(tr, &frame, &mu_eff, interval, s)?;
-    hints.record(at.basis);
+    if let Some(h) = hints {
+        h.record(at.basis);
+    }
     check_focus(tr, &at, s)?;
     let (segments, points, forces) = contact_points(&at, s)?;
     let f = at.focus.focus;
@@ -313,7 +353,7 @@ pub(super) fn plan_orientation(
             offset_interval: [interval.0, interval.1],
             rank: classify_rank(&tr.normals, s.rank_tolerance),
             frame,
-            leeway: leeway(m, &tr.normals, tr.mu),
+            leeway: triple_leeway(tr, m, mus),
             source,
         },
         effective_mu: mu_eff,
@@ -321,15 +361,53 @@ pub(super) fn plan_orientation(
         margin: at.focus.margin,
         contacts,
         quality: None,
+        surface_check: None,
     })
 }
 
-/// μ'ᵢ of eq. (1) for the three faces in the plane of normal **m**;
+/// The leeway of **m** for the triple ([`crate::plane::leeway`]) with the faces' friction
+/// `mus`: minᵢ (atan μᵢ − asin |**m**·**n**ᵢ|) — the same number when every face uses μ.
+fn triple_leeway(tr: &Triple, m: &Vector3<f64>, mus: &[f64; 3]) -> f64 {
+    if mus.iter().all(|&x| x == tr.mu) {
+        return leeway(m, &tr.normals, tr.mu);
+    }
+    (0..3)
+        .map(|i| mus[i].atan() - m.dot(&tr.normals[i]).abs().min(1.0).asin())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The true-surface rule of [`crate::surface_check`] for the planned contacts (in-search
+/// form, `docs/design.md` §2.14): [`NoGraspReason::OutsideTrueCone`] names the first
+/// contact's face whose force leaves the friction cone of a true-surface element within
+/// the distance bound.
+fn check_true_cones(tr: &Triple, contacts: &[Contact; 3]) -> Result<(), NoGraspReason> {
+    let planned = contacts
+        .each_ref()
+        .map(|c| (c.face, c.point, c.force_direction));
+    match crate::surface_check::outside_true_cone(tr.poly, &planned, tr.mu) {
+        Some((k, margin)) => Err(NoGraspReason::OutsideTrueCone {
+            face: tr.faces[k],
+            margin,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// μ'ᵢ of eq. (1) for the three faces in the plane of normal **m** at friction μ;
 /// [`NoGraspReason::ZeroEffectiveFriction`] names the first face where it is 0.
 pub(super) fn effective_mus(tr: &Triple, m: &Vector3<f64>) -> Result<[f64; 3], NoGraspReason> {
+    effective_mus_with(tr, m, &[tr.mu; 3])
+}
+
+/// [`effective_mus`] with the faces' friction coefficients `mus`.
+fn effective_mus_with(
+    tr: &Triple,
+    m: &Vector3<f64>,
+    mus: &[f64; 3],
+) -> Result<[f64; 3], NoGraspReason> {
     let mut mu_eff = [0.0; 3];
     for (i, mu) in mu_eff.iter_mut().enumerate() {
-        *mu = effective_friction(m, &tr.normals[i], tr.mu);
+        *mu = effective_friction(m, &tr.normals[i], mus[i]);
         if !(*mu > 0.0) {
             return Err(NoGraspReason::ZeroEffectiveFriction { face: tr.faces[i] });
         }
@@ -379,7 +457,15 @@ fn contact_points(
             )
             .ok_or(NoGraspReason::NoEquilibrium)?;
             let a = equilibrium_forces(&pts, &f).ok_or(NoGraspReason::NoEquilibrium)?;
-            Ok((segs, pts, a))
+            // Non-marginal equilibrium (`docs/design.md` §2.14): every normalised force at
+            // least `min_force_fraction`, at the repaired points as at the centres.
+            match (0..3).find(|&i| !(a[i] >= s.min_force_fraction)) {
+                Some(i) => Err(NoGraspReason::VanishingForce {
+                    contact: i,
+                    fraction: a[i],
+                }),
+                None => Ok((segs, pts, a)),
+            }
         }
     }
 }

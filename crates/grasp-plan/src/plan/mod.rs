@@ -193,24 +193,19 @@ pub(crate) fn ranking_tolerance(scene: &Scene) -> f64 {
         .map_or(0.0, |a| a.deviation_bound)
 }
 
-/// The stability stage's settings from the planner's (the edge margin resolved for the
-/// scene's tip radius and μ; per-edge margins for that tip radius, so convex edges of
-/// small turn on curved surfaces get less, see `StabilitySettings::tip_radius`).
+/// The stability stage's settings from the planner's: those of a fingertip of the scene's
+/// tip radius at its μ ([`crate::verdict::fingertip_stability`], which `grasp rank` and
+/// Python share), with the ranking's face limit.
 fn stability_settings(scene: &Scene) -> StabilitySettings {
     let settings = &scene.file.settings;
     StabilitySettings {
-        method: settings.stability.method,
         max_rank_faces: settings.search.max_faces,
-        rank_optimality_tolerance: ranking_tolerance(scene),
-        edge_margin: settings
-            .stability
-            .edge_margin_for(scene.tip_radius(), scene.mu()),
-        tip_radius: if settings.stability.uniform_edge_margin {
-            0.0
-        } else {
-            scene.tip_radius()
-        },
-        ..StabilitySettings::default()
+        ..crate::verdict::fingertip_stability(
+            &scene.object,
+            scene.mu(),
+            scene.tip_radius(),
+            &settings.stability,
+        )
     }
 }
 

@@ -274,6 +274,8 @@ struct GraspRepr {
     quality: QualityRepr,
     schema_version: u32,
     status: Status,
+    #[serde(default)]
+    surface_check: Option<SurfaceCheck>,
 }
 
 impl From<StableGrasp> for GraspRepr {
@@ -290,6 +292,7 @@ impl From<StableGrasp> for GraspRepr {
             quality: g.quality.into(),
             schema_version: SCHEMA_VERSION,
             status: Status::Stable,
+            surface_check: g.surface_check,
         }
     }
 }
@@ -308,6 +311,7 @@ impl TryFrom<GraspRepr> for StableGrasp {
             margin: r.margin,
             contacts: r.contacts,
             quality: r.quality.into_quality()?,
+            surface_check: r.surface_check,
         })
     }
 }
@@ -403,6 +407,26 @@ impl NoGraspReason {
             "no_equilibrium" => Self::NoEquilibrium,
             "cones_in_half_space" => Self::ConesInHalfSpace,
             "solver_failed" => Self::SolverFailed,
+            "vanishing_force" => {
+                let contact = number_between("contact ", " ")?;
+                let fraction = number_between(&format!("contact {contact} carries "), " ")?;
+                Self::VanishingForce {
+                    contact: contact.parse().map_err(|e| bad_number(&e))?,
+                    fraction: fraction.parse().map_err(|e| bad_number(&e))?,
+                }
+            }
+            "outside_true_cone" => {
+                let face = number_between("the force on face ", " ")?;
+                let prefix = format!(
+                    "the force on face {face} leaves the friction cone of the true surface by "
+                );
+                Self::OutsideTrueCone {
+                    face: face.parse().map_err(|e| bad_number(&e))?,
+                    margin: number_between(&prefix, " rad")?
+                        .parse()
+                        .map_err(|e| bad_number(&e))?,
+                }
+            }
             other => return Err(format!("unknown reason_code {other:?}")),
         })
     }

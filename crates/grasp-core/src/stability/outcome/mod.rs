@@ -5,6 +5,7 @@
 
 use crate::focus::FocusMethod;
 use crate::plane::{PlaneFrame, RankCase};
+use crate::surface::SurfaceCheck;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -79,6 +80,23 @@ pub enum NoGraspReason {
     ConesInHalfSpace,
     /// An LP did not converge.
     SolverFailed,
+    /// The equilibrium forces exist but one is below the settings' `min_force_fraction` of
+    /// their sum at the best contact points: a marginal, in effect two-finger grasp
+    /// (`docs/design.md` §2.14).
+    VanishingForce {
+        /// The contact (0, 1, 2: order of the faces).
+        contact: usize,
+        /// Its normalised force (Σ = 1).
+        fraction: f64,
+    },
+    /// A contact's force leaves the friction cone of a true-surface triangle within the
+    /// distance bound of the contact (`docs/design.md` §2.14: the true-surface check).
+    OutsideTrueCone {
+        /// The contact's face.
+        face: usize,
+        /// The cone margin (rad, < 0).
+        margin: f64,
+    },
 }
 
 impl NoGraspReason {
@@ -92,6 +110,8 @@ impl NoGraspReason {
             Self::NoEquilibrium => "no_equilibrium",
             Self::ConesInHalfSpace => "cones_in_half_space",
             Self::SolverFailed => "solver_failed",
+            Self::VanishingForce { .. } => "vanishing_force",
+            Self::OutsideTrueCone { .. } => "outside_true_cone",
         }
     }
     /// How far the pipeline got (to report the most informative failure).
@@ -103,6 +123,8 @@ impl NoGraspReason {
             Self::SolverFailed => 3,
             Self::NonPositiveMargin { .. } => 4,
             Self::NoEquilibrium => 5,
+            Self::VanishingForce { .. } => 6,
+            Self::OutsideTrueCone { .. } => 7,
         }
     }
 }
@@ -136,6 +158,15 @@ impl std::fmt::Display for NoGraspReason {
                 write!(f, "the three friction cones lie in one open half-space")
             }
             Self::SolverFailed => write!(f, "the LP solver did not converge"),
+            Self::VanishingForce { contact, fraction } => write!(
+                f,
+                "contact {contact} carries {fraction:e} of the equilibrium force (marginal)"
+            ),
+            Self::OutsideTrueCone { face, margin } => write!(
+                f,
+                "the force on face {face} leaves the friction cone of the true surface by \
+                 {margin:e} rad"
+            ),
         }
     }
 }
@@ -202,7 +233,8 @@ pub struct GraspQuality {
 /// `segment_length`}], `effective_mu`, `faces`, `focus`, `margin`, `method`, `mu`,
 /// `plane` {`e1`, `e2`, `leeway`, `normal`, `offset`, `offset_interval`, `rank`,
 /// `source`}, `quality` {`epsilon_l1`, `force_closure`, `min_grip_force`} (nulls when
-/// not computed), `schema_version` ([`SCHEMA_VERSION`]) and `status` = `"stable"`.
+/// not computed), `schema_version` ([`SCHEMA_VERSION`]), `status` = `"stable"` and
+/// `surface_check` ([`SurfaceCheck`], null when not run).
 /// Points and vectors are `[x, y, z]` arrays. Reading one back rejects another
 /// `schema_version` or `status`.
 #[derive(Debug, Clone, PartialEq)]
@@ -225,6 +257,10 @@ pub struct StableGrasp {
     pub contacts: [Contact; 3],
     /// Quality figures (`None` when not computed).
     pub quality: Option<GraspQuality>,
+    /// The contacts re-checked on the object's true surface
+    /// ([`crate::surface_check()`], `docs/design.md` §2.14): filled by every entry point
+    /// that returns a grasp (`None` while planning, and in JSON written before it existed).
+    pub surface_check: Option<SurfaceCheck>,
 }
 
 /// Result of the planner for one triple or orientation.

@@ -106,6 +106,18 @@ fn hand_written(g: &StableGrasp) -> Value {
         "margin": g.margin,
         "contacts": contacts,
         "quality": quality,
+        "surface_check": g.surface_check.as_ref().map(|c| json!({
+            "deviation_bound": c.deviation_bound,
+            "approximated": c.approximated,
+            "contacts": c.contacts.iter().map(|k| json!({
+                "distance": k.distance,
+                "true_normal": k.true_normal,
+                "cone_margin": k.cone_margin,
+                "triangles_checked": k.triangles_checked,
+                "ok": k.ok,
+            })).collect::<Vec<_>>(),
+            "passed": c.passed,
+        })),
     })
 }
 
