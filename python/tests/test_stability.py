@@ -16,6 +16,9 @@ import grasp_rs
 from conftest import ASSETS
 
 MU = 0.5
+# The paper's point contacts (no edge margin): the geometry these re-checks and the
+# LP-vs-regions comparison are about.
+PAPER = 0.0
 
 
 def box() -> grasp_rs.Polyhedron:
@@ -156,7 +159,7 @@ IDS = [f"{c[0]}-{c[2]}-mu{c[3]}" for c in CASES]
 def stable_triples(poly: grasp_rs.Polyhedron, mu: float, limit: int = 6) -> list[tuple[int, int, int]]:
     out = []
     for t in itertools.combinations(range(len(poly)), 3):
-        if grasp_rs.stable_grasp(poly, t, mu, quality=False)["status"] == "stable":
+        if grasp_rs.stable_grasp(poly, t, mu, quality=False, tip_radius=PAPER)["status"] == "stable":
             out.append(t)
         if len(out) == limit:
             break
@@ -170,7 +173,7 @@ def test_stable_grasp_rechecked_in_numpy(name, make, faces, mu, method) -> None:
     triples = [faces] if faces is not None else stable_triples(poly, mu)
     assert triples, "the object must have stable triples"
     for t in triples:
-        g = grasp_rs.stable_grasp(poly, t, mu, method=method)
+        g = grasp_rs.stable_grasp(poly, t, mu, method=method, tip_radius=PAPER)
         assert g["status"] == "stable", g
         assert g["method"] == method and list(g["faces"]) == list(t)
         check_grasp(poly, g, mu)
@@ -183,8 +186,8 @@ def test_lp_and_regions_agree(name, make, faces, mu) -> None:
     the offset as a variable, the regions method exactly over its breakpoint intervals."""
     poly = make()
     for t in [faces] if faces is not None else stable_triples(poly, mu):
-        a = grasp_rs.stable_grasp(poly, t, mu, method="lp", quality=False)
-        b = grasp_rs.stable_grasp(poly, t, mu, method="regions", quality=False)
+        a = grasp_rs.stable_grasp(poly, t, mu, method="lp", quality=False, tip_radius=PAPER)
+        b = grasp_rs.stable_grasp(poly, t, mu, method="regions", quality=False, tip_radius=PAPER)
         assert a["status"] == "stable" and b["status"] == "stable", t
         assert a["margin"] == pytest.approx(b["margin"], rel=1e-7, abs=1e-12), t
 
@@ -193,7 +196,7 @@ def test_lp_and_regions_agree(name, make, faces, mu) -> None:
 def test_epsilon_matches_qhull(name, make, faces, mu) -> None:
     poly = make()
     for t in [faces] if faces is not None else stable_triples(poly, mu):
-        g = grasp_rs.stable_grasp(poly, t, mu)
+        g = grasp_rs.stable_grasp(poly, t, mu, tip_radius=PAPER)
         assert g["status"] == "stable", t
         q = g["quality"]
         w = wrenches(poly, g, mu)
@@ -258,3 +261,22 @@ def test_polyhedron_accessors() -> None:
     # The OBJ and STL box meshes merge to 6 faces.
     for f in ("box.obj", "box.stl"):
         assert len(grasp_rs.Polyhedron.from_mesh(ASSETS / "meshes" / f)) == 6
+
+
+def test_true_surface_check_and_fingertip_verdict() -> None:
+    """Every stable result carries its true-surface check; the default fingertip is the
+    default robot's (the planner's verdict), `tip_radius=0` the paper's point contacts,
+    whose box segments are longer (no edge margin)."""
+    b = box()
+    default = grasp_rs.stable_grasp(b, (0, 1, 4), MU)
+    assert default["status"] == "stable"
+    check = default["surface_check"]
+    assert check["passed"] and not check["approximated"]
+    assert len(check["contacts"]) == 3
+    assert all(c["ok"] and c["triangles_checked"] >= 1 for c in check["contacts"])
+    paper = grasp_rs.stable_grasp(b, (0, 1, 4), MU, tip_radius=0.0)
+    assert paper["margin"] > default["margin"]
+    ranked = grasp_rs.rank_triples(b, MU, 3, tip_radius=0.0)
+    assert ranked and all(r["surface_check"]["passed"] for r in ranked)
+    with pytest.raises(ValueError, match="tip_radius"):
+        grasp_rs.stable_grasp(b, (0, 1, 4), MU, tip_radius=-1.0)

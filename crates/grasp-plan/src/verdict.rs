@@ -33,7 +33,9 @@ pub fn fingertip_stability(
     tip_radius: f64,
     options: &StabilityOptions,
 ) -> StabilitySettings {
-    let fingertip = StabilitySettings::for_fingertip(tip_radius, mu);
+    // An invalid μ is refused by the stability stage itself, naming μ; no margin from it.
+    let valid_mu = if mu.is_finite() && mu > 0.0 { mu } else { 0.0 };
+    let fingertip = StabilitySettings::for_fingertip(tip_radius, valid_mu);
     StabilitySettings {
         method: options.method,
         rank_optimality_tolerance: object.approximation().map_or(0.0, |a| a.deviation_bound),
