@@ -1,7 +1,7 @@
 //! The true surface behind a polyhedron's faces: the triangle mesh that planar facets
 //! approximate (or that a convex-hull stand-in covers), and the record of the approximation.
 //! Pure geometry and data (the contact check's result types), below
-//! [`crate::polyhedron`], [`crate::approx`] and [`crate::surface_check`].
+//! [`crate::polyhedron`], [`crate::approx`] and [`crate::surface_check()`].
 
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -80,8 +80,8 @@ pub(crate) struct SurfaceIndex {
 
 impl SurfaceIndex {
     /// The index over `elements` for the faces `faces` with distance bound `bound`.
-    /// Elements are bucketed in a uniform grid (cell = the median face box extent, at
-    /// least δ), so each face visits only the cells its box (inflated by δ) covers.
+    /// Elements are filed in a uniform grid ([`Grid`]), so each face visits only the
+    /// cells its box (inflated by δ) can overlap.
     pub(crate) fn build(elements: &impl SurfaceElements, faces: &[FaceBox], bound: f64) -> Self {
         let grid = Grid::new(elements, faces, bound);
         let slack = Vector3::repeat(bound);

@@ -14,9 +14,10 @@ use crate::surface_index::{
 use nalgebra::{Point3, Vector3};
 
 impl Polyhedron {
-    /// The largest angle (rad) between face `face`'s normal and the normal of any
-    /// true-surface triangle it stands for: 0 for exact faces (and out of range), the
-    /// facet's spread for an approximated one (at most [`crate::approx::MAX_FACET_ANGLE`]).
+    /// The largest angle (rad) between face `face`'s normal and the normal of a
+    /// true-surface triangle it stands for or that lies across one of its edges that are not
+    /// sharp ([`Self::true_edge_margin`]): 0 for exact faces (and out of range), at most
+    /// [`crate::approx::MAX_FACET_ANGLE`] for an approximated facet.
     pub fn normal_spread(&self, face: usize) -> f64 {
         self.normal_spread.get(face).copied().unwrap_or(0.0)
     }
@@ -27,7 +28,6 @@ impl Polyhedron {
     /// φ ([`Polyhedron::normal_spread`]) the coefficient of the cone of half-angle
     /// atan μ − φ about the facet normal, tan(atan μ − φ), so that every force inside it is
     /// inside the friction cone of each of the facet's true triangles; 0 when φ ≥ atan μ.
-    /// (The spread counts the triangles across the facet's non-sharp edges too.)
     pub fn contact_friction(&self, face: usize, mu: f64) -> f64 {
         let spread = self.normal_spread(face);
         if !(spread > 0.0) {

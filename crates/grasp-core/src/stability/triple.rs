@@ -376,7 +376,7 @@ fn triple_leeway(tr: &Triple, m: &Vector3<f64>, mus: &[f64; 3]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The true-surface rule of [`crate::surface_check`] for the planned contacts (in-search
+/// The true-surface rule of [`crate::surface_check()`] for the planned contacts (in-search
 /// form, `docs/design.md` §2.14): [`NoGraspReason::OutsideTrueCone`] names the first
 /// contact's face whose force leaves the friction cone of a true-surface element within
 /// the distance bound.
