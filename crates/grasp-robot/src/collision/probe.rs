@@ -4,8 +4,8 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::World;
 use super::convert::{point_from_glam, point_to_glam};
+use super::world::World;
 
 impl World {
     /// The obstacle nearest to a sphere of `radius` at `centre` and its signed clearance
