@@ -5,7 +5,7 @@
 //!   of its radius centred on its axis ends (the URDF 1.0 spelling of a capsule, as in the
 //!   shipped URDFs) is one capsule shape, reported under the cylinder's index.
 //! * A [`World`] holds named obstacle shapes (box, sphere, cylinder, convex hull of points,
-//!   triangle mesh) with poses, and optionally the target object.
+//!   convex pieces, triangle mesh) with poses, and optionally the target object.
 //! * [`CollisionChecker::query`] reports every robot-link pair closer than the margin:
 //!   link vs obstacle, link vs target, and non-adjacent link vs link. Each entry
 //!   ([`Proximity`]) has the link (index and shape), witness points on both bodies (world),
@@ -20,8 +20,10 @@
 //! `Vec`.
 //!
 //! Triangle meshes are surfaces: a robot shape entirely inside a closed triangle mesh
-//! touches no triangle and is not reported. Use convex hulls for solids (the target object
-//! is convex in the paper's examples).
+//! touches no triangle and is not reported. Solids are convex shapes or, when non-convex,
+//! bodies of convex pieces (a convex decomposition): each piece is queried on its own, and
+//! a pair reports its deepest piece contact (against the target, the fingertip's own
+//! contact skipped first), so a link inside the solid gets its penetration depth.
 
 mod convert;
 mod probe;
@@ -29,7 +31,7 @@ pub(crate) mod shapes;
 mod world;
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose;
 
 use crate::error::{Error, check_finite};
@@ -260,33 +262,18 @@ impl CollisionChecker {
         }
         for (i, s) in shapes.iter().enumerate() {
             let (pose, aabb) = (&data.shape_poses[i], &data.shape_aabbs[i]);
+            let link = (s.link, s.index);
             for (oi, ob) in world.obstacles.iter().enumerate() {
                 if aabb.intersects(&ob.aabb)
-                    && let Some(p) = self.pair(
-                        pose,
-                        s.geometry(),
-                        &ob.pose_p,
-                        (&*ob.shape, 0.0),
-                        s.link,
-                        s.index,
-                        Other::Obstacle(oi),
-                    )?
+                    && let Some(p) =
+                        self.body_pair(pose, aabb, s.geometry(), ob, link, Other::Obstacle(oi))?
                 {
                     out.push(p);
                 }
             }
             if let Some(t) = &world.target
                 && aabb.intersects(&t.aabb)
-                && let Some(p) = self.pair(
-                    pose,
-                    s.geometry(),
-                    &t.pose_p,
-                    (&*t.shape, 0.0),
-                    s.link,
-                    s.index,
-                    Other::Target,
-                )?
-                && !self.tip_ignored(&p)
+                && let Some(p) = self.body_pair(pose, aabb, s.geometry(), t, link, Other::Target)?
             {
                 out.push(p);
             }
@@ -314,6 +301,49 @@ impl CollisionChecker {
             }
         }
         Ok(())
+    }
+
+    /// The deepest proximity of a robot shape (`pose`, world AABB `aabb`, `geometry`) to
+    /// `body`, piece by piece for a decomposed body. Against the target, a piece contact
+    /// that is the fingertip's own contact ([`TipContact`]) is skipped, so a tip resting on
+    /// its contact piece still reports a deeper penetration of another piece.
+    fn body_pair(
+        &self,
+        pose: &Pose,
+        aabb: &Aabb,
+        geometry: (&dyn parry3d_f64::shape::Shape, f64),
+        body: &Body,
+        (link, shape): (usize, usize),
+        other: Other,
+    ) -> Result<Option<Proximity>, Error> {
+        let mut deepest: Option<Proximity> = None;
+        for k in 0..body.piece_count() {
+            let Some((piece, piece_pose, piece_aabb)) = body.piece(k) else {
+                break;
+            };
+            if !aabb.intersects(piece_aabb) {
+                continue;
+            }
+            let Some(p) = self.pair(
+                pose,
+                geometry,
+                piece_pose,
+                (&**piece, 0.0),
+                link,
+                shape,
+                other,
+            )?
+            else {
+                continue;
+            };
+            if other == Other::Target && self.tip_ignored(&p) {
+                continue;
+            }
+            if deepest.as_ref().is_none_or(|d| p.distance < d.distance) {
+                deepest = Some(p);
+            }
+        }
+        Ok(deepest)
     }
 
     /// Exact query of one pair. Each side is `(shape, r)`: the body is `shape` dilated by

@@ -5,28 +5,21 @@
 use nalgebra::{Point3, Vector3};
 
 use super::convert::{point_from_glam, point_to_glam};
-use super::world::World;
+use super::world::{Body, World};
 
 impl World {
     /// The obstacle nearest to a sphere of `radius` at `centre` and its signed clearance
     /// (m): the distance between the surfaces, negative when they overlap. `None` without
     /// obstacles. The target object is not considered.
     pub fn sphere_clearance(&self, centre: &Point3<f64>, radius: f64) -> Option<(usize, f64)> {
-        let c = point_to_glam(centre);
-        self.obstacles
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                let proj = b.shape.project_point(&b.pose_p, c, false);
-                let gap = (point_from_glam(proj.point) - centre).norm();
-                let signed = if proj.is_inside { -gap } else { gap };
-                (i, signed - radius)
-            })
+        (0..self.obstacles.len())
+            .filter_map(|i| Some((i, self.obstacle_clearance(i, centre, radius)?)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// The signed clearance (m) of a sphere of `radius` at `centre` from obstacle `index`
-    /// alone (as [`World::sphere_clearance`]); `None` for an index out of range.
+    /// alone (as [`World::sphere_clearance`]; a decomposed obstacle: the smallest over its
+    /// pieces); `None` for an index out of range.
     pub fn obstacle_clearance(
         &self,
         index: usize,
@@ -34,11 +27,25 @@ impl World {
         radius: f64,
     ) -> Option<f64> {
         let b = self.obstacles.get(index)?;
-        let proj = b
-            .shape
-            .project_point(&b.pose_p, point_to_glam(centre), false);
-        let gap = (point_from_glam(proj.point) - centre).norm();
-        Some(if proj.is_inside { -gap } else { gap } - radius)
+        (0..b.piece_count())
+            .filter_map(|k| piece_clearance(b, k, centre, radius))
+            .min_by(f64::total_cmp)
+    }
+
+    /// Number of convex pieces of obstacle `index` (1 for a single shape); 0 out of range.
+    pub fn obstacle_piece_count(&self, index: usize) -> usize {
+        self.obstacles.get(index).map_or(0, Body::piece_count)
+    }
+
+    /// The signed clearance of a sphere from piece `piece` of obstacle `index` alone.
+    pub fn part_clearance(
+        &self,
+        index: usize,
+        piece: usize,
+        centre: &Point3<f64>,
+        radius: f64,
+    ) -> Option<f64> {
+        piece_clearance(self.obstacles.get(index)?, piece, centre, radius)
     }
 
     /// A plane separating `point` from obstacle `index` when the obstacle is convex (box,
@@ -46,7 +53,8 @@ impl World {
     /// point **q** and the unit direction **u** from it toward `point`; the obstacle lies
     /// in {x : (x − **q**)·**u** ≤ 0}, so every x with (x − **q**)·**u** ≥ r is at least r
     /// from it (exact for a point facing a flat side). `None` for a non-convex obstacle
-    /// (triangle mesh), a point inside or on it, or an index out of range.
+    /// (triangle mesh, convex pieces: see [`World::part_separating_plane`]), a point inside
+    /// or on it, or an index out of range.
     pub fn separating_plane(
         &self,
         index: usize,
@@ -56,7 +64,23 @@ impl World {
         if !b.shape.is_convex() {
             return None;
         }
-        let proj = b.shape.project_point(&b.pose_p, point_to_glam(point), true);
+        self.part_separating_plane(index, 0, point)
+    }
+
+    /// [`World::separating_plane`] for piece `piece` of obstacle `index` (each piece of a
+    /// decomposed obstacle is convex; a single shape is its own piece 0). `None` when the
+    /// piece is not convex (a triangle mesh), `point` is inside or on it, or out of range.
+    pub fn part_separating_plane(
+        &self,
+        index: usize,
+        piece: usize,
+        point: &Point3<f64>,
+    ) -> Option<(Point3<f64>, Vector3<f64>)> {
+        let (shape, pose, _) = self.obstacles.get(index)?.piece(piece)?;
+        if !shape.is_convex() {
+            return None;
+        }
+        let proj = shape.project_point(pose, point_to_glam(point), true);
         let q = point_from_glam(proj.point);
         let d = point - q;
         let len = d.norm();
@@ -69,6 +93,22 @@ impl World {
             .get(index)
             .is_some_and(|b| b.shape.is_convex())
     }
+
+    /// Whether every piece of obstacle `index` is convex (a convex shape or a convex
+    /// decomposition; not a bare triangle mesh).
+    pub fn obstacle_is_solid(&self, index: usize) -> bool {
+        self.obstacles.get(index).is_some_and(|b| {
+            (0..b.piece_count()).all(|k| b.piece(k).is_some_and(|(s, _, _)| s.is_convex()))
+        })
+    }
+}
+
+/// Signed clearance of a sphere from piece `k` of `b` (negative: overlap).
+fn piece_clearance(b: &Body, k: usize, centre: &Point3<f64>, radius: f64) -> Option<f64> {
+    let (shape, pose, _) = b.piece(k)?;
+    let proj = shape.project_point(pose, point_to_glam(centre), false);
+    let gap = (point_from_glam(proj.point) - centre).norm();
+    Some(if proj.is_inside { -gap } else { gap } - radius)
 }
 
 #[cfg(test)]

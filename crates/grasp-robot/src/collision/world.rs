@@ -1,5 +1,11 @@
 //! The world the robot moves in: named obstacle bodies and the target object, each a parry
 //! shape with a world pose and its AABB (computed when the body is added or moved).
+//!
+//! A non-convex solid is a body of **convex pieces** (a convex decomposition of its closed
+//! mesh, [`World::add_convex_pieces`], [`World::set_target_convex_pieces`]). Queries run
+//! piece by piece: each piece is convex, so a link inside the solid has a penetration depth
+//! (what the spring iteration, eq. 2–5, pushes out along) and the reachable-contact clip
+//! has a separating half-space per piece ([`World::part_separating_plane`]).
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::Aabb;
@@ -20,6 +26,16 @@ pub struct Body {
     pub(super) shape: SharedShape,
     /// Extra rotation between `pose` and parry's shape frame (cylinders: z → y).
     pub(super) local_rotation: Option<UnitQuaternion<f64>>,
+    pub(super) pose_p: Pose,
+    pub(super) aabb: Aabb,
+    /// The convex pieces of a decomposed body (world poses); empty for a single shape.
+    pub(super) pieces: Vec<Piece>,
+}
+
+/// One convex piece of a decomposed body, placed in the world.
+#[derive(Clone)]
+pub(super) struct Piece {
+    pub(super) shape: SharedShape,
     pub(super) pose_p: Pose,
     pub(super) aabb: Aabb,
 }
@@ -52,6 +68,19 @@ impl Body {
         }
         let pose_p = iso_to_pose(&shape_pose);
         let aabb = shape.compute_aabb(&pose_p);
+        let pieces = shape.as_compound().map_or_else(Vec::new, |c| {
+            c.shapes()
+                .iter()
+                .map(|(local, s)| {
+                    let piece_pose = pose_p * *local;
+                    Piece {
+                        aabb: s.compute_aabb(&piece_pose),
+                        shape: s.clone(),
+                        pose_p: piece_pose,
+                    }
+                })
+                .collect()
+        });
         Ok(Body {
             name: name.to_string(),
             pose,
@@ -59,8 +88,45 @@ impl Body {
             local_rotation,
             pose_p,
             aabb,
+            pieces,
         })
     }
+
+    /// Number of convex pieces (1 for a single shape, convex or not).
+    pub fn piece_count(&self) -> usize {
+        self.pieces.len().max(1)
+    }
+
+    /// Piece `k` as (shape, world pose, world AABB); the body itself when it is one shape.
+    pub(super) fn piece(&self, k: usize) -> Option<(&SharedShape, &Pose, &Aabb)> {
+        if self.pieces.is_empty() {
+            (k == 0).then_some((&self.shape, &self.pose_p, &self.aabb))
+        } else {
+            self.pieces.get(k).map(|p| (&p.shape, &p.pose_p, &p.aabb))
+        }
+    }
+}
+
+/// A compound of the convex hulls of `pieces` (each in the body's frame); an empty list
+/// or a degenerate piece is an error naming the piece.
+fn convex_pieces(name: &str, pieces: &[Vec<Point3<f64>>]) -> Result<SharedShape, Error> {
+    if pieces.is_empty() {
+        return Err(Error::InvalidShape {
+            what: format!("`{name}`"),
+            message: "a convex decomposition needs at least one piece".into(),
+        });
+    }
+    let mut parts = Vec::with_capacity(pieces.len());
+    for (k, points) in pieces.iter().enumerate() {
+        for (i, v) in points.iter().enumerate() {
+            check_finite(v.coords.as_slice(), || {
+                format!("`{name}` piece {k} point {i}")
+            })?;
+        }
+        let hull = shapes::convex_hull(points, &|| format!("`{name}` piece {k}"))?;
+        parts.push((Pose::identity(), hull));
+    }
+    Ok(SharedShape::compound(parts))
 }
 
 /// Obstacles and the target object, in the world frame.
@@ -167,6 +233,17 @@ impl World {
         let s = shapes::convex_hull(points, &|| format!("`{name}`"))?;
         self.push(Body::new(name, s, pose, None)?)
     }
+    /// Adds a non-convex solid as its convex pieces (each the convex hull of its points, in
+    /// the local coordinates of `pose`); see the module docs.
+    pub fn add_convex_pieces(
+        &mut self,
+        name: &str,
+        pieces: &[Vec<Point3<f64>>],
+        pose: Isometry3<f64>,
+    ) -> Result<usize, Error> {
+        let s = convex_pieces(name, pieces)?;
+        self.push(Body::new(name, s, pose, None)?)
+    }
     /// Adds a triangle mesh (a surface; see the module docs).
     pub fn add_trimesh(
         &mut self,
@@ -190,6 +267,18 @@ impl World {
             check_finite(v.coords.as_slice(), || format!("`{name}` vertex {i}"))?;
         }
         let s = shapes::convex_hull(vertices, &|| format!("`{name}`"))?;
+        self.target = Some(Body::new(name, s, pose, None)?);
+        Ok(())
+    }
+    /// Sets the target object to a non-convex solid given as its convex pieces (as
+    /// [`World::add_convex_pieces`]).
+    pub fn set_target_convex_pieces(
+        &mut self,
+        name: &str,
+        pieces: &[Vec<Point3<f64>>],
+        pose: Isometry3<f64>,
+    ) -> Result<(), Error> {
+        let s = convex_pieces(name, pieces)?;
         self.target = Some(Body::new(name, s, pose, None)?);
         Ok(())
     }
