@@ -312,6 +312,8 @@ class _SceneReport(TypedDict):
     object_face_count: int
     object_repair: NotRequired[dict[str, Any]]
     object_approximation: NotRequired[dict[str, Any]]
+    object_collision: NotRequired[dict[str, Any]]
+    obstacle_collision: NotRequired[list[dict[str, Any]]]
     obstacles: list[dict[str, Any]]
     settings: dict[str, Any]
 

@@ -10,8 +10,8 @@ use anyhow::Context;
 use grasp_core::StableGrasp;
 use grasp_plan::Scene;
 use grasp_plan::physics::{
-    PhysicsContact, PhysicsSettings, PhysicsVerification, SimRecording, verify_physics,
-    verify_physics_recorded,
+    ObjectShape, PhysicsContact, PhysicsSettings, PhysicsVerification, SimRecording,
+    verify_physics_recorded, verify_report_stability,
 };
 use grasp_plan::scene::ResolveOptions;
 use grasp_plan::verify::{read_report, recheck_configuration, recheck_grasp_set, scene_of_report};
@@ -159,13 +159,7 @@ pub fn physics_of(
     grasp: &StableGrasp,
     settings: &PhysicsSettings,
 ) -> anyhow::Result<PhysicsVerification> {
-    Ok(verify_physics(
-        &scene.object,
-        &PhysicsContact::from_grasp(grasp),
-        grasp.mu,
-        scene.tip_radius(),
-        settings,
-    )?)
+    Ok(verify_report_stability(scene, grasp, settings)?)
 }
 
 /// [`physics_of`] that also records the simulation at [`SIM_RATE_HZ`] for the MCAP.
@@ -176,6 +170,7 @@ pub fn physics_recorded(
 ) -> anyhow::Result<(PhysicsVerification, SimRecording)> {
     Ok(verify_physics_recorded(
         &scene.object,
+        &ObjectShape::of_scene(scene),
         &PhysicsContact::from_grasp(grasp),
         grasp.mu,
         scene.tip_radius(),

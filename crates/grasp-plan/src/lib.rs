@@ -24,6 +24,7 @@ pub mod record;
 pub mod render;
 pub mod report;
 pub mod trace;
+pub mod true_shape;
 pub mod verdict;
 pub mod verify;
 pub mod wrist;

@@ -5,6 +5,7 @@ use grasp_core::FocusMethod;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
+use crate::true_shape::DecompositionSettings;
 
 /// All settings of a planning run (`[settings]` in a scene file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,6 +28,14 @@ pub struct PlannerSettings {
     pub search: SearchSettings,
     /// Stability (§3) options exposed in scene files.
     pub stability: StabilityOptions,
+    /// Convex decomposition of closed non-convex meshes (the true shape in collision and
+    /// physics, [`crate::true_shape`]); not written when default.
+    #[serde(skip_serializing_if = "is_default_decomposition")]
+    pub decomposition: DecompositionSettings,
+}
+
+fn is_default_decomposition(d: &DecompositionSettings) -> bool {
+    *d == DecompositionSettings::default()
 }
 
 impl Default for PlannerSettings {
@@ -38,6 +47,7 @@ impl Default for PlannerSettings {
             adjustment: AdjustmentSettings::default(),
             search: SearchSettings::default(),
             stability: StabilityOptions::default(),
+            decomposition: DecompositionSettings::default(),
         }
     }
 }
@@ -315,6 +325,7 @@ impl PlannerSettings {
     pub fn validate(&self) -> Result<(), PlanError> {
         check(self.grasps > 0, "settings.grasps", "must be > 0")?;
         self.grasp_set.validate()?;
+        self.decomposition.validate()?;
         let f = &self.feasibility;
         positive(f.k_arm, "settings.feasibility.k_arm")?;
         positive(f.k_finger, "settings.feasibility.k_finger")?;

@@ -7,7 +7,7 @@
 use grasp_core::{Polyhedron, StabilitySettings, rank_triples};
 use grasp_plan::objects::generate_objects;
 use grasp_plan::physics::{
-    PhysicsContact, PhysicsSettings, SimFrame, SimObserver, verify_physics_observed,
+    ObjectShape, PhysicsContact, PhysicsSettings, SimFrame, SimObserver, verify_physics_observed,
 };
 use nalgebra::{Point3, Vector3};
 
@@ -130,6 +130,7 @@ fn diagnose_sweep() {
         };
         let v = verify_physics_observed(
             &o.polyhedron,
+            &ObjectShape::of_polyhedron(&o.polyhedron),
             &planned,
             MU,
             tip_radius(),

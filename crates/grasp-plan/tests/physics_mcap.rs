@@ -5,7 +5,7 @@
 use foxglove::Decode;
 use foxglove::messages as fg;
 use grasp_plan::mcap_log::write_plan_mcap;
-use grasp_plan::physics::{PhysicsContact, PhysicsSettings, verify_physics_recorded};
+use grasp_plan::physics::{ObjectShape, PhysicsContact, PhysicsSettings, verify_physics_recorded};
 use grasp_plan::record::{
     PHYSICS_OBJECT_FRAME, TOPIC_PHYSICS_RESULT, TOPIC_PHYSICS_SCENE, TOPIC_PHYSICS_TF,
     append_simulation, physics_tip_frame,
@@ -45,9 +45,17 @@ fn simulation_is_appended_to_the_plan_mcap_and_reads_back() {
     let grasp = p.report.stability.as_ref().expect("a stable grasp");
     let (contacts, mu) = (PhysicsContact::from_grasp(grasp), grasp.mu);
     let s = PhysicsSettings::default();
-    let (v, rec) =
-        verify_physics_recorded(&scene.object, &contacts, mu, scene.tip_radius(), &s, 50.0)
-            .unwrap();
+    let shape = ObjectShape::of_scene(&scene);
+    let (v, rec) = verify_physics_recorded(
+        &scene.object,
+        &shape,
+        &contacts,
+        mu,
+        scene.tip_radius(),
+        &s,
+        50.0,
+    )
+    .unwrap();
     // 50 Hz at dt = 2 ms: every 10th step, plus the initial state (3250 steps, phase ends
     // on multiples of 10).
     assert_eq!(rec.samples.len(), 3250 / 10 + 1);
@@ -236,6 +244,7 @@ fn non_convex_faces_are_triangulated_inside_the_polygon_in_the_physics_scene() {
         simulated_s: 0.0,
         steps: 0,
         settings: PhysicsSettings::default(),
+        shape: String::new(),
     };
     append_simulation(&path, &object, &rec, &v).unwrap();
     let bytes = std::fs::read(&path).unwrap();

@@ -18,6 +18,7 @@
 mod cli;
 mod json;
 pub mod meshes;
+pub mod nonconvex;
 mod paths;
 mod scenes;
 mod scratch;

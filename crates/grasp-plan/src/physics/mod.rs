@@ -52,6 +52,7 @@
 mod contacts;
 mod run;
 mod settings;
+mod shape;
 mod sizing;
 mod world;
 
@@ -61,6 +62,7 @@ pub use run::{
     direction_label, verify_physics, verify_physics_observed, verify_physics_recorded,
 };
 pub use settings::PhysicsSettings;
+pub use shape::ObjectShape;
 
 use crate::PlanError;
 use grasp_core::StableGrasp;
@@ -81,7 +83,7 @@ pub const DISTURBANCES: [[f64; 3]; 6] = [
 ];
 
 /// The physics check of a plan report's `stability` grasp (its contacts and μ) in
-/// `scene` (object, fingertip radius): what `grasp verify`, `grasp plan --verify` and the
+/// `scene` (object as it collided, [`ObjectShape::of_scene`]; fingertip radius): what `grasp verify`, `grasp plan --verify` and the
 /// batch runner call.
 pub fn verify_report_stability(
     scene: &crate::Scene,
@@ -89,11 +91,13 @@ pub fn verify_report_stability(
     settings: &PhysicsSettings,
 ) -> Result<PhysicsVerification, PlanError> {
     let contacts = PhysicsContact::from_grasp(stability);
-    verify_physics(
+    verify_physics_observed(
         &scene.object,
+        &ObjectShape::of_scene(scene),
         &contacts,
         stability.mu,
         scene.tip_radius(),
         settings,
+        None,
     )
 }

@@ -7,6 +7,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::contacts::collect_contacts;
+use super::shape::ObjectShape;
 use super::sizing::{min_normal_forces, push_forces};
 use super::world::{RelativePose, SimWorld, WorldInput};
 use super::{DISTURBANCES, ENGINE, ENGINE_VERSION, PhysicsContact, PhysicsSettings, SimContact};
@@ -56,6 +57,11 @@ pub struct PhysicsVerification {
     pub steps: usize,
     /// The settings used.
     pub settings: PhysicsSettings,
+    /// The object's body in the simulation: the convex hull of its vertices (convex or
+    /// open objects) or its convex decomposition with the true mesh's mass properties
+    /// (`docs/design.md` §4.6). Absent in reports older than the true-shape models.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub shape: String,
 }
 
 impl PhysicsVerification {
@@ -131,6 +137,7 @@ impl PhysicsVerification {
             simulated_s: 0.0,
             steps: 0,
             settings: settings.clone(),
+            shape: String::new(),
         }
     }
 }
@@ -148,7 +155,8 @@ pub fn verify_physics(
     tip_radius: f64,
     settings: &PhysicsSettings,
 ) -> Result<PhysicsVerification, PlanError> {
-    verify_physics_observed(object, contacts, mu, tip_radius, settings, None)
+    let shape = ObjectShape::of_polyhedron(object);
+    verify_physics_observed(object, &shape, contacts, mu, tip_radius, settings, None)
 }
 
 /// One sampled state of the simulation, handed to a [`SimObserver`] (world frame).
@@ -226,6 +234,7 @@ fn body_lost() -> PlanError {
 /// [`verify_physics`] that also hands sampled frames (poses, contacts) to `observer`.
 pub fn verify_physics_observed(
     object: &Polyhedron,
+    shape: &ObjectShape,
     contacts: &[PhysicsContact],
     mu: f64,
     tip_radius: f64,
@@ -238,6 +247,7 @@ pub fn verify_physics_observed(
     let gravity = Vector3::new(0.0, 0.0, -settings.gravity);
     let mu_sim = settings.friction_scale * mu;
     let mut out = PhysicsVerification::not_simulated(settings, mass, mu, mu_sim);
+    out.shape = shape.label.clone();
 
     // Grip sizing (`crate::physics` docs, `sizing.rs`): k = s · maxᵢ fₙ,ᵢ / (mᵢ cos θᵢ).
     let weight = mass * settings.gravity * settings.disturbance_scale;
@@ -260,12 +270,14 @@ pub fn verify_physics_observed(
     let world = SimWorld::build(
         &WorldInput {
             object,
+            shape,
             contacts,
             tip_radius,
             mass,
             mu_sim,
             gravity,
             push_forces: &out.push_forces_n,
+            density: settings.density,
         },
         settings,
     )?;
@@ -441,6 +453,7 @@ pub struct SimRecording {
 /// [`verify_physics`] that also records the simulation at `rate_hz` (see [`SimObserver`]).
 pub fn verify_physics_recorded(
     object: &Polyhedron,
+    shape: &ObjectShape,
     contacts: &[PhysicsContact],
     mu: f64,
     tip_radius: f64,
@@ -466,6 +479,7 @@ pub fn verify_physics_recorded(
     };
     let v = verify_physics_observed(
         object,
+        shape,
         contacts,
         mu,
         tip_radius,

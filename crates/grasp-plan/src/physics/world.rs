@@ -6,6 +6,7 @@ use grasp_core::Polyhedron;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 
+use super::shape::ObjectShape;
 use super::{PhysicsContact, PhysicsSettings};
 use crate::PlanError;
 
@@ -41,6 +42,8 @@ pub(super) type RelativePose = (Vector3<f64>, UnitQuaternion<f64>);
 pub(super) struct WorldInput<'a> {
     /// The object (world frame).
     pub object: &'a Polyhedron,
+    /// Its body: the hull of the vertices, or convex pieces with the true mesh's mass.
+    pub shape: &'a ObjectShape,
     /// The three planned contacts.
     pub contacts: &'a [PhysicsContact],
     /// Fingertip ball radius (m).
@@ -53,6 +56,8 @@ pub(super) struct WorldInput<'a> {
     pub gravity: Vector3<f64>,
     /// Push force `Fᵢ` of each fingertip (N).
     pub push_forces: &'a [f64],
+    /// Object density ρ (kg/m³).
+    pub density: f64,
 }
 
 /// The simulated world and the handles the check reads.
@@ -93,26 +98,15 @@ fn configured_world(gravity: &Vector3<f64>, settings: &PhysicsSettings) -> Physi
 }
 
 impl SimWorld {
-    /// Builds the world of the [`crate::physics`] docs: the object (convex hull of its vertices,
-    /// density ρ, friction μ_sim), a fixed anchor, and per contact a ball on a prismatic
+    /// Builds the world of the [`crate::physics`] docs: the object ([`ObjectShape`], density ρ,
+    /// friction μ_sim), a fixed anchor, and per contact a ball on a prismatic
     /// joint along its force direction with the preload spring-damper.
     pub(super) fn build(
         input: &WorldInput<'_>,
         settings: &PhysicsSettings,
     ) -> Result<Self, PlanError> {
         let mut world = configured_world(&input.gravity, settings);
-        let points: Vec<Vector> = input
-            .object
-            .vertices()
-            .iter()
-            .map(|p| to_rapier(&p.coords))
-            .collect();
-        let object_collider = ColliderBuilder::convex_hull(&points)
-            .ok_or_else(|| PlanError::InvalidPhysics {
-                field: "object".into(),
-                reason: "convex hull of the vertices failed".into(),
-            })?
-            .density(settings.density)
+        let object_collider = object_collider(input)?
             .friction(input.mu_sim)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .restitution(0.0)
@@ -216,5 +210,34 @@ impl SimWorld {
             b.reset_forces(true);
             b.add_force(to_rapier(force), true);
         }
+    }
+}
+
+/// The object's collider: the convex hull of its vertices with density ρ, or the compound
+/// of its convex pieces with the mass properties of its closed true mesh at density ρ.
+fn object_collider(input: &WorldInput<'_>) -> Result<ColliderBuilder, PlanError> {
+    let failed = |reason: String| PlanError::InvalidPhysics {
+        field: "object".into(),
+        reason,
+    };
+    let points =
+        |ps: &[Point3<f64>]| -> Vec<Vector> { ps.iter().map(|p| to_rapier(&p.coords)).collect() };
+    let density = input.density;
+    match (&input.shape.pieces, &input.shape.mass_mesh) {
+        (Some(pieces), Some((vertices, triangles))) => {
+            let mut parts = Vec::with_capacity(pieces.len());
+            for (k, piece) in pieces.iter().enumerate() {
+                let hull = SharedShape::convex_hull(&points(piece))
+                    .ok_or_else(|| failed(format!("convex hull of piece {k} failed")))?;
+                parts.push((Pose::identity(), hull));
+            }
+            let mass = MassProperties::from_trimesh(density, &points(vertices), triangles);
+            Ok(ColliderBuilder::compound(parts).mass_properties(mass))
+        }
+        _ => Ok(
+            ColliderBuilder::convex_hull(&points(input.object.vertices()))
+                .ok_or_else(|| failed("convex hull of the vertices failed".into()))?
+                .density(density),
+        ),
     }
 }

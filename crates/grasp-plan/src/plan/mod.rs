@@ -9,6 +9,7 @@
 //! `outcome` (the report).
 
 mod adjust;
+mod fit;
 mod outcome;
 mod reachable;
 mod search;
@@ -179,6 +180,7 @@ fn reachable_settings(scene: &Scene) -> (StabilitySettings, crate::report::Conta
         &scene.world,
         scene.tip_radius(),
         scene.file.settings.feasibility.clearance,
+        crate::eliminate::TIP_CONTACT_TOLERANCE,
         stab,
     )
 }

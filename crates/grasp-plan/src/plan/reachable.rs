@@ -12,7 +12,16 @@
 //! reference faces a flat side (a table top), conservative at edges and corners. Among
 //! the reference centres of the face's vertices and centroid, the half-space keeping the
 //! largest area is used. A face no reference centre of which is outside O, and a face near
-//! a non-convex (triangle-mesh) obstacle, loses its whole region (conservative).
+//! a bare triangle-mesh obstacle (an open mesh), loses its whole region (conservative).
+//!
+//! A decomposed body (a closed non-convex obstacle mesh such as a bin or a shelf, and the
+//! object itself when it is not convex) is clipped piece by piece: each convex piece gives
+//! its own half-space, so the bin's floor cuts the low band of a side face, as the table
+//! does, instead of dropping the face. The object's own pieces use R = ρ − τ_fit (the
+//! fingertip may touch the object, only not go into it; τ_fit is the fingertip contact
+//! tolerance, which also covers pieces bulging past a concave face): a face whose tip
+//! would hit another part of the object (a groove narrower than the tip) loses what the
+//! tip cannot reach, and the report lists `object` among the bodies that cut.
 //!
 //! The edge margin e (`settings.stability.edge_margin`) keeps contacts off the face's
 //! *edges*, where a fingertip rolling through its friction cone would leave the face. A cut
@@ -34,7 +43,7 @@
 
 use grasp_core::stability::{ContactClip, clip_contact_polygon};
 use grasp_core::{Polyhedron, StabilitySettings};
-use grasp_robot::collision::World;
+use grasp_robot::collision::{Body, World};
 use nalgebra::{Point3, Vector3};
 
 use crate::report::ContactRegionsReport;
@@ -44,18 +53,30 @@ use crate::report::ContactRegionsReport;
 const DISTANCE_SLACK: f64 = 1e-9;
 
 /// `stab` with the contact clips for the obstacles of `world` (fingertip radius
-/// `tip_radius`, required gap `clearance`), and what they removed.
+/// `tip_radius`, required gap `clearance`) and for the object's own other parts (the
+/// target's convex pieces, when it is decomposed; required gap −`self_tolerance`), and
+/// what they removed.
 pub(super) fn restrict_to_reachable(
     object: &Polyhedron,
     world: &World,
     tip_radius: f64,
     clearance: f64,
+    self_tolerance: f64,
     stab: StabilitySettings,
 ) -> (StabilitySettings, ContactRegionsReport) {
-    let reach = tip_radius + clearance + DISTANCE_SLACK;
     let mut report = ContactRegionsReport::default();
     let mut clips = stab.contact_clips.clone();
     let stand_in = object.repair().stand_in.is_some();
+    // The bodies whose pieces cut regions: every obstacle at the clearance, then the object
+    // itself (a concavity narrower than the tip) with the fingertip allowed to touch.
+    let mut blockers: Vec<(&Body, f64)> = world
+        .obstacles()
+        .iter()
+        .map(|b| (b, tip_radius + clearance + DISTANCE_SLACK))
+        .collect();
+    if let Some(t) = world.target().filter(|t| t.piece_count() > 1) {
+        blockers.push((t, tip_radius - self_tolerance));
+    }
     for f in 0..object.face_count() {
         let pts: Vec<Point3<f64>> = object.face_points(f).collect();
         let face = &object.faces()[f];
@@ -68,29 +89,30 @@ pub(super) fn restrict_to_reachable(
         }
         let mut kept = pts.clone();
         let mut touched = false;
-        for (i, body) in world.obstacles().iter().enumerate() {
-            if !near(
-                world,
-                i,
-                &pts,
-                &face.centroid,
-                &face.normal,
-                tip_radius,
-                reach,
-            ) {
-                continue;
+        for &(body, reach) in &blockers {
+            for k in 0..body.piece_count() {
+                let tip = FaceTip {
+                    f,
+                    face,
+                    pts: &pts,
+                    tip_radius,
+                    reach,
+                };
+                if !tip.near(body, k) {
+                    continue;
+                }
+                touched = true;
+                let clip = tip.best_clip(body, k);
+                if !report.obstacles.contains(&body.name) {
+                    report.obstacles.push(body.name.clone());
+                }
+                kept = clip_contact_polygon(&kept, face.convex, &clip);
+                clips.push(if face.convex {
+                    margin_free_clip(clip, &face.normal, stab.edge_margin)
+                } else {
+                    clip
+                });
             }
-            touched = true;
-            let clip = best_clip(world, i, f, &pts, face, tip_radius, reach);
-            if !report.obstacles.contains(&body.name) {
-                report.obstacles.push(body.name.clone());
-            }
-            kept = clip_contact_polygon(&kept, face.convex, &clip);
-            clips.push(if face.convex {
-                margin_free_clip(clip, &face.normal, stab.edge_margin)
-            } else {
-                clip
-            });
         }
         if touched {
             let left = if kept.len() >= 3 {
@@ -113,65 +135,61 @@ pub(super) fn restrict_to_reachable(
     (stab, report)
 }
 
-/// Whether a fingertip touching the face (vertices `pts`) anywhere could come within
-/// `reach` of obstacle `i`'s centre distance: the sphere of the face's fingertip centres
-/// (about the centroid's, radius the face's radius) grown by `reach` meets it.
-fn near(
-    world: &World,
-    i: usize,
-    pts: &[Point3<f64>],
-    centroid: &Point3<f64>,
-    n: &Vector3<f64>,
+/// A fingertip of `tip_radius` touching face `f` (vertices `pts`), which must keep its
+/// centre `reach` from a body's piece.
+struct FaceTip<'a> {
+    f: usize,
+    face: &'a grasp_core::Face,
+    pts: &'a [Point3<f64>],
     tip_radius: f64,
     reach: f64,
-) -> bool {
-    let radius = pts
-        .iter()
-        .map(|p| (p - centroid).norm())
-        .fold(0.0, f64::max);
-    let centre = centroid + n * tip_radius;
-    world
-        .obstacle_clearance(i, &centre, radius + reach)
-        .is_some_and(|gap| gap < 0.0)
 }
 
-/// The half-space of contacts on face `f` clear of obstacle `i` that keeps the largest
-/// area (see the module documentation); one that keeps nothing when the obstacle is not
-/// convex or no reference centre is outside it.
-fn best_clip(
-    world: &World,
-    i: usize,
-    f: usize,
-    pts: &[Point3<f64>],
-    face: &grasp_core::Face,
-    tip_radius: f64,
-    reach: f64,
-) -> ContactClip {
-    let n = face.normal;
-    let nothing = keep_nothing(f, face);
-    let mut best: Option<(f64, ContactClip)> = None;
-    for p in pts.iter().chain(std::iter::once(&face.centroid)) {
-        let Some((q, u)) = world.separating_plane(i, &(p + n * tip_radius)) else {
-            continue;
-        };
-        let clip = ContactClip {
-            face: f,
-            normal: u,
-            offset: u.dot(&q.coords) + reach - tip_radius * u.dot(&n),
-        };
-        let kept = clip_contact_polygon(pts, face.convex, &clip);
-        let area = if kept.len() >= 3 {
-            polygon_area(&kept, &n)
-        } else {
-            0.0
-        };
-        if best.as_ref().is_none_or(|(a, _)| area > *a) {
-            best = Some((area, clip));
-        }
+impl FaceTip<'_> {
+    /// Whether the tip touching the face anywhere could come within `reach` of piece `k`
+    /// of `body`: the sphere of the face's fingertip centres (about the centroid's, radius
+    /// the face's radius) grown by `reach` meets it.
+    fn near(&self, body: &Body, k: usize) -> bool {
+        let radius = self
+            .pts
+            .iter()
+            .map(|p| (p - self.face.centroid).norm())
+            .fold(0.0, f64::max);
+        let centre = self.face.centroid + self.face.normal * self.tip_radius;
+        body.piece_clearance(k, &centre, radius + self.reach)
+            .is_some_and(|gap| gap < 0.0)
     }
-    match best {
-        Some((area, clip)) if area > 0.0 => clip,
-        _ => nothing,
+
+    /// The half-space of contacts on the face clear of piece `k` of `body` that keeps the
+    /// largest area (see the module documentation); one that keeps nothing when the piece
+    /// is not convex or no reference centre is outside it.
+    fn best_clip(&self, body: &Body, k: usize) -> ContactClip {
+        let n = self.face.normal;
+        let nothing = keep_nothing(self.f, self.face);
+        let mut best: Option<(f64, ContactClip)> = None;
+        for p in self.pts.iter().chain(std::iter::once(&self.face.centroid)) {
+            let Some((q, u)) = body.piece_separating_plane(k, &(p + n * self.tip_radius)) else {
+                continue;
+            };
+            let clip = ContactClip {
+                face: self.f,
+                normal: u,
+                offset: u.dot(&q.coords) + self.reach - self.tip_radius * u.dot(&n),
+            };
+            let kept = clip_contact_polygon(self.pts, self.face.convex, &clip);
+            let area = if kept.len() >= 3 {
+                polygon_area(&kept, &n)
+            } else {
+                0.0
+            };
+            if best.as_ref().is_none_or(|(a, _)| area > *a) {
+                best = Some((area, clip));
+            }
+        }
+        match best {
+            Some((area, clip)) if area > 0.0 => clip,
+            _ => nothing,
+        }
     }
 }
 

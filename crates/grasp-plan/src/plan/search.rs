@@ -8,6 +8,7 @@ use grasp_robot::{FingertipSet, RobotData};
 use nalgebra::{Isometry3, Vector3};
 
 use super::adjust::adjust;
+use super::fit::FitCheck;
 use super::{BRANCHES_PER_WRIST, by_finger, finger_names, reference_q, robot_error};
 use crate::eliminate::{EliminationProblem, LoopResult, LoopStop, eliminate};
 use crate::error::PlanError;
@@ -99,6 +100,8 @@ pub(super) struct SearchContext<'a> {
     approach_reference: nalgebra::Point3<f64>,
     /// Candidates run at most (default `settings.search.max_candidates`).
     pub max_runs: usize,
+    /// The fingertip fit test on the object's true triangles ([`super::fit`]).
+    fit: Option<FitCheck>,
 }
 
 impl<'a> SearchContext<'a> {
@@ -134,6 +137,7 @@ impl<'a> SearchContext<'a> {
             q_ref: reference_q(scene)?,
             approach_reference,
             max_runs: scene.file.settings.search.max_candidates,
+            fit: FitCheck::new(&scene.object, scene.tip_radius()),
         })
     }
 
@@ -148,6 +152,21 @@ impl<'a> SearchContext<'a> {
         };
         let mut runs = 0usize;
         for (gi, grasp) in grasps.iter().enumerate() {
+            if let Some(misfit) = self
+                .fit
+                .as_ref()
+                .and_then(|f| f.misfit(&self.scene.object, grasp))
+            {
+                found.tried.push(CandidateReport {
+                    faces: grasp.faces,
+                    plane: gi,
+                    fingers: std::array::from_fn(|_| "unassigned".to_owned()),
+                    arm_branch: None,
+                    outcome: misfit.to_string(),
+                    iterations: 0,
+                });
+                continue;
+            }
             let preferred = approach_side(&self.approach_reference, grasp);
             for side in [preferred, -preferred] {
                 for wrist in &self.default_wrists(grasp, side)? {

@@ -11,11 +11,12 @@ use grasp_robot::RobotModel;
 use grasp_robot::World;
 use nalgebra::{Isometry3, Vector3};
 
+use super::bodies::add_mesh_obstacle;
 use super::format::{ObjectSpec, ObstacleSpec, RobotSpec};
 use super::paths::{ResolvedPath, SceneSource, absolute};
 use crate::error::PlanError;
 use crate::files::{FileHash, check_digest_syntax, sha256_file, sha256_hex};
-use crate::mesh::triangulate;
+use crate::true_shape::{CollisionModel, DecompositionSettings};
 use crate::wrist_whole_body::HandKinematics;
 
 /// Options of [`Scene::resolve_with`](crate::Scene::resolve_with) and [`Scene::from_report`](crate::Scene::from_report).
@@ -286,14 +287,15 @@ pub(super) fn load_object(
 }
 
 /// `[[obstacles]]` entry `i`: adds it to `world`; returns the entry as resolved (mesh path
-/// absolute, its SHA-256 filled in).
+/// absolute, its SHA-256 filled in) and the collision model it got.
 pub(super) fn add_obstacle(
     world: &mut World,
     i: usize,
     ob: &ObstacleSpec,
     source: &SceneSource,
     check: &mut HashCheck,
-) -> Result<ObstacleSpec, PlanError> {
+    decomposition: &DecompositionSettings,
+) -> Result<(ObstacleSpec, CollisionModel), PlanError> {
     let field = format!("obstacles[{i}] ({})", ob.name);
     let pose = ob.pose.to_isometry(&format!("{field}.pose"))?;
     let mut resolved = ob.clone();
@@ -312,35 +314,37 @@ pub(super) fn add_obstacle(
             "give exactly one of box, sphere, cylinder, mesh".into(),
         ));
     }
-    let added = if let Some(s) = ob.cuboid {
-        world.add_box(&ob.name, Vector3::from(s) / 2.0, pose)
+    let primitive = if let Some(s) = ob.cuboid {
+        Some(world.add_box(&ob.name, Vector3::from(s) / 2.0, pose))
     } else if let Some(r) = ob.sphere {
-        world.add_sphere(&ob.name, r, pose)
-    } else if let Some(c) = ob.cylinder {
-        world.add_cylinder(&ob.name, c.radius, c.height, pose)
+        Some(world.add_sphere(&ob.name, r, pose))
     } else {
-        let mesh = ob.mesh.as_ref().expect("counted above");
-        let (poly, file_path, sha256) =
-            load_checked_mesh(source, mesh, &field, ob.sha256.as_deref(), check)?;
-        resolved.mesh = Some(file_path);
-        resolved.sha256 = Some(sha256);
-        if ob.convex {
-            world.add_convex_hull(&ob.name, poly.vertices(), pose)
-        } else if let Some(surface) = poly.surface() {
-            // A curved obstacle collides with its true surface, not with its facets.
-            let triangles: Vec<[u32; 3]> = surface
-                .triangles
-                .iter()
-                .map(|t| t.map(|i| i as u32))
-                .collect();
-            world.add_trimesh(&ob.name, &surface.vertices, &triangles, pose)
-        } else {
-            let (vertices, triangles) = triangulate(&poly);
-            world.add_trimesh(&ob.name, &vertices, &triangles, pose)
+        ob.cylinder
+            .map(|c| world.add_cylinder(&ob.name, c.radius, c.height, pose))
+    };
+    let model = match primitive {
+        Some(added) => {
+            added.map_err(|e| invalid(&field, e.to_string()))?;
+            CollisionModel::Primitive
+        }
+        None => {
+            let mesh = ob.mesh.as_ref().expect("counted above");
+            let (poly, file_path, sha256) =
+                load_checked_mesh(source, mesh, &field, ob.sha256.as_deref(), check)?;
+            resolved.mesh = Some(file_path);
+            resolved.sha256 = Some(sha256);
+            add_mesh_obstacle(
+                world,
+                &field,
+                &ob.name,
+                &poly,
+                pose,
+                ob.convex,
+                decomposition,
+            )?
         }
     };
-    added.map_err(|e| invalid(&field, e.to_string()))?;
-    Ok(resolved)
+    Ok((resolved, model))
 }
 
 /// The mesh `mesh` of scene entry `field` (`object`, `obstacles[i] (name)`): resolved to an

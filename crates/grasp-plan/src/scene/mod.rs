@@ -40,12 +40,14 @@
 //! scene a report records). The arrows run one way: `mod` → `load` → `format` → `paths`;
 //! `report_view` → `format`.
 
+mod bodies;
 mod format;
 mod load;
 mod paths;
 mod report_view;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use grasp_core::Polyhedron;
 use grasp_robot::RobotDescription;
@@ -56,10 +58,12 @@ use nalgebra::Isometry3;
 use crate::error::PlanError;
 use crate::files::FileHash;
 pub use crate::mesh::triangulate;
+use crate::true_shape::{CollisionModel, Decomposition};
 use crate::wrist_whole_body::HandKinematics;
+pub(crate) use bodies::closed_mesh;
 pub use format::{CylinderSpec, ObjectSpec, ObstacleSpec, PoseSpec, RobotSpec, SceneFile};
 pub use load::ResolveOptions;
-use load::{HashCheck, add_obstacle, invalid, load_object, load_robot, robot_mesh_hashes};
+use load::{HashCheck, add_obstacle, load_object, load_robot, robot_mesh_hashes};
 pub(crate) use paths::read_text;
 pub use paths::{DEFAULT_SCENE_NAME, DEFAULT_SCENE_TOML};
 pub use paths::{ResolvedPath, SceneSource};
@@ -105,6 +109,12 @@ pub struct Scene {
     pub object_pose: Isometry3<f64>,
     /// Obstacles (and, during planning, the target) as collision bodies.
     pub world: World,
+    /// How the object collides (its true shape's model).
+    pub object_collision: CollisionModel,
+    /// The object's convex decomposition in its own frame (`None` for an open mesh's hull).
+    pub object_decomposition: Option<Arc<Decomposition>>,
+    /// How each obstacle collides, scene order.
+    pub obstacle_collision: Vec<CollisionModel>,
 }
 
 impl Scene {
@@ -176,6 +186,18 @@ impl Scene {
             )?;
         }
         rebuilt.changed_files = check.changed;
+        if let Some(recorded) = &scene.object_collision
+            && recorded.piece_count() != rebuilt.object_collision.piece_count()
+        {
+            return Err(PlanError::InvalidReport {
+                reason: format!(
+                    "the object {} rebuilds as {:?} convex pieces, the report was planned on                      {:?} (grasp-rs's decomposition changed)",
+                    rebuilt.object_name(),
+                    rebuilt.object_collision.piece_count(),
+                    recorded.piece_count()
+                ),
+            });
+        }
         if rebuilt.object.face_count() != scene.object_face_count {
             return Err(PlanError::InvalidReport {
                 reason: format!(
@@ -209,19 +231,24 @@ impl Scene {
         let robot = load_robot(&file.robot, &source, &mut check)?;
         let object = load_object(&file.object, &source, &mut check)?;
         let world_object = object.local.transformed(&object.pose);
+        let decomposition = &file.settings.decomposition;
         let mut world = World::new();
         let mut obstacles = Vec::with_capacity(file.obstacles.len());
+        let mut obstacle_collision = Vec::with_capacity(file.obstacles.len());
         for (i, ob) in file.obstacles.iter().enumerate() {
-            obstacles.push(add_obstacle(&mut world, i, ob, &source, &mut check)?);
+            let (resolved, model) =
+                add_obstacle(&mut world, i, ob, &source, &mut check, decomposition)?;
+            obstacles.push(resolved);
+            obstacle_collision.push(model);
         }
-        // An approximated object collides with the hull of its true surface (parry's hull:
-        // O(n log n) in the vertices, also for 10⁵-triangle scans).
-        let target_points = world_object
-            .surface()
-            .map_or(world_object.vertices(), |s| s.vertices.as_slice());
-        world
-            .set_target_convex_hull("object", target_points, Isometry3::identity())
-            .map_err(|e| invalid("object", e.to_string()))?;
+        let (object_collision, object_decomposition) =
+            bodies::object_model(&object.local, decomposition)?;
+        bodies::set_target(
+            &mut world,
+            &world_object,
+            &object.pose,
+            object_decomposition.as_deref(),
+        )?;
         let robot_files = robot_mesh_hashes(&robot.robot)?;
         let resolved = SceneFile {
             robot: RobotSpec {
@@ -258,6 +285,9 @@ impl Scene {
             object: world_object,
             object_pose: object.pose,
             world,
+            object_collision,
+            object_decomposition,
+            obstacle_collision,
         })
     }
 
@@ -274,6 +304,8 @@ impl Scene {
             object_approximation: self.object.approximation().cloned(),
             obstacles: self.resolved.obstacles.clone(),
             settings: self.file.settings.clone(),
+            object_collision: Some(self.object_collision.clone()),
+            obstacle_collision: self.obstacle_collision.clone(),
         }
     }
 

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::format::{ObjectSpec, ObstacleSpec, RobotSpec, SceneFile};
 use crate::files::FileHash;
 use crate::settings::PlannerSettings;
+use crate::true_shape::CollisionModel;
 
 /// The resolved scene, as planned: complete enough to rebuild it without the scene file
 /// ([`crate::Scene::from_report`]). `robot`, `object`, `obstacles` and `settings` together
@@ -35,6 +36,14 @@ pub struct SceneReport {
     pub obstacles: Vec<ObstacleSpec>,
     /// Every planner setting of the run.
     pub settings: PlannerSettings,
+    /// How the object collided: `hull` (an open mesh), or `decomposition` (pieces,
+    /// settings, deviation). Absent in reports older than the true-shape models.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object_collision: Option<CollisionModel>,
+    /// How each obstacle collided (scene order): `primitive`, `hull`, `decomposition` or
+    /// `trimesh`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacle_collision: Vec<CollisionModel>,
 }
 
 impl SceneReport {

@@ -28,7 +28,7 @@ impl World {
     ) -> Option<f64> {
         let b = self.obstacles.get(index)?;
         (0..b.piece_count())
-            .filter_map(|k| piece_clearance(b, k, centre, radius))
+            .filter_map(|k| b.piece_clearance(k, centre, radius))
             .min_by(f64::total_cmp)
     }
 
@@ -45,7 +45,9 @@ impl World {
         centre: &Point3<f64>,
         radius: f64,
     ) -> Option<f64> {
-        piece_clearance(self.obstacles.get(index)?, piece, centre, radius)
+        self.obstacles
+            .get(index)?
+            .piece_clearance(piece, centre, radius)
     }
 
     /// A plane separating `point` from obstacle `index` when the obstacle is convex (box,
@@ -76,15 +78,9 @@ impl World {
         piece: usize,
         point: &Point3<f64>,
     ) -> Option<(Point3<f64>, Vector3<f64>)> {
-        let (shape, pose, _) = self.obstacles.get(index)?.piece(piece)?;
-        if !shape.is_convex() {
-            return None;
-        }
-        let proj = shape.project_point(pose, point_to_glam(point), true);
-        let q = point_from_glam(proj.point);
-        let d = point - q;
-        let len = d.norm();
-        (!proj.is_inside && len > 0.0).then(|| (q, d / len))
+        self.obstacles
+            .get(index)?
+            .piece_separating_plane(piece, point)
     }
 
     /// Whether obstacle `index` is convex (see [`World::separating_plane`]).
@@ -103,12 +99,35 @@ impl World {
     }
 }
 
-/// Signed clearance of a sphere from piece `k` of `b` (negative: overlap).
-fn piece_clearance(b: &Body, k: usize, centre: &Point3<f64>, radius: f64) -> Option<f64> {
-    let (shape, pose, _) = b.piece(k)?;
-    let proj = shape.project_point(pose, point_to_glam(centre), false);
-    let gap = (point_from_glam(proj.point) - centre).norm();
-    Some(if proj.is_inside { -gap } else { gap } - radius)
+impl Body {
+    /// The signed clearance (m) of a sphere of `radius` at `centre` from piece `k` alone
+    /// (negative: overlap); `None` out of range.
+    pub fn piece_clearance(&self, k: usize, centre: &Point3<f64>, radius: f64) -> Option<f64> {
+        let (shape, pose, _) = self.piece(k)?;
+        let proj = shape.project_point(pose, point_to_glam(centre), false);
+        let gap = (point_from_glam(proj.point) - centre).norm();
+        Some(if proj.is_inside { -gap } else { gap } - radius)
+    }
+
+    /// A plane separating `point` from piece `k` (see [`World::separating_plane`]): the
+    /// piece's nearest point **q** and the unit direction **u** toward `point`. `None` when
+    /// the piece is not convex (a triangle mesh), `point` is inside or on it, or out of
+    /// range.
+    pub fn piece_separating_plane(
+        &self,
+        k: usize,
+        point: &Point3<f64>,
+    ) -> Option<(Point3<f64>, Vector3<f64>)> {
+        let (shape, pose, _) = self.piece(k)?;
+        if !shape.is_convex() {
+            return None;
+        }
+        let proj = shape.project_point(pose, point_to_glam(point), true);
+        let q = point_from_glam(proj.point);
+        let d = point - q;
+        let len = d.norm();
+        (!proj.is_inside && len > 0.0).then(|| (q, d / len))
+    }
 }
 
 #[cfg(test)]
