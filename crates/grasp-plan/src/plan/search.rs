@@ -137,7 +137,11 @@ impl<'a> SearchContext<'a> {
             q_ref: reference_q(scene)?,
             approach_reference,
             max_runs: scene.file.settings.search.max_candidates,
-            fit: FitCheck::new(&scene.object, scene.tip_radius()),
+            // A convex object has nothing a fingertip on one face could hit.
+            fit: match &scene.object_decomposition {
+                Some(d) if d.convex => None,
+                _ => FitCheck::new(&scene.object, scene.tip_radius()),
+            },
         })
     }
 

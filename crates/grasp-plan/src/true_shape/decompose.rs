@@ -248,7 +248,8 @@ fn vhacd_pieces(
 
 /// The largest distance by which the surface of a convex piece (`points`, `triangles`)
 /// leaves the solid `mesh` (points inside count 0: a piece's cut faces lie inside),
-/// sampled at each triangle's vertices, edge midpoints and centroid.
+/// sampled at each triangle's edge midpoints and centroid (its vertices are points of the
+/// mesh's triangles, on the surface).
 fn deviation(mesh: &TriMesh, points: &[Vector], triangles: &[[u32; 3]]) -> f64 {
     use rapier3d_f64::parry::query::PointQuery;
     let mut worst = 0.0_f64;

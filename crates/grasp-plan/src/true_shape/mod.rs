@@ -46,7 +46,7 @@ pub enum CollisionModel {
         /// The settings it was computed with (it is deterministic from these and the mesh).
         settings: DecompositionSettings,
         /// The largest distance (m) by which the pieces' surfaces leave the true solid,
-        /// sampled at every piece triangle's vertices, edge midpoints and centroid: how far
+        /// sampled at every piece triangle's edge midpoints and centroid: how far
         /// the pieces fill space the object does not have (0 for an exact fit).
         max_deviation_m: f64,
         /// Total volume of the pieces over the volume of the true mesh (1: exact; above 1:
