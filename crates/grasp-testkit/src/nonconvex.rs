@@ -240,3 +240,41 @@ pub fn nonconvex_corpus() -> Vec<(&'static str, TriMesh)> {
         ("groove_8mm", grooved_block(0.07, 0.008, 0.035, 0.05)),
     ]
 }
+
+/// A random lumpy blob (seeded): a star-shaped closed surface r(u, v) = 1 + Σ aₖ
+/// sin(mₖv + φₖ) cos(nₖu) over the unit sphere (five terms, aₖ 0.05–0.25, frequencies 1–3),
+/// scaled to semi-axes 3–6 × 2.5–5 × 1.5–3.5 cm: dents and bumps of the kind procedural
+/// grasping benchmarks train on, most of them lying flat. Returns the mesh and its
+/// semi-axes.
+pub fn random_blob(seed: u64) -> (TriMesh, [f64; 3]) {
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    let mut rng = StdRng::seed_from_u64(seed);
+    let terms: Vec<(f64, f64, f64, f64)> = (0..5)
+        .map(|_| {
+            (
+                rng.random_range(0.05..0.25),
+                rng.random_range(1.0..4.0f64).floor(),
+                rng.random_range(1.0..4.0f64).floor(),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            )
+        })
+        .collect();
+    let size = [
+        rng.random_range(0.03..0.06),
+        rng.random_range(0.025..0.05),
+        rng.random_range(0.015..0.035),
+    ];
+    let mesh = crate::meshes::uv_surface(24, 48, |u, v| {
+        let r = 1.0
+            + terms
+                .iter()
+                .map(|(a, m, n, ph)| a * (m * v + ph).sin() * (n * u).cos())
+                .sum::<f64>();
+        Point3::new(
+            size[0] * r * u.cos() * v.cos(),
+            size[1] * r * u.cos() * v.sin(),
+            size[2] * r * u.sin(),
+        )
+    });
+    (mesh, size)
+}

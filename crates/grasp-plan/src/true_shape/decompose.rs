@@ -2,6 +2,7 @@
 //! fit, and a per-process cache keyed by the SHA-256 of the mesh and the settings.
 
 use std::collections::HashMap;
+use std::panic::AssertUnwindSafe;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use nalgebra::Point3;
@@ -88,6 +89,14 @@ pub struct Decomposition {
     pub volume_ratio: f64,
     /// Whether the mesh counted as convex (one piece: its hull).
     pub convex: bool,
+    /// Pieces whose exact hull failed (parry's hull on degenerate points) and that are the
+    /// hull of their voxels instead (up to a voxel larger than the mesh there).
+    pub voxel_hull_pieces: usize,
+    /// Parts of V-HACD with neither hull (left out: the model may miss a little volume).
+    pub dropped_pieces: usize,
+    /// The voxel resolution V-HACD ran at: the setting, or one or three cells finer when
+    /// it failed at the setting.
+    pub resolution_used: u32,
 }
 
 /// Decompositions computed in this process, by SHA-256 of (mesh, settings).
@@ -188,6 +197,9 @@ pub fn decompose_uncached(
             max_deviation: hull_deviation,
             volume_ratio: hull_volume(&hull_points, &hull_triangles) / volume,
             convex: true,
+            voxel_hull_pieces: 0,
+            dropped_pieces: 0,
+            resolution_used: settings.resolution,
         })
     } else {
         vhacd_pieces(&points, triangles, &mesh, volume, settings).map_err(fail)
@@ -208,12 +220,50 @@ fn vhacd_pieces(
         max_convex_hulls: s.max_pieces,
         ..VHACDParameters::default()
     };
-    // V-HACD asserts on inputs it cannot voxelise; such a mesh is an error, not a crash.
-    let hulls = std::panic::catch_unwind(|| {
-        VHACD::decompose(&params, points, triangles, true)
-            .compute_exact_convex_hulls(points, triangles)
-    })
-    .map_err(|_| format!("V-HACD failed on this mesh (resolution {})", s.resolution))?;
+    // V-HACD asserts on inputs it cannot voxelise, and parry's hull panics on some
+    // degenerate point sets: such a mesh is an error, and a part whose exact hull fails
+    // takes its voxels' hull instead (counted), never a crash.
+    // A voxel grid one or three cells finer moves every voxel boundary, which is what
+    // parry's hull trips on; the resolution that worked is recorded.
+    let mut attempt = None;
+    for resolution in [s.resolution, s.resolution + 1, s.resolution + 3] {
+        let params = VHACDParameters {
+            resolution,
+            ..params
+        };
+        let run = std::panic::catch_unwind(|| VHACD::decompose(&params, points, triangles, true));
+        if let Ok(vhacd) = run {
+            attempt = Some((vhacd, resolution));
+            break;
+        }
+    }
+    let (vhacd, resolution_used) = attempt.ok_or_else(|| {
+        format!(
+            "V-HACD failed on this mesh at resolutions {}, {} and {}",
+            s.resolution,
+            s.resolution + 1,
+            s.resolution + 3
+        )
+    })?;
+    let mut hulls = Vec::with_capacity(vhacd.voxel_parts().len());
+    let (mut voxel_hull_pieces, mut dropped_pieces) = (0, 0);
+    for part in vhacd.voxel_parts() {
+        let exact = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            part.compute_exact_convex_hull(points, triangles)
+        }));
+        match exact {
+            Ok(h) => hulls.push(h),
+            Err(_) => {
+                match std::panic::catch_unwind(AssertUnwindSafe(|| part.compute_convex_hull(1))) {
+                    Ok(h) => {
+                        voxel_hull_pieces += 1;
+                        hulls.push(h);
+                    }
+                    Err(_) => dropped_pieces += 1,
+                }
+            }
+        }
+    }
     let mut pieces = Vec::with_capacity(hulls.len());
     let (mut max_deviation, mut total) = (0.0_f64, 0.0);
     for (hp, ht) in &hulls {
@@ -243,6 +293,9 @@ fn vhacd_pieces(
         max_deviation,
         volume_ratio: total / volume,
         convex: false,
+        voxel_hull_pieces,
+        dropped_pieces,
+        resolution_used,
     })
 }
 

@@ -52,6 +52,17 @@ pub enum CollisionModel {
         /// Total volume of the pieces over the volume of the true mesh (1: exact; above 1:
         /// overlap or filled concavities; below 1: parts the pieces miss).
         volume_ratio: f64,
+        /// Pieces that are the hull of their voxels because their exact hull failed (not
+        /// written when 0).
+        #[serde(default, skip_serializing_if = "is_zero")]
+        voxel_hull_pieces: usize,
+        /// V-HACD parts left out because neither hull could be built (not written when 0).
+        #[serde(default, skip_serializing_if = "is_zero")]
+        dropped_pieces: usize,
+        /// The resolution V-HACD ran at when it failed at `settings.resolution` (it then
+        /// tries one and three cells finer); not written otherwise.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        retried_resolution: Option<u32>,
     },
     /// The bare triangles of an open mesh obstacle: a surface with no inside (a link wholly
     /// inside it is not seen).
@@ -59,6 +70,10 @@ pub enum CollisionModel {
         /// Why no solid model is used.
         reason: String,
     },
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl CollisionModel {
@@ -69,6 +84,10 @@ impl CollisionModel {
             settings: *settings,
             max_deviation_m: d.max_deviation,
             volume_ratio: d.volume_ratio,
+            voxel_hull_pieces: d.voxel_hull_pieces,
+            dropped_pieces: d.dropped_pieces,
+            retried_resolution: (d.resolution_used != settings.resolution)
+                .then_some(d.resolution_used),
         }
     }
 
