@@ -217,3 +217,21 @@ fn fuzz_stl_unused_far_vertices_do_not_widen_the_deviation_bound() {
         volume3 / 3.0
     );
 }
+
+/// Fuzz crash (stl, 2026-12-25): a binary STL whose one triangle has its three vertices at
+/// one point far from the origin made the weld tolerance 0, the grid cell
+/// `f64::MIN_POSITIVE` and the cell key `i64::MAX`, whose neighbour cell overflowed. A
+/// typed error now.
+#[test]
+fn a_mesh_collapsed_to_one_point_off_the_origin_is_an_error_not_an_overflow() {
+    let mut bytes = vec![0u8; 80];
+    bytes.extend(1u32.to_le_bytes());
+    for v in [
+        0.0f32, 0.0, 1.0, 2.72e23, 2.72e23, 2.72e23, 2.72e23, 2.72e23, 2.72e23, 2.72e23, 2.72e23,
+        2.72e23,
+    ] {
+        bytes.extend(v.to_le_bytes());
+    }
+    bytes.extend([0u8; 2]);
+    assert!(stl(&bytes).is_err());
+}

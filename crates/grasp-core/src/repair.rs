@@ -382,7 +382,12 @@ fn weld_map(vertices: &[Point3<f64>], tol: f64) -> Vec<usize> {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    let c = [k.x + dx, k.y + dy, k.z + dz];
+                    // Saturating: a coordinate near ±9·10¹⁸ cells must not overflow.
+                    let c = [
+                        k.x.saturating_add(dx),
+                        k.y.saturating_add(dy),
+                        k.z.saturating_add(dz),
+                    ];
                     for &j in grid.get(&c).map(Vec::as_slice).unwrap_or(&[]) {
                         if (vertices[j] - v).norm() <= tol && found.is_none_or(|f| j < f) {
                             found = Some(j);
