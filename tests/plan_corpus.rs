@@ -12,6 +12,7 @@
 
 mod common;
 
+use common::true_triangles::triangle_distance;
 use grasp_rs::grasp_plan::verify::recheck_configuration;
 use grasp_rs::grasp_plan::{PlanStatus, Scene, plan};
 use grasp_testkit::ScratchDir;
@@ -38,26 +39,6 @@ const MU: f64 = 0.6;
 /// true surface, so a contact on the hull's lid over the opening is refused and the lid is
 /// out of the contact regions.
 const EXPECTED_NOT_FEASIBLE: &[(&str, &str)] = &[("washer", "admits a stable grasp")];
-
-/// Distance from `p` to triangle abc and the triangle's unit normal: the foot of the
-/// perpendicular when it falls inside (barycentric test), else the nearest edge point.
-fn triangle_distance(p: &Point3<f64>, t: [Point3<f64>; 3]) -> (f64, Vector3<f64>) {
-    let [a, b, c] = t;
-    let n = (b - a).cross(&(c - a)).normalize();
-    let h = n.dot(&(p - a));
-    let foot = p - n * h;
-    let inside = [(a, b), (b, c), (c, a)]
-        .iter()
-        .all(|(u, v)| (v - u).cross(&(foot - u)).dot(&n) >= 0.0);
-    if inside {
-        return (h.abs(), n);
-    }
-    let seg = |u: Point3<f64>, v: Point3<f64>| {
-        let s = ((p - u).dot(&(v - u)) / (v - u).norm_squared()).clamp(0.0, 1.0);
-        (p - (u + (v - u) * s)).norm()
-    };
-    (seg(a, b).min(seg(b, c)).min(seg(c, a)), n)
-}
 
 /// The normal of the generated-mesh triangle that the line p + s·n meets nearest to p
 /// (facing along n), solving p + s·n = a + u·(b − a) + w·(c − a) for (s, u, w) directly.
@@ -97,12 +78,11 @@ fn check_on_generated_mesh(name: &str, mesh: &TriMesh, scene: &Scene, report: &V
     let verts: Vec<Point3<f64>> = mesh.0.iter().map(|v| scene.object_pose * v).collect();
     for c in report["stability"]["contacts"].as_array().unwrap() {
         let p = common::point3(&c["point"]);
-        let (d, _) = mesh
+        let d = mesh
             .1
             .iter()
             .map(|t| triangle_distance(&p, t.map(|i| verts[i])))
-            .min_by(|x, y| x.0.total_cmp(&y.0))
-            .unwrap();
+            .fold(f64::INFINITY, f64::min);
         let face = scene
             .object
             .face(c["face"].as_u64().unwrap() as usize)

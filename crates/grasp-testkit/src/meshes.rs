@@ -525,20 +525,22 @@ pub fn mug_with_handle(r: f64, h: f64, segments: usize, rings: usize, steps: usi
     (verts, tris)
 }
 
+/// A bottle's profile `(r, z)` for [`revolved`]: body, shoulder and a 13 mm neck.
+pub const BOTTLE_PROFILE: [(f64, f64); 7] = [
+    (0.0, 0.0),
+    (0.032, 0.0),
+    (0.033, 0.06),
+    (0.028, 0.085),
+    (0.013, 0.1),
+    (0.013, 0.12),
+    (0.0, 0.12),
+];
+
 /// The generated corpus of realistic meshes (no downloads) for the table-scene test and
 /// benchmark: `(name, mesh)`, sizes 5–10 cm, bases near z = 0 or centred (see
 /// [`corpus_scene_toml`], which sets every one on the table).
 pub fn corpus() -> Vec<(&'static str, TriMesh)> {
     let cyl = cylinder(0.03, 0.09, 24);
-    let bottle = [
-        (0.0, 0.0),
-        (0.032, 0.0),
-        (0.033, 0.06),
-        (0.028, 0.085),
-        (0.013, 0.1),
-        (0.013, 0.12),
-        (0.0, 0.12),
-    ];
     let cup_profile = [(0.0, 0.0), (0.028, 0.0), (0.036, 0.09), (0.0, 0.09)];
     // Added last, not tuned on: a wine glass (foot, stem, bowl open at the top).
     let glass = [
@@ -566,7 +568,7 @@ pub fn corpus() -> Vec<(&'static str, TriMesh)> {
             "superquadric_ellipsoid",
             superquadric([0.035, 0.028, 0.045], 1.0, 1.0, 24, 48),
         ),
-        ("bottle", revolved(&bottle, 48, false, false)),
+        ("bottle", revolved(&BOTTLE_PROFILE, 48, false, false)),
         ("cup_closed", revolved(&cup_profile, 48, false, false)),
         ("cup_open", open_cup(0.035, 0.09, 48)),
         ("mug_with_handle", mug_with_handle(0.035, 0.09, 48, 24, 12)),

@@ -5,7 +5,7 @@
 
 use nalgebra::Point3;
 
-use crate::meshes::{TriMesh, revolved};
+use crate::meshes::{BOTTLE_PROFILE, TriMesh, revolved};
 
 /// Twice the signed area of the polygon `p` (counter-clockwise: positive).
 fn signed_area2(p: &[(f64, f64)]) -> f64 {
@@ -211,17 +211,6 @@ pub fn bin(size: [f64; 3], wall: f64, floor: f64) -> TriMesh {
     (v, tris)
 }
 
-/// A bottle's profile `(r, z)`: body, shoulder and a 13 mm neck.
-const BOTTLE: [(f64, f64); 7] = [
-    (0.0, 0.0),
-    (0.032, 0.0),
-    (0.033, 0.06),
-    (0.028, 0.085),
-    (0.013, 0.1),
-    (0.013, 0.12),
-    (0.0, 0.12),
-];
-
 /// The generated non-convex corpus `(name, mesh)`: sizes of household objects (4–10 cm).
 pub fn nonconvex_corpus() -> Vec<(&'static str, TriMesh)> {
     use crate::meshes::{mug_with_handle, open_cup, torus};
@@ -234,7 +223,7 @@ pub fn nonconvex_corpus() -> Vec<(&'static str, TriMesh)> {
         ("u_channel", u_channel(0.08, 0.012, 0.04, 0.07)),
         ("bowl", bowl(0.06, 0.006, 0.05, 48)),
         ("dumbbell", dumbbell(0.03, 0.012, 0.025, 0.11, 48)),
-        ("bottle", revolved(&BOTTLE, 48, false, false)),
+        ("bottle", revolved(&BOTTLE_PROFILE, 48, false, false)),
         ("star5", star_prism(5, 0.045, 0.02, 0.04)),
         ("star8", star_prism(8, 0.04, 0.025, 0.05)),
         ("groove_8mm", grooved_block(0.07, 0.008, 0.035, 0.05)),
