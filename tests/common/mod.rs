@@ -134,6 +134,16 @@ fn inside_polygon(scene: &Scene, face: usize, p: &Point3<f64>) -> bool {
     winding.abs() > std::f64::consts::PI
 }
 
+/// The report's final configuration `q`.
+pub fn joint_values(report: &Value) -> Vec<f64> {
+    report["q"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
 /// The scene a report was planned on, rebuilt from the report alone (never from the
 /// planner's scene object or the scene file it names).
 pub fn rebuilt_scene(report: &Value) -> Scene {
@@ -157,12 +167,7 @@ pub fn recheck_feasible(report: &Value) -> Scene {
         .collect();
     let dof_names: Vec<String> = model.dof_names().iter().map(|s| s.to_string()).collect();
     assert_eq!(names, dof_names);
-    let q: Vec<f64> = report["q"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let q = joint_values(report);
     for (k, v) in q.iter().enumerate() {
         let (lo, hi) = model.dof_limits(k);
         assert!(

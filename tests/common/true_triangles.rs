@@ -89,12 +89,7 @@ pub fn recheck_on_true_triangles(
         );
     }
     let model = RobotModel::from_urdf_str(&scene.urdf_text).unwrap();
-    let q: Vec<f64> = report["q"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let q = super::joint_values(report);
     let mut data = RobotData::new(&model);
     data.set_base_pose(scene.base_pose);
     forward_kinematics(&model, &mut data, &q).unwrap();
