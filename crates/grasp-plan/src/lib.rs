@@ -28,7 +28,8 @@ pub mod true_shape;
 pub mod verdict;
 pub mod verify;
 pub mod wrist;
-pub mod wrist_whole_body;
+/// The whole-body wrist path, at its former path (now [`wrist::whole_body`]).
+pub use wrist::whole_body as wrist_whole_body;
 
 pub use plan::{Plan, plan};
 pub use report::{PlanReport, PlanStatus};

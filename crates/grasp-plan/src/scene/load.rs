@@ -17,7 +17,7 @@ use super::paths::{ResolvedPath, SceneSource, absolute};
 use crate::error::PlanError;
 use crate::files::{FileHash, check_digest_syntax, sha256_file, sha256_hex};
 use crate::true_shape::{CollisionModel, DecompositionSettings};
-use crate::wrist_whole_body::HandKinematics;
+use crate::wrist::HandKinematics;
 
 /// Options of [`Scene::resolve_with`](crate::Scene::resolve_with) and [`Scene::from_report`](crate::Scene::from_report).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

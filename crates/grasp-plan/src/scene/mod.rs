@@ -59,7 +59,7 @@ use crate::error::PlanError;
 use crate::files::FileHash;
 pub use crate::mesh::triangulate;
 use crate::true_shape::{CollisionModel, Decomposition};
-use crate::wrist_whole_body::HandKinematics;
+use crate::wrist::HandKinematics;
 pub(crate) use bodies::closed_mesh;
 pub use format::{CylinderSpec, ObjectSpec, ObstacleSpec, PoseSpec, RobotSpec, SceneFile};
 pub use load::ResolveOptions;

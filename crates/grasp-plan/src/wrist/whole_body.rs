@@ -22,7 +22,7 @@ use grasp_robot::ik::whole_body::{
 use grasp_robot::{RobotData, RobotModel, forward_kinematics};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-use crate::wrist::{DefaultWrist, PalmFrame, WristReach, WristSolution, tip_targets};
+use super::types::{DefaultWrist, PalmFrame, WristReach, WristSolution, tip_targets};
 
 /// The inverse kinematics of a scene's robot, chosen by [`ik_path`] from its description.
 #[derive(Debug, Clone)]
