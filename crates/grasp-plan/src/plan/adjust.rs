@@ -4,7 +4,7 @@
 use grasp_core::{StableGrasp, grasp_for_orientation};
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 
-use super::search::SearchContext;
+use super::context::SearchContext;
 use crate::wrist::{DefaultWrist, default_wrist};
 
 /// §4.3: the plane orientation inside the leeway that best matches the hand, its grasp and

@@ -4,11 +4,17 @@
 //! branches.
 //!
 //! The stages, one file each: this module (the stable grasps to try, and [`plan`]),
-//! `search` (the candidate search and each candidate's rounds), `adjust` (grasp adjustment,
-//! §4.3), `sets` (the grasp set of `settings.grasps` > 1, §4.5 of `docs/design.md`) and
-//! `outcome` (the report).
+//! `reachable` (the contact regions a fingertip can reach), `fit` (does the tip fit at its
+//! contact), `search` (the candidate search and each candidate's rounds), `adjust` (grasp
+//! adjustment, §4.3), `sets` (the grasp set of `settings.grasps` > 1, §4.5 of
+//! `docs/design.md`) and `outcome` (the report); below them `context` (the search's state
+//! and results) and, lowest, `common` (result types and helpers). Imports run one way:
+//! `mod` → `outcome` → `sets` → `context`; `search` → `adjust` → `context`; `context` →
+//! `fit`, `common`.
 
 mod adjust;
+mod common;
+mod context;
 mod fit;
 mod outcome;
 mod reachable;
@@ -19,47 +25,19 @@ use std::time::Instant;
 
 use grasp_core::{
     StabilityOutcome, StabilitySettings, StableGrasp, candidate_orientations,
-    grasp_for_orientation, rank_triples, stability::grasp_quality,
+    grasp_for_orientation, rank_triples,
 };
-use nalgebra::{Isometry3, Point3};
 
+pub use self::common::{BRANCHES_PER_WRIST, Plan, SetMember, reference_q, targets_by_finger};
+use self::common::{StableGrasps, ms};
+use self::context::SearchContext;
 use self::outcome::Clock;
 pub use self::outcome::scene_report;
-use self::search::SearchContext;
-pub use self::sets::{SetMember, contact_distance, distinct, grasp_scores};
+pub use self::sets::{contact_distance, distinct, grasp_scores};
 use crate::error::PlanError;
-use crate::report::{PlanReport, PlanStatus};
+use crate::report::PlanStatus;
 use crate::scene::Scene;
-use crate::trace::Trace;
 use crate::wrist::tip_targets;
-
-/// Arm branches tried per default wrist.
-pub const BRANCHES_PER_WRIST: usize = 4;
-
-/// Reference configuration for ordering IK branches (and seeding the generic IK): the
-/// description's `preferred_posture` (joints not named at 0).
-pub fn reference_q(scene: &Scene) -> Result<Vec<f64>, PlanError> {
-    scene
-        .description
-        .preferred_q(&scene.robot)
-        .map_err(|e| robot_error(scene, e))
-}
-
-/// A planning run: the report, the trace of the reported candidate and its grasps.
-#[derive(Debug, Clone)]
-pub struct Plan {
-    /// The report (also the CLI's JSON).
-    pub report: PlanReport,
-    /// Every iteration of the reported candidate, all rounds.
-    pub trace: Trace,
-    /// The grasp of each round of the reported candidate (round order).
-    pub grasps: Vec<StableGrasp>,
-    /// Palm pose of each round's default wrist (round order).
-    pub default_palms: Vec<Isometry3<f64>>,
-    /// The grasp set (`settings.grasps` > 1) in the order of `report.grasps` (best score
-    /// first), each with its own trace; empty for one grasp.
-    pub set: Vec<SetMember>,
-}
 
 /// Plans a grasp for the scene.
 ///
@@ -185,16 +163,6 @@ fn reachable_settings(scene: &Scene) -> (StabilitySettings, crate::report::Conta
     )
 }
 
-/// The ranking's optimality tolerance τ for the scene's object: an approximated facet
-/// set's margins are known to about its deviation bound (`docs/design.md` §2.11), so the
-/// search need not order its top K more finely; 0 (exact) for exact faces.
-pub(crate) fn ranking_tolerance(scene: &Scene) -> f64 {
-    scene
-        .object
-        .approximation()
-        .map_or(0.0, |a| a.deviation_bound)
-}
-
 /// The stability stage's settings from the planner's: those of a fingertip of the scene's
 /// tip radius at its μ ([`crate::verdict::fingertip_stability`], which `grasp rank` and
 /// Python share), with the ranking's face limit.
@@ -233,16 +201,6 @@ fn candidate_triples(
             .map(|g| g.faces)
             .collect(),
     })
-}
-
-/// The stable grasps of the stability stage, and why there are none if so.
-struct StableGrasps {
-    /// Stable grasps no obstacle blocks, in the order to try.
-    grasps: Vec<StableGrasp>,
-    /// The first reason a plane orientation had no stable grasp.
-    no_grasp_reason: Option<String>,
-    /// The first reason a stable grasp was blocked by an obstacle ([`blocked_tip`]).
-    blocked: Option<String>,
 }
 
 /// The stable grasp of each triple and candidate plane orientation (at most
@@ -285,20 +243,6 @@ fn stable_grasps(
     Ok(found)
 }
 
-/// Fills in the quality figures (ε, grip force; `docs/design.md` §2.9) of grasps the
-/// search found without them, when `stab.compute_quality`: the search plans every candidate
-/// without quality and computes it only for the grasps a plan reports (the reported
-/// attempt's rounds, the grasp-set members), which then equal what planning with quality
-/// would have given.
-pub(super) fn fill_quality(scene: &Scene, grasps: &mut [StableGrasp], stab: &StabilitySettings) {
-    if !stab.compute_quality {
-        return;
-    }
-    for g in grasps.iter_mut().filter(|g| g.quality.is_none()) {
-        g.quality = Some(grasp_quality(&scene.object, g, stab));
-    }
-}
-
 /// Why a grasp cannot be used whatever the robot does: a fingertip sphere on its contact
 /// would overlap an obstacle (e.g. the table under the object's bottom face).
 fn blocked_tip(scene: &Scene, grasp: &StableGrasp) -> Option<String> {
@@ -316,40 +260,4 @@ fn blocked_tip(scene: &Scene, grasp: &StableGrasp) -> Option<String> {
         }
     }
     None
-}
-
-/// Milliseconds since `start`.
-fn ms(start: Instant) -> f64 {
-    start.elapsed().as_secs_f64() * 1e3
-}
-
-/// A robot-model error, naming the scene's URDF.
-fn robot_error(scene: &Scene, source: grasp_robot::Error) -> PlanError {
-    PlanError::Robot {
-        urdf: scene.urdf_path.display_name(),
-        source,
-    }
-}
-
-/// The finger name on each contact.
-fn finger_names(scene: &Scene, assignment: [usize; 3]) -> [String; 3] {
-    std::array::from_fn(|c| scene.finger_names()[assignment[c]].to_owned())
-}
-
-/// Reorders contact-order values into finger order.
-fn by_finger<T: Copy>(assignment: [usize; 3], values: [T; 3]) -> [T; 3] {
-    let mut out = values;
-    for (c, &f) in assignment.iter().enumerate() {
-        out[f] = values[c];
-    }
-    out
-}
-
-/// Fingertip targets in finger order for a grasp and assignment (for re-checks).
-pub fn targets_by_finger(
-    grasp: &StableGrasp,
-    assignment: [usize; 3],
-    tip_radius: f64,
-) -> [Point3<f64>; 3] {
-    by_finger(assignment, tip_targets(grasp, tip_radius))
 }

@@ -4,11 +4,14 @@
 use std::time::Instant;
 
 use grasp_core::{StabilityOutcome, StabilitySettings, StableGrasp, stable_grasp};
-use grasp_robot::{FingertipSet, RobotData};
+use grasp_robot::FingertipSet;
 use nalgebra::Isometry3;
 
-use super::search::{Attempt, SearchOutcome};
-use super::{Plan, StableGrasps, by_finger, fill_quality, finger_names, ms, robot_error};
+use super::common::{
+    Plan, StableGrasps, by_finger, fill_quality, finger_names, ms, ranking_tolerance, robot_error,
+    wrist_and_palm,
+};
+use super::context::{Attempt, SearchOutcome};
 use crate::error::PlanError;
 use crate::report::{
     CandidateReport, PlanReport, PlanStatus, PoseReport, REPORT_SCHEMA_VERSION, SceneReport,
@@ -202,7 +205,7 @@ fn base_report(
         surface_check: None,
         candidates: Vec::new(),
         candidate_regions: Default::default(),
-        ranking_tolerance_m: super::ranking_tolerance(scene),
+        ranking_tolerance_m: ranking_tolerance(scene),
         wrist_trajectory: Vec::new(),
         scene: scene_report(scene),
         timings: Timings {
@@ -218,21 +221,6 @@ fn base_report(
 /// The resolved scene for the report.
 pub fn scene_report(scene: &Scene) -> SceneReport {
     scene.report()
-}
-
-/// The wrist and palm link poses (the description's `wrist_link`, `palm_link`) of
-/// configuration `q`.
-pub(super) fn wrist_and_palm(
-    scene: &Scene,
-    q: &[f64],
-) -> Result<(Isometry3<f64>, Isometry3<f64>), grasp_robot::Error> {
-    let model = &scene.robot;
-    let mut data = RobotData::new(model);
-    data.set_base_pose(scene.base_pose);
-    grasp_robot::forward_kinematics(model, &mut data, q)?;
-    let wrist = *data.link_pose(model.link_index(&scene.description.wrist_link)?);
-    let palm = *data.link_pose(model.link_index(&scene.description.palm_link)?);
-    Ok((wrist, palm))
 }
 
 /// Status and reason of the reported attempt: feasible only if its final configuration
@@ -329,7 +317,7 @@ fn finish(
         surface_check: verification.surface,
         candidates: tried,
         candidate_regions: Default::default(),
-        ranking_tolerance_m: super::ranking_tolerance(scene),
+        ranking_tolerance_m: ranking_tolerance(scene),
         wrist_trajectory: attempt.trace.iter().map(wrist_sample).collect(),
         scene: scene_report(scene),
         timings: Timings {

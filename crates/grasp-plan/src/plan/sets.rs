@@ -8,9 +8,8 @@ use grasp_robot::collision::{CollisionChecker, CollisionSettings, Proximity, Tip
 use grasp_robot::{LimitDistance, RobotData, RobotModel, joint_limit_distances};
 use nalgebra::{Isometry3, Point3};
 
-use super::outcome::wrist_and_palm;
-use super::search::{Attempt, SearchContext, SearchOutcome};
-use super::{by_finger, finger_names, robot_error};
+use super::common::{SetMember, by_finger, finger_names, robot_error, wrist_and_palm};
+use super::context::{Attempt, SearchContext, SearchOutcome};
 use crate::eliminate::TIP_CONTACT_TOLERANCE;
 use crate::error::PlanError;
 use crate::report::{GraspScores, PoseReport, SetGraspReport};
@@ -19,22 +18,6 @@ use crate::settings::GraspSetSettings;
 use crate::trace::Trace;
 use crate::verify::verify_configuration;
 use crate::wrist::{DefaultWrist, tip_targets};
-
-/// One grasp of the set, with what the log needs to replay it.
-#[derive(Debug, Clone)]
-pub struct SetMember {
-    /// The grasp as reported.
-    pub report: SetGraspReport,
-    /// Every iteration of its candidate, all rounds.
-    pub trace: Trace,
-    /// The grasp of each round (round order).
-    pub grasps: Vec<StableGrasp>,
-    /// Wrist pose (for the diversity rule).
-    wrist: Isometry3<f64>,
-    /// Where its candidate started: the stable grasp's contacts and the default palm pose
-    /// (before elimination and adjustment).
-    start: ([Point3<f64>; 3], Isometry3<f64>),
-}
 
 /// Hausdorff distance between two sets of three contact points (m): the largest distance
 /// from a point of either set to the nearest point of the other.
@@ -223,7 +206,7 @@ impl SearchContext<'_> {
         let candidate = found.tried.len() - 1;
         let chosen = attempt.chosen;
         let mut grasps = attempt.grasps.clone();
-        super::fill_quality(scene, &mut grasps, self.quality);
+        super::common::fill_quality(scene, &mut grasps, self.quality);
         let grasp = &grasps[chosen];
         let q = &attempt.finals[chosen].q;
         let assignment = attempt.assignment;
