@@ -38,6 +38,7 @@ use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
+pub use crate::model::Coupling;
 use crate::model::RobotModel;
 
 /// A closed-form IK the description can select (fast path).
@@ -140,19 +141,6 @@ fn bad(field: impl Into<String>, reason: impl Into<String>) -> Error {
         field: field.into(),
         reason: reason.into(),
     }
-}
-
-/// A coupling resolved to `q` indices: `q[follower] = multiplier · q[leader] + offset`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coupling {
-    /// `q` index of the following joint.
-    pub follower: usize,
-    /// `q` index of the leading joint (itself never a follower).
-    pub leader: usize,
-    /// Multiplier.
-    pub multiplier: f64,
-    /// Offset.
-    pub offset: f64,
 }
 
 impl RobotDescription {

@@ -5,7 +5,7 @@ use parry3d_f64::shape::SharedShape;
 
 use super::convert::point_to_glam;
 use crate::error::Error;
-use crate::model::{Geometry, Link, LinkShape};
+use crate::model::types::{Geometry, Link, LinkShape};
 
 /// One collision shape of the robot, ready for parry.
 #[derive(Clone)]
