@@ -27,8 +27,11 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::polyhedron::{FacePlane, bounding_box, referenced_bbox_diagonal, triangle_normals};
-use crate::{Error, MeshSettings, Polyhedron};
+use crate::polyhedron::settings::MeshSettings;
+use crate::polyhedron::topology::{
+    FacePlane, bounding_box, referenced_bbox_diagonal, triangle_normals,
+};
+use crate::{Error, Polyhedron};
 use nalgebra::{Point3, Vector3};
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;

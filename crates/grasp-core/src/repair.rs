@@ -31,7 +31,9 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::{Error, MeshSettings};
+use crate::Error;
+use crate::polyhedron::settings::MeshSettings;
+use crate::polyhedron::topology::{bbox_diagonal, check_finite, compact_tris};
 use nalgebra::Point3;
 use rustc_hash::{FxHashMap, FxHashSet};
 use serde::{Deserialize, Serialize};
@@ -169,7 +171,7 @@ pub(crate) fn repair_soup(
     settings: &MeshSettings,
 ) -> Result<Repaired, Error> {
     settings.validate()?;
-    crate::polyhedron::check_finite(&vertices)?;
+    check_finite(&vertices)?;
     for (ti, t) in triangles.iter().enumerate() {
         if let Some(&index) = t.iter().find(|&&i| i >= vertices.len()) {
             return Err(Error::VertexIndexOutOfRange {
@@ -187,7 +189,7 @@ pub(crate) fn repair_soup(
             .map(|i| vertices[i])
             .collect()
     };
-    let diag = crate::polyhedron::bbox_diagonal(&referenced);
+    let diag = bbox_diagonal(&referenced);
     let mut repair = MeshRepair::default();
     let map = weld_map(&vertices, settings.weld_distance * diag);
     let distinct_in: FxHashSet<usize> = triangles.iter().flatten().copied().collect();
@@ -254,7 +256,7 @@ pub(crate) fn repair_soup(
             vertices: vertices.clone(),
             triangles: tris,
         });
-        let (vertices, triangles) = crate::polyhedron::compact_tris(&points, &hull);
+        let (vertices, triangles) = compact_tris(&points, &hull);
         return Ok(Repaired {
             vertices,
             triangles,
@@ -323,7 +325,7 @@ fn fill_small_holes(
     }
     let extent = |l: &[usize]| {
         let pts: Vec<Point3<f64>> = l.iter().map(|&i| vertices[i]).collect();
-        crate::polyhedron::bbox_diagonal(&pts)
+        bbox_diagonal(&pts)
     };
     if loops.iter().any(|l| l.len() < 3 || extent(l) > max_extent) {
         return None;

@@ -14,13 +14,13 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod files;
-mod settings;
-mod topology;
+pub(crate) mod settings;
+pub(crate) mod topology;
 mod true_surface;
 
 pub use settings::MeshSettings;
 pub(crate) use topology::{
-    FacePlane, bbox_diagonal, bounding_box, check_finite, compact_tris, referenced_bbox_diagonal,
+    FacePlane, bbox_diagonal, check_finite, compact_tris, referenced_bbox_diagonal,
     triangle_normals,
 };
 use topology::{boundary_loop, check_edges, check_indices, compact, split_into_disks};
