@@ -21,6 +21,7 @@
 //! "No stable grasp" (μ' = 0 on a face, the plane misses a face, margin ≤ 0, no
 //! equilibrium) is a [`StabilityOutcome::NoStableGrasp`] result; `Err` is for wrong input.
 
+mod chords;
 mod offset;
 mod orientation;
 pub mod outcome;
@@ -38,8 +39,9 @@ pub use outcome::{
     SCHEMA_VERSION, StabilityOutcome, StableGrasp,
 };
 pub use pairs::{pair_conditions_hold, pair_margin_bound};
-pub use rank::{rank_triples, rank_triples_exhaustive, rank_triples_with_progress, triple_filter};
+pub use rank::{rank_triples_exhaustive, triple_filter};
 pub use regions::{ContactClip, clip_contact_polygon, edge_margin_across};
+pub use search::{rank_triples, rank_triples_with_progress};
 pub use settings::StabilitySettings;
 pub use triple::{grasp_for_orientation, grasp_quality, stable_grasp};
 

@@ -28,6 +28,7 @@
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::chords::chord_bound;
 use super::regions::contact_polygon;
 use super::settings::StabilitySettings;
 use super::triple::check_mu;
@@ -78,7 +79,7 @@ pub fn pair_margin_bound(
         .zip(&n)
         .map(|(&f, nf)| {
             let (pts, _) = contact_polygon(poly, f, settings);
-            region.chord_bound(&pts, nf, super::rank::chord_bound(&pts))
+            region.chord_bound(&pts, nf, chord_bound(&pts))
         })
         .fold(f64::INFINITY, f64::min))
 }

@@ -1,10 +1,13 @@
 //! Ranking all face triples of an object: the necessary-condition filter
-//! ([`triple_filter`]), a bounded screening pass in parallel, then the kept triples
-//! re-planned in full ([`rank_triples`]).
+//! ([`triple_filter`]), the [`Ranking`] state (faces, bounds, a bounded screening pass in
+//! parallel, the kept triples re-planned in full) that the best-first search
+//! ([`super::rank_triples`], module `search`) drives, and the exhaustive reference
+//! ([`rank_triples_exhaustive`]).
 
 // `!(x > 0.0)` is deliberate: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::chords::{BOUND_SLACK, chord_bound};
 use super::orientation::{candidates, orientation_bound};
 use super::outcome::{NoGraspReason, StableGrasp};
 use super::regions::{ContactClip, contact_polygon_with};
@@ -21,7 +24,7 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Cheap necessary conditions for a triple to have a stable grasp (used by
-/// [`rank_triples`]); `Some(reason)` when it certainly has none:
+/// [`rank_triples`](super::rank_triples)); `Some(reason)` when it certainly has none:
 /// 1. some plane orientation has all μ'ᵢ > 0, i.e. minₘ maxᵢ |**m**·**n**ᵢ| < sin(atan μ)
 ///    ([`max_min_orientation`] computes that minimum exactly) — every candidate must be
 ///    admissible;
@@ -57,60 +60,7 @@ fn triple_filter_with(normals: &[Vector3<f64>; 3], mu: f64, max_min: f64) -> Opt
     None
 }
 
-/// Ranks the unordered face triples of an object: the [`triple_filter`] first, then a
-/// screening plan of the survivors with the natural and max–min orientations only, a
-/// bounded top-K by margin (plus ties with the K-th), then the kept triples re-planned with
-/// every candidate orientation of `settings` and their quality; order: margin (ties within
-/// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger assignments
-/// are the same geometry, so triples, not permutations, are ranked.
-///
-/// The search is best-first branch-and-bound (module `stability::search`): faces in order of
-/// decreasing contact-polygon diameter (every contact segment lies on a chord of its
-/// face, so a triple's margin is at most its smallest face's diameter), triples by their
-/// smallest face; per face pair a margin bound and, from an index of the faces by normal,
-/// only the third faces whose normals can complete the pair (`docs/design.md`
-/// "Pair-level pruning", [`pair_conditions_hold`](super::pair_conditions_hold),
-/// [`pair_margin_bound`](super::pair_margin_bound)); each survivor of the filter bounded
-/// by the chord widths along its candidate orientations, a common-offset slice test and
-/// the offset LP's optimum, planned in order of decreasing bound; it stops once no
-/// unvisited triple can reach the K-th margin. With the default
-/// `settings.rank_optimality_tolerance` τ = 0 the result equals
-/// [`rank_triples_exhaustive`] (same grasps, same order); with τ > 0 the search stops once
-/// no unvisited triple can beat the K-th margin by more than τ, and the i-th grasp's
-/// screening margin is at least the exhaustive i-th − τ (plus a tie quantum). Memory does not grow with the
-/// number of triples: they are enumerated in blocks of about 2¹⁶ and only a block's
-/// survivors and the top-K (plus ties with the K-th) are held.
-///
-/// Objects with more than `settings.max_rank_faces` faces (a safety limit, default 10⁵)
-/// are refused with [`Error::TooManyFaces`].
-pub fn rank_triples(
-    poly: &Polyhedron,
-    mu: f64,
-    settings: &StabilitySettings,
-    top_k: usize,
-) -> Result<Vec<StableGrasp>, Error> {
-    rank_triples_with_progress(poly, mu, settings, top_k, &|_, _| {})
-}
-
-/// [`rank_triples`] with a progress callback `(done, total)` over triples visited out of
-/// C(n, 3) (called from worker threads, every 256 triples, and `(total, total)` at the
-/// end: the search usually stops long before visiting them all).
-pub fn rank_triples_with_progress(
-    poly: &Polyhedron,
-    mu: f64,
-    settings: &StabilitySettings,
-    top_k: usize,
-    progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<Vec<StableGrasp>, Error> {
-    let Some(run) = Ranking::new(poly, mu, settings, top_k, progress)? else {
-        return Ok(Vec::new());
-    };
-    let keep = super::search::best_first(&run, top_k);
-    (run.progress)(run.total, run.total);
-    Ok(run.finish(keep, settings, top_k))
-}
-
-/// The reference ranking: the same result as [`rank_triples`] by visiting every triple
+/// The reference ranking: the same result as [`rank_triples`](super::rank_triples) by visiting every triple
 /// (i < j < k) in index order, the filter and the offset LP's bound on each, and the
 /// bounded planning of the survivors; `settings.rank_optimality_tolerance` is ignored
 /// (the ranking is exact). Time is cubic in the face count; kept for tests and
@@ -205,7 +155,7 @@ pub(super) struct Ranking<'a> {
 impl<'a> Ranking<'a> {
     /// Validates the input and prepares a run; `None` (after reporting completion) when
     /// there is nothing to rank (`top_k` = 0 or fewer than 3 faces).
-    fn new(
+    pub(super) fn new(
         poly: &'a Polyhedron,
         mu: f64,
         settings: &StabilitySettings,
@@ -415,34 +365,6 @@ impl<'a> Ranking<'a> {
         }
     }
 }
-
-/// Relative inflation of the chord bounds against round-off.
-const BOUND_SLACK: f64 = 1e-9;
-
-/// An upper bound on the length of any chord of the polygon `pts` (a contact edge lies on
-/// one, so it bounds the margin of any triple using the face): its diameter (exact for up
-/// to [`EXACT_DIAMETER_VERTICES`] vertices, else twice the largest distance from the first
-/// vertex), inflated by [`BOUND_SLACK`]; −∞ for an empty polygon (no contact fits).
-pub(super) fn chord_bound(pts: &[Point3<f64>]) -> f64 {
-    if pts.is_empty() {
-        return f64::NEG_INFINITY;
-    }
-    let d = if pts.len() <= EXACT_DIAMETER_VERTICES {
-        let mut d2: f64 = 0.0;
-        for (i, p) in pts.iter().enumerate() {
-            for q in &pts[i + 1..] {
-                d2 = d2.max((q - p).norm_squared());
-            }
-        }
-        d2.sqrt()
-    } else {
-        2.0 * pts.iter().map(|q| (q - pts[0]).norm()).fold(0.0, f64::max)
-    };
-    d * (1.0 + BOUND_SLACK)
-}
-
-/// Polygons up to this many vertices get their exact diameter in [`chord_bound`].
-const EXACT_DIAMETER_VERTICES: usize = 256;
 
 /// An upper bound on the margin of the triple in the plane of normal **m**: each contact
 /// segment lies on the chord of face i along **t**ᵢ = **m** × **n**ᵢ, no longer than the

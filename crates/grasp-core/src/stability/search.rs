@@ -1,4 +1,5 @@
-//! The best-first branch-and-bound triple search of [`super::rank_triples`].
+//! The best-first branch-and-bound triple search of [`rank_triples`] (and the entry
+//! points that run it).
 //!
 //! Every contact segment lies on a chord of its face's contact polygon, so a triple's
 //! margin (its smallest segment, `docs/design.md` §2.7) is at most the smallest of its
@@ -25,8 +26,64 @@
 use super::outcome::StableGrasp;
 use super::pairs::{NormalIndex, PairRegion};
 use super::rank::{RANK_BLOCK, Ranking, TopK};
+use super::settings::StabilitySettings;
 use super::triple::plan_triple;
+use crate::Error;
+use crate::polyhedron::Polyhedron;
 use rayon::prelude::*;
+
+/// Ranks the unordered face triples of an object: the [`triple_filter`](super::triple_filter) first, then a
+/// screening plan of the survivors with the natural and max–min orientations only, a
+/// bounded top-K by margin (plus ties with the K-th), then the kept triples re-planned with
+/// every candidate orientation of `settings` and their quality; order: margin (ties within
+/// `margin_tie_tolerance`), then ε, then face indices — deterministic. Finger assignments
+/// are the same geometry, so triples, not permutations, are ranked.
+///
+/// The search is best-first branch-and-bound (module `stability::search`): faces in order of
+/// decreasing contact-polygon diameter (every contact segment lies on a chord of its
+/// face, so a triple's margin is at most its smallest face's diameter), triples by their
+/// smallest face; per face pair a margin bound and, from an index of the faces by normal,
+/// only the third faces whose normals can complete the pair (`docs/design.md`
+/// "Pair-level pruning", [`pair_conditions_hold`](super::pair_conditions_hold),
+/// [`pair_margin_bound`](super::pair_margin_bound)); each survivor of the filter bounded
+/// by the chord widths along its candidate orientations, a common-offset slice test and
+/// the offset LP's optimum, planned in order of decreasing bound; it stops once no
+/// unvisited triple can reach the K-th margin. With the default
+/// `settings.rank_optimality_tolerance` τ = 0 the result equals
+/// [`rank_triples_exhaustive`](super::rank_triples_exhaustive) (same grasps, same order); with τ > 0 the search stops once
+/// no unvisited triple can beat the K-th margin by more than τ, and the i-th grasp's
+/// screening margin is at least the exhaustive i-th − τ (plus a tie quantum). Memory does not grow with the
+/// number of triples: they are enumerated in blocks of about 2¹⁶ and only a block's
+/// survivors and the top-K (plus ties with the K-th) are held.
+///
+/// Objects with more than `settings.max_rank_faces` faces (a safety limit, default 10⁵)
+/// are refused with [`Error::TooManyFaces`].
+pub fn rank_triples(
+    poly: &Polyhedron,
+    mu: f64,
+    settings: &StabilitySettings,
+    top_k: usize,
+) -> Result<Vec<StableGrasp>, Error> {
+    rank_triples_with_progress(poly, mu, settings, top_k, &|_, _| {})
+}
+
+/// [`rank_triples`] with a progress callback `(done, total)` over triples visited out of
+/// C(n, 3) (called from worker threads, every 256 triples, and `(total, total)` at the
+/// end: the search usually stops long before visiting them all).
+pub fn rank_triples_with_progress(
+    poly: &Polyhedron,
+    mu: f64,
+    settings: &StabilitySettings,
+    top_k: usize,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Vec<StableGrasp>, Error> {
+    let Some(run) = Ranking::new(poly, mu, settings, top_k, progress)? else {
+        return Ok(Vec::new());
+    };
+    let keep = best_first(&run, top_k);
+    (run.progress)(run.total, run.total);
+    Ok(run.finish(keep, settings, top_k))
+}
 
 /// The top-K (plus ties with the K-th) by screening margin, best-first; see the module
 /// documentation.
