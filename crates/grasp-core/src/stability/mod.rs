@@ -32,6 +32,7 @@ mod search;
 pub mod settings;
 mod slices;
 mod triple;
+mod triple_geometry;
 
 pub use orientation::candidate_orientations;
 pub use outcome::{

@@ -10,7 +10,7 @@
 
 use super::outcome::NoGraspReason;
 use super::settings::StabilitySettings;
-use super::triple::Triple;
+use super::triple_geometry::Triple;
 use crate::focus::{
     ContactEdge2, FocusMethod, FocusResult, FocusStatus, focus_point, regions_optimum,
 };
@@ -1207,7 +1207,7 @@ mod tests {
     use crate::plane::offset_interval;
     use crate::stability::orientation::candidates;
     use crate::stability::test_shapes::random_hull;
-    use crate::stability::triple::effective_mus;
+    use crate::stability::triple_geometry::effective_mus;
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
     /// One random offset-LP problem of [`for_random_offset_lps`].

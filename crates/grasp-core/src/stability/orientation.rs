@@ -8,7 +8,7 @@
 use super::offset::{BoundLp, LpBasis, OffsetOptimum, col, offset_lp_base};
 use super::outcome::{CandidateOrientation, OrientationSource};
 use super::settings::StabilitySettings;
-use super::triple::{Triple, effective_mus};
+use super::triple_geometry::{Triple, effective_mus};
 use crate::Error;
 use crate::focus::FocusMethod;
 use crate::friction::effective_friction;

@@ -31,7 +31,7 @@
 use super::chords::chord_bound;
 use super::regions::contact_polygon;
 use super::settings::StabilitySettings;
-use super::triple::check_mu;
+use super::triple_geometry::check_mu;
 use crate::Error;
 use crate::friction::critical_sine;
 use crate::polyhedron::Polyhedron;

@@ -6,7 +6,6 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::settings::StabilitySettings;
-use super::triple::inset_polygon;
 use crate::Error;
 use crate::polyhedron::Polyhedron;
 use nalgebra::{Point3, Vector3};
@@ -198,6 +197,56 @@ fn clip_convex(pts: &[Point3<f64>], clip: &ContactClip) -> (Vec<Point3<f64>>, Ve
     } else {
         (out, labels)
     }
+}
+
+/// The convex polygon `pts` (normal **n**) inset edge by edge: its intersection with the
+/// half-planes at distance ≥ `margins[j]` inside each edge j (from vertex j to j + 1; the
+/// edge line moved inward in the polygon's plane), by successive clipping, so edges
+/// shorter than the inset vanish as they should. The result lies in the plane through
+/// the first vertex; empty when nothing is left.
+pub(super) fn inset_polygon(
+    pts: &[Point3<f64>],
+    n: &Vector3<f64>,
+    margins: &[f64],
+) -> Vec<Point3<f64>> {
+    let k = pts.len();
+    let centre = Point3::from(pts.iter().map(|p| p.coords).sum::<Vector3<f64>>() / k as f64);
+    // Inward unit normals of the edges (in the plane) and their offsets.
+    let halfplanes: Vec<(Vector3<f64>, f64)> = (0..k)
+        .filter_map(|j| {
+            let (a, b) = (pts[j], pts[(j + 1) % k]);
+            let w = n.cross(&(b - a));
+            let len = w.norm();
+            if !(len > 0.0) {
+                return None;
+            }
+            let w = if w.dot(&(centre - a)) < 0.0 {
+                -w / len
+            } else {
+                w / len
+            };
+            Some((w, w.dot(&a.coords) + margins[j]))
+        })
+        .collect();
+    let mut poly: Vec<Point3<f64>> = pts.to_vec();
+    for (w, c) in &halfplanes {
+        let mut out = Vec::with_capacity(poly.len() + 1);
+        for j in 0..poly.len() {
+            let (p, q) = (poly[j], poly[(j + 1) % poly.len()]);
+            let (hp, hq) = (w.dot(&p.coords) - c, w.dot(&q.coords) - c);
+            if hp >= 0.0 {
+                out.push(p);
+            }
+            if (hp >= 0.0) != (hq >= 0.0) {
+                out.push(p + (q - p) * (hp / (hp - hq)));
+            }
+        }
+        poly = out;
+        if poly.len() < 3 {
+            return Vec::new();
+        }
+    }
+    poly
 }
 
 #[cfg(test)]

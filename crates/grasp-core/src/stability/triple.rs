@@ -12,151 +12,15 @@ use super::outcome::{
     Contact, GraspPlane, GraspQuality, NoGraspReason, OrientationSource, StabilityOutcome,
     StableGrasp,
 };
-use super::regions::contact_polygon;
 use super::settings::StabilitySettings;
+use super::triple_geometry::{Triple, effective_mus_with};
 use crate::Error;
 use crate::contacts::{contact_segments, equilibrium_forces, repair_contacts};
 use crate::focus::FocusStatus;
-use crate::friction::effective_friction;
 use crate::plane::{PlaneFrame, classify_rank, leeway, offset_interval};
 use crate::polyhedron::Polyhedron;
 use crate::quality::{QualityContact, epsilon_l1, gravity_wrench, min_grip_force};
-use nalgebra::{Point2, Point3, Vector3};
-
-/// The validated geometry of one triple.
-pub(super) struct Triple<'a> {
-    /// The object.
-    pub(super) poly: &'a Polyhedron,
-    /// Face indices, distinct and in range.
-    pub(super) faces: [usize; 3],
-    /// Outward unit normals **n**ᵢ of the faces.
-    pub(super) normals: [Vector3<f64>; 3],
-    /// Friction coefficient μ (finite, > 0).
-    pub(super) mu: f64,
-    /// The friction of each face's reduced cone ([`Polyhedron::contact_friction`]): μ on
-    /// exact faces; on approximated facets the cone inside every true triangle's, the
-    /// fallback of [`plan_orientation`] (`docs/design.md` §2.14).
-    pub(super) mus: [f64; 3],
-    /// Reference point of the three faces (mean centroid; origin of the scaled LPs).
-    pub(super) p0: Point3<f64>,
-    /// Scale of the three faces about `p0` (for scaled LPs and tolerances).
-    pub(super) scale: f64,
-    /// The polygons the contacts may use, per face: the face polygon cut by the
-    /// settings' contact clips, and for a convex face with an edge margin e > 0 inset by
-    /// each edge's margin ([`inset_polygon`], [`super::edge_margin_across`]); empty when
-    /// nothing is left (e.g. narrower than 2e).
-    pub(super) contact_polys: [Vec<Point3<f64>>; 3],
-    /// Per face, the margin of each edge of its contact polygon when the face is
-    /// non-convex (each chord is shrunk by the margins of the edges its ends lie on
-    /// instead of insetting the polygon); empty for a convex face.
-    pub(super) edge_margins: [Vec<f64>; 3],
-}
-
-/// μ must be finite and positive.
-pub(super) fn check_mu(mu: f64) -> Result<(), Error> {
-    if !mu.is_finite() {
-        return Err(Error::NotFinite { what: "mu".into() });
-    }
-    if mu <= 0.0 {
-        return Err(Error::InvalidParameter {
-            name: "mu".into(),
-            reason: format!("{mu} is not positive"),
-        });
-    }
-    Ok(())
-}
-
-impl<'a> Triple<'a> {
-    /// Checks μ and the face indices (in range, distinct); the settings (validated) give
-    /// the contact polygons ([`contact_polygon`]: clips, then the edge-margin inset).
-    pub(super) fn new(
-        poly: &'a Polyhedron,
-        faces: [usize; 3],
-        mu: f64,
-        s: &StabilitySettings,
-    ) -> Result<Self, Error> {
-        check_mu(mu)?;
-        for (k, &f) in faces.iter().enumerate() {
-            if f >= poly.face_count() {
-                return Err(Error::InvalidFace {
-                    face: f,
-                    reason: format!("the object has {} faces", poly.face_count()),
-                });
-            }
-            if faces[..k].contains(&f) {
-                return Err(Error::InvalidFace {
-                    face: f,
-                    reason: "repeated in the triple".into(),
-                });
-            }
-        }
-        let normals = faces.map(|f| poly.faces()[f].normal);
-        let mus = faces.map(|f| poly.contact_friction(f, mu));
-        let (p0, scale) = reference_point_and_scale(poly, faces);
-        let [(c0, m0), (c1, m1), (c2, m2)] = faces.map(|f| contact_polygon(poly, f, s));
-        Ok(Self {
-            poly,
-            faces,
-            normals,
-            mu,
-            mus,
-            p0,
-            scale,
-            contact_polys: [c0, c1, c2],
-            edge_margins: [m0, m1, m2],
-        })
-    }
-}
-
-/// The convex polygon `pts` (normal **n**) inset edge by edge: its intersection with the
-/// half-planes at distance ≥ `margins[j]` inside each edge j (from vertex j to j + 1; the
-/// edge line moved inward in the polygon's plane), by successive clipping, so edges
-/// shorter than the inset vanish as they should. The result lies in the plane through
-/// the first vertex; empty when nothing is left.
-pub(super) fn inset_polygon(
-    pts: &[Point3<f64>],
-    n: &Vector3<f64>,
-    margins: &[f64],
-) -> Vec<Point3<f64>> {
-    let k = pts.len();
-    let centre = Point3::from(pts.iter().map(|p| p.coords).sum::<Vector3<f64>>() / k as f64);
-    // Inward unit normals of the edges (in the plane) and their offsets.
-    let halfplanes: Vec<(Vector3<f64>, f64)> = (0..k)
-        .filter_map(|j| {
-            let (a, b) = (pts[j], pts[(j + 1) % k]);
-            let w = n.cross(&(b - a));
-            let len = w.norm();
-            if !(len > 0.0) {
-                return None;
-            }
-            let w = if w.dot(&(centre - a)) < 0.0 {
-                -w / len
-            } else {
-                w / len
-            };
-            Some((w, w.dot(&a.coords) + margins[j]))
-        })
-        .collect();
-    let mut poly: Vec<Point3<f64>> = pts.to_vec();
-    for (w, c) in &halfplanes {
-        let mut out = Vec::with_capacity(poly.len() + 1);
-        for j in 0..poly.len() {
-            let (p, q) = (poly[j], poly[(j + 1) % poly.len()]);
-            let (hp, hq) = (w.dot(&p.coords) - c, w.dot(&q.coords) - c);
-            if hp >= 0.0 {
-                out.push(p);
-            }
-            if (hp >= 0.0) != (hq >= 0.0) {
-                out.push(p + (q - p) * (hp / (hp - hq)));
-            }
-        }
-        poly = out;
-        if poly.len() < 3 {
-            return Vec::new();
-        }
-    }
-    poly
-}
+use nalgebra::{Point2, Vector3};
 
 /// The stable grasp of §3 for one face triple: every candidate orientation
 /// ([`super::candidate_orientations`]) is planned ([`grasp_for_orientation`]) and the one
@@ -393,28 +257,6 @@ fn check_true_cones(tr: &Triple, contacts: &[Contact; 3]) -> Result<(), NoGraspR
     }
 }
 
-/// μ'ᵢ of eq. (1) for the three faces in the plane of normal **m** at friction μ;
-/// [`NoGraspReason::ZeroEffectiveFriction`] names the first face where it is 0.
-pub(super) fn effective_mus(tr: &Triple, m: &Vector3<f64>) -> Result<[f64; 3], NoGraspReason> {
-    effective_mus_with(tr, m, &[tr.mu; 3])
-}
-
-/// [`effective_mus`] with the faces' friction coefficients `mus`.
-fn effective_mus_with(
-    tr: &Triple,
-    m: &Vector3<f64>,
-    mus: &[f64; 3],
-) -> Result<[f64; 3], NoGraspReason> {
-    let mut mu_eff = [0.0; 3];
-    for (i, mu) in mu_eff.iter_mut().enumerate() {
-        *mu = effective_friction(m, &tr.normals[i], mus[i]);
-        if !(*mu > 0.0) {
-            return Err(NoGraspReason::ZeroEffectiveFriction { face: tr.faces[i] });
-        }
-    }
-    Ok(mu_eff)
-}
-
 /// The focus must be optimal with a margin above `min_margin` × the object's max radius.
 fn check_focus(tr: &Triple, at: &AtOffset, s: &StabilitySettings) -> Result<(), NoGraspReason> {
     match at.focus.status {
@@ -497,25 +339,4 @@ pub fn grasp_quality(poly: &Polyhedron, g: &StableGrasp, s: &StabilitySettings) 
         epsilon_l1: eps.epsilon,
         min_grip_force: grip.total_normal_force,
     }
-}
-
-/// The triple's reference point p₀ (the mean of the three face centroids) and its length
-/// scale (the largest distance from p₀ to a vertex of the three faces).
-pub(super) fn reference_point_and_scale(
-    poly: &Polyhedron,
-    faces: [usize; 3],
-) -> (Point3<f64>, f64) {
-    let p0 = Point3::from(
-        faces
-            .iter()
-            .map(|&f| poly.faces()[f].centroid.coords)
-            .sum::<Vector3<f64>>()
-            / 3.0,
-    );
-    let scale = faces
-        .iter()
-        .flat_map(|&f| poly.face_points(f))
-        .map(|p| (p - p0).norm())
-        .fold(0.0, f64::max);
-    (p0, scale)
 }
