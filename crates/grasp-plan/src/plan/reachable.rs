@@ -74,7 +74,10 @@ pub(super) fn restrict_to_reachable(
         .iter()
         .map(|b| (b, tip_radius + clearance + DISTANCE_SLACK))
         .collect();
-    if let Some(t) = world.target().filter(|t| t.piece_count() > 1) {
+    // (Only for tips larger than the tolerance: a point contact fits anywhere.)
+    if let Some(t) = world.target().filter(|t| t.piece_count() > 1)
+        && tip_radius > self_tolerance
+    {
         blockers.push((t, tip_radius - self_tolerance));
     }
     for f in 0..object.face_count() {

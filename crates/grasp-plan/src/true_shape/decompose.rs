@@ -189,13 +189,18 @@ pub fn decompose_uncached(
             "the mesh encloses no volume ({volume:e} m³): not a closed solid"
         )));
     }
-    let (hull_points, hull_triangles) = convex_hull(&points);
-    let hull_deviation = deviation(&mesh, &hull_points, &hull_triangles);
-    if hull_deviation <= settings.convex_tolerance {
+    // parry's hull panics on some degenerate point sets; then the mesh is not taken for
+    // convex and V-HACD decides.
+    let hull = std::panic::catch_unwind(|| convex_hull(&points)).ok();
+    let convex = hull.as_ref().and_then(|(hp, ht)| {
+        let d = deviation(&mesh, hp, ht);
+        (d <= settings.convex_tolerance).then(|| (d, hull_volume(hp, ht)))
+    });
+    if let Some((hull_deviation, hull_volume)) = convex {
         Ok(Decomposition {
             pieces: vec![vertices.to_vec()],
             max_deviation: hull_deviation,
-            volume_ratio: hull_volume(&hull_points, &hull_triangles) / volume,
+            volume_ratio: hull_volume / volume,
             convex: true,
             voxel_hull_pieces: 0,
             dropped_pieces: 0,
