@@ -404,15 +404,7 @@ fn second_stage(
             exact_margin(tr, lp.frame, lp.mu_eff, h0 + sc * d, &(f0 + f * sc)) / sc
         };
         let start = first.tie_start();
-        offset_tie_break(
-            lp,
-            t_star,
-            (first.d, first.f),
-            start,
-            margin_at,
-            s,
-            TIE_BREAK,
-        )?
+        offset_tie_break(lp, t_star, (first.d, first.f), start, margin_at, s)?
     };
     Some((
         h0 + sc * d.clamp(dlo, dhi),
@@ -850,29 +842,14 @@ fn exact_margin(
 /// over foci at the chosen offset, which is ≤ t*), whatever the object's scale.
 const TIE_RELATIVE: f64 = 1e-10;
 
-/// How the pipeline solves the tie-break of [`offset_tie_break`]: exactly
-/// ([`exact_tie_break`]), Clarabel only when the exact path cannot decide. The two agree on
-/// 10⁴ random non-unique problems (see the tests).
-const TIE_BREAK: TieBreak = TieBreak::Exact;
-
-/// How the tie-break of [`offset_tie_break`] is solved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum TieBreak {
-    /// Exactly by the dense simplex ([`exact_tie_break`]); Clarabel when that cannot decide.
-    Exact,
-    /// Clarabel's interior-point method (the reference of the exact path; the pipeline's
-    /// until the exact path agreed on the tests — kept to switch back for a comparison).
-    #[allow(dead_code)]
-    Clarabel,
-}
-
 /// Stage 2 of the offset problem, common to both focus methods (as the focus tie-break
 /// of [`crate::focus`] is): given the first-stage optimum `t_star` (scaled) and one
 /// optimal (d, f), pick among (f, d) with t ≥ t* − tol, tol = min(tie tolerance,
 /// [`TIE_RELATIVE`] · t*), the minimiser of
 /// [`TIE_OFFSET_WEIGHT`]·|d − d_mid| + ‖f − f₀‖, f₀ = the projection of the faces' mean
-/// centroid p0 (the scaled origin): exactly by [`exact_tie_break`] (`how` =
-/// [`TieBreak::Exact`]), else as one Clarabel SOCP ([`clarabel_tie_break`]). Euclidean
+/// centroid p0 (the scaled origin): exactly by [`exact_tie_break`] (the dense simplex;
+/// 10⁴ random non-unique problems agree with Clarabel, see the tests), else, when that
+/// cannot decide, as one Clarabel SOCP ([`clarabel_tie_break`]). Euclidean
 /// and offset terms are frame-independent, so the answer moves rigidly with the object;
 /// the weight makes the offset tie ("ties go to the middle", see `docs/design.md` §2.5)
 /// dominate. The answer is checked with `margin_at(d, f)` (scaled margin recomputed from
@@ -887,7 +864,6 @@ fn offset_tie_break(
     start: Option<TieStart>,
     margin_at: impl Fn(f64, Vector2<f64>) -> f64,
     s: &StabilitySettings,
-    how: TieBreak,
 ) -> Option<(f64, Vector2<f64>)> {
     if !(t_star > s.focus.tie_tolerance) {
         return Some(first);
@@ -895,10 +871,10 @@ fn offset_tie_break(
     let tol = s.focus.tie_tolerance.min(TIE_RELATIVE * t_star);
     let (dlo, dhi) = lp.d_range;
     let mid = 0.5 * (dlo + dhi);
-    let exact = match (how, lp.dense.rows()) {
-        (TieBreak::Exact, Some(rows)) => exact_tie_break(rows, t_star - tol, mid, start),
-        _ => None,
-    };
+    let exact = lp
+        .dense
+        .rows()
+        .and_then(|rows| exact_tie_break(rows, t_star - tol, mid, start));
     let second = match exact {
         Some(second) => Some(second),
         None => clarabel_tie_break(
